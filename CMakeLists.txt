@@ -1,0 +1,72 @@
+cmake_minimum_required(VERSION 3.25)
+project(graspflow VERSION 0.1.0 LANGUAGES CXX)
+
+# One build for the engine, the stages, the command, the tests and the benchmarks.
+# Options select the sanitizer builds that .ci/run makes beside the plain one.
+option(GRASPFLOW_TSAN "Build with ThreadSanitizer" OFF)
+option(GRASPFLOW_ASAN "Build with AddressSanitizer and UBSan" OFF)
+option(GRASPFLOW_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(GRASPFLOW_BUILD_BENCH "Build the benchmarks in bench/" ON)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+if(GRASPFLOW_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
+if(GRASPFLOW_ASAN)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Threads REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+
+# The engine knows nothing of cloth: packets, ports, stages, queues, scheduler, graph files, metrics.
+add_library(graspflow_engine STATIC
+  engine/diagnostics.cc
+  engine/params.cc
+  engine/contract.cc
+  engine/registry.cc
+  engine/graph_file.cc
+  engine/graph.cc
+  engine/metrics.cc
+  engine/trace.cc
+  engine/scheduler.cc
+)
+target_include_directories(graspflow_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(graspflow_engine PUBLIC Threads::Threads yaml-cpp nlohmann_json::nlohmann_json)
+
+# Stages register themselves by type name from static initialisers, so they are an OBJECT
+# library: its object files are linked whole and no registration is dropped by the linker.
+add_library(graspflow_stages OBJECT
+  stages/debug/counter.cc
+  stages/debug/busy.cc
+  stages/debug/check_order.cc
+  stages/debug/fail_on.cc
+)
+target_link_libraries(graspflow_stages PUBLIC graspflow_engine)
+
+add_executable(graspflow
+  cli/main.cc
+  cli/commands.cc
+  cli/progress.cc
+)
+target_link_libraries(graspflow PRIVATE graspflow_stages graspflow_engine CLI11::CLI11)
+
+if(GRASPFLOW_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(GRASPFLOW_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,247 @@
+#include "cli/commands.h"
+
+#include <pthread.h>
+#include <unistd.h>
+
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "cli/progress.h"
+#include "engine/graph.h"
+#include "engine/registry.h"
+#include "engine/scheduler.h"
+
+namespace graspflow::cli {
+
+namespace {
+
+std::optional<Graph> load_or_report(const std::string& path, const Overrides& overrides) {
+  Diagnostics diags;
+  auto graph = load_graph(path, overrides, StageRegistry::global(), diags);
+  if (!graph) {
+    std::cerr << diags.str();
+    std::cerr << diags.size() << (diags.size() == 1 ? " error" : " errors") << " in " << path << "\n";
+  }
+  return graph;
+}
+
+/// Turns SIGINT and SIGTERM into a drain: the first asks the scheduler to stop after the frames
+/// in flight, a second SIGINT ends the process at once. The signals are blocked in every
+/// thread and taken by sigwait() here, so no work happens inside a signal handler.
+class SignalWatcher {
+ public:
+  explicit SignalWatcher(Scheduler& scheduler) {
+    sigemptyset(&set_);
+    sigaddset(&set_, SIGINT);
+    sigaddset(&set_, SIGTERM);
+    sigaddset(&set_, SIGUSR1);  // our own "watch no more"
+    pthread_sigmask(SIG_BLOCK, &set_, nullptr);
+    thread_ = std::thread([this, &scheduler] {
+      bool stopping = false;
+      for (;;) {
+        int sig = 0;
+        if (sigwait(&set_, &sig) != 0 || sig == SIGUSR1) return;
+        if (stopping && sig == SIGINT) {
+          std::fprintf(stderr, "\ngraspflow: second interrupt, stopping at once\n");
+          std::_Exit(130);
+        }
+        stopping = true;
+        std::fprintf(stderr, "\ngraspflow: %s, draining the frames in flight (interrupt again to stop at once)\n",
+                     sig == SIGINT ? "interrupted" : "terminated");
+        scheduler.request_stop();
+      }
+    });
+  }
+  ~SignalWatcher() {
+    pthread_kill(thread_.native_handle(), SIGUSR1);
+    thread_.join();
+  }
+  SignalWatcher(const SignalWatcher&) = delete;
+  SignalWatcher& operator=(const SignalWatcher&) = delete;
+
+ private:
+  sigset_t set_;
+  std::thread thread_;
+};
+
+std::string ms(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f", v);
+  return buf;
+}
+
+void print_summary(const RunStats& s) {
+  const auto j = s.to_json();
+  std::printf("graph %s: %llu frames completed in %.2f s (%.1f frames/s); depth %d, %d workers, %s\n",
+              s.graph.c_str(), static_cast<unsigned long long>(s.frames_completed), s.wall_seconds,
+              j["frames_per_second"].get<double>(), s.depth, s.workers, s.mode.c_str());
+  std::printf("  frames: admitted %llu, completed %llu, dropped %llu, failed %llu; in flight at most %llu\n",
+              static_cast<unsigned long long>(s.frames_admitted), static_cast<unsigned long long>(s.frames_completed),
+              static_cast<unsigned long long>(s.frames_dropped()), static_cast<unsigned long long>(s.frames_failed),
+              static_cast<unsigned long long>(s.in_flight_max));
+  for (const auto& [reason, n] : s.dropped_by_reason)
+    std::printf("  dropped %llu: %s\n", static_cast<unsigned long long>(n), reason.c_str());
+  const auto& fl = j["frame_latency_ms"];
+  std::printf("  frame latency ms: p50 %s, p95 %s, p99 %s, max %s\n", ms(fl["p50"]).c_str(), ms(fl["p95"]).c_str(),
+              ms(fl["p99"]).c_str(), ms(fl["max"]).c_str());
+  std::printf("  %-20s %8s %8s %7s %10s %9s %9s\n", "stage", "frames", "skipped", "failed", "busy_s", "p50_ms",
+              "p99_ms");
+  for (size_t i = 0; i < s.stages.size(); ++i) {
+    const StageStats& st = s.stages[i];
+    std::printf("  %-20s %8llu %8llu %7llu %10.3f %9s %9s\n", s.stage_names[i].c_str(),
+                static_cast<unsigned long long>(st.frames), static_cast<unsigned long long>(st.skipped),
+                static_cast<unsigned long long>(st.failed), static_cast<double>(st.busy_ns) / 1e9,
+                ms(static_cast<double>(st.latency.quantile_ns(0.5)) / 1e6).c_str(),
+                ms(static_cast<double>(st.latency.quantile_ns(0.99)) / 1e6).c_str());
+  }
+  std::printf("  %-40s %8s %9s %6s\n", "edge", "packets", "queue_max", "drops");
+  for (size_t i = 0; i < s.edges.size(); ++i)
+    std::printf("  %-40s %8llu %9llu %6llu\n", s.edge_names[i].c_str(),
+                static_cast<unsigned long long>(s.edges[i].packets),
+                static_cast<unsigned long long>(s.edges[i].queue_max),
+                static_cast<unsigned long long>(s.edges[i].drops));
+}
+
+std::string quoted(const std::string& s) { return "\"" + s + "\""; }
+
+}  // namespace
+
+int run(const RunCommand& command) {
+  auto graph = load_or_report(command.graph, command.overrides);
+  if (!graph) return 2;
+
+  RunOptions options;
+  options.max_frames = command.frames;
+  options.trace = !command.trace.empty();
+  options.on_failure = [](const std::string& message) { std::fprintf(stderr, "graspflow: %s\n", message.c_str()); };
+  Scheduler scheduler(*graph, options);
+  RunResult result;
+  {
+    SignalWatcher signals(scheduler);
+    std::optional<ProgressLine> progress;
+    if (!command.quiet && isatty(STDERR_FILENO)) progress.emplace(scheduler);
+    result = scheduler.run();
+  }
+
+  if (!command.quiet) print_summary(result.stats);
+  int status = 0;
+  if (!command.stats_json.empty()) {
+    std::ofstream out(command.stats_json);
+    out << result.stats.to_json().dump(2) << "\n";
+    if (!out) {
+      std::fprintf(stderr, "graspflow: cannot write %s\n", command.stats_json.c_str());
+      status = 1;
+    }
+  }
+  if (result.trace && !result.trace->write(command.trace, result.stats.stage_names, graph->pipeline.workers)) {
+    std::fprintf(stderr, "graspflow: cannot write %s\n", command.trace.c_str());
+    status = 1;
+  }
+  if (!result.status.is_ok()) {
+    std::fprintf(stderr, "graspflow: run failed: %s\n", result.status.message().c_str());
+    return 1;
+  }
+  return status;
+}
+
+int check(const std::string& path, const Overrides& overrides) {
+  auto graph = load_or_report(path, overrides);
+  if (!graph) return 2;
+  std::printf("%s: ok: graph '%s', %zu stages, %zu edges, depth %d, %d workers, %s\n", path.c_str(),
+              graph->name.c_str(), graph->stages.size(), graph->edges.size(), graph->pipeline.depth,
+              graph->pipeline.workers, to_string(graph->pipeline.mode));
+  return 0;
+}
+
+int list_stages(const std::string& only_type, bool markdown) {
+  const auto types = StageRegistry::global().all();
+  bool found = false;
+  for (const StageType* t : types) {
+    const Contract& c = t->contract;
+    if (!only_type.empty() && c.type != only_type) continue;
+    found = true;
+    std::ostringstream o;
+    const auto port_lines = [&](const char* title, const std::vector<PortSpec>& ports) {
+      if (ports.empty()) return;
+      if (markdown) {
+        o << "\n" << title << ":\n\n| port | type | | description |\n|---|---|---|---|\n";
+        for (const auto& p : ports)
+          o << "| `" << p.name << "` | `" << p.type.name << "` | " << (p.optional ? "optional" : "") << " | "
+            << p.description << " |\n";
+      } else {
+        o << "  " << title << ":\n";
+        for (const auto& p : ports) {
+          char line[256];
+          std::snprintf(line, sizeof line, "    %-14s %-14s %-9s %s\n", p.name.c_str(), p.type.name.c_str(),
+                        p.optional ? "optional" : "", p.description.c_str());
+          o << line;
+        }
+      }
+    };
+    if (markdown) {
+      o << "### `" << c.type << "`\n\n" << c.summary << ". Concurrency: " << c.concurrency_str() << ".";
+      if (!c.source_reference.empty()) o << " Implements " << c.source_reference << ".";
+      o << "\n";
+    } else {
+      o << c.type << "  (" << c.concurrency_str() << ")\n  " << c.summary << "\n";
+      if (!c.source_reference.empty()) o << "  implements " << c.source_reference << "\n";
+    }
+    port_lines("inputs", c.inputs);
+    port_lines("outputs", c.outputs);
+    if (!c.params.empty()) {
+      if (markdown) {
+        o << "\nparameters:\n\n| name | type | default | range | unit | description |\n|---|---|---|---|---|---|\n";
+        for (const auto& p : c.params)
+          o << "| `" << p.name << "` | " << to_string(p.type) << " | `" << format_param(p.default_value) << "` | "
+            << p.range_str() << " | " << p.unit << " | " << p.description << " |\n";
+      } else {
+        o << "  params:\n";
+        for (const auto& p : c.params) {
+          char line[512];
+          std::snprintf(line, sizeof line, "    %-14s %-7s = %-10s %-22s %-9s %s\n", p.name.c_str(),
+                        to_string(p.type), format_param(p.default_value).c_str(), p.range_str().c_str(),
+                        p.unit.c_str(), p.description.c_str());
+          o << line;
+        }
+      }
+    }
+    std::cout << o.str() << "\n";
+  }
+  if (!found) {
+    std::fprintf(stderr, "graspflow: no stage type '%s' (graspflow stages lists them)\n", only_type.c_str());
+    return 2;
+  }
+  return 0;
+}
+
+int dot(const std::string& path, const Overrides& overrides) {
+  auto graph = load_or_report(path, overrides);
+  if (!graph) return 2;
+  std::cout << "digraph " << quoted(graph->name.empty() ? "graph" : graph->name) << " {\n"
+            << "  rankdir=LR;\n  node [shape=box, fontname=\"Helvetica\"];\n"
+            << "  label=" << quoted("depth " + std::to_string(graph->pipeline.depth) + ", " +
+                                    std::to_string(graph->pipeline.workers) + " workers, " +
+                                    to_string(graph->pipeline.mode))
+            << ";\n";
+  for (const auto& s : graph->stages) {
+    // Serial stages are drawn bold: they bound the pipeline's parallelism.
+    std::cout << "  " << quoted(s.name) << " [label=" << quoted(s.name + "\\n" + s.type->contract.type)
+              << (s.concurrency == Concurrency::Serial ? ", style=bold" : "") << "];\n";
+  }
+  for (const auto& e : graph->edges) {
+    const auto& from = graph->stages[e.from_stage];
+    const auto& to = graph->stages[e.to_stage];
+    std::string label = from.type->contract.outputs[e.from_port].name + " → " + to.type->contract.inputs[e.to_port].name;
+    if (e.window > 1) label += "\\nwindow " + std::to_string(e.window);
+    if (e.capacity != graph->pipeline.depth || e.policy != QueuePolicy::Block)
+      label += "\\n" + std::to_string(e.capacity) + ", " + to_string(e.policy);
+    std::cout << "  " << quoted(from.name) << " -> " << quoted(to.name) << " [label=" << quoted(label) << "];\n";
+  }
+  std::cout << "}\n";
+  return 0;
+}
+
+}  // namespace graspflow::cli

@@ -1,0 +1,27 @@
+// The subcommands of `graspflow`; each returns the process's exit status:
+// 0 success, 1 a run that failed, 2 a graph file or command line that is wrong.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "engine/graph_file.h"
+
+namespace graspflow::cli {
+
+struct RunCommand {
+  std::string graph;
+  Overrides overrides;
+  uint64_t frames = 0;
+  std::string stats_json;
+  std::string trace;
+  bool quiet = false;
+};
+
+int run(const RunCommand& command);
+int check(const std::string& graph, const Overrides& overrides);
+int list_stages(const std::string& only_type, bool markdown);
+int dot(const std::string& graph, const Overrides& overrides);
+
+}  // namespace graspflow::cli

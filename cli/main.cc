@@ -1,0 +1,62 @@
+// graspflow: runs, checks, lists and draws stage graphs. docs/cli.md is the reference.
+#include <CLI/CLI.hpp>
+
+#include "cli/commands.h"
+
+namespace {
+
+void add_overrides(CLI::App* app, graspflow::Overrides& o) {
+  app->add_option("--set", o.sets, "Override a stage parameter: STAGE.PARAM=VALUE (repeatable)");
+  app->add_option("--depth", o.depth, "Frames in flight at most, 1 to 64 (overrides pipeline.depth)");
+  app->add_option("--workers", o.workers, "Worker threads, 1 to 64 (overrides pipeline.workers)");
+  app->add_option("--mode", o.mode, "offline or realtime (overrides pipeline.mode)");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"graspflow: a real-time pipelined dataflow engine for cloth grasp perception"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "graspflow 0.1.0");
+
+  graspflow::cli::RunCommand run;
+  auto* run_cmd = app.add_subcommand("run", "Run a graph file");
+  run_cmd->add_option("graph", run.graph, "The graph file (YAML)")->required();
+  add_overrides(run_cmd, run.overrides);
+  run_cmd->add_option("--frames", run.frames, "Stop the source after N frames (default: when it ends)");
+  run_cmd->add_option("--stats-json", run.stats_json, "Write the run's metrics as JSON to FILE");
+  run_cmd->add_option("--trace", run.trace, "Write a Chrome/Perfetto trace (one slice per stage per frame) to FILE");
+  run_cmd->add_flag("--quiet", run.quiet, "No progress line and no summary");
+
+  std::string check_graph;
+  graspflow::Overrides check_overrides;
+  auto* check_cmd = app.add_subcommand("check", "Validate a graph file without running it (exit 2 on errors)");
+  check_cmd->add_option("graph", check_graph, "The graph file (YAML)")->required();
+  add_overrides(check_cmd, check_overrides);
+
+  std::string stage_type;
+  bool markdown = false;
+  auto* stages_cmd = app.add_subcommand("stages", "List every stage type: ports, parameters, concurrency");
+  stages_cmd->add_option("type", stage_type, "Show only this stage type");
+  stages_cmd->add_flag("--markdown", markdown, "Write the listing as Markdown tables");
+
+  std::string dot_graph;
+  graspflow::Overrides dot_overrides;
+  auto* dot_cmd = app.add_subcommand("dot", "Print a graph file as Graphviz DOT");
+  dot_cmd->add_option("graph", dot_graph, "The graph file (YAML)")->required();
+  add_overrides(dot_cmd, dot_overrides);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // Usage errors exit 2, like a bad graph file; --help and --version exit 0.
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+
+  if (*run_cmd) return graspflow::cli::run(run);
+  if (*check_cmd) return graspflow::cli::check(check_graph, check_overrides);
+  if (*stages_cmd) return graspflow::cli::list_stages(stage_type, markdown);
+  if (*dot_cmd) return graspflow::cli::dot(dot_graph, dot_overrides);
+  return 2;
+}

@@ -1,0 +1,102 @@
+// Contract: what a stage type declares about itself before any instance exists.
+//
+// The graph loader checks a graph file against the contracts alone (port names and types,
+// parameter names, types and ranges, required inputs) so that a bad file fails before any
+// frame runs; `graspflow stages` prints them; docs/stages.md is written from the same facts.
+//
+//   static Contract contract() {
+//     Contract c("debug.busy", "Holds a worker for a set time, then passes its input on");
+//     c.input<Tick>("in", "the frame to pass on");
+//     c.output<Tick>("out", "the same tick");
+//     c.param_double("ms", 1.0, "ms", "how long each frame holds the worker").range(0, 60000);
+//     c.param_bool("serial", false, "", "run one frame at a time, in frame order");
+//     c.serial_when("serial");
+//     return c;
+//   }
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "engine/packet.h"
+#include "engine/params.h"
+
+namespace graspflow {
+
+/// parallel: any number of frames at once, no state carried between frames.
+/// serial: one frame at a time, strictly in frame order; may keep state.
+enum class Concurrency { Parallel, Serial };
+const char* to_string(Concurrency c);
+
+struct PortSpec {
+  std::string name;
+  PortType type;
+  bool optional = false;  ///< inputs only: the stage runs without it
+  std::string description;
+};
+
+class Contract {
+ public:
+  Contract(std::string type, std::string summary) : type(std::move(type)), summary(std::move(summary)) {}
+
+  template <class T>
+  Contract& input(std::string name, std::string description) {
+    inputs.push_back({std::move(name), PortType::of<T>(), false, std::move(description)});
+    return *this;
+  }
+  template <class T>
+  Contract& optional_input(std::string name, std::string description) {
+    inputs.push_back({std::move(name), PortType::of<T>(), true, std::move(description)});
+    return *this;
+  }
+  /// An input that accepts a packet of any type (recorders, order checkers, publishers).
+  Contract& input_any(std::string name, std::string description) {
+    inputs.push_back({std::move(name), PortType::any(), false, std::move(description)});
+    return *this;
+  }
+  template <class T>
+  Contract& output(std::string name, std::string description) {
+    outputs.push_back({std::move(name), PortType::of<T>(), false, std::move(description)});
+    return *this;
+  }
+
+  ParamSpec& param_int(std::string name, int64_t def, std::string unit, std::string description);
+  ParamSpec& param_double(std::string name, double def, std::string unit, std::string description);
+  ParamSpec& param_bool(std::string name, bool def, std::string unit, std::string description);
+  ParamSpec& param_string(std::string name, std::string def, std::string unit,
+                          std::string description);
+
+  Contract& serial() {
+    concurrency = Concurrency::Serial;
+    return *this;
+  }
+  /// The stage is serial when the named bool parameter is true, parallel otherwise.
+  Contract& serial_when(std::string bool_param) {
+    serial_param = std::move(bool_param);
+    return *this;
+  }
+  /// The source document and section this stage implements, for the listing and the docs.
+  Contract& implements(std::string reference) {
+    source_reference = std::move(reference);
+    return *this;
+  }
+
+  const PortSpec* find_input(const std::string& name) const;
+  const PortSpec* find_output(const std::string& name) const;
+  const ParamSpec* find_param(const std::string& name) const;
+  int input_index(const std::string& name) const;
+  int output_index(const std::string& name) const;
+  bool is_source() const { return inputs.empty(); }
+  std::string concurrency_str() const;
+
+  std::string type;
+  std::string summary;
+  std::string source_reference;
+  std::vector<PortSpec> inputs;
+  std::vector<PortSpec> outputs;
+  std::vector<ParamSpec> params;
+  Concurrency concurrency = Concurrency::Parallel;
+  std::string serial_param;
+};
+
+}  // namespace graspflow

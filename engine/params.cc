@@ -1,0 +1,129 @@
+#include "engine/params.h"
+
+#include <charconv>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace graspflow {
+
+const char* to_string(ParamType type) {
+  switch (type) {
+    case ParamType::Int: return "int";
+    case ParamType::Double: return "double";
+    case ParamType::Bool: return "bool";
+    case ParamType::String: return "string";
+  }
+  return "?";
+}
+
+std::string format_param(const ParamValue& value) {
+  struct Visitor {
+    std::string operator()(int64_t v) const { return std::to_string(v); }
+    std::string operator()(double v) const {
+      std::ostringstream s;
+      s << v;
+      return s.str();
+    }
+    std::string operator()(bool v) const { return v ? "true" : "false"; }
+    std::string operator()(const std::string& v) const { return v; }
+  };
+  return std::visit(Visitor{}, value);
+}
+
+namespace {
+
+std::string format_bound(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+}  // namespace
+
+std::string ParamSpec::range_str() const {
+  if (!choices.empty()) {
+    std::string out = "one of ";
+    for (size_t i = 0; i < choices.size(); ++i) out += (i ? "|" : "") + choices[i];
+    return out;
+  }
+  if (min && max) return "[" + format_bound(*min) + ", " + format_bound(*max) + "]";
+  if (min) return ">= " + format_bound(*min);
+  if (max) return "<= " + format_bound(*max);
+  return "";
+}
+
+std::optional<ParamValue> parse_param(const ParamSpec& spec, std::string_view text,
+                                      std::string& error) {
+  const std::string quoted = "'" + std::string(text) + "'";
+  const std::string what = "parameter '" + spec.name + "'";
+  ParamValue value;
+  double numeric = 0;
+  switch (spec.type) {
+    case ParamType::Int: {
+      int64_t v = 0;
+      auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+      if (ec != std::errc() || end != text.data() + text.size() || text.empty()) {
+        error = what + " expects an int, got " + quoted;
+        return std::nullopt;
+      }
+      value = v;
+      numeric = static_cast<double>(v);
+      break;
+    }
+    case ParamType::Double: {
+      // strtod rather than from_chars: it also takes "1e-3" and "+2" the way YAML writers do.
+      std::string s(text);
+      char* end = nullptr;
+      double v = s.empty() ? 0 : std::strtod(s.c_str(), &end);
+      if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(v)) {
+        error = what + " expects a finite number, got " + quoted;
+        return std::nullopt;
+      }
+      value = v;
+      numeric = v;
+      break;
+    }
+    case ParamType::Bool:
+      if (text == "true") {
+        value = true;
+      } else if (text == "false") {
+        value = false;
+      } else {
+        error = what + " expects true or false, got " + quoted;
+        return std::nullopt;
+      }
+      return value;
+    case ParamType::String:
+      if (!spec.choices.empty()) {
+        bool known = false;
+        for (const auto& c : spec.choices) known = known || c == text;
+        if (!known) {
+          error = what + " must be " + spec.range_str() + ", got " + quoted;
+          return std::nullopt;
+        }
+      }
+      return ParamValue(std::string(text));
+  }
+  if ((spec.min && numeric < *spec.min) || (spec.max && numeric > *spec.max)) {
+    error = what + " = " + std::string(text) + " is out of range " + spec.range_str();
+    return std::nullopt;
+  }
+  return value;
+}
+
+template <class T>
+const T& Params::get(const std::string& name) const {
+  auto it = values_.find(name);
+  if (it == values_.end()) throw std::logic_error("no parameter '" + name + "' in the contract");
+  const T* v = std::get_if<T>(&it->second);
+  if (!v) throw std::logic_error("parameter '" + name + "' read with the wrong type");
+  return *v;
+}
+
+template const int64_t& Params::get<int64_t>(const std::string&) const;
+template const double& Params::get<double>(const std::string&) const;
+template const bool& Params::get<bool>(const std::string&) const;
+template const std::string& Params::get<std::string>(const std::string&) const;
+
+}  // namespace graspflow

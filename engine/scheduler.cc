@@ -1,0 +1,499 @@
+#include "engine/scheduler.h"
+
+#include <algorithm>
+#include <cassert>
+
+namespace graspflow {
+
+// ---------------------------------------------------------------------------------------------
+// Frame records
+// ---------------------------------------------------------------------------------------------
+
+struct Scheduler::FrameRecord {
+  uint64_t seq = 0;
+  Clock::time_point capture{};
+  std::vector<Visit> visit;  // per stage
+  int unpassed = 0;          // stages that have not passed this frame yet
+  Fate fate = Fate::Alive;
+  std::string reason;  // why it was dropped or failed
+};
+
+namespace {
+
+uint64_t nanos(Clock::duration d) {
+  return static_cast<uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(d).count());
+}
+
+/// Runs a stage call and turns an escaping exception into an error.
+template <class F>
+Status guarded(F&& call) {
+  try {
+    return call();
+  } catch (const std::exception& e) {
+    return Status::error(std::string("exception: ") + e.what());
+  } catch (...) {
+    return Status::error("unknown exception");
+  }
+}
+
+template <class T>
+void insert_sorted(std::vector<T>& items, T item) {
+  auto at = std::upper_bound(items.begin(), items.end(), item.seq,
+                             [](uint64_t seq, const T& i) { return seq < i.seq; });
+  items.insert(at, std::move(item));
+}
+
+}  // namespace
+
+Scheduler::Scheduler(const Graph& graph, RunOptions options)
+    : graph_(graph), options_(std::move(options)) {
+  queues_.resize(graph_.edges.size());
+  serial_busy_.assign(graph_.stages.size(), false);
+  stats_.graph = graph_.name;
+  stats_.depth = graph_.pipeline.depth;
+  stats_.workers = graph_.pipeline.workers;
+  stats_.mode = to_string(graph_.pipeline.mode);
+  for (const auto& s : graph_.stages) stats_.stage_names.push_back(s.name);
+  stats_.stages.resize(graph_.stages.size());
+  for (const auto& e : graph_.edges) stats_.edge_names.push_back(e.name);
+}
+
+Scheduler::~Scheduler() = default;
+
+void Scheduler::request_stop() {
+  stop_.request();
+  std::lock_guard lock(mutex_);
+  slot_cv_.notify_all();
+}
+
+Progress Scheduler::progress() const {
+  std::lock_guard lock(mutex_);
+  Progress p;
+  p.admitted = stats_.frames_admitted;
+  p.completed = stats_.frames_completed;
+  p.dropped = stats_.frames_dropped();
+  p.failed = stats_.frames_failed;
+  p.in_flight = alive_.size();
+  if (started_ != Clock::time_point{})
+    p.elapsed_seconds = std::chrono::duration<double>(Clock::now() - started_).count();
+  return p;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Lifecycle
+// ---------------------------------------------------------------------------------------------
+
+Status Scheduler::open_stages() {
+  for (const auto& node : graph_.stages) {
+    auto stage = node.type->create();
+    Status s = guarded([&] { return stage->open(node.params); });
+    stages_.push_back(std::move(stage));
+    if (!s.is_ok()) return Status::error("stage '" + node.name + "' failed to open: " + s.message());
+  }
+  return Status::ok();
+}
+
+Status Scheduler::close_stages() {
+  std::string errors;
+  for (size_t i = 0; i < stages_.size(); ++i) {
+    Status s = guarded([&] { return stages_[i]->close(); });
+    if (!s.is_ok())
+      errors += (errors.empty() ? "" : "; ") + ("stage '" + graph_.stages[i].name + "' failed to close: " + s.message());
+  }
+  return errors.empty() ? Status::ok() : Status::error(errors);
+}
+
+RunResult Scheduler::run() {
+  RunResult result;
+  started_ = Clock::now();
+  if (options_.trace) trace_ = std::make_unique<TraceRecorder>(started_);
+
+  Status opened = open_stages();
+  if (!opened.is_ok()) {
+    close_stages();
+    result.status = opened;
+    result.stats = stats_;
+    return result;
+  }
+
+  std::vector<std::thread> workers;
+  for (int w = 0; w < graph_.pipeline.workers; ++w) workers.emplace_back([this, w] { worker_loop(w); });
+  source_loop();
+  {
+    std::lock_guard lock(mutex_);
+    source_done_ = true;
+  }
+  work_cv_.notify_all();
+  for (auto& t : workers) t.join();
+  const auto finished = Clock::now();
+
+  Status closed = close_stages();
+  std::lock_guard lock(mutex_);
+  assert(alive_.empty() && ready_.empty());
+  stats_.wall_seconds = std::chrono::duration<double>(finished - started_).count();
+  for (size_t e = 0; e < queues_.size(); ++e) stats_.edges.push_back(queues_[e].stats);
+  result.stats = stats_;
+  result.trace = std::move(trace_);
+  if (!first_error_.empty())
+    result.status = Status::error(first_error_);
+  else if (!closed.is_ok())
+    result.status = closed;
+  return result;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The source thread
+// ---------------------------------------------------------------------------------------------
+
+bool Scheduler::source_has_room() const {
+  if (alive_.size() >= static_cast<size_t>(graph_.pipeline.depth)) return false;
+  for (const auto& port : graph_.stages[graph_.source].output_edges)
+    for (int e : port) {
+      const Edge& def = graph_.edges[e];
+      const EdgeQueue& q = queues_[e];
+      if (def.policy == QueuePolicy::Block && q.items.size() + q.reserved >= static_cast<size_t>(def.capacity))
+        return false;
+    }
+  return true;
+}
+
+void Scheduler::source_loop() {
+  const int s = graph_.source;
+  const StageNode& node = graph_.stages[s];
+  const bool realtime = graph_.pipeline.mode == RunMode::Realtime;
+  for (uint64_t produced = 0; options_.max_frames == 0 || produced < options_.max_frames; ++produced) {
+    if (!realtime) {
+      // Offline: hold the source until the frame it makes can be admitted.
+      std::unique_lock lock(mutex_);
+      slot_cv_.wait(lock, [this] { return stop_.requested() || source_has_room(); });
+    }
+    if (stop_.requested()) return;
+
+    const uint64_t seq = next_seq_++;  // only this thread writes it
+    FrameContext ctx(node.type->contract, seq, Clock::now(), {}, &stop_);
+    const auto begin = Clock::now();
+    Status status = guarded([&] { return stages_[s]->process(ctx); });
+    const auto end = Clock::now();
+    if (status.is_ok() && ctx.at_end_of_stream()) return;
+
+    std::vector<std::string> failures;
+    {
+      std::lock_guard lock(mutex_);
+      StageStats& st = stats_.stages[s];
+      ++st.frames;
+      st.busy_ns += nanos(end - begin);
+      st.latency.record(nanos(end - begin));
+      if (trace_) trace_->slice(s, seq, TraceRecorder::kSourceTrack, begin, end);
+      ++stats_.frames_admitted;
+      if (!status.is_ok()) {
+        ++st.failed;
+        ++stats_.frames_failed;
+        failures.push_back("stage '" + node.name + "' failed on frame " + std::to_string(seq) + ": " +
+                           status.message());
+        if (graph_.pipeline.on_error == ErrorPolicy::Stop && first_error_.empty()) {
+          first_error_ = failures.back();
+          stop_.request();
+        }
+      } else if (!source_has_room()) {
+        // Only reachable in real time: offline waited for room above.
+        ++stats_.dropped_by_reason["admission"];
+      } else {
+        auto frame = std::make_unique<FrameRecord>();
+        frame->seq = seq;
+        frame->capture = ctx.capture_time();
+        frame->visit.assign(graph_.stages.size(), Visit::Pending);
+        frame->unpassed = static_cast<int>(graph_.stages.size());
+        admit(std::move(frame), ctx.outputs());
+      }
+    }
+    if (options_.on_failure)
+      for (const auto& f : failures) options_.on_failure(f);
+    if (!status.is_ok() && stop_.requested()) return;
+  }
+}
+
+void Scheduler::admit(std::unique_ptr<FrameRecord> frame, std::vector<Packet>& outputs) {
+  FrameRecord& f = *frame;
+  alive_.push_back(std::move(frame));  // seq grows, so the list stays sorted
+  stats_.in_flight_max = std::max<uint64_t>(stats_.in_flight_max, alive_.size());
+  const StageNode& node = graph_.stages[graph_.source];
+  for (size_t p = 0; p < node.output_edges.size(); ++p)
+    for (int e : node.output_edges[p])
+      if (f.fate == Fate::Alive) push(e, f.seq, outputs[p]);
+  pass(f, graph_.source);
+  wake_workers(schedule());
+  retire_finished();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Workers
+// ---------------------------------------------------------------------------------------------
+
+void Scheduler::wake_workers(int tasks) {
+  for (int i = 0; i < std::min(tasks, idle_workers_); ++i) work_cv_.notify_one();
+}
+
+void Scheduler::worker_loop(int worker) {
+  std::vector<std::string> failures;
+  std::unique_lock lock(mutex_);
+  for (;;) {
+    while (ready_.empty() && !(source_done_ && alive_.empty())) {
+      ++idle_workers_;
+      work_cv_.wait(lock);
+      --idle_workers_;
+    }
+    if (ready_.empty()) break;
+
+    // The earliest frame first, and within it the deepest stage: finishing frames frees slots.
+    auto best = std::min_element(ready_.begin(), ready_.end(), [](const Task& a, const Task& b) {
+      return a.frame->seq != b.frame->seq ? a.frame->seq < b.frame->seq : a.stage > b.stage;
+    });
+    Task task = std::move(*best);
+    *best = std::move(ready_.back());
+    ready_.pop_back();
+
+    lock.unlock();
+    const StageNode& node = graph_.stages[task.stage];
+    FrameContext ctx(node.type->contract, task.frame->seq, task.frame->capture, std::move(task.inputs),
+                     &stop_);
+    const auto begin = Clock::now();
+    Status status = guarded([&] { return stages_[task.stage]->process(ctx); });
+    const auto end = Clock::now();
+    lock.lock();
+
+    finish(task, status, ctx.outputs(), begin, end, worker, failures);
+    if (!failures.empty() && options_.on_failure) {
+      lock.unlock();  // the callback may print or take locks of its own
+      for (const auto& f : failures) options_.on_failure(f);
+      lock.lock();
+    }
+    failures.clear();
+  }
+  work_cv_.notify_all();  // the others see the end too
+}
+
+void Scheduler::finish(Task& task, const Status& status, std::vector<Packet>& outputs,
+                       Clock::time_point begin, Clock::time_point end, int track,
+                       std::vector<std::string>& failures) {
+  const int s = task.stage;
+  FrameRecord& f = *task.frame;
+  const StageNode& node = graph_.stages[s];
+  for (const auto& port : node.output_edges)
+    for (int e : port) --queues_[e].reserved;
+  serial_busy_[s] = false;
+
+  StageStats& st = stats_.stages[s];
+  ++st.frames;
+  st.busy_ns += nanos(end - begin);
+  st.latency.record(nanos(end - begin));
+  if (trace_) trace_->slice(s, f.seq, track, begin, end);
+
+  if (!status.is_ok()) {
+    ++st.failed;
+    std::string message = "stage '" + node.name + "' failed on frame " + std::to_string(f.seq) + ": " +
+                          status.message();
+    kill(f.seq, Fate::Failed, message);
+    failures.push_back(message);
+    if (graph_.pipeline.on_error == ErrorPolicy::Stop && first_error_.empty()) {
+      first_error_ = message;
+      stop_.request();
+      slot_cv_.notify_all();
+    }
+  } else {
+    for (size_t p = 0; p < node.output_edges.size(); ++p)
+      for (int e : node.output_edges[p])
+        if (f.fate == Fate::Alive) push(e, f.seq, outputs[p]);
+  }
+  pass(f, s);
+  wake_workers(schedule() - 1);  // this worker takes one of them itself
+  retire_finished();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Scheduling
+// ---------------------------------------------------------------------------------------------
+
+int Scheduler::schedule() {
+  const int before = static_cast<int>(ready_.size());
+  for (bool progress = true; progress;) {
+    progress = false;
+    for (size_t fi = 0; fi < alive_.size(); ++fi) {
+      FrameRecord& f = *alive_[fi];
+      if (f.unpassed == 0) continue;
+      for (size_t s = 0; s < graph_.stages.size(); ++s)
+        if (f.visit[s] == Visit::Pending && try_start(static_cast<int>(s), fi)) progress = true;
+    }
+  }
+  return static_cast<int>(ready_.size()) - before;
+}
+
+bool Scheduler::try_start(int s, size_t fi) {
+  FrameRecord& f = *alive_[fi];
+  const StageNode& node = graph_.stages[s];
+  if (f.fate != Fate::Alive) {
+    pass(f, s);  // a dead frame passes every stage without a call
+    return true;
+  }
+
+  // Serial stages take frames strictly in order; count the earlier frames still pending here
+  // for the block-policy room check below.
+  if (node.concurrency == Concurrency::Serial && serial_busy_[s]) return false;
+  size_t pending_before = 0;
+  for (size_t k = 0; k < fi; ++k) {
+    Visit v = alive_[k]->visit[s];
+    if (node.concurrency == Concurrency::Serial && v != Visit::Passed) return false;
+    pending_before += v == Visit::Pending;
+  }
+
+  // Every connected input has this frame's item; a window also needs its producer to have
+  // passed every earlier frame, so that the window is final.
+  for (int e : node.input_edge) {
+    if (e < 0) continue;
+    const auto& items = queues_[e].items;
+    if (!std::any_of(items.begin(), items.end(), [&](const Item& i) { return i.seq == f.seq; })) return false;
+    if (graph_.edges[e].window > 1) {
+      const int producer = graph_.edges[e].from_stage;
+      for (size_t k = 0; k < fi; ++k)
+        if (alive_[k]->visit[producer] != Visit::Passed) return false;
+    }
+  }
+
+  // Room on every block queue for this frame and for each earlier frame still pending here.
+  for (const auto& port : node.output_edges)
+    for (int e : port) {
+      const Edge& def = graph_.edges[e];
+      const EdgeQueue& q = queues_[e];
+      if (def.policy == QueuePolicy::Block &&
+          q.items.size() + q.reserved + pending_before >= static_cast<size_t>(def.capacity))
+        return false;
+    }
+
+  // Take the inputs.
+  std::vector<std::vector<Packet>> inputs(node.input_edge.size());
+  bool skip = false;
+  for (size_t p = 0; p < node.input_edge.size(); ++p) {
+    const int e = node.input_edge[p];
+    if (e < 0) continue;
+    EdgeQueue& q = queues_[e];
+    auto it = std::find_if(q.items.begin(), q.items.end(), [&](const Item& i) { return i.seq == f.seq; });
+    Packet current = std::move(it->packet);
+    q.items.erase(it);
+    const int window = graph_.edges[e].window;
+    if (window > 1) {
+      auto end = std::lower_bound(q.history.begin(), q.history.end(), f.seq,
+                                  [](const Item& i, uint64_t seq) { return i.seq < seq; });
+      auto first = end - std::min<ptrdiff_t>(window - 1, end - q.history.begin());
+      for (auto h = first; h != end; ++h) inputs[p].push_back(h->packet);
+    }
+    if (current.empty() && !node.type->contract.inputs[p].optional) skip = true;
+    inputs[p].push_back(std::move(current));
+  }
+
+  if (skip) {
+    ++stats_.stages[s].skipped;
+    for (int e : node.input_edge)
+      if (e >= 0 && graph_.edges[e].window > 1) prune_history(e);
+    for (const auto& port : node.output_edges)
+      for (int e : port)
+        if (f.fate == Fate::Alive) push(e, f.seq, Packet());
+    pass(f, s);
+    return true;
+  }
+
+  f.visit[s] = Visit::Running;
+  for (int e : node.input_edge)
+    if (e >= 0 && graph_.edges[e].window > 1) prune_history(e);
+  for (const auto& port : node.output_edges)
+    for (int e : port) ++queues_[e].reserved;
+  if (node.concurrency == Concurrency::Serial) serial_busy_[s] = true;
+  ready_.push_back(Task{s, &f, std::move(inputs)});
+  return true;
+}
+
+void Scheduler::push(int e, uint64_t seq, const Packet& packet) {
+  const Edge& def = graph_.edges[e];
+  EdgeQueue& q = queues_[e];
+  ++q.stats.packets;
+  if (def.policy != QueuePolicy::Block && q.items.size() >= static_cast<size_t>(def.capacity)) {
+    ++q.stats.drops;
+    uint64_t victim = seq;
+    if (def.policy == QueuePolicy::DropOldest) victim = std::min(seq, q.items.front().seq);
+    kill(victim, Fate::Dropped, "queue full: " + def.name);
+    if (victim == seq) return;
+  }
+  insert_sorted(q.items, Item{seq, packet});
+  q.stats.queue_max = std::max<uint64_t>(q.stats.queue_max, q.items.size());
+  if (def.window > 1 && !packet.empty()) {
+    insert_sorted(q.history, Item{seq, packet});
+    prune_history(e);
+  }
+}
+
+void Scheduler::prune_history(int e) {
+  // Keep the packets any frame not yet started at the consumer may still need: all from the
+  // earliest such frame on, and the window - 1 packets before it.
+  const Edge& def = graph_.edges[e];
+  auto& h = queues_[e].history;
+  uint64_t earliest = UINT64_MAX;
+  for (const auto& f : alive_)
+    if (f->visit[def.to_stage] == Visit::Pending) {
+      earliest = f->seq;
+      break;
+    }
+  auto keep_from = std::lower_bound(h.begin(), h.end(), earliest,
+                                    [](const Item& i, uint64_t seq) { return i.seq < seq; });
+  const ptrdiff_t before = keep_from - h.begin();
+  if (before > def.window - 1) h.erase(h.begin(), h.begin() + (before - (def.window - 1)));
+}
+
+void Scheduler::kill(uint64_t seq, Fate fate, const std::string& reason) {
+  FrameRecord* f = find_frame(seq);
+  if (!f || f->fate != Fate::Alive) return;
+  f->fate = fate;
+  f->reason = reason;
+  // Nothing of a dead frame stays queued: its slots go to the frames that can still complete.
+  for (auto& q : queues_) {
+    const auto is_dead = [seq](const Item& i) { return i.seq == seq; };
+    q.items.erase(std::remove_if(q.items.begin(), q.items.end(), is_dead), q.items.end());
+    q.history.erase(std::remove_if(q.history.begin(), q.history.end(), is_dead), q.history.end());
+  }
+}
+
+void Scheduler::pass(FrameRecord& f, int s) {
+  f.visit[s] = Visit::Passed;
+  --f.unpassed;
+}
+
+Scheduler::FrameRecord* Scheduler::find_frame(uint64_t seq) {
+  for (auto& f : alive_)
+    if (f->seq == seq) return f.get();
+  return nullptr;
+}
+
+void Scheduler::retire_finished() {
+  const auto now = Clock::now();
+  size_t kept = 0;
+  bool retired = false;
+  for (size_t i = 0; i < alive_.size(); ++i) {
+    FrameRecord& f = *alive_[i];
+    if (f.unpassed > 0) {
+      alive_[kept++] = std::move(alive_[i]);
+      continue;
+    }
+    retired = true;
+    switch (f.fate) {
+      case Fate::Alive:
+        ++stats_.frames_completed;
+        stats_.frame_latency.record(nanos(now - f.capture));
+        break;
+      case Fate::Dropped: ++stats_.dropped_by_reason[f.reason]; break;
+      case Fate::Failed: ++stats_.frames_failed; break;
+    }
+  }
+  alive_.resize(kept);
+  if (!retired) return;
+  slot_cv_.notify_one();
+  if (source_done_ && alive_.empty()) work_cv_.notify_all();
+}
+
+}  // namespace graspflow

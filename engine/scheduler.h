@@ -1,0 +1,147 @@
+// Scheduler: runs a Graph, at most `depth` frames at once, on a fixed pool of worker threads.
+//
+// How one frame moves through the engine (docs/architecture.md draws it):
+//
+//   source thread                       engine state (one mutex)                 workers
+//   ─────────────                       ────────────────────────                 ───────
+//   wait for a slot (offline) ───────►  admit frame f: push the source's    ◄─── finish (s, f):
+//   or drop at admission (realtime)     outputs onto its edges' queues            push outputs,
+//                                        │                                        mark s passed
+//                                        ▼
+//                                       schedule(): for each frame in order,
+//                                       for each stage still pending on it:
+//                                         dead frame          → pass it
+//                                         inputs not all here → wait
+//                                         serial, earlier frame not passed → wait
+//                                         a block queue out would overflow → wait
+//                                         a required input carries nothing → skip
+//                                         otherwise           → task ─────────►  process(s, f)
+//                                       a frame that every stage passed retires: completed,
+//                                       dropped or failed, and its slot frees the source.
+//
+// Invariants the tests check: at most `depth` frames are alive; a serial stage sees frames in
+// increasing order; every edge holds at most its capacity; admitted == completed + dropped +
+// failed at the end of every run.
+//
+// Why the block policy cannot deadlock: a stage starts frame g only if each of its block
+// queues has room for g *and* for every earlier frame still pending at that stage. The
+// earliest frame alive therefore always finds room everywhere, so it always completes.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "engine/graph.h"
+#include "engine/metrics.h"
+#include "engine/stop_signal.h"
+#include "engine/trace.h"
+
+namespace graspflow {
+
+struct RunOptions {
+  uint64_t max_frames = 0;  ///< stop the source after this many frames; 0: when it ends
+  bool trace = false;       ///< keep a slice per stage per frame for TraceRecorder::write
+  /// Called for every frame a stage fails on, with "stage 'S' failed on frame N: MESSAGE";
+  /// never with the engine's lock held. Default: nothing (the count is in the stats).
+  std::function<void(const std::string&)> on_failure;
+};
+
+/// A snapshot for a live progress display.
+struct Progress {
+  uint64_t admitted = 0;
+  uint64_t completed = 0;
+  uint64_t dropped = 0;
+  uint64_t failed = 0;
+  uint64_t in_flight = 0;
+  double elapsed_seconds = 0;
+};
+
+struct RunResult {
+  Status status = Status::ok();  ///< an error when a stage failed to open or close, or failed
+                                 ///< a frame under on_error: stop
+  RunStats stats;
+  std::unique_ptr<TraceRecorder> trace;
+};
+
+class Scheduler {
+ public:
+  Scheduler(const Graph& graph, RunOptions options);
+  ~Scheduler();
+  Scheduler(const Scheduler&) = delete;
+  Scheduler& operator=(const Scheduler&) = delete;
+
+  /// Opens the stages, runs the source on the calling thread until it ends, max_frames is
+  /// reached or a stop is requested, drains every frame in flight, closes the stages.
+  RunResult run();
+
+  /// Ends the run after the frames in flight: thread-safe, callable from a signal watcher.
+  void request_stop();
+
+  Progress progress() const;
+
+ private:
+  enum class Visit : uint8_t { Pending, Running, Passed };
+  enum class Fate : uint8_t { Alive, Dropped, Failed };
+  struct FrameRecord;
+  struct Item {
+    uint64_t seq;
+    Packet packet;  // empty: the frame carried nothing on this edge
+  };
+  struct EdgeQueue {
+    std::vector<Item> items;    // sorted by seq; at most the edge's capacity
+    int reserved = 0;           // running tasks that will push onto this edge
+    std::vector<Item> history;  // windowed edges: recent non-empty packets, sorted by seq
+    EdgeStats stats;
+  };
+  struct Task {
+    int stage;
+    FrameRecord* frame;
+    std::vector<std::vector<Packet>> inputs;
+  };
+
+  Status open_stages();
+  Status close_stages();
+  void source_loop();
+  void worker_loop(int worker);
+  bool source_has_room() const;
+  void admit(std::unique_ptr<FrameRecord> frame, std::vector<Packet>& outputs);
+  void finish(Task& task, const Status& status, std::vector<Packet>& outputs, Clock::time_point begin,
+              Clock::time_point end, int track, std::vector<std::string>& failures);
+  int schedule();
+  bool try_start(int stage, size_t frame_index);
+  void push(int edge, uint64_t seq, const Packet& packet);
+  void kill(uint64_t seq, Fate fate, const std::string& reason);
+  void pass(FrameRecord& frame, int stage);
+  void retire_finished();
+  void prune_history(int edge);
+  FrameRecord* find_frame(uint64_t seq);
+  void wake_workers(int tasks);
+
+  const Graph& graph_;
+  RunOptions options_;
+  std::vector<std::unique_ptr<Stage>> stages_;
+  StopSignal stop_;
+
+  mutable std::mutex mutex_;
+  std::condition_variable work_cv_;  // workers: a task is ready, or the run is over
+  std::condition_variable slot_cv_;  // the source: a frame retired
+  std::vector<std::unique_ptr<FrameRecord>> alive_;  // sorted by seq
+  std::vector<EdgeQueue> queues_;
+  std::vector<Task> ready_;
+  std::vector<bool> serial_busy_;
+  int idle_workers_ = 0;
+  bool source_done_ = false;
+  uint64_t next_seq_ = 0;
+  std::string first_error_;
+  RunStats stats_;
+  std::unique_ptr<TraceRecorder> trace_;
+  Clock::time_point started_{};
+};
+
+}  // namespace graspflow

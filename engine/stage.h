@@ -1,0 +1,127 @@
+// Stage: the unit of work in a graph.
+//
+// Lifecycle, in this order, each call on one thread at a time:
+//   open(params)   once, before the first frame, with every parameter checked against the
+//                  contract; refuse with an error (a file that cannot be read, say).
+//   process(frame) once per frame. A parallel stage may be called for several frames at once
+//                  from different workers and must not keep state between frames. A serial
+//                  stage is called for one frame at a time, in increasing sequence number, and
+//                  may keep state. Return an error to fail this frame; the graph's error policy
+//                  then drops the frame or stops the run. An exception is caught and treated
+//                  the same way.
+//   close()        once, after the last frame has drained.
+//
+// A stage knows nothing of threads, queues or other stages: it reads its inputs from the
+// FrameContext and writes its outputs there. An output left unwritten carries nothing for the
+// frame; stages that require it are then skipped for that frame, which still completes.
+//
+// A source is a stage without inputs. It runs on the thread that runs the graph, one frame per
+// process() call, and says end_of_stream() when it has no more.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "engine/contract.h"
+#include "engine/diagnostics.h"
+#include "engine/packet.h"
+#include "engine/params.h"
+#include "engine/stop_signal.h"
+
+namespace graspflow {
+
+class FrameContext {
+ public:
+  FrameContext(const Contract& contract, uint64_t seq, Clock::time_point capture_time,
+               std::vector<std::vector<Packet>> inputs, StopSignal* stop)
+      : contract_(contract),
+        seq_(seq),
+        capture_time_(capture_time),
+        inputs_(std::move(inputs)),
+        outputs_(contract.outputs.size()),
+        stop_(stop) {}
+
+  uint64_t seq() const { return seq_; }
+  Clock::time_point capture_time() const { return capture_time_; }
+
+  /// A required input's payload for this frame (for a window, the newest entry).
+  template <class T>
+  const T& in(std::string_view port) const {
+    return newest(port).template get<T>();
+  }
+  /// An optional input's payload, or nullptr when it carries nothing or is unconnected.
+  template <class T>
+  const T* in_optional(std::string_view port) const {
+    const auto& w = inputs_[input_slot(port)];
+    return w.empty() || w.back().empty() ? nullptr : &w.back().template get<T>();
+  }
+  /// A windowed input: the packets of up to `window` most recent frames of the stream, oldest
+  /// first, the current frame's last. Fewer at the start of a stream or after dropped frames.
+  const std::vector<Packet>& window(std::string_view port) const {
+    return inputs_[input_slot(port)];
+  }
+  /// The packet itself, for stages that pass payloads on without knowing their type.
+  const Packet& packet(std::string_view port) const { return newest(port); }
+
+  template <class T>
+  void out(std::string_view port, T value) {
+    int i = output_slot(port);
+    if (contract_.outputs[i].type.index != typeid(T))
+      throw std::logic_error("output '" + std::string(port) + "' is declared as " +
+                             contract_.outputs[i].type.name);
+    outputs_[i] = Packet::make<T>(std::move(value), seq_, capture_time_);
+  }
+
+  // --- for sources ---------------------------------------------------------------------
+  void end_of_stream() { end_of_stream_ = true; }
+  bool at_end_of_stream() const { return end_of_stream_; }
+  void set_capture_time(Clock::time_point t) { capture_time_ = t; }
+  bool stop_requested() const { return stop_ && stop_->requested(); }
+  /// Sleeps until `deadline` (a source pacing itself); false when the run is stopping.
+  bool sleep_until(Clock::time_point deadline) { return stop_ ? stop_->sleep_until(deadline) : true; }
+
+  /// The outputs written, one slot per declared output; read by the engine after process().
+  std::vector<Packet>& outputs() { return outputs_; }
+
+ private:
+  int input_slot(std::string_view port) const {
+    for (size_t i = 0; i < contract_.inputs.size(); ++i)
+      if (contract_.inputs[i].name == port) return static_cast<int>(i);
+    throw std::logic_error("no input '" + std::string(port) + "' in " + contract_.type);
+  }
+  int output_slot(std::string_view port) const {
+    for (size_t i = 0; i < contract_.outputs.size(); ++i)
+      if (contract_.outputs[i].name == port) return static_cast<int>(i);
+    throw std::logic_error("no output '" + std::string(port) + "' in " + contract_.type);
+  }
+  const Packet& newest(std::string_view port) const {
+    const auto& w = inputs_[input_slot(port)];
+    if (w.empty() || w.back().empty())
+      throw std::logic_error("input '" + std::string(port) + "' carries nothing for this frame");
+    return w.back();
+  }
+
+  const Contract& contract_;
+  uint64_t seq_;
+  Clock::time_point capture_time_;
+  std::vector<std::vector<Packet>> inputs_;
+  std::vector<Packet> outputs_;
+  StopSignal* stop_;
+  bool end_of_stream_ = false;
+};
+
+class Stage {
+ public:
+  Stage() = default;
+  virtual ~Stage() = default;
+  Stage(const Stage&) = delete;
+  Stage& operator=(const Stage&) = delete;
+
+  virtual Status open(const Params& /*params*/) { return Status::ok(); }
+  virtual Status process(FrameContext& frame) = 0;
+  virtual Status close() { return Status::ok(); }
+};
+
+}  // namespace graspflow

@@ -1,0 +1,36 @@
+#include "stages/debug/check_order.h"
+
+#include "engine/registry.h"
+
+namespace graspflow::debug {
+
+Contract CheckOrderSink::contract() {
+  Contract c("debug.check_order", "A sink that fails a frame that arrives out of order");
+  c.input_any("in", "any packet");
+  c.param_bool("consecutive", false, "", "also fail when a sequence number is skipped");
+  c.serial();
+  return c;
+}
+
+Status CheckOrderSink::open(const Params& params) {
+  consecutive_ = params.get_bool("consecutive");
+  return Status::ok();
+}
+
+Status CheckOrderSink::process(FrameContext& frame) {
+  const uint64_t seq = frame.seq();
+  if (frame.packet("in").seq() != seq)
+    return Status::error("packet of frame " + std::to_string(frame.packet("in").seq()) +
+                         " delivered with frame " + std::to_string(seq));
+  if (last_ && seq <= *last_)
+    return Status::error("frame " + std::to_string(seq) + " arrived after frame " + std::to_string(*last_));
+  if (consecutive_ && last_ && seq != *last_ + 1)
+    return Status::error("frame " + std::to_string(seq) + " follows frame " + std::to_string(*last_) +
+                         ": frames in between are missing");
+  last_ = seq;
+  return Status::ok();
+}
+
+}  // namespace graspflow::debug
+
+GRASPFLOW_REGISTER_STAGE(graspflow::debug::CheckOrderSink)

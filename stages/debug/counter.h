@@ -1,0 +1,30 @@
+// debug.counter: a source of numbered ticks, as fast as possible or at a set rate.
+//
+// Parameters:
+//   frames  int, frames to produce before the end of the stream; 0 for no end (default 100)
+//   rate    double, frames/s; 0 produces as fast as the pipeline admits (default 0)
+//   start   int, the value of the first tick (default 0)
+//
+//   stages:
+//     source: { type: debug.counter, params: { frames: 1000, rate: 30 } }
+#pragma once
+
+#include "engine/stage.h"
+
+namespace graspflow::debug {
+
+class CounterSource : public Stage {
+ public:
+  static Contract contract();
+  Status open(const Params& params) override;
+  Status process(FrameContext& frame) override;
+
+ private:
+  int64_t frames_ = 0;
+  double rate_ = 0;
+  int64_t start_ = 0;
+  int64_t produced_ = 0;
+  Clock::time_point first_{};
+};
+
+}  // namespace graspflow::debug
