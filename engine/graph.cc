@@ -279,6 +279,8 @@ std::optional<Graph> build_graph(const GraphFile& file, const StageRegistry& reg
       if (seen_at[prev] >= 0) {
         std::vector<int> cycle(path.begin() + seen_at[prev], path.end());
         std::reverse(cycle.begin(), cycle.end());
+        // Start the report at the stage written first in the file.
+        std::rotate(cycle.begin(), std::min_element(cycle.begin(), cycle.end()), cycle.end());
         std::string text;
         for (int c : cycle) text += nodes[c].name + " -> ";
         text += nodes[cycle.front()].name;

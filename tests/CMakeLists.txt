@@ -1,1 +1,24 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+# Stages that exist only for the tests: probes that record what the engine hands them.
+add_library(graspflow_test_stages OBJECT engine/test_stages.cc engine/run_graph.cc)
+target_link_libraries(graspflow_test_stages PUBLIC graspflow_engine GTest::gtest)
+
+add_executable(engine_tests
+  engine/params_test.cc
+  engine/graph_file_test.cc
+  engine/scheduler_test.cc
+  engine/metrics_test.cc
+)
+target_link_libraries(engine_tests PRIVATE graspflow_test_stages graspflow_stages graspflow_engine GTest::gtest_main)
+gtest_discover_tests(engine_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS engine TIMEOUT 120)
+
+# The graspflow command as a user runs it: a real process, real files, real signals.
+add_executable(cli_tests cli/cli_test.cc)
+target_link_libraries(cli_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(cli_tests PRIVATE
+  GRASPFLOW_BIN="$<TARGET_FILE:graspflow>"
+  GRASPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(cli_tests graspflow)
+gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli TIMEOUT 120)

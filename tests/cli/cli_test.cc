@@ -1,0 +1,226 @@
+// The graspflow command as a user runs it: a real process, real graph files, real signals.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Output {
+  int status = -1;
+  std::string text;  // stdout and stderr together
+};
+
+Output graspflow(const std::string& args) {
+  const std::string command = std::string(GRASPFLOW_BIN) + " " + args + " 2>&1";
+  Output out;
+  FILE* pipe = popen(command.c_str(), "r");
+  std::array<char, 4096> buf{};
+  size_t n = 0;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) out.text.append(buf.data(), n);
+  const int raw = pclose(pipe);
+  out.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return out;
+}
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("graspflow_cli_" + std::to_string(getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string write(const std::string& name, const std::string& text) {
+    const auto path = dir_ / name;
+    std::ofstream(path) << text;
+    return path.string();
+  }
+  static nlohmann::json read_json(const std::string& path) {
+    std::ifstream in(path);
+    return nlohmann::json::parse(in);
+  }
+  fs::path dir_;
+};
+
+const std::string kGraphs = std::string(GRASPFLOW_SOURCE_DIR) + "/graphs/";
+
+TEST_F(CliTest, RunWritesStatsJsonWithTheDocumentedKeysAndBalancedCounts) {
+  const std::string stats = (dir_ / "stats.json").string();
+  Output o = graspflow("run " + kGraphs + "busy_chain.yaml --frames 40 --set work1.ms=0.2 --stats-json " + stats);
+  ASSERT_EQ(o.status, 0) << o.text;
+  EXPECT_NE(o.text.find("graph busy_chain: 40 frames completed"), std::string::npos) << o.text;
+  auto j = read_json(stats);
+  EXPECT_EQ(j["frames_admitted"], 40);
+  EXPECT_EQ(j["frames_completed"], 40);
+  EXPECT_EQ(j["frames_dropped"], 0);
+  EXPECT_EQ(j["frames_failed"], 0);
+  EXPECT_LE(j["in_flight_max"].get<int>(), 4);
+  EXPECT_GT(j["wall_seconds"].get<double>(), 0);
+  EXPECT_EQ(j["stages"]["work3"]["frames"], 40);
+  EXPECT_NEAR(j["stages"]["work3"]["latency_ms"]["p50"].get<double>(), 1.0, 0.3);
+  EXPECT_NEAR(j["stages"]["work1"]["latency_ms"]["p50"].get<double>(), 0.2, 0.1);
+  EXPECT_EQ(j["edges"]["work8.out->check.in"]["drops"], 0);
+}
+
+TEST_F(CliTest, TraceIsChromeTraceJsonWithASlicePerStagePerFrameAndATrackPerWorker) {
+  const std::string trace = (dir_ / "trace.json").string();
+  Output o = graspflow("run " + kGraphs + "busy_chain.yaml --frames 10 --quiet --trace " + trace);
+  ASSERT_EQ(o.status, 0) << o.text;
+  auto j = read_json(trace);
+  int slices = 0, work_on_workers = 0;
+  std::set<int> tracks;
+  for (const auto& e : j["traceEvents"]) {
+    if (e["ph"] == "X") {
+      ++slices;
+      tracks.insert(e["tid"].get<int>());
+      if (e["name"] != "source" && e["tid"].get<int>() >= 1) ++work_on_workers;
+      EXPECT_TRUE(e["args"].contains("frame"));
+    }
+  }
+  EXPECT_EQ(slices, 10 * 10);  // 10 stages, 10 frames
+  EXPECT_EQ(work_on_workers, 9 * 10);
+  EXPECT_TRUE(tracks.count(0));  // the source's track
+  EXPECT_LE(tracks.size(), 3u);  // source + 2 workers
+}
+
+TEST_F(CliTest, CheckAcceptsEveryShippedGraph) {
+  for (const auto& entry : fs::directory_iterator(kGraphs)) {
+    if (entry.path().extension() != ".yaml") continue;
+    Output o = graspflow("check " + entry.path().string());
+    EXPECT_EQ(o.status, 0) << entry.path() << "\n" << o.text;
+  }
+}
+
+TEST_F(CliTest, CheckReportsEveryErrorWithFileLineAndColumnAndExits2) {
+  const std::string bad = write("bad.yaml", "stages:\n  src: { type: debug.counter, params: { frames: x } }\n"
+                                            "  w: { type: debug.busy }\n");
+  Output o = graspflow("check " + bad);
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.text.find(bad + ":2:"), std::string::npos) << o.text;
+  EXPECT_NE(o.text.find(bad + ":3:3: error: stage 'w': required input 'in' (tick) is not connected"),
+            std::string::npos)
+      << o.text;
+  EXPECT_NE(o.text.find("2 errors"), std::string::npos) << o.text;
+}
+
+TEST_F(CliTest, RunRefusesABadOverrideBeforeAnyFrame) {
+  Output o = graspflow("run " + kGraphs + "busy_chain.yaml --depth 100");
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.text.find("command line: --depth 100: error: pipeline: parameter 'depth' = 100 is out of range"),
+            std::string::npos)
+      << o.text;
+  EXPECT_EQ(o.text.find("frames completed"), std::string::npos);
+}
+
+TEST_F(CliTest, RunFailsWithExit1NamingStageAndFrame) {
+  const std::string g = write("fail.yaml", R"(
+pipeline: { on_error: stop }
+stages:
+  src:  { type: debug.counter, params: { frames: 50 } }
+  fail: { type: debug.fail_on, in: { in: src.out }, params: { frames: "4" } }
+)");
+  Output o = graspflow("run " + g);
+  EXPECT_EQ(o.status, 1);
+  EXPECT_NE(o.text.find("run failed: stage 'fail' failed on frame 4: failing on purpose"), std::string::npos)
+      << o.text;
+}
+
+TEST_F(CliTest, StagesListsEveryTypeWithPortsParamsAndConcurrency) {
+  Output o = graspflow("stages");
+  ASSERT_EQ(o.status, 0);
+  for (const char* type : {"debug.counter", "debug.busy", "debug.check_order", "debug.fail_on"})
+    EXPECT_NE(o.text.find(type), std::string::npos) << type;
+  Output busy = graspflow("stages debug.busy");
+  EXPECT_NE(busy.text.find("parallel; serial when serial is true"), std::string::npos) << busy.text;
+  EXPECT_NE(busy.text.find("jitter_ms"), std::string::npos);
+  EXPECT_NE(busy.text.find("[0, 60000]"), std::string::npos);
+  EXPECT_NE(busy.text.find("tick"), std::string::npos);
+  EXPECT_EQ(graspflow("stages no.such").status, 2);
+}
+
+TEST_F(CliTest, DotDrawsEveryStageAndEdge) {
+  Output o = graspflow("dot " + kGraphs + "busy_chain.yaml");
+  ASSERT_EQ(o.status, 0);
+  EXPECT_EQ(o.text.rfind("digraph \"busy_chain\" {", 0), 0u) << o.text;
+  EXPECT_NE(o.text.find("\"work8\" -> \"check\""), std::string::npos);
+  EXPECT_NE(o.text.find("\"check\" [label=\"check\\ndebug.check_order\", style=bold]"), std::string::npos) << o.text;
+}
+
+TEST_F(CliTest, SigintDrainsTheFramesInFlightAndExits0) {
+  const std::string g = write("endless.yaml", R"(
+pipeline: { depth: 4, workers: 2 }
+stages:
+  src:  { type: debug.counter, params: { frames: 0, rate: 200 } }
+  work: { type: debug.busy, in: { in: src.out }, params: { ms: 4, mode: sleep } }
+  check: { type: debug.check_order, in: { in: work.out }, params: { consecutive: true } }
+)");
+  const std::string stats = (dir_ / "stats.json").string();
+  pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl(GRASPFLOW_BIN, GRASPFLOW_BIN, "run", g.c_str(), "--quiet", "--stats-json", stats.c_str(), nullptr);
+    _exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));
+  kill(pid, SIGINT);
+  int raw = 0;
+  waitpid(pid, &raw, 0);
+  ASSERT_TRUE(WIFEXITED(raw));
+  EXPECT_EQ(WEXITSTATUS(raw), 0);
+  auto j = read_json(stats);
+  EXPECT_GT(j["frames_completed"].get<int>(), 20);
+  EXPECT_EQ(j["frames_completed"], j["frames_admitted"]);
+  EXPECT_EQ(j["frames_failed"], 0);
+  EXPECT_EQ(j["frames_dropped"], 0);
+}
+
+TEST_F(CliTest, SecondSigintStopsAtOnce) {
+  const std::string g = write("slow.yaml", R"(
+pipeline: { depth: 2, workers: 1 }
+stages:
+  src:  { type: debug.counter, params: { frames: 0 } }
+  work: { type: debug.busy, in: { in: src.out }, params: { ms: 5000, mode: sleep } }
+)");
+  pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl(GRASPFLOW_BIN, GRASPFLOW_BIN, "run", g.c_str(), "--quiet", nullptr);
+    _exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  kill(pid, SIGINT);  // would drain two 5 s frames
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const auto sent = std::chrono::steady_clock::now();
+  kill(pid, SIGINT);
+  int raw = 0;
+  waitpid(pid, &raw, 0);
+  const auto waited = std::chrono::steady_clock::now() - sent;
+  ASSERT_TRUE(WIFEXITED(raw));
+  EXPECT_EQ(WEXITSTATUS(raw), 130);
+  EXPECT_LT(waited, std::chrono::seconds(3));
+}
+
+TEST_F(CliTest, HelpListsEverySubcommandAndFlag) {
+  Output o = graspflow("--help");
+  EXPECT_EQ(o.status, 0);
+  for (const char* word : {"run", "check", "stages", "dot"}) EXPECT_NE(o.text.find(word), std::string::npos);
+  Output r = graspflow("run --help");
+  for (const char* flag : {"--frames", "--depth", "--workers", "--set", "--stats-json", "--trace", "--mode"})
+    EXPECT_NE(r.text.find(flag), std::string::npos) << flag;
+}
+
+}  // namespace

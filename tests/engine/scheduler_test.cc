@@ -1,0 +1,356 @@
+// The scheduler's guarantees, each checked on a graph whose right answer is known.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <thread>
+
+#include "tests/engine/run_graph.h"
+#include "tests/engine/test_stages.h"
+
+namespace graspflow::testing {
+namespace {
+
+std::vector<uint64_t> seqs(const std::string& key) {
+  std::vector<uint64_t> out;
+  for (const auto& e : ProbeLog::get().entries(key)) out.push_back(e[0]);
+  return out;
+}
+
+std::vector<uint64_t> iota(uint64_t n) {
+  std::vector<uint64_t> v(n);
+  for (uint64_t i = 0; i < n; ++i) v[i] = i;
+  return v;
+}
+
+class SchedulerTest : public ::testing::Test {
+ protected:
+  void SetUp() override { ProbeLog::get().clear(); }
+};
+
+TEST_F(SchedulerTest, FramesInFlightNeverExceedTheDepth) {
+  for (int depth : {1, 2, 3, 5, 8}) {
+    ProbeLog::get().clear();
+    const std::string yaml = R"(
+pipeline: { depth: )" + std::to_string(depth) + R"(, workers: 3 }
+stages:
+  src:   { type: debug.counter, params: { frames: 60 } }
+  enter: { type: test.in_flight, in: { in: src.out }, params: { probe: enter } }
+  work:  { type: debug.busy, in: { in: enter.out }, params: { ms: 0.2, jitter_ms: 1, mode: sleep } }
+  leave: { type: test.in_flight, in: { in: work.out }, params: { probe: leave } }
+)";
+    RunResult r = run_text(yaml);
+    ASSERT_TRUE(r.status.is_ok()) << r.status.message();
+    EXPECT_EQ(r.stats.frames_completed, 60u);
+    EXPECT_LE(r.stats.in_flight_max, static_cast<uint64_t>(depth)) << "depth " << depth;
+    // Seen from the stages themselves, independent of the engine's own count.
+    EXPECT_LE(ProbeLog::get().max_inside("in_flight"), depth) << "depth " << depth;
+    // And the pipeline did fill: three workers keep min(depth, 3) frames busy.
+    EXPECT_GE(r.stats.in_flight_max, static_cast<uint64_t>(std::min(depth, 3))) << "depth " << depth;
+  }
+}
+
+TEST_F(SchedulerTest, SerialStageSeesFramesInOrderUnderRandomDelaysUpstream) {
+  RunResult r = run_text(R"(
+pipeline: { depth: 8, workers: 4 }
+stages:
+  src:    { type: debug.counter, params: { frames: 200 } }
+  jitter: { type: debug.busy, in: { in: src.out }, params: { ms: 0, jitter_ms: 2, mode: sleep } }
+  serial: { type: test.record, in: { in: jitter.out }, params: { serial: true, log: serial } }
+  check:  { type: debug.check_order, in: { in: jitter.out }, params: { consecutive: true } }
+)");
+  ASSERT_TRUE(r.status.is_ok()) << r.status.message();
+  EXPECT_EQ(r.stats.frames_completed, 200u);
+  EXPECT_EQ(seqs("serial"), iota(200));
+  EXPECT_EQ(ProbeLog::get().max_inside("serial"), 1);
+  // The parallel stage before it really did run frames at once and out of order.
+  EXPECT_GT(r.stats.in_flight_max, 1u);
+}
+
+TEST_F(SchedulerTest, ParallelStageRunsSeveralFramesAtOnce) {
+  RunResult r = run_text(R"(
+pipeline: { depth: 4, workers: 4 }
+stages:
+  src:  { type: debug.counter, params: { frames: 40 } }
+  rec:  { type: test.record, in: { in: src.out }, params: { ms: 5, log: par } }
+)");
+  ASSERT_TRUE(r.status.is_ok());
+  EXPECT_GE(ProbeLog::get().max_inside("par"), 3);
+  EXPECT_LE(ProbeLog::get().max_inside("par"), 4);
+}
+
+TEST_F(SchedulerTest, JoinReceivesThePacketsOfOneFrame) {
+  RunResult r = run_text(R"(
+pipeline: { depth: 6, workers: 3 }
+stages:
+  src:  { type: debug.counter, params: { frames: 150 } }
+  a:    { type: debug.busy, in: { in: src.out }, params: { ms: 0, jitter_ms: 1, mode: sleep } }
+  b:    { type: debug.busy, in: { in: src.out }, params: { ms: 0.5, jitter_ms: 0.5, mode: sleep } }
+  join: { type: test.join, in: { a: a.out, b: b.out } }
+)");
+  ASSERT_TRUE(r.status.is_ok()) << r.status.message();
+  EXPECT_EQ(r.stats.frames_completed, 150u);
+  EXPECT_EQ(r.stats.frames_failed, 0u);
+  auto seen = seqs("join");
+  std::sort(seen.begin(), seen.end());
+  EXPECT_EQ(seen, iota(150));
+}
+
+TEST_F(SchedulerTest, EmptyOutputSkipsStagesThatRequireItAndTheFrameCompletes) {
+  RunResult r = run_text(R"(
+stages:
+  src:  { type: debug.counter, params: { frames: 30 } }
+  gate: { type: test.gate, in: { in: src.out }, params: { every: 3 } }
+  after_gate: { type: debug.busy, in: { in: gate.out }, params: { ms: 0 } }
+  rec:  { type: test.record, in: { in: after_gate.out }, params: { serial: true, log: gated } }
+)");
+  ASSERT_TRUE(r.status.is_ok());
+  EXPECT_EQ(r.stats.frames_completed, 30u);
+  EXPECT_EQ(seqs("gated"), (std::vector<uint64_t>{0, 3, 6, 9, 12, 15, 18, 21, 24, 27}));
+  const int after = 2, rec = 3;
+  EXPECT_EQ(r.stats.stage_names[after], "after_gate");
+  EXPECT_EQ(r.stats.stages[after].frames, 10u);
+  EXPECT_EQ(r.stats.stages[after].skipped, 20u);
+  EXPECT_EQ(r.stats.stages[rec].skipped, 20u);
+}
+
+TEST_F(SchedulerTest, OptionalInputLetsTheStageRunWithoutIt) {
+  RunResult r = run_text(R"(
+stages:
+  src:  { type: debug.counter, params: { frames: 12 } }
+  gate: { type: test.gate, in: { in: src.out }, params: { every: 4 } }
+  join: { type: test.join, in: { a: src.out, b: src.out, c: gate.out } }
+)");
+  ASSERT_TRUE(r.status.is_ok()) << r.status.message();
+  auto entries = ProbeLog::get().entries("join");
+  ASSERT_EQ(entries.size(), 12u);
+  for (const auto& e : entries) EXPECT_EQ(e[1], e[0] % 4 == 0 ? 1u : 0u) << "frame " << e[0];
+}
+
+TEST_F(SchedulerTest, OptionalInputMayBeLeftUnconnected) {
+  RunResult r = run_text(R"(
+stages:
+  src:  { type: debug.counter, params: { frames: 5 } }
+  join: { type: test.join, in: { a: src.out, b: src.out } }
+)");
+  ASSERT_TRUE(r.status.is_ok());
+  EXPECT_EQ(ProbeLog::get().entries("join").size(), 5u);
+}
+
+TEST_F(SchedulerTest, WindowHoldsThePreviousPacketsAndTheStageStaysParallel) {
+  RunResult r = run_text(R"(
+pipeline: { depth: 6, workers: 3 }
+stages:
+  src:  { type: debug.counter, params: { frames: 80 } }
+  work: { type: debug.busy, in: { in: src.out }, params: { ms: 0, jitter_ms: 1.5, mode: sleep } }
+  win:  { type: test.window, in: { in: { from: work.out, window: 3 } } }
+  slow: { type: test.record, in: { in: work.out }, params: { ms: 2, log: unused } }
+)");
+  ASSERT_TRUE(r.status.is_ok()) << r.status.message();
+  auto entries = ProbeLog::get().entries("window");
+  ASSERT_EQ(entries.size(), 80u);
+  for (const auto& e : entries) {
+    const uint64_t f = e[0];
+    std::vector<uint64_t> expected;
+    for (uint64_t k = f >= 2 ? f - 2 : 0; k <= f; ++k) expected.push_back(k);
+    EXPECT_EQ(std::vector<uint64_t>(e.begin() + 1, e.end()), expected) << "frame " << f;
+  }
+}
+
+TEST_F(SchedulerTest, WindowSkipsFramesThatCarriedNothing) {
+  RunResult r = run_text(R"(
+stages:
+  src:  { type: debug.counter, params: { frames: 12 } }
+  gate: { type: test.gate, in: { in: src.out }, params: { every: 2 } }
+  win:  { type: test.window, in: { in: { from: gate.out, window: 2 } } }
+)");
+  ASSERT_TRUE(r.status.is_ok());
+  auto entries = ProbeLog::get().entries("window");
+  ASSERT_EQ(entries.size(), 6u);  // odd frames carry nothing: the stage is skipped
+  for (const auto& e : entries) {
+    if (e[0] == 0) EXPECT_EQ(e, (std::vector<uint64_t>{0, 0}));
+    else EXPECT_EQ(e, (std::vector<uint64_t>{e[0], e[0] - 2, e[0]}));
+  }
+}
+
+// A fast source, a slow consumer behind a queue of one: the policy decides what is lost.
+std::string overflow_graph(const std::string& policy) {
+  return R"(
+pipeline: { depth: 8, workers: 2 }
+stages:
+  src:  { type: debug.counter, params: { frames: 40 } }
+  slow: { type: test.record, in: { in: { from: src.out, capacity: 1, policy: )" + policy +
+         R"( } }, params: { serial: true, ms: 2, log: slow } }
+)";
+}
+
+TEST_F(SchedulerTest, BlockPolicyHoldsTheProducerAndLosesNothing) {
+  RunResult r = run_text(overflow_graph("block"));
+  ASSERT_TRUE(r.status.is_ok());
+  EXPECT_EQ(r.stats.frames_completed, 40u);
+  EXPECT_EQ(r.stats.edges[0].drops, 0u);
+  EXPECT_EQ(r.stats.edges[0].queue_max, 1u);
+  EXPECT_EQ(seqs("slow"), iota(40));
+}
+
+TEST_F(SchedulerTest, DropNewestPolicyDropsTheIncomingFrameAndCountsIt) {
+  RunResult r = run_text(overflow_graph("drop_newest"));
+  ASSERT_TRUE(r.status.is_ok());
+  const uint64_t drops = r.stats.edges[0].drops;
+  EXPECT_GT(drops, 10u);
+  EXPECT_EQ(r.stats.dropped_by_reason.at("queue full: src.out->slow.in"), drops);
+  EXPECT_EQ(r.stats.frames_completed + drops, 40u);
+  EXPECT_TRUE(r.stats.balanced());
+  EXPECT_LE(r.stats.edges[0].queue_max, 1u);
+  auto seen = seqs("slow");
+  EXPECT_EQ(seen.size(), r.stats.frames_completed);
+  EXPECT_EQ(seen[0], 0u);
+  EXPECT_EQ(seen[1], 1u);  // the first queued frame survives; later arrivals were dropped
+}
+
+TEST_F(SchedulerTest, DropOldestPolicyDropsTheQueuedFrameAndKeepsTheNewest) {
+  RunResult r = run_text(overflow_graph("drop_oldest"));
+  ASSERT_TRUE(r.status.is_ok());
+  const uint64_t drops = r.stats.edges[0].drops;
+  EXPECT_GT(drops, 10u);
+  EXPECT_EQ(r.stats.dropped_by_reason.at("queue full: src.out->slow.in"), drops);
+  EXPECT_TRUE(r.stats.balanced());
+  auto seen = seqs("slow");
+  EXPECT_EQ(seen.back(), 39u);  // the freshest frame always gets through
+  EXPECT_TRUE(std::is_sorted(seen.begin(), seen.end()));
+}
+
+TEST_F(SchedulerTest, RealtimeModeDropsAtAdmissionWhenThePipelineIsFull) {
+  RunResult r = run_text(R"(
+pipeline: { depth: 2, workers: 2, mode: realtime }
+stages:
+  src:  { type: debug.counter, params: { frames: 100, rate: 2000 } }
+  slow: { type: test.record, in: { in: src.out }, params: { serial: true, ms: 2, log: slow } }
+)");
+  ASSERT_TRUE(r.status.is_ok());
+  EXPECT_EQ(r.stats.frames_admitted, 100u);
+  EXPECT_GT(r.stats.dropped_by_reason["admission"], 30u);
+  EXPECT_TRUE(r.stats.balanced());
+  EXPECT_LE(r.stats.in_flight_max, 2u);
+  EXPECT_EQ(seqs("slow").size(), r.stats.frames_completed);
+}
+
+TEST_F(SchedulerTest, DropFramePolicyCountsTheFailureAndGoesOn) {
+  std::vector<std::string> reported;
+  RunOptions options;
+  std::mutex m;
+  options.on_failure = [&](const std::string& s) {
+    std::lock_guard lock(m);
+    reported.push_back(s);
+  };
+  RunResult r = run_text(R"(
+pipeline: { on_error: drop_frame }
+stages:
+  src:  { type: debug.counter, params: { frames: 20 } }
+  fail: { type: debug.fail_on, in: { in: src.out }, params: { frames: "3,7" } }
+  rec:  { type: test.record, in: { in: fail.out }, params: { serial: true, log: rec } }
+)",
+                         options);
+  EXPECT_TRUE(r.status.is_ok()) << r.status.message();
+  EXPECT_EQ(r.stats.frames_failed, 2u);
+  EXPECT_EQ(r.stats.frames_completed, 18u);
+  EXPECT_TRUE(r.stats.balanced());
+  auto seen = seqs("rec");
+  EXPECT_EQ(std::count(seen.begin(), seen.end(), 3u), 0);
+  EXPECT_EQ(std::count(seen.begin(), seen.end(), 7u), 0);
+  ASSERT_EQ(reported.size(), 2u);
+  std::sort(reported.begin(), reported.end());
+  EXPECT_EQ(reported[0], "stage 'fail' failed on frame 3: failing on purpose");
+}
+
+TEST_F(SchedulerTest, StopPolicyDrainsAndFailsTheRunNamingStageAndFrame) {
+  RunResult r = run_text(R"(
+pipeline: { on_error: stop, depth: 4 }
+stages:
+  src:  { type: debug.counter, params: { frames: 1000 } }
+  fail: { type: debug.fail_on, in: { in: src.out }, params: { frames: "5" } }
+  rec:  { type: test.record, in: { in: fail.out }, params: { ms: 1, log: rec } }
+)");
+  ASSERT_FALSE(r.status.is_ok());
+  EXPECT_EQ(r.status.message(), "stage 'fail' failed on frame 5: failing on purpose");
+  EXPECT_EQ(r.stats.frames_failed, 1u);
+  EXPECT_LT(r.stats.frames_admitted, 20u);
+  EXPECT_TRUE(r.stats.balanced());
+  // Every other frame that was admitted completed: nothing accepted was lost.
+  EXPECT_EQ(r.stats.frames_completed, r.stats.frames_admitted - 1);
+}
+
+TEST_F(SchedulerTest, ExceptionInAStageIsReportedAsAFailure) {
+  RunResult r = run_text(R"(
+pipeline: { on_error: drop_frame }
+stages:
+  src:   { type: debug.counter, params: { frames: 10 } }
+  throw: { type: test.throw, in: { in: src.out }, params: { every: 5 } }
+)");
+  EXPECT_TRUE(r.status.is_ok());
+  EXPECT_EQ(r.stats.frames_failed, 2u);  // frames 0 and 5
+  EXPECT_EQ(r.stats.stages[1].failed, 2u);
+}
+
+TEST_F(SchedulerTest, StageThatFailsToOpenStopsTheRunBeforeAnyFrame) {
+  RunResult r = run_text(R"(
+stages:
+  src:  { type: debug.counter, params: { frames: 10 } }
+  fail: { type: debug.fail_on, in: { in: src.out }, params: { frames: "3,x" } }
+)");
+  ASSERT_FALSE(r.status.is_ok());
+  EXPECT_NE(r.status.message().find("stage 'fail' failed to open: parameter 'frames': 'x'"), std::string::npos)
+      << r.status.message();
+  EXPECT_EQ(r.stats.frames_admitted, 0u);
+}
+
+TEST_F(SchedulerTest, StopRequestDrainsEveryFrameInFlight) {
+  auto graph = graph_from_text(R"(
+pipeline: { depth: 4, workers: 2 }
+stages:
+  src:  { type: debug.counter, params: { frames: 0, rate: 500 } }
+  work: { type: debug.busy, in: { in: src.out }, params: { ms: 3, mode: sleep } }
+  rec:  { type: test.record, in: { in: work.out }, params: { serial: true, log: rec } }
+)");
+  ASSERT_TRUE(graph);
+  Scheduler scheduler(*graph, {});
+  std::thread stopper([&] {
+    while (scheduler.progress().completed < 20) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    scheduler.request_stop();
+  });
+  RunResult r = scheduler.run();
+  stopper.join();
+  ASSERT_TRUE(r.status.is_ok());
+  EXPECT_GE(r.stats.frames_completed, 20u);
+  EXPECT_EQ(r.stats.frames_completed, r.stats.frames_admitted);
+  EXPECT_EQ(r.stats.frames_dropped(), 0u);
+  EXPECT_EQ(seqs("rec"), iota(r.stats.frames_completed));
+}
+
+TEST_F(SchedulerTest, MaxFramesEndsTheSource) {
+  RunOptions options;
+  options.max_frames = 7;
+  RunResult r = run_text(R"(
+stages:
+  src: { type: debug.counter, params: { frames: 0 } }
+  rec: { type: test.record, in: { in: src.out } }
+)",
+                         options);
+  EXPECT_EQ(r.stats.frames_completed, 7u);
+}
+
+TEST_F(SchedulerTest, TraceHasOneSlicePerStagePerFrame) {
+  RunOptions options;
+  options.trace = true;
+  RunResult r = run_text(R"(
+stages:
+  src: { type: debug.counter, params: { frames: 9 } }
+  a:   { type: debug.busy, in: { in: src.out }, params: { ms: 0 } }
+  b:   { type: debug.busy, in: { in: a.out }, params: { ms: 0 } }
+)",
+                         options);
+  ASSERT_TRUE(r.trace);
+  EXPECT_EQ(r.trace->slices(), 27u);
+}
+
+}  // namespace
+}  // namespace graspflow::testing

@@ -1,0 +1,278 @@
+#include "tests/engine/test_stages.h"
+
+#include <algorithm>
+#include <stdexcept>
+#include <thread>
+
+#include "engine/registry.h"
+#include "stages/debug/tick.h"
+
+namespace graspflow::testing {
+
+using debug::Tick;
+
+ProbeLog& ProbeLog::get() {
+  static ProbeLog log;
+  return log;
+}
+
+void ProbeLog::clear() {
+  std::lock_guard lock(mutex_);
+  entries_.clear();
+  inside_.clear();
+  max_inside_.clear();
+}
+
+void ProbeLog::record(const std::string& key, std::vector<uint64_t> entry) {
+  std::lock_guard lock(mutex_);
+  entries_[key].push_back(std::move(entry));
+}
+
+std::vector<std::vector<uint64_t>> ProbeLog::entries(const std::string& key) {
+  std::lock_guard lock(mutex_);
+  return entries_[key];
+}
+
+int ProbeLog::enter(const std::string& key) {
+  std::lock_guard lock(mutex_);
+  int n = ++inside_[key];
+  max_inside_[key] = std::max(max_inside_[key], n);
+  return n;
+}
+
+void ProbeLog::leave(const std::string& key) {
+  std::lock_guard lock(mutex_);
+  --inside_[key];
+}
+
+int ProbeLog::max_inside(const std::string& key) {
+  std::lock_guard lock(mutex_);
+  return max_inside_[key];
+}
+
+namespace {
+
+struct Text {
+  std::string value;
+};
+
+}  // namespace
+}  // namespace graspflow::testing
+
+GRASPFLOW_PORT_TYPE(graspflow::testing::Text, "text")
+
+namespace graspflow::testing {
+namespace {
+
+/// test.gate: passes its tick on only when seq % every == 0; otherwise carries nothing.
+class Gate : public Stage {
+ public:
+  static Contract contract() {
+    Contract c("test.gate", "Passes a tick only on multiples of `every`");
+    c.input<Tick>("in", "tick");
+    c.output<Tick>("out", "the tick, or nothing");
+    c.param_int("every", 2, "frames", "pass every N-th frame").at_least(1);
+    return c;
+  }
+  Status open(const Params& p) override {
+    every_ = static_cast<uint64_t>(p.get_int("every"));
+    return Status::ok();
+  }
+  Status process(FrameContext& f) override {
+    if (f.seq() % every_ == 0) f.out("out", f.in<Tick>("in"));
+    return Status::ok();
+  }
+
+ private:
+  uint64_t every_ = 2;
+};
+
+/// test.join: two required inputs and one optional; fails if they belong to different frames.
+/// Records {seq, c present}.
+class Join : public Stage {
+ public:
+  static Contract contract() {
+    Contract c("test.join", "Checks that its inputs belong to one frame");
+    c.input<Tick>("a", "tick");
+    c.input<Tick>("b", "tick");
+    c.optional_input<Tick>("c", "tick, optional");
+    c.output<Tick>("out", "a's tick");
+    c.param_string("log", "join", "", "probe log key");
+    return c;
+  }
+  Status open(const Params& p) override {
+    log_ = p.get_string("log");
+    return Status::ok();
+  }
+  Status process(FrameContext& f) override {
+    const Tick& a = f.in<Tick>("a");
+    const Tick& b = f.in<Tick>("b");
+    const Tick* c = f.in_optional<Tick>("c");
+    if (a.value != b.value || f.packet("a").seq() != f.seq() || f.packet("b").seq() != f.seq())
+      return Status::error("joined packets of frames " + std::to_string(a.value) + " and " + std::to_string(b.value));
+    if (c && c->value != a.value) return Status::error("optional input from another frame");
+    ProbeLog::get().record(log_, {f.seq(), c ? 1u : 0u});
+    f.out("out", a);
+    return Status::ok();
+  }
+
+ private:
+  std::string log_;
+};
+
+/// test.window: records the sequence numbers in its window, oldest first (0 marks an empty
+/// current entry as UINT64_MAX).
+class WindowProbe : public Stage {
+ public:
+  static Contract contract() {
+    Contract c("test.window", "Records the sequence numbers of its window");
+    c.input<Tick>("in", "tick");
+    c.param_string("log", "window", "", "probe log key");
+    return c;
+  }
+  Status open(const Params& p) override {
+    log_ = p.get_string("log");
+    return Status::ok();
+  }
+  Status process(FrameContext& f) override {
+    std::vector<uint64_t> entry{f.seq()};
+    for (const Packet& p : f.window("in")) {
+      if (!p.empty() && p.get<Tick>().value != p.seq()) return Status::error("window packet mismatch");
+      entry.push_back(p.empty() ? UINT64_MAX : p.seq());
+    }
+    ProbeLog::get().record(log_, entry);
+    return Status::ok();
+  }
+
+ private:
+  std::string log_;
+};
+
+/// test.record: a sink that records each frame it sees and how many of its kind run at once;
+/// `serial` makes it serial, `ms` holds it (sleeping) per frame.
+class Record : public Stage {
+ public:
+  static Contract contract() {
+    Contract c("test.record", "Records the frames it sees");
+    c.input_any("in", "any packet");
+    c.param_string("log", "record", "", "probe log key");
+    c.param_double("ms", 0.0, "ms", "time held per frame").at_least(0);
+    c.param_bool("serial", false, "", "serial");
+    c.serial_when("serial");
+    return c;
+  }
+  Status open(const Params& p) override {
+    log_ = p.get_string("log");
+    ms_ = p.get_double("ms");
+    return Status::ok();
+  }
+  Status process(FrameContext& f) override {
+    ProbeLog::get().enter(log_);
+    if (ms_ > 0) std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(ms_));
+    ProbeLog::get().record(log_, {f.seq()});
+    ProbeLog::get().leave(log_);
+    return Status::ok();
+  }
+
+ private:
+  std::string log_;
+  double ms_ = 0;
+};
+
+/// test.throw: throws on every frame whose sequence number is a multiple of `every`.
+class Throw : public Stage {
+ public:
+  static Contract contract() {
+    Contract c("test.throw", "Throws from process()");
+    c.input<Tick>("in", "tick");
+    c.output<Tick>("out", "tick");
+    c.param_int("every", 1, "frames", "throw on multiples of this").at_least(1);
+    return c;
+  }
+  Status open(const Params& p) override {
+    every_ = static_cast<uint64_t>(p.get_int("every"));
+    return Status::ok();
+  }
+  Status process(FrameContext& f) override {
+    if (f.seq() % every_ == 0) throw std::runtime_error("thrown on purpose");
+    f.out("out", f.in<Tick>("in"));
+    return Status::ok();
+  }
+
+ private:
+  uint64_t every_ = 1;
+};
+
+/// test.text_source and test.text_sink: a second payload type, for type-mismatch checks.
+class TextSource : public Stage {
+ public:
+  static Contract contract() {
+    Contract c("test.text_source", "A source of text");
+    c.output<Text>("out", "text");
+    c.param_int("frames", 3, "frames", "frames").at_least(0);
+    return c;
+  }
+  Status open(const Params& p) override {
+    frames_ = p.get_int("frames");
+    return Status::ok();
+  }
+  Status process(FrameContext& f) override {
+    if (n_++ >= frames_) f.end_of_stream();
+    else f.out("out", Text{"hello"});
+    return Status::ok();
+  }
+
+ private:
+  int64_t frames_ = 0, n_ = 0;
+};
+
+class TextSink : public Stage {
+ public:
+  static Contract contract() {
+    Contract c("test.text_sink", "Takes text");
+    c.input<Text>("in", "text");
+    return c;
+  }
+  Status process(FrameContext&) override { return Status::ok(); }
+};
+
+/// test.in_flight: counts frames between its two halves, entered at `probe: enter` and left at
+/// `probe: leave`, to check the depth bound from outside the engine.
+class InFlightProbe : public Stage {
+ public:
+  static Contract contract() {
+    Contract c("test.in_flight", "Counts frames between an enter and a leave probe");
+    c.input<Tick>("in", "tick");
+    c.output<Tick>("out", "tick");
+    c.param_string("probe", "enter", "", "enter or leave").one_of({"enter", "leave"});
+    c.param_string("log", "in_flight", "", "probe log key");
+    return c;
+  }
+  Status open(const Params& p) override {
+    enter_ = p.get_string("probe") == "enter";
+    log_ = p.get_string("log");
+    return Status::ok();
+  }
+  Status process(FrameContext& f) override {
+    if (enter_) ProbeLog::get().enter(log_);
+    else ProbeLog::get().leave(log_);
+    f.out("out", f.in<Tick>("in"));
+    return Status::ok();
+  }
+
+ private:
+  bool enter_ = true;
+  std::string log_;
+};
+
+}  // namespace
+}  // namespace graspflow::testing
+
+GRASPFLOW_REGISTER_STAGE(graspflow::testing::Gate)
+GRASPFLOW_REGISTER_STAGE(graspflow::testing::Join)
+GRASPFLOW_REGISTER_STAGE(graspflow::testing::WindowProbe)
+GRASPFLOW_REGISTER_STAGE(graspflow::testing::Record)
+GRASPFLOW_REGISTER_STAGE(graspflow::testing::Throw)
+GRASPFLOW_REGISTER_STAGE(graspflow::testing::TextSource)
+GRASPFLOW_REGISTER_STAGE(graspflow::testing::TextSink)
+GRASPFLOW_REGISTER_STAGE(graspflow::testing::InFlightProbe)

@@ -1,0 +1,32 @@
+// Probe stages for the engine tests, registered as test.*: each records what the engine
+// handed it under the key given by its `log` parameter, so a test can assert on it.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <string>
+#include <vector>
+
+namespace graspflow::testing {
+
+/// What the probes saw, by log key. Thread-safe.
+class ProbeLog {
+ public:
+  static ProbeLog& get();
+  void clear();
+  void record(const std::string& key, std::vector<uint64_t> entry);
+  std::vector<std::vector<uint64_t>> entries(const std::string& key);
+  /// Concurrency gauges: enter() returns how many are inside now; max_inside() the high water.
+  int enter(const std::string& key);
+  void leave(const std::string& key);
+  int max_inside(const std::string& key);
+
+ private:
+  std::mutex mutex_;
+  std::map<std::string, std::vector<std::vector<uint64_t>>> entries_;
+  std::map<std::string, int> inside_;
+  std::map<std::string, int> max_inside_;
+};
+
+}  // namespace graspflow::testing
