@@ -47,10 +47,16 @@ std::string ParamSpec::range_str() const {
     for (size_t i = 0; i < choices.size(); ++i) out += (i ? "|" : "") + choices[i];
     return out;
   }
-  if (min && max) return "[" + format_bound(*min) + ", " + format_bound(*max) + "]";
-  if (min) return ">= " + format_bound(*min);
-  if (max) return "<= " + format_bound(*max);
-  return "";
+  // Appended piece by piece: `"literal" + std::string&&` trips a false -Wrestrict in GCC 12.
+  std::string out;
+  if (min && max) {
+    out.append("[").append(format_bound(*min)).append(", ").append(format_bound(*max)).append("]");
+  } else if (min) {
+    out.append(">= ").append(format_bound(*min));
+  } else if (max) {
+    out.append("<= ").append(format_bound(*max));
+  }
+  return out;
 }
 
 std::optional<ParamValue> parse_param(const ParamSpec& spec, std::string_view text,

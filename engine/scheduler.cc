@@ -12,6 +12,7 @@ namespace graspflow {
 struct Scheduler::FrameRecord {
   uint64_t seq = 0;
   Clock::time_point capture{};
+  Clock::time_point admitted{};
   std::vector<Visit> visit;  // per stage
   int unpassed = 0;          // stages that have not passed this frame yet
   Fate fate = Fate::Alive;
@@ -60,11 +61,7 @@ Scheduler::Scheduler(const Graph& graph, RunOptions options)
 
 Scheduler::~Scheduler() = default;
 
-void Scheduler::request_stop() {
-  stop_.request();
-  std::lock_guard lock(mutex_);
-  slot_cv_.notify_all();
-}
+void Scheduler::request_stop() { stop_.request(); }
 
 Progress Scheduler::progress() const {
   std::lock_guard lock(mutex_);
@@ -162,11 +159,6 @@ void Scheduler::source_loop() {
   const StageNode& node = graph_.stages[s];
   const bool realtime = graph_.pipeline.mode == RunMode::Realtime;
   for (uint64_t produced = 0; options_.max_frames == 0 || produced < options_.max_frames; ++produced) {
-    if (!realtime) {
-      // Offline: hold the source until the frame it makes can be admitted.
-      std::unique_lock lock(mutex_);
-      slot_cv_.wait(lock, [this] { return stop_.requested() || source_has_room(); });
-    }
     if (stop_.requested()) return;
 
     const uint64_t seq = next_seq_++;  // only this thread writes it
@@ -178,7 +170,7 @@ void Scheduler::source_loop() {
 
     std::vector<std::string> failures;
     {
-      std::lock_guard lock(mutex_);
+      std::unique_lock lock(mutex_);
       StageStats& st = stats_.stages[s];
       ++st.frames;
       st.busy_ns += nanos(end - begin);
@@ -194,16 +186,26 @@ void Scheduler::source_loop() {
           first_error_ = failures.back();
           stop_.request();
         }
-      } else if (!source_has_room()) {
-        // Only reachable in real time: offline waited for room above.
-        ++stats_.dropped_by_reason["admission"];
       } else {
         auto frame = std::make_unique<FrameRecord>();
         frame->seq = seq;
         frame->capture = ctx.capture_time();
         frame->visit.assign(graph_.stages.size(), Visit::Pending);
         frame->unpassed = static_cast<int>(graph_.stages.size());
-        admit(std::move(frame), ctx.outputs());
+        if (source_has_room()) {
+          admit(std::move(frame), ctx.outputs());
+          wake_workers(static_cast<int>(ready_.size()));
+        } else if (realtime) {
+          ++stats_.dropped_by_reason["admission"];
+        } else {
+          // Offline: the frame waits at the gate; whichever thread frees a slot admits it,
+          // and meanwhile this thread goes on to make the next one. A stop request does not
+          // cancel it: it was handed over, so it drains like the frames in flight.
+          gate_ = GateFrame{std::move(frame), std::move(ctx.outputs())};
+          source_waiting_ = true;
+          slot_cv_.wait(lock, [this] { return !gate_; });
+          source_waiting_ = false;
+        }
       }
     }
     if (options_.on_failure)
@@ -214,6 +216,7 @@ void Scheduler::source_loop() {
 
 void Scheduler::admit(std::unique_ptr<FrameRecord> frame, std::vector<Packet>& outputs) {
   FrameRecord& f = *frame;
+  f.admitted = Clock::now();
   alive_.push_back(std::move(frame));  // seq grows, so the list stays sorted
   stats_.in_flight_max = std::max<uint64_t>(stats_.in_flight_max, alive_.size());
   const StageNode& node = graph_.stages[graph_.source];
@@ -221,7 +224,7 @@ void Scheduler::admit(std::unique_ptr<FrameRecord> frame, std::vector<Packet>& o
     for (int e : node.output_edges[p])
       if (f.fate == Fate::Alive) push(e, f.seq, outputs[p]);
   pass(f, graph_.source);
-  wake_workers(schedule());
+  schedule();
   retire_finished();
 }
 
@@ -230,6 +233,7 @@ void Scheduler::admit(std::unique_ptr<FrameRecord> frame, std::vector<Packet>& o
 // ---------------------------------------------------------------------------------------------
 
 void Scheduler::wake_workers(int tasks) {
+  // Only as many as there is work for: waking a worker costs more than a short stage.
   for (int i = 0; i < std::min(tasks, idle_workers_); ++i) work_cv_.notify_one();
 }
 
@@ -297,7 +301,6 @@ void Scheduler::finish(Task& task, const Status& status, std::vector<Packet>& ou
     if (graph_.pipeline.on_error == ErrorPolicy::Stop && first_error_.empty()) {
       first_error_ = message;
       stop_.request();
-      slot_cv_.notify_all();
     }
   } else {
     for (size_t p = 0; p < node.output_edges.size(); ++p)
@@ -305,45 +308,44 @@ void Scheduler::finish(Task& task, const Status& status, std::vector<Packet>& ou
         if (f.fate == Fate::Alive) push(e, f.seq, outputs[p]);
   }
   pass(f, s);
-  wake_workers(schedule() - 1);  // this worker takes one of them itself
+  schedule();
   retire_finished();
+  wake_workers(static_cast<int>(ready_.size()) - 1);  // this worker takes one itself
 }
 
 // ---------------------------------------------------------------------------------------------
 // Scheduling
 // ---------------------------------------------------------------------------------------------
 
-int Scheduler::schedule() {
-  const int before = static_cast<int>(ready_.size());
+void Scheduler::schedule() {
+  const size_t n = graph_.stages.size();
   for (bool progress = true; progress;) {
     progress = false;
+    // One pass over the frames in order keeps, per stage, counts over the earlier frames, so
+    // each check below is O(1). Starting one task can free room for an earlier frame's
+    // producer, hence another pass until nothing more starts.
+    earlier_.not_passed.assign(n, 0);
+    earlier_.pending.assign(n, 0);
     for (size_t fi = 0; fi < alive_.size(); ++fi) {
       FrameRecord& f = *alive_[fi];
-      if (f.unpassed == 0) continue;
-      for (size_t s = 0; s < graph_.stages.size(); ++s)
-        if (f.visit[s] == Visit::Pending && try_start(static_cast<int>(s), fi)) progress = true;
+      for (size_t s = 0; s < n; ++s) {
+        if (f.visit[s] == Visit::Pending && try_start(static_cast<int>(s), f, earlier_)) progress = true;
+        earlier_.not_passed[s] += f.visit[s] != Visit::Passed;
+        earlier_.pending[s] += f.visit[s] == Visit::Pending;
+      }
     }
   }
-  return static_cast<int>(ready_.size()) - before;
 }
 
-bool Scheduler::try_start(int s, size_t fi) {
-  FrameRecord& f = *alive_[fi];
+bool Scheduler::try_start(int s, FrameRecord& f, const EarlierFrames& earlier) {
   const StageNode& node = graph_.stages[s];
   if (f.fate != Fate::Alive) {
     pass(f, s);  // a dead frame passes every stage without a call
     return true;
   }
 
-  // Serial stages take frames strictly in order; count the earlier frames still pending here
-  // for the block-policy room check below.
-  if (node.concurrency == Concurrency::Serial && serial_busy_[s]) return false;
-  size_t pending_before = 0;
-  for (size_t k = 0; k < fi; ++k) {
-    Visit v = alive_[k]->visit[s];
-    if (node.concurrency == Concurrency::Serial && v != Visit::Passed) return false;
-    pending_before += v == Visit::Pending;
-  }
+  // Serial stages take frames strictly in order.
+  if (node.concurrency == Concurrency::Serial && (serial_busy_[s] || earlier.not_passed[s] > 0)) return false;
 
   // Every connected input has this frame's item; a window also needs its producer to have
   // passed every earlier frame, so that the window is final.
@@ -351,11 +353,7 @@ bool Scheduler::try_start(int s, size_t fi) {
     if (e < 0) continue;
     const auto& items = queues_[e].items;
     if (!std::any_of(items.begin(), items.end(), [&](const Item& i) { return i.seq == f.seq; })) return false;
-    if (graph_.edges[e].window > 1) {
-      const int producer = graph_.edges[e].from_stage;
-      for (size_t k = 0; k < fi; ++k)
-        if (alive_[k]->visit[producer] != Visit::Passed) return false;
-    }
+    if (graph_.edges[e].window > 1 && earlier.not_passed[graph_.edges[e].from_stage] > 0) return false;
   }
 
   // Room on every block queue for this frame and for each earlier frame still pending here.
@@ -364,7 +362,7 @@ bool Scheduler::try_start(int s, size_t fi) {
       const Edge& def = graph_.edges[e];
       const EdgeQueue& q = queues_[e];
       if (def.policy == QueuePolicy::Block &&
-          q.items.size() + q.reserved + pending_before >= static_cast<size_t>(def.capacity))
+          q.items.size() + q.reserved + earlier.pending[s] >= static_cast<size_t>(def.capacity))
         return false;
     }
 
@@ -484,7 +482,7 @@ void Scheduler::retire_finished() {
     switch (f.fate) {
       case Fate::Alive:
         ++stats_.frames_completed;
-        stats_.frame_latency.record(nanos(now - f.capture));
+        stats_.frame_latency.record(nanos(now - f.admitted));
         break;
       case Fate::Dropped: ++stats_.dropped_by_reason[f.reason]; break;
       case Fate::Failed: ++stats_.frames_failed; break;
@@ -492,7 +490,13 @@ void Scheduler::retire_finished() {
   }
   alive_.resize(kept);
   if (!retired) return;
-  slot_cv_.notify_one();
+  if (gate_ && source_has_room()) {
+    GateFrame waiting = std::move(*gate_);
+    gate_.reset();
+    if (source_waiting_) slot_cv_.notify_one();
+    admit(std::move(waiting.frame), waiting.outputs);  // this thread takes its first task
+    return;
+  }
   if (source_done_ && alive_.empty()) work_cv_.notify_all();
 }
 

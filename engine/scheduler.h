@@ -4,9 +4,9 @@
 //
 //   source thread                       engine state (one mutex)                 workers
 //   ─────────────                       ────────────────────────                 ───────
-//   wait for a slot (offline) ───────►  admit frame f: push the source's    ◄─── finish (s, f):
-//   or drop at admission (realtime)     outputs onto its edges' queues            push outputs,
-//                                        │                                        mark s passed
+//   make frame f, then:                 admit frame f: push the source's    ◄─── finish (s, f):
+//   offline: leave it at the gate  ──►  outputs onto its edges' queues            push outputs,
+//   realtime: admit, or drop if full     │                                        mark s passed
 //                                        ▼
 //                                       schedule(): for each frame in order,
 //                                       for each stage still pending on it:
@@ -17,7 +17,9 @@
 //                                         a required input carries nothing → skip
 //                                         otherwise           → task ─────────►  process(s, f)
 //                                       a frame that every stage passed retires: completed,
-//                                       dropped or failed, and its slot frees the source.
+//                                       dropped or failed; the thread that retires it admits
+//                                       the frame waiting at the gate, so the pipeline refills
+//                                       without waiting for the source thread to wake up.
 //
 // Invariants the tests check: at most `depth` frames are alive; a serial stage sees frames in
 // increasing order; every edge holds at most its capacity; admitted == completed + dropped +
@@ -33,6 +35,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -104,6 +107,16 @@ class Scheduler {
     FrameRecord* frame;
     std::vector<std::vector<Packet>> inputs;
   };
+  /// The source's next frame, made while the pipeline was full (offline mode).
+  struct GateFrame {
+    std::unique_ptr<FrameRecord> frame;
+    std::vector<Packet> outputs;
+  };
+  /// Per stage, over the frames before the one being looked at in a schedule() pass.
+  struct EarlierFrames {
+    std::vector<int> not_passed;  // frames this stage has not passed yet
+    std::vector<int> pending;     // frames this stage has not started yet
+  };
 
   Status open_stages();
   Status close_stages();
@@ -113,8 +126,8 @@ class Scheduler {
   void admit(std::unique_ptr<FrameRecord> frame, std::vector<Packet>& outputs);
   void finish(Task& task, const Status& status, std::vector<Packet>& outputs, Clock::time_point begin,
               Clock::time_point end, int track, std::vector<std::string>& failures);
-  int schedule();
-  bool try_start(int stage, size_t frame_index);
+  void schedule();
+  bool try_start(int stage, FrameRecord& frame, const EarlierFrames& earlier);
   void push(int edge, uint64_t seq, const Packet& packet);
   void kill(uint64_t seq, Fate fate, const std::string& reason);
   void pass(FrameRecord& frame, int stage);
@@ -135,6 +148,9 @@ class Scheduler {
   std::vector<EdgeQueue> queues_;
   std::vector<Task> ready_;
   std::vector<bool> serial_busy_;
+  EarlierFrames earlier_;
+  std::optional<GateFrame> gate_;
+  bool source_waiting_ = false;
   int idle_workers_ = 0;
   bool source_done_ = false;
   uint64_t next_seq_ = 0;

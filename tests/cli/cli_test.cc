@@ -224,3 +224,23 @@ TEST_F(CliTest, HelpListsEverySubcommandAndFlag) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST_F(CliTest, DocsStagesListsEveryRegisteredStageType) {
+  std::ifstream in(std::string(GRASPFLOW_SOURCE_DIR) + "/docs/stages.md");
+  std::stringstream docs;
+  docs << in.rdbuf();
+  Output o = graspflow("stages");
+  std::istringstream lines(o.text);
+  int types = 0;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.empty() || line[0] == ' ') continue;
+    const std::string type = line.substr(0, line.find(' '));
+    ++types;
+    EXPECT_NE(docs.str().find("### `" + type + "`"), std::string::npos) << type << " is not in docs/stages.md";
+  }
+  EXPECT_GE(types, 4);
+}
+
+}  // namespace
