@@ -61,8 +61,10 @@ std::string ParamSpec::range_str() const {
 
 std::optional<ParamValue> parse_param(const ParamSpec& spec, std::string_view text,
                                       std::string& error) {
-  const std::string quoted = "'" + std::string(text) + "'";
-  const std::string what = "parameter '" + spec.name + "'";
+  std::string quoted("'");
+  quoted.append(text).append("'");
+  std::string what("parameter '");
+  what.append(spec.name).append("'");
   ParamValue value;
   double numeric = 0;
   switch (spec.type) {

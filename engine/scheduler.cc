@@ -84,8 +84,8 @@ Status Scheduler::open_stages() {
   for (const auto& node : graph_.stages) {
     auto stage = node.type->create();
     Status s = guarded([&] { return stage->open(node.params); });
-    stages_.push_back(std::move(stage));
     if (!s.is_ok()) return Status::error("stage '" + node.name + "' failed to open: " + s.message());
+    stages_.push_back(std::move(stage));  // only opened stages are closed
   }
   return Status::ok();
 }
@@ -102,7 +102,10 @@ Status Scheduler::close_stages() {
 
 RunResult Scheduler::run() {
   RunResult result;
-  started_ = Clock::now();
+  {
+    std::lock_guard lock(mutex_);  // progress() may already be reading it
+    started_ = Clock::now();
+  }
   if (options_.trace) trace_ = std::make_unique<TraceRecorder>(started_);
 
   Status opened = open_stages();

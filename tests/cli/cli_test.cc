@@ -24,8 +24,9 @@ struct Output {
   std::string text;  // stdout and stderr together
 };
 
-Output graspflow(const std::string& args) {
-  const std::string command = std::string(GRASPFLOW_BIN) + " " + args + " 2>&1";
+/// Runs a shell command line, capturing stdout and stderr together.
+Output graspflow_shell(const std::string& command_line) {
+  const std::string command = command_line + " 2>&1";
   Output out;
   FILE* pipe = popen(command.c_str(), "r");
   std::array<char, 4096> buf{};
@@ -35,6 +36,8 @@ Output graspflow(const std::string& args) {
   out.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
   return out;
 }
+
+Output graspflow(const std::string& args) { return graspflow_shell(std::string(GRASPFLOW_BIN) + " " + args); }
 
 class CliTest : public ::testing::Test {
  protected:
@@ -241,6 +244,21 @@ TEST_F(CliTest, DocsStagesListsEveryRegisteredStageType) {
     EXPECT_NE(docs.str().find("### `" + type + "`"), std::string::npos) << type << " is not in docs/stages.md";
   }
   EXPECT_GE(types, 4);
+}
+
+}  // namespace
+
+namespace {
+
+TEST_F(CliTest, ProgressLineIsDrawnOnATerminalOnly) {
+  // script(1) gives the command a pseudo-terminal, as a person's shell would.
+  const std::string run = std::string(GRASPFLOW_BIN) + " run " + kGraphs + "busy_chain.yaml --frames 150";
+  Output tty = graspflow_shell("script -qec '" + run + "' /dev/null");
+  ASSERT_EQ(tty.status, 0) << tty.text;
+  EXPECT_NE(tty.text.find("frames/s | in flight "), std::string::npos) << tty.text;
+  EXPECT_NE(tty.text.find("| dropped 0 | failed 0"), std::string::npos) << tty.text;
+  Output pipe = graspflow("run " + kGraphs + "busy_chain.yaml --frames 150");
+  EXPECT_EQ(pipe.text.find("frames/s | in flight "), std::string::npos) << pipe.text;
 }
 
 }  // namespace
