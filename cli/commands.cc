@@ -105,7 +105,12 @@ void print_summary(const RunStats& s) {
                 static_cast<unsigned long long>(s.edges[i].drops));
 }
 
-std::string quoted(const std::string& s) { return "\"" + s + "\""; }
+/// A DOT quoted string. (Not named `quoted`: ADL would pick std::quoted for a non-const
+/// std::string, and that escapes the backslash of a DOT line break.)
+std::string dot_id(const std::string& s) { return "\"" + s + "\""; }
+
+/// A line break inside a DOT label: the two characters backslash and n.
+const std::string kDotNewline = "\\n";
 
 }  // namespace
 
@@ -220,25 +225,25 @@ int list_stages(const std::string& only_type, bool markdown) {
 int dot(const std::string& path, const Overrides& overrides) {
   auto graph = load_or_report(path, overrides);
   if (!graph) return 2;
-  std::cout << "digraph " << quoted(graph->name.empty() ? "graph" : graph->name) << " {\n"
+  std::cout << "digraph " << dot_id(graph->name.empty() ? "graph" : graph->name) << " {\n"
             << "  rankdir=LR;\n  node [shape=box, fontname=\"Helvetica\"];\n"
-            << "  label=" << quoted("depth " + std::to_string(graph->pipeline.depth) + ", " +
+            << "  label=" << dot_id("depth " + std::to_string(graph->pipeline.depth) + ", " +
                                     std::to_string(graph->pipeline.workers) + " workers, " +
                                     to_string(graph->pipeline.mode))
             << ";\n";
   for (const auto& s : graph->stages) {
     // Serial stages are drawn bold: they bound the pipeline's parallelism.
-    std::cout << "  " << quoted(s.name) << " [label=" << quoted(s.name + "\\n" + s.type->contract.type)
+    std::cout << "  " << dot_id(s.name) << " [label=" << dot_id(s.name + kDotNewline + s.type->contract.type)
               << (s.concurrency == Concurrency::Serial ? ", style=bold" : "") << "];\n";
   }
   for (const auto& e : graph->edges) {
     const auto& from = graph->stages[e.from_stage];
     const auto& to = graph->stages[e.to_stage];
     std::string label = from.type->contract.outputs[e.from_port].name + " → " + to.type->contract.inputs[e.to_port].name;
-    if (e.window > 1) label += "\\nwindow " + std::to_string(e.window);
+    if (e.window > 1) label += kDotNewline + "window " + std::to_string(e.window);
     if (e.capacity != graph->pipeline.depth || e.policy != QueuePolicy::Block)
-      label += "\\n" + std::to_string(e.capacity) + ", " + to_string(e.policy);
-    std::cout << "  " << quoted(from.name) << " -> " << quoted(to.name) << " [label=" << quoted(label) << "];\n";
+      label += kDotNewline + std::to_string(e.capacity) + ", " + to_string(e.policy);
+    std::cout << "  " << dot_id(from.name) << " -> " << dot_id(to.name) << " [label=" << dot_id(label) << "];\n";
   }
   std::cout << "}\n";
   return 0;

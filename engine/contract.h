@@ -97,6 +97,10 @@ class Contract {
   std::vector<ParamSpec> params;
   Concurrency concurrency = Concurrency::Parallel;
   std::string serial_param;
+
+ private:
+  ParamSpec& add_param(std::string name, ParamType type, ParamValue def, std::string unit,
+                       std::string description);
 };
 
 }  // namespace graspflow

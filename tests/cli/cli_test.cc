@@ -262,3 +262,13 @@ TEST_F(CliTest, ProgressLineIsDrawnOnATerminalOnly) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST_F(CliTest, DotLabelsNonDefaultQueuesWithALineBreak) {
+  Output o = graspflow("dot " + kGraphs + "drop_frames.yaml");
+  ASSERT_EQ(o.status, 0);
+  EXPECT_NE(o.text.find("\"work\" -> \"check\" [label=\"out → in\\n2, block\"]"), std::string::npos) << o.text;
+}
+
+}  // namespace
