@@ -25,7 +25,7 @@ int Graph::stage_index(const std::string& name) const {
 
 const std::vector<ParamSpec>& pipeline_settings_specs() {
   static const std::vector<ParamSpec> specs = [] {
-    std::vector<ParamSpec> s(4);
+    std::vector<ParamSpec> s(5);
     s[0] = {"depth", ParamType::Int, int64_t{4}, 1, 64, {}, "frames",
             "frames past the source at once"};
     s[1] = {"workers", ParamType::Int, int64_t{2}, 1, 64, {}, "threads",
@@ -34,6 +34,8 @@ const std::vector<ParamSpec>& pipeline_settings_specs() {
             "offline: the source waits for a free slot; realtime: it drops at admission"};
     s[3] = {"on_error", ParamType::String, std::string("stop"), {}, {}, {"stop", "drop_frame"}, "",
             "what a stage's failure on a frame does"};
+    s[4] = {"prefetch", ParamType::Int, int64_t{4}, 0, 64, {}, "frames",
+            "offline: frames the source may make ahead of admission"};
     return s;
   }();
   return specs;
@@ -119,6 +121,7 @@ std::optional<Graph> build_graph(const GraphFile& file, const StageRegistry& reg
   const auto& ps = pipeline_settings_specs();
   g.pipeline.depth = static_cast<int>(setting<int64_t>(file.pipeline.depth, ps[0], "pipeline", diags));
   g.pipeline.workers = static_cast<int>(setting<int64_t>(file.pipeline.workers, ps[1], "pipeline", diags));
+  g.pipeline.prefetch = static_cast<int>(setting<int64_t>(file.pipeline.prefetch, ps[4], "pipeline", diags));
   g.pipeline.mode = setting<std::string>(file.pipeline.mode, ps[2], "pipeline", diags) == "realtime"
                         ? RunMode::Realtime
                         : RunMode::Offline;

@@ -57,6 +57,7 @@ struct StageNode {
 struct PipelineSettings {
   int depth = 4;
   int workers = 2;
+  int prefetch = 4;
   RunMode mode = RunMode::Offline;
   ErrorPolicy on_error = ErrorPolicy::Stop;
 };

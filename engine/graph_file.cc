@@ -130,11 +130,12 @@ class Reader {
     }
     if (const auto p = root["pipeline"]) {
       if (is_map(p, "pipeline")) {
-        check_keys(p, {"depth", "workers", "mode", "on_error"}, "pipeline");
+        check_keys(p, {"depth", "workers", "mode", "on_error", "prefetch"}, "pipeline");
         for (auto [name, slot] : {std::pair{"depth", &g.pipeline.depth},
                                   std::pair{"workers", &g.pipeline.workers},
                                   std::pair{"mode", &g.pipeline.mode},
-                                  std::pair{"on_error", &g.pipeline.on_error}})
+                                  std::pair{"on_error", &g.pipeline.on_error},
+                                  std::pair{"prefetch", &g.pipeline.prefetch}})
           if (p[name]) *slot = scalar(p[name], std::string("pipeline ") + name);
       }
     }

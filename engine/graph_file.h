@@ -54,6 +54,7 @@ struct PipelineSpec {
   std::optional<Written> workers;
   std::optional<Written> mode;
   std::optional<Written> on_error;
+  std::optional<Written> prefetch;
 };
 
 struct GraphFile {

@@ -61,7 +61,11 @@ Scheduler::Scheduler(const Graph& graph, RunOptions options)
 
 Scheduler::~Scheduler() = default;
 
-void Scheduler::request_stop() { stop_.request(); }
+void Scheduler::request_stop() {
+  stop_.request();
+  std::lock_guard lock(mutex_);  // a source waiting for room (prefetch 0) wakes up to stop
+  slot_cv_.notify_all();
+}
 
 Progress Scheduler::progress() const {
   std::lock_guard lock(mutex_);
@@ -157,11 +161,24 @@ bool Scheduler::source_has_room() const {
   return true;
 }
 
+bool Scheduler::source_may_continue() const {
+  if (graph_.pipeline.prefetch == 0) return stop_.requested() || source_has_room();
+  return gate_.size() <= static_cast<size_t>(graph_.pipeline.prefetch / 2);
+}
+
 void Scheduler::source_loop() {
   const int s = graph_.source;
   const StageNode& node = graph_.stages[s];
   const bool realtime = graph_.pipeline.mode == RunMode::Realtime;
+  const size_t prefetch = static_cast<size_t>(graph_.pipeline.prefetch);
   for (uint64_t produced = 0; options_.max_frames == 0 || produced < options_.max_frames; ++produced) {
+    if (!realtime && prefetch == 0) {
+      // Offline without prefetch: make a frame only once it can be admitted.
+      std::unique_lock lock(mutex_);
+      source_waiting_ = true;
+      slot_cv_.wait(lock, [this] { return source_may_continue(); });
+      source_waiting_ = false;
+    }
     if (stop_.requested()) return;
 
     const uint64_t seq = next_seq_++;  // only this thread writes it
@@ -195,19 +212,24 @@ void Scheduler::source_loop() {
         frame->capture = ctx.capture_time();
         frame->visit.assign(graph_.stages.size(), Visit::Pending);
         frame->unpassed = static_cast<int>(graph_.stages.size());
-        if (source_has_room()) {
+        if (gate_.empty() && source_has_room()) {
           admit(std::move(frame), ctx.outputs());
+          retire_finished();
           wake_workers(static_cast<int>(ready_.size()));
         } else if (realtime) {
           ++stats_.dropped_by_reason["admission"];
         } else {
-          // Offline: the frame waits at the gate; whichever thread frees a slot admits it,
-          // and meanwhile this thread goes on to make the next one. A stop request does not
-          // cancel it: it was handed over, so it drains like the frames in flight.
-          gate_ = GateFrame{std::move(frame), std::move(ctx.outputs())};
-          source_waiting_ = true;
-          slot_cv_.wait(lock, [this] { return !gate_; });
-          source_waiting_ = false;
+          // Offline: the frame waits at the gate, and whichever thread frees a slot admits it.
+          // This thread makes up to `prefetch` frames ahead and then sleeps until half of them
+          // are admitted, so a fast source is woken once per prefetch / 2 frames, not per frame.
+          // A stop request does not cancel a frame at the gate: it was handed over, so it
+          // drains like the frames in flight.
+          gate_.push_back(GateFrame{std::move(frame), std::move(ctx.outputs())});
+          if (gate_.size() >= prefetch) {
+            source_waiting_ = true;
+            slot_cv_.wait(lock, [this] { return source_may_continue(); });
+            source_waiting_ = false;
+          }
         }
       }
     }
@@ -215,6 +237,11 @@ void Scheduler::source_loop() {
       for (const auto& f : failures) options_.on_failure(f);
     if (!status.is_ok() && stop_.requested()) return;
   }
+  // The frames still at the gate drain with the rest: wait until they are all admitted.
+  std::unique_lock lock(mutex_);
+  source_waiting_ = true;
+  slot_cv_.wait(lock, [this] { return gate_.empty(); });
+  source_waiting_ = false;
 }
 
 void Scheduler::admit(std::unique_ptr<FrameRecord> frame, std::vector<Packet>& outputs) {
@@ -228,7 +255,6 @@ void Scheduler::admit(std::unique_ptr<FrameRecord> frame, std::vector<Packet>& o
       if (f.fate == Fate::Alive) push(e, f.seq, outputs[p]);
   pass(f, graph_.source);
   schedule();
-  retire_finished();
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -472,33 +498,35 @@ Scheduler::FrameRecord* Scheduler::find_frame(uint64_t seq) {
 }
 
 void Scheduler::retire_finished() {
-  const auto now = Clock::now();
-  size_t kept = 0;
-  bool retired = false;
-  for (size_t i = 0; i < alive_.size(); ++i) {
-    FrameRecord& f = *alive_[i];
-    if (f.unpassed > 0) {
-      alive_[kept++] = std::move(alive_[i]);
-      continue;
+  for (;;) {
+    const auto now = Clock::now();
+    size_t kept = 0;
+    bool retired = false;
+    for (size_t i = 0; i < alive_.size(); ++i) {
+      FrameRecord& f = *alive_[i];
+      if (f.unpassed > 0) {
+        alive_[kept++] = std::move(alive_[i]);
+        continue;
+      }
+      retired = true;
+      switch (f.fate) {
+        case Fate::Alive:
+          ++stats_.frames_completed;
+          stats_.frame_latency.record(nanos(now - f.admitted));
+          break;
+        case Fate::Dropped: ++stats_.dropped_by_reason[f.reason]; break;
+        case Fate::Failed: ++stats_.frames_failed; break;
+      }
     }
-    retired = true;
-    switch (f.fate) {
-      case Fate::Alive:
-        ++stats_.frames_completed;
-        stats_.frame_latency.record(nanos(now - f.admitted));
-        break;
-      case Fate::Dropped: ++stats_.dropped_by_reason[f.reason]; break;
-      case Fate::Failed: ++stats_.frames_failed; break;
+    alive_.resize(kept);
+    if (!retired) break;
+    // Freed slots go to the frames at the gate; this thread then takes their first tasks.
+    while (!gate_.empty() && source_has_room()) {
+      GateFrame next = std::move(gate_.front());
+      gate_.pop_front();
+      admit(std::move(next.frame), next.outputs);
     }
-  }
-  alive_.resize(kept);
-  if (!retired) return;
-  if (gate_ && source_has_room()) {
-    GateFrame waiting = std::move(*gate_);
-    gate_.reset();
-    if (source_waiting_) slot_cv_.notify_one();
-    admit(std::move(waiting.frame), waiting.outputs);  // this thread takes its first task
-    return;
+    if (source_waiting_ && (source_may_continue() || gate_.empty())) slot_cv_.notify_one();
   }
   if (source_done_ && alive_.empty()) work_cv_.notify_all();
 }

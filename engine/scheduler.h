@@ -6,6 +6,7 @@
 //   ─────────────                       ────────────────────────                 ───────
 //   make frame f, then:                 admit frame f: push the source's    ◄─── finish (s, f):
 //   offline: leave it at the gate  ──►  outputs onto its edges' queues            push outputs,
+//   (up to `prefetch` frames ahead)
 //   realtime: admit, or drop if full     │                                        mark s passed
 //                                        ▼
 //                                       schedule(): for each frame in order,
@@ -32,6 +33,7 @@
 
 #include <atomic>
 #include <condition_variable>
+#include <deque>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -123,6 +125,7 @@ class Scheduler {
   void source_loop();
   void worker_loop(int worker);
   bool source_has_room() const;
+  bool source_may_continue() const;
   void admit(std::unique_ptr<FrameRecord> frame, std::vector<Packet>& outputs);
   void finish(Task& task, const Status& status, std::vector<Packet>& outputs, Clock::time_point begin,
               Clock::time_point end, int track, std::vector<std::string>& failures);
@@ -149,7 +152,7 @@ class Scheduler {
   std::vector<Task> ready_;
   std::vector<bool> serial_busy_;
   EarlierFrames earlier_;
-  std::optional<GateFrame> gate_;
+  std::deque<GateFrame> gate_;  // at most pipeline.prefetch frames
   bool source_waiting_ = false;
   int idle_workers_ = 0;
   bool source_done_ = false;

@@ -151,6 +151,11 @@ TEST(GraphFileErrors, DepthOutOfRange) {
                "pipeline: parameter 'depth' = 65 is out of range [1, 64]");
 }
 
+TEST(GraphFileErrors, PrefetchOutOfRange) {
+  expect_error("pipeline: { prefetch: -1 }\nstages:\n  src: { type: debug.counter }\n", 1, 23,
+               "pipeline: parameter 'prefetch' = -1 is out of range [0, 64]");
+}
+
 TEST(GraphFileErrors, BadQueuePolicy) {
   expect_error("stages:\n  src: { type: debug.counter }\n  w: { type: debug.busy, in: { in: { from: src.out, policy: "
                "lose } } }\n",

@@ -28,10 +28,11 @@ class SchedulerTest : public ::testing::Test {
 };
 
 TEST_F(SchedulerTest, FramesInFlightNeverExceedTheDepth) {
-  for (int depth : {1, 2, 3, 5, 8}) {
+  for (auto [depth, prefetch] : {std::pair{1, 0}, std::pair{1, 4}, std::pair{2, 1}, std::pair{3, 4},
+                                 std::pair{5, 0}, std::pair{8, 8}}) {
     ProbeLog::get().clear();
     const std::string yaml = R"(
-pipeline: { depth: )" + std::to_string(depth) + R"(, workers: 3 }
+pipeline: { depth: )" + std::to_string(depth) + ", prefetch: " + std::to_string(prefetch) + R"(, workers: 3 }
 stages:
   src:   { type: debug.counter, params: { frames: 60 } }
   enter: { type: test.in_flight, in: { in: src.out }, params: { probe: enter } }
@@ -324,6 +325,28 @@ stages:
   EXPECT_EQ(r.stats.frames_completed, r.stats.frames_admitted);
   EXPECT_EQ(r.stats.frames_dropped(), 0u);
   EXPECT_EQ(seqs("rec"), iota(r.stats.frames_completed));
+}
+
+TEST_F(SchedulerTest, StopRequestAlsoDrainsTheFramesPrefetchedAtTheGate) {
+  for (int prefetch : {0, 1, 4}) {
+    ProbeLog::get().clear();
+    auto graph = graph_from_text(R"(
+pipeline: { depth: 2, workers: 1, prefetch: )" + std::to_string(prefetch) + R"( }
+stages:
+  src:  { type: debug.counter, params: { frames: 0 } }
+  rec:  { type: test.record, in: { in: src.out }, params: { serial: true, ms: 3, log: rec } }
+)");
+    ASSERT_TRUE(graph);
+    Scheduler scheduler(*graph, {});
+    std::thread stopper([&] {
+      while (scheduler.progress().completed < 5) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      scheduler.request_stop();
+    });
+    RunResult r = scheduler.run();
+    stopper.join();
+    EXPECT_EQ(r.stats.frames_completed, r.stats.frames_admitted) << "prefetch " << prefetch;
+    EXPECT_EQ(seqs("rec"), iota(r.stats.frames_completed)) << "prefetch " << prefetch;
+  }
 }
 
 TEST_F(SchedulerTest, MaxFramesEndsTheSource) {
