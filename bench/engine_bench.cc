@@ -44,8 +44,8 @@ std::string chain_yaml(int stages, double ms, int depth, int workers) {
   std::string prev = "source";
   for (int i = 1; i <= stages; ++i) {
     const std::string name = "s" + std::to_string(i);
-    y += "  " + name + ": { type: debug.busy, in: { in: " + prev + ".out }, params: { ms: " + std::to_string(ms) +
-         " } }\n";
+    y.append("  ").append(name).append(": { type: debug.busy, in: { in: ").append(prev);
+    y.append(".out }, params: { ms: ").append(std::to_string(ms)).append(" } }\n");
     prev = name;
   }
   return y;

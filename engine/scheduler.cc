@@ -348,22 +348,25 @@ void Scheduler::finish(Task& task, const Status& status, std::vector<Packet>& ou
 
 void Scheduler::schedule() {
   const size_t n = graph_.stages.size();
-  for (bool progress = true; progress;) {
-    progress = false;
-    // One pass over the frames in order keeps, per stage, counts over the earlier frames, so
-    // each check below is O(1). Starting one task can free room for an earlier frame's
-    // producer, hence another pass until nothing more starts.
+  // One pass over the frames in order keeps, per stage, counts over the earlier frames, so each
+  // check in try_start() is O(1). Whatever a start enables later in the pass (the stage's
+  // consumers on this frame, the next frame of a serial stage, a window's next frame) the same
+  // pass reaches. Only two things can enable a frame the pass has already gone by: room freed
+  // on a queue smaller than the depth, and a frame killed by a drop queue; try_start() then
+  // sets rescan_ and the pass runs again.
+  do {
+    rescan_ = false;
     earlier_.not_passed.assign(n, 0);
     earlier_.pending.assign(n, 0);
     for (size_t fi = 0; fi < alive_.size(); ++fi) {
       FrameRecord& f = *alive_[fi];
       for (size_t s = 0; s < n; ++s) {
-        if (f.visit[s] == Visit::Pending && try_start(static_cast<int>(s), f, earlier_)) progress = true;
+        if (f.visit[s] == Visit::Pending) try_start(static_cast<int>(s), f, earlier_);
         earlier_.not_passed[s] += f.visit[s] != Visit::Passed;
         earlier_.pending[s] += f.visit[s] == Visit::Pending;
       }
     }
-  }
+  } while (rescan_);
 }
 
 bool Scheduler::try_start(int s, FrameRecord& f, const EarlierFrames& earlier) {
@@ -405,6 +408,10 @@ bool Scheduler::try_start(int s, FrameRecord& f, const EarlierFrames& earlier) {
     auto it = std::find_if(q.items.begin(), q.items.end(), [&](const Item& i) { return i.seq == f.seq; });
     Packet current = std::move(it->packet);
     q.items.erase(it);
+    // A queue of at least the depth can never be full (no more frames exist), so only a
+    // smaller block queue can have held back its producer on an earlier frame.
+    if (graph_.edges[e].policy == QueuePolicy::Block && graph_.edges[e].capacity < graph_.pipeline.depth)
+      rescan_ = true;
     const int window = graph_.edges[e].window;
     if (window > 1) {
       auto end = std::lower_bound(q.history.begin(), q.history.end(), f.seq,
@@ -476,6 +483,7 @@ void Scheduler::prune_history(int e) {
 void Scheduler::kill(uint64_t seq, Fate fate, const std::string& reason) {
   FrameRecord* f = find_frame(seq);
   if (!f || f->fate != Fate::Alive) return;
+  rescan_ = true;  // its pending stages pass it, also on stages a schedule() pass went by
   f->fate = fate;
   f->reason = reason;
   // Nothing of a dead frame stays queued: its slots go to the frames that can still complete.

@@ -152,6 +152,7 @@ class Scheduler {
   std::vector<Task> ready_;
   std::vector<bool> serial_busy_;
   EarlierFrames earlier_;
+  bool rescan_ = false;  // schedule(): a start may have enabled a frame already passed over
   std::deque<GateFrame> gate_;  // at most pipeline.prefetch frames
   bool source_waiting_ = false;
   int idle_workers_ = 0;
