@@ -30,6 +30,8 @@ find_package(Threads REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video calib3d ximgproc)
+find_package(Eigen3 REQUIRED NO_MODULE)
 
 # The engine knows nothing of cloth: packets, ports, stages, queues, scheduler, graph files, metrics.
 add_library(graspflow_engine STATIC
@@ -53,8 +55,21 @@ add_library(graspflow_stages OBJECT
   stages/debug/busy.cc
   stages/debug/check_order.cc
   stages/debug/fail_on.cc
+  stages/debug_images.cc
+  stages/capture/stereo_dir.cc
+  stages/capture/video.cc
+  stages/segment/chroma_key.cc
+  stages/flow/two_way.cc
+  stages/flow/dis.cc
+  stages/flow/farneback.cc
+  stages/border/score.cc
+  stages/corners/ransac.cc
+  stages/stereo/sgbm.cc
+  stages/localize/plane.cc
+  stages/grasp/corner.cc
 )
-target_link_libraries(graspflow_stages PUBLIC graspflow_engine)
+target_link_libraries(graspflow_stages PUBLIC graspflow_engine ${OpenCV_LIBS} Eigen3::Eigen)
+target_include_directories(graspflow_stages SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 add_executable(graspflow
   cli/main.cc

@@ -14,6 +14,18 @@ add_executable(engine_tests
 target_link_libraries(engine_tests PRIVATE graspflow_test_stages graspflow_stages graspflow_engine GTest::gtest_main)
 gtest_discover_tests(engine_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS engine TIMEOUT 120)
 
+# The perception stages on known answers and on the real data in ../shared/data.
+add_executable(stage_tests
+  stages/corners_test.cc
+  stages/flow_test.cc
+  stages/border_test.cc
+  stages/stereo_test.cc
+  stages/stereo_dir_test.cc
+)
+target_link_libraries(stage_tests PRIVATE graspflow_stages graspflow_engine GTest::gtest_main)
+target_compile_definitions(stage_tests PRIVATE GRASPFLOW_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+gtest_discover_tests(stage_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS stages TIMEOUT 300)
+
 # The graspflow command as a user runs it: a real process, real files, real signals.
 add_executable(cli_tests cli/cli_test.cc)
 target_link_libraries(cli_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)

@@ -1,0 +1,41 @@
+// DebugImages: what a stage produced, written on request into a folder, named by frame.
+//
+// Every perception stage has the parameter `debug_dir` (empty: off). People would rather look
+// than read: the mask, the flow in colour, the score as a heat map, the corners drawn over the
+// image; and, for tools that check them, flow as Middlebury .flo and disparity as 16-bit PNG.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "engine/contract.h"
+#include "engine/diagnostics.h"
+#include "engine/params.h"
+
+namespace graspflow::vision {
+
+class DebugImages {
+ public:
+  /// Declares `debug_dir` in a stage's contract.
+  static void declare(Contract& contract);
+  /// Reads `debug_dir`; creates the folder when it is set.
+  Status open(const Params& params);
+  bool enabled() const { return !dir_.empty(); }
+
+  /// DIR/WHAT_SEQ.png (8-bit, or 16-bit for CV_16U).
+  void png(const std::string& what, uint64_t seq, const cv::Mat& image) const;
+  /// DIR/WHAT_SEQ.flo (Middlebury format).
+  void flo(const std::string& what, uint64_t seq, const cv::Mat& flow) const;
+
+  /// Colour pictures of fields, for png().
+  static cv::Mat flow_colour(const cv::Mat& flow, float max_magnitude = 0);
+  static cv::Mat heat_map(const cv::Mat& values, float max_value);
+
+ private:
+  std::string path(const std::string& what, uint64_t seq, const char* extension) const;
+  std::string dir_;
+};
+
+}  // namespace graspflow::vision

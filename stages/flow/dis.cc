@@ -1,0 +1,33 @@
+#include "stages/flow/dis.h"
+
+#include "engine/registry.h"
+
+namespace graspflow::vision {
+
+Contract DisFlow::contract() {
+  Contract c("flow.dis", "Dense DIS optical flow to the previous frame and back, with round-trip confidence");
+  c.implements("source 000, section IV and footnote 6");
+  declare(c);
+  c.param_string("preset", "fast", "", "OpenCV's DIS preset").one_of({"ultrafast", "fast", "medium"});
+  return c;
+}
+
+Status DisFlow::open(const Params& p) {
+  const std::string& preset = p.get_string("preset");
+  preset_ = preset == "ultrafast" ? cv::DISOpticalFlow::PRESET_ULTRAFAST
+            : preset == "medium"  ? cv::DISOpticalFlow::PRESET_MEDIUM
+                                  : cv::DISOpticalFlow::PRESET_FAST;
+  return TwoWayFlow::open(p);
+}
+
+cv::Mat DisFlow::flow(const cv::Mat& from, const cv::Mat& to) const {
+  // One instance per call: DISOpticalFlow keeps per-call buffers, and this stage is parallel.
+  cv::Ptr<cv::DISOpticalFlow> dis = cv::DISOpticalFlow::create(preset_);
+  cv::Mat out;
+  dis->calc(from, to, out);
+  return out;
+}
+
+}  // namespace graspflow::vision
+
+GRASPFLOW_REGISTER_STAGE(graspflow::vision::DisFlow)

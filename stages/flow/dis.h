@@ -1,0 +1,26 @@
+// flow.dis: OpenCV's DIS optical flow (Kroeger et al., ECCV 2016) in both directions, with the
+// round-trip confidence of source 000, footnote 6. Ports and shared parameters: two_way.h.
+//
+// Parameters beyond two_way.h:
+//   preset  string, ultrafast | fast | medium: OpenCV's DISOpticalFlow presets (default fast)
+#pragma once
+
+#include <opencv2/video/tracking.hpp>
+
+#include "stages/flow/two_way.h"
+
+namespace graspflow::vision {
+
+class DisFlow : public TwoWayFlow {
+ public:
+  static Contract contract();
+  Status open(const Params& params) override;
+
+ protected:
+  cv::Mat flow(const cv::Mat& from, const cv::Mat& to) const override;
+
+ private:
+  int preset_ = cv::DISOpticalFlow::PRESET_FAST;
+};
+
+}  // namespace graspflow::vision

@@ -1,0 +1,26 @@
+// flow.farneback: Farneback's polynomial-expansion flow in both directions, as an alternative
+// to flow.dis with the same ports (two_way.h).
+//
+// Parameters beyond two_way.h (OpenCV's calcOpticalFlowFarneback):
+//   pyr_scale double (0.5), levels int (5), winsize int px (15), iterations int (5),
+//   poly_n int px (7), poly_sigma double (1.5)
+#pragma once
+
+#include "stages/flow/two_way.h"
+
+namespace graspflow::vision {
+
+class FarnebackFlow : public TwoWayFlow {
+ public:
+  static Contract contract();
+  Status open(const Params& params) override;
+
+ protected:
+  cv::Mat flow(const cv::Mat& from, const cv::Mat& to) const override;
+
+ private:
+  double pyr_scale_ = 0.5, poly_sigma_ = 1.5;
+  int levels_ = 5, winsize_ = 15, iterations_ = 5, poly_n_ = 7;
+};
+
+}  // namespace graspflow::vision

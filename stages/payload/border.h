@@ -1,0 +1,20 @@
+// Border classification: the score S_t and the border points B_t (source 000, Eq. 1).
+#pragma once
+
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "engine/packet.h"
+#include "stages/payload/foreground.h"
+
+namespace graspflow::vision {
+
+struct BorderMap {
+  cv::Mat score;                   ///< CV_32F S_t: 0 outside E'_t
+  std::vector<EdgePoint> points;   ///< B_t: the edge points classified as border
+};
+
+}  // namespace graspflow::vision
+
+GRASPFLOW_PORT_TYPE(graspflow::vision::BorderMap, "border")

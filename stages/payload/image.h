@@ -1,0 +1,38 @@
+// Images and the stereo rig they come from.
+#pragma once
+
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "engine/packet.h"
+
+namespace graspflow::vision {
+
+/// One camera's image of a frame: 8-bit BGR, rectified when it comes from a stereo pair.
+struct Image {
+  cv::Mat bgr;
+  std::string source;  ///< the file it was read from, for messages; empty when synthetic
+};
+
+/// The rectified stereo geometry shared by both images of every frame.
+struct StereoRig {
+  cv::Size size;         ///< of the rectified images
+  double focal_px = 0;   ///< rectified focal length
+  double cx = 0, cy = 0; ///< rectified principal point of the left camera
+  double baseline_m = 0; ///< distance between the optical centres
+  cv::Mat Q;             ///< 4x4 disparity-to-depth matrix (cv::stereoRectify)
+};
+
+/// What a recorded sequence says of a frame beyond its images.
+struct FrameInfo {
+  int index = 0;               ///< position in the sequence
+  double rotation_deg = 0;     ///< the towel's rotation about the vertical axis, if recorded
+  bool has_rotation = false;
+};
+
+}  // namespace graspflow::vision
+
+GRASPFLOW_PORT_TYPE(graspflow::vision::Image, "image")
+GRASPFLOW_PORT_TYPE(graspflow::vision::StereoRig, "stereo_rig")
+GRASPFLOW_PORT_TYPE(graspflow::vision::FrameInfo, "frame_info")

@@ -1,0 +1,139 @@
+#include "stages/segment/chroma_key.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <numeric>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "engine/registry.h"
+#include "stages/opencv_threads.h"
+#include "stages/paper_scale.h"
+#include "stages/payload/image.h"
+
+namespace graspflow::vision {
+
+Contract ChromaKeySegment::contract() {
+  Contract c("segment.chroma_key", "The foreground against a solid background colour, and its boundary points E_t");
+  c.implements("source 000, section III-B (E_t) and section IV (known background colour)");
+  c.input<Image>("image", "the camera image");
+  c.output<Foreground>("foreground", "mask, bounding box and boundary points; nothing when no foreground is found");
+  c.param_int("hue_min", 35, "", "background hue, low end (OpenCV hue, 0..180)").range(0, 180);
+  c.param_int("hue_max", 85, "", "background hue, high end").range(0, 180);
+  c.param_int("sat_min", 60, "", "background saturation at least").range(0, 255);
+  c.param_int("val_min", 40, "", "background value at least").range(0, 255);
+  c.param_double("morph_px", 12, "px at 3312x4416", "opening and closing size that cleans the mask").range(0, 500);
+  c.param_int("components", 1, "", "keep this many largest foreground components").range(1, 64);
+  c.param_double("smooth_px", 8, "px at 3312x4416", "Gaussian along the contour for sub-pixel edges").range(0.5, 200);
+  c.param_string("mask_dir", "", "", "read masks (same file names as the images) instead of keying");
+  DebugImages::declare(c);
+  return c;
+}
+
+Status ChromaKeySegment::open(const Params& p) {
+  use_engine_threads_only();
+  low_ = cv::Scalar(static_cast<double>(p.get_int("hue_min")), static_cast<double>(p.get_int("sat_min")),
+                    static_cast<double>(p.get_int("val_min")));
+  high_ = cv::Scalar(static_cast<double>(p.get_int("hue_max")), 255, 255);
+  if (p.get_int("hue_min") > p.get_int("hue_max")) return Status::error("hue_min must not exceed hue_max");
+  morph_px_ = p.get_double("morph_px");
+  smooth_px_ = p.get_double("smooth_px");
+  components_ = static_cast<int>(p.get_int("components"));
+  mask_dir_ = p.get_string("mask_dir");
+  if (!mask_dir_.empty() && !std::filesystem::is_directory(mask_dir_))
+    return Status::error("mask_dir '" + mask_dir_ + "': no such folder");
+  return debug_.open(p);
+}
+
+std::vector<EdgePoint> ChromaKeySegment::boundary(const cv::Mat& mask, double sigma_px, int min_contour_points) {
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(mask.clone(), contours, cv::RETR_LIST, cv::CHAIN_APPROX_NONE);
+  std::vector<EdgePoint> edges;
+  const int half = std::max(1, static_cast<int>(std::ceil(3 * sigma_px)));
+  std::vector<double> kernel(2 * half + 1);
+  for (int k = -half; k <= half; ++k) kernel[k + half] = std::exp(-0.5 * k * k / (sigma_px * sigma_px));
+  const double norm = std::accumulate(kernel.begin(), kernel.end(), 0.0);
+  for (const auto& c : contours) {
+    const int n = static_cast<int>(c.size());
+    if (n < min_contour_points) continue;
+    // Circular smoothing of the closed contour: sub-pixel positions.
+    std::vector<cv::Point2f> smooth(n);
+    for (int i = 0; i < n; ++i) {
+      double x = 0, y = 0;
+      for (int k = -half; k <= half; ++k) {
+        const cv::Point& q = c[((i + k) % n + n) % n];
+        x += kernel[k + half] * q.x;
+        y += kernel[k + half] * q.y;
+      }
+      smooth[i] = cv::Point2f(static_cast<float>(x / norm), static_cast<float>(y / norm));
+    }
+    const int step = std::max(1, static_cast<int>(sigma_px / 2));
+    for (int i = 0; i < n; ++i) {
+      cv::Point2f t = smooth[(i + step) % n] - smooth[((i - step) % n + n) % n];
+      const float len = std::hypot(t.x, t.y);
+      if (len < 1e-6f) continue;
+      t *= 1.0f / len;
+      cv::Point2f normal(-t.y, t.x);
+      // The normal that points into the foreground, judged a few pixels away.
+      const cv::Point2f probe = smooth[i] + normal * 3.0f;
+      const int px = std::clamp(static_cast<int>(std::lround(probe.x)), 0, mask.cols - 1);
+      const int py = std::clamp(static_cast<int>(std::lround(probe.y)), 0, mask.rows - 1);
+      if (mask.at<uchar>(py, px) == 0) normal = -normal;
+      edges.push_back({smooth[i], t, normal});
+    }
+  }
+  return edges;
+}
+
+Status ChromaKeySegment::process(FrameContext& frame) {
+  const Image& image = frame.in<Image>("image");
+  if (image.bgr.empty()) return Status::error("empty image");
+  cv::Mat mask;
+  if (!mask_dir_.empty()) {
+    const auto path = std::filesystem::path(mask_dir_) / std::filesystem::path(image.source).filename();
+    mask = cv::imread(path.string(), cv::IMREAD_GRAYSCALE);
+    if (mask.empty()) return Status::error(path.string() + ": cannot read the mask");
+    if (mask.size() != image.bgr.size()) return Status::error(path.string() + ": the mask's size differs from the image's");
+    cv::threshold(mask, mask, 127, 255, cv::THRESH_BINARY);
+  } else {
+    cv::Mat hsv, background;
+    cv::cvtColor(image.bgr, hsv, cv::COLOR_BGR2HSV);
+    cv::inRange(hsv, low_, high_, background);
+    cv::bitwise_not(background, mask);
+    const int morph = static_cast<int>(std::lround(paper_pixels(morph_px_, mask.size())));
+    if (morph >= 1) {
+      const cv::Mat k = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * morph + 1, 2 * morph + 1));
+      cv::morphologyEx(mask, mask, cv::MORPH_OPEN, k);
+      cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, k);
+    }
+  }
+  // Keep the largest components only: specks of noise and stray objects go.
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  std::vector<int> order;
+  for (int l = 1; l < n; ++l) order.push_back(l);
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    return stats.at<int>(a, cv::CC_STAT_AREA) > stats.at<int>(b, cv::CC_STAT_AREA);
+  });
+  if (order.empty()) return Status::ok();  // no foreground: the output carries nothing
+  std::vector<uchar> keep(n, 0);
+  for (int k = 0; k < std::min<int>(components_, static_cast<int>(order.size())); ++k) keep[order[k]] = 255;
+  Foreground fg;
+  fg.mask = cv::Mat::zeros(mask.size(), CV_8U);
+  for (int y = 0; y < mask.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    uchar* m = fg.mask.ptr<uchar>(y);
+    for (int x = 0; x < mask.cols; ++x) m[x] = keep[l[x]];
+  }
+  fg.box = cv::boundingRect(fg.mask);
+  const double sigma = paper_pixels(smooth_px_, mask.size());
+  fg.edges = boundary(fg.mask, sigma, static_cast<int>(8 * sigma));
+  debug_.png("mask", frame.seq(), fg.mask);
+  frame.out("foreground", std::move(fg));
+  return Status::ok();
+}
+
+}  // namespace graspflow::vision
+
+GRASPFLOW_REGISTER_STAGE(graspflow::vision::ChromaKeySegment)

@@ -1,0 +1,40 @@
+// segment.chroma_key: the foreground against a known solid background colour, and its boundary
+// points E_t with sub-pixel position and direction (source 000, section III-B and section IV:
+// "a known solid-color background was used to simplify foreground-background segmentation").
+//
+// A pixel is background when its HSV colour lies in [hue_min, hue_max] x [sat_min, 255] x
+// [val_min, 255] (OpenCV's hue runs 0..180; green is about 35..85). The mask is opened and
+// closed by `morph_px`, and only the `components` largest connected parts are kept. Boundary
+// points come from the mask's contours (outer and holes), smoothed along the contour with a
+// Gaussian of `smooth_px`, which gives their sub-pixel position and tangent.
+//
+// With `mask_dir` set, the mask is read from the file of the same name as the image in that
+// folder instead (for data that comes with masks); its boundary is found the same way.
+//
+// Lengths in px are at 3312x4416 and scale with the image (stages/paper_scale.h).
+#pragma once
+
+#include "engine/stage.h"
+#include "stages/debug_images.h"
+#include "stages/payload/foreground.h"
+
+namespace graspflow::vision {
+
+class ChromaKeySegment : public Stage {
+ public:
+  static Contract contract();
+  Status open(const Params& params) override;
+  Status process(FrameContext& frame) override;
+
+  /// The boundary points of a mask, smoothed by `sigma_px` along each contour.
+  static std::vector<EdgePoint> boundary(const cv::Mat& mask, double sigma_px, int min_contour_points);
+
+ private:
+  cv::Scalar low_, high_;
+  double morph_px_ = 0, smooth_px_ = 0;
+  int components_ = 1;
+  std::string mask_dir_;
+  DebugImages debug_;
+};
+
+}  // namespace graspflow::vision

@@ -1,0 +1,119 @@
+#include "stages/stereo/sgbm.h"
+
+#include <cmath>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/ximgproc/disparity_filter.hpp>
+
+#include "engine/registry.h"
+#include "stages/opencv_threads.h"
+#include "stages/payload/corners.h"
+
+namespace graspflow::vision {
+
+void consistent_disparity(const cv::Mat& left_bgr, const cv::Mat& right_bgr, const SgbmSettings& s,
+                          cv::Mat& disparity, cv::Mat& confidence) {
+  const int channels = left_bgr.channels();
+  cv::Ptr<cv::StereoSGBM> left = cv::StereoSGBM::create(
+      s.min_disparity, s.num_disparities, s.block_size, s.p1 * channels * s.block_size * s.block_size,
+      s.p2 * channels * s.block_size * s.block_size, 0, 0, s.uniqueness, 0, 0, cv::StereoSGBM::MODE_SGBM);
+  cv::Ptr<cv::StereoMatcher> right = cv::ximgproc::createRightMatcher(left);
+  // SGBM leaves the leftmost min + num - 1 columns unmatched, since its full search range
+  // would leave the image there. Padding both images on the left by that much lets every pixel
+  // be searched over the disparities that stay inside the right image; the left-right check
+  // below still rejects the ones that have no match.
+  const int pad = std::max(0, s.min_disparity + s.num_disparities);
+  cv::Mat left_padded, right_padded;
+  cv::copyMakeBorder(left_bgr, left_padded, 0, 0, pad, pad, cv::BORDER_REPLICATE);
+  cv::copyMakeBorder(right_bgr, right_padded, 0, 0, pad, pad, cv::BORDER_REPLICATE);
+  cv::Mat dl_padded, dr_padded;  // fixed point, 1/16 px; the right matcher's values are negated
+  left->compute(left_padded, right_padded, dl_padded);
+  right->compute(right_padded, left_padded, dr_padded);
+  const cv::Rect image(pad, 0, left_bgr.cols, left_bgr.rows);
+  const cv::Mat dl = dl_padded(image), dr = dr_padded(image);
+
+  disparity = cv::Mat(dl.size(), CV_32F, cv::Scalar(std::nanf("")));
+  confidence = cv::Mat::zeros(dl.size(), CV_32F);
+  const int invalid = (s.min_disparity - 1) * 16;
+  for (int y = 0; y < dl.rows; ++y) {
+    const short* l = dl.ptr<short>(y);
+    const short* r = dr.ptr<short>(y);
+    float* d = disparity.ptr<float>(y);
+    float* c = confidence.ptr<float>(y);
+    for (int x = 0; x < dl.cols; ++x) {
+      if (l[x] <= invalid) continue;
+      const float dx = l[x] / 16.0f;
+      const int xr = static_cast<int>(std::lround(x - dx));
+      if (xr < 0 || xr >= dl.cols || r[xr] >= 0 || -r[xr] <= invalid) continue;  // no match inside the image
+      const float diff = std::abs(dx - (-r[xr] / 16.0f));
+      if (diff > s.lr_max_diff) continue;
+      d[x] = dx;
+      c[x] = std::exp(-diff);
+    }
+  }
+}
+
+Contract SgbmStereo::contract() {
+  Contract c("stereo.sgbm", "Dense stereo by semi-global matching with a left-right check, then 3-D points");
+  c.implements("source 000, section III-D and footnote 4");
+  c.input<Image>("left", "the left rectified image");
+  c.input<Image>("right", "the right rectified image");
+  c.input<StereoRig>("rig", "the rectified geometry");
+  c.input<Corners2D>("corners", "the frame's corners: the stage runs only when there is one");
+  c.output<PointCloud>("points", "disparity, 3-D points in metres and their confidence");
+  c.param_int("num_disparities", 256, "px", "disparity search range (a multiple of 16)").range(16, 1024);
+  c.param_int("min_disparity", 0, "px", "smallest disparity searched").range(-1024, 1024);
+  c.param_int("block_size", 5, "px", "matched block size (odd)").range(1, 31);
+  c.param_int("p1", 8, "", "small-change penalty per channel and block pixel").range(0, 1000);
+  c.param_int("p2", 32, "", "large-change penalty per channel and block pixel").range(0, 4000);
+  c.param_int("uniqueness", 10, "%", "margin the best match must win by").range(0, 100);
+  c.param_double("lr_max_diff", 1.0, "px", "largest left-right disagreement kept").range(0, 64);
+  DebugImages::declare(c);
+  return c;
+}
+
+Status SgbmStereo::open(const Params& p) {
+  use_engine_threads_only();
+  settings_.num_disparities = static_cast<int>(p.get_int("num_disparities"));
+  settings_.min_disparity = static_cast<int>(p.get_int("min_disparity"));
+  settings_.block_size = static_cast<int>(p.get_int("block_size"));
+  settings_.p1 = static_cast<int>(p.get_int("p1"));
+  settings_.p2 = static_cast<int>(p.get_int("p2"));
+  settings_.uniqueness = static_cast<int>(p.get_int("uniqueness"));
+  settings_.lr_max_diff = p.get_double("lr_max_diff");
+  if (settings_.num_disparities % 16 != 0) return Status::error("num_disparities must be a multiple of 16");
+  if (settings_.block_size % 2 == 0) return Status::error("block_size must be odd");
+  if (settings_.p2 <= settings_.p1) return Status::error("p2 must exceed p1");
+  return debug_.open(p);
+}
+
+Status SgbmStereo::process(FrameContext& frame) {
+  const Image& left = frame.in<Image>("left");
+  const Image& right = frame.in<Image>("right");
+  const StereoRig& rig = frame.in<StereoRig>("rig");
+  if (left.bgr.size() != right.bgr.size()) return Status::error("left and right images differ in size");
+  PointCloud cloud;
+  consistent_disparity(left.bgr, right.bgr, settings_, cloud.disparity, cloud.confidence);
+  cv::Mat zeroed = cloud.disparity.clone();
+  cv::patchNaNs(zeroed, 0);
+  cv::reprojectImageTo3D(zeroed, cloud.xyz, rig.Q, false, CV_32F);
+  for (int y = 0; y < cloud.xyz.rows; ++y) {
+    auto* p = cloud.xyz.ptr<cv::Vec3f>(y);
+    const float* d = cloud.disparity.ptr<float>(y);
+    for (int x = 0; x < cloud.xyz.cols; ++x)
+      if (!std::isfinite(d[x]) || d[x] <= 0) p[x] = cv::Vec3f::all(std::nanf(""));
+  }
+  if (debug_.enabled()) {
+    cv::Mat d16;
+    zeroed.convertTo(d16, CV_16U, 16.0);  // disparity x 16, as the KITTI and Middlebury tools read it
+    debug_.png("disparity16", frame.seq(), d16);
+    debug_.png("disparity", frame.seq(), DebugImages::heat_map(zeroed, static_cast<float>(settings_.num_disparities)));
+  }
+  frame.out("points", std::move(cloud));
+  return Status::ok();
+}
+
+}  // namespace graspflow::vision
+
+GRASPFLOW_REGISTER_STAGE(graspflow::vision::SgbmStereo)

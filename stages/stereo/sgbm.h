@@ -1,0 +1,50 @@
+// stereo.sgbm: dense disparity on the rectified pair by semi-global matching (Hirschmüller,
+// PAMI 2008, as OpenCV's StereoSGBM), kept only where the left and right disparities agree,
+// then 3-D points (source 000, section III-D and footnote 4).
+//
+// Runs only for frames with at least one corner (footnote 4): `corners` is required and carries
+// nothing on frames without one, so the engine skips this stage there.
+//
+// A left disparity d at x is kept when the right view's disparity at x - d is within
+// `lr_max_diff` of it; its confidence is exp(-|difference|). Points come from the rig's Q.
+//
+// Parameters:
+//   num_disparities int px (256), min_disparity int px (0), block_size int px (5),
+//   p1 / p2 per channel and pixel of the block, the smoothness penalties (8, 32; OpenCV's
+//   P1 = p1 * channels * block^2), uniqueness % (10), lr_max_diff px (1)
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include "engine/stage.h"
+#include "stages/debug_images.h"
+#include "stages/payload/image.h"
+#include "stages/payload/points.h"
+
+namespace graspflow::vision {
+
+struct SgbmSettings {
+  int num_disparities = 256;
+  int min_disparity = 0;
+  int block_size = 5;
+  int p1 = 8, p2 = 32;
+  int uniqueness = 10;
+  double lr_max_diff = 1;
+};
+
+/// Left-view disparity (CV_32F, NaN where unmatched or inconsistent) and its confidence.
+void consistent_disparity(const cv::Mat& left_bgr, const cv::Mat& right_bgr, const SgbmSettings& s,
+                          cv::Mat& disparity, cv::Mat& confidence);
+
+class SgbmStereo : public Stage {
+ public:
+  static Contract contract();
+  Status open(const Params& params) override;
+  Status process(FrameContext& frame) override;
+
+ private:
+  SgbmSettings settings_;
+  DebugImages debug_;
+};
+
+}  // namespace graspflow::vision
