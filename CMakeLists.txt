@@ -58,6 +58,7 @@ add_library(graspflow_stages OBJECT
   stages/debug_images.cc
   stages/capture/stereo_dir.cc
   stages/capture/video.cc
+  stages/capture/flat_towel.cc
   stages/segment/chroma_key.cc
   stages/flow/two_way.cc
   stages/flow/dis.cc

@@ -1,5 +1,6 @@
 #include "stages/stereo/sgbm.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <opencv2/calib3d.hpp>
@@ -8,22 +9,22 @@
 
 #include "engine/registry.h"
 #include "stages/opencv_threads.h"
+#include "stages/paper_scale.h"
 #include "stages/payload/corners.h"
 
 namespace graspflow::vision {
 
 void consistent_disparity(const cv::Mat& left_bgr, const cv::Mat& right_bgr, const SgbmSettings& s,
-                          cv::Mat& disparity, cv::Mat& confidence) {
+                          cv::Mat& disparity, cv::Mat& confidence, int pad) {
   const int channels = left_bgr.channels();
   cv::Ptr<cv::StereoSGBM> left = cv::StereoSGBM::create(
       s.min_disparity, s.num_disparities, s.block_size, s.p1 * channels * s.block_size * s.block_size,
-      s.p2 * channels * s.block_size * s.block_size, 0, 0, s.uniqueness, 0, 0, cv::StereoSGBM::MODE_SGBM);
+      s.p2 * channels * s.block_size * s.block_size, 0, 0, s.uniqueness, 0, 0, s.mode);
   cv::Ptr<cv::StereoMatcher> right = cv::ximgproc::createRightMatcher(left);
-  // SGBM leaves the leftmost min + num - 1 columns unmatched, since its full search range
-  // would leave the image there. Padding both images on the left by that much lets every pixel
-  // be searched over the disparities that stay inside the right image; the left-right check
-  // below still rejects the ones that have no match.
-  const int pad = std::max(0, s.min_disparity + s.num_disparities);
+  // SGBM leaves the leftmost min + num - 1 columns unmatched (and the right matcher the
+  // rightmost), since its full search range would leave the image there. Padding both images
+  // by that much lets every pixel be searched over the disparities that stay inside the other
+  // image; the left-right check below still rejects the ones that have no match.
   cv::Mat left_padded, right_padded;
   cv::copyMakeBorder(left_bgr, left_padded, 0, 0, pad, pad, cv::BORDER_REPLICATE);
   cv::copyMakeBorder(right_bgr, right_padded, 0, 0, pad, pad, cv::BORDER_REPLICATE);
@@ -69,6 +70,10 @@ Contract SgbmStereo::contract() {
   c.param_int("p2", 32, "", "large-change penalty per channel and block pixel").range(0, 4000);
   c.param_int("uniqueness", 10, "%", "margin the best match must win by").range(0, 100);
   c.param_double("lr_max_diff", 1.0, "px", "largest left-right disagreement kept").range(0, 64);
+  c.param_string("mode", "3way", "", "OpenCV's SGBM variant: 3way, sgbm (5 paths) or hh (8 paths)")
+      .one_of({"3way", "sgbm", "hh"});
+  c.param_double("around_px", 400, "px at 3312x4416", "match only this close to a corner's tip; 0: everywhere")
+      .range(0, 100000);
   DebugImages::declare(c);
   return c;
 }
@@ -82,6 +87,11 @@ Status SgbmStereo::open(const Params& p) {
   settings_.p2 = static_cast<int>(p.get_int("p2"));
   settings_.uniqueness = static_cast<int>(p.get_int("uniqueness"));
   settings_.lr_max_diff = p.get_double("lr_max_diff");
+  around_px_ = p.get_double("around_px");
+  const std::string& mode = p.get_string("mode");
+  settings_.mode = mode == "sgbm" ? cv::StereoSGBM::MODE_SGBM
+                   : mode == "hh" ? cv::StereoSGBM::MODE_HH
+                                  : cv::StereoSGBM::MODE_SGBM_3WAY;
   if (settings_.num_disparities % 16 != 0) return Status::error("num_disparities must be a multiple of 16");
   if (settings_.block_size % 2 == 0) return Status::error("block_size must be odd");
   if (settings_.p2 <= settings_.p1) return Status::error("p2 must exceed p1");
@@ -94,7 +104,34 @@ Status SgbmStereo::process(FrameContext& frame) {
   const StereoRig& rig = frame.in<StereoRig>("rig");
   if (left.bgr.size() != right.bgr.size()) return Status::error("left and right images differ in size");
   PointCloud cloud;
-  consistent_disparity(left.bgr, right.bgr, settings_, cloud.disparity, cloud.confidence);
+  cloud.disparity = cv::Mat(left.bgr.size(), CV_32F, cv::Scalar(std::nanf("")));
+  cloud.confidence = cv::Mat::zeros(left.bgr.size(), CV_32F);
+  const cv::Rect image(0, 0, left.bgr.cols, left.bgr.rows);
+  std::vector<cv::Rect> regions;
+  if (around_px_ > 0) {
+    // A square around each tip; the matcher also sees, to its left, every column a match in the
+    // right image can come from.
+    const int around = static_cast<int>(std::ceil(paper_pixels(around_px_, left.bgr.size())));
+    for (const Corner2D& c : frame.in<Corners2D>("corners"))
+      regions.push_back(cv::Rect(static_cast<int>(c.tip.x) - around, static_cast<int>(c.tip.y) - around,
+                                 2 * around + 1, 2 * around + 1) & image);
+  } else {
+    regions.push_back(image);
+  }
+  const int reach = std::max(0, settings_.min_disparity + settings_.num_disparities);
+  for (const cv::Rect& r : regions) {
+    if (r.area() == 0) continue;
+    // The columns a match can come from, on both sides (the right matcher looks the other
+    // way); padding only where the image ends before them.
+    const cv::Rect wanted(r.x - reach, r.y, r.width + 2 * reach, r.height);
+    const cv::Rect searched = wanted & image;
+    const bool clipped = searched.width < wanted.width;
+    cv::Mat d, c;
+    consistent_disparity(left.bgr(searched), right.bgr(searched), settings_, d, c, clipped ? reach : 0);
+    const cv::Rect inside(r.x - searched.x, 0, r.width, r.height);
+    d(inside).copyTo(cloud.disparity(r));
+    c(inside).copyTo(cloud.confidence(r));
+  }
   cv::Mat zeroed = cloud.disparity.clone();
   cv::patchNaNs(zeroed, 0);
   cv::reprojectImageTo3D(zeroed, cloud.xyz, rig.Q, false, CV_32F);

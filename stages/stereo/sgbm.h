@@ -7,11 +7,16 @@
 //
 // A left disparity d at x is kept when the right view's disparity at x - d is within
 // `lr_max_diff` of it; its confidence is exp(-|difference|). Points come from the rig's Q.
+// Only the square within `around_px` of each corner's tip is matched (0: the whole image): the
+// plane fit needs no more, and matching is by far the costliest step of the graph. Outside it
+// the disparity is NaN.
 //
 // Parameters:
 //   num_disparities int px (256), min_disparity int px (0), block_size int px (5),
 //   p1 / p2 per channel and pixel of the block, the smoothness penalties (8, 32; OpenCV's
-//   P1 = p1 * channels * block^2), uniqueness % (10), lr_max_diff px (1)
+//   P1 = p1 * channels * block^2), uniqueness % (10), lr_max_diff px (1),
+//   around_px px at 3312x4416 (400), mode 3way | sgbm | hh (3way: OpenCV's MODE_SGBM_3WAY, the
+//   fastest, and on Aloe the most accurate of the three)
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -30,11 +35,14 @@ struct SgbmSettings {
   int p1 = 8, p2 = 32;
   int uniqueness = 10;
   double lr_max_diff = 1;
+  int mode = 2;  ///< cv::StereoSGBM::MODE_SGBM_3WAY; MODE_SGBM = 0, MODE_HH = 1
 };
 
 /// Left-view disparity (CV_32F, NaN where unmatched or inconsistent) and its confidence.
+/// `pad` columns are replicated on both sides first, so that pixels near the borders are
+/// searched too (min_disparity + num_disparities covers every disparity).
 void consistent_disparity(const cv::Mat& left_bgr, const cv::Mat& right_bgr, const SgbmSettings& s,
-                          cv::Mat& disparity, cv::Mat& confidence);
+                          cv::Mat& disparity, cv::Mat& confidence, int pad);
 
 class SgbmStereo : public Stage {
  public:
@@ -44,6 +52,7 @@ class SgbmStereo : public Stage {
 
  private:
   SgbmSettings settings_;
+  double around_px_ = 400;
   DebugImages debug_;
 };
 

@@ -15,7 +15,8 @@ TEST(SgbmStereo, AloeErrsByMoreThan2PxOnAtMost6PercentAndCoversAtLeast60Percent)
   const cv::Mat truth = cv::imread(testing::shared_data("middlebury-stereo/aloe/aloeGT.png"), cv::IMREAD_GRAYSCALE);
   ASSERT_FALSE(left.empty() || right.empty() || truth.empty());
   cv::Mat disparity, confidence;
-  consistent_disparity(left, right, SgbmSettings{}, disparity, confidence);
+  const SgbmSettings settings;
+  consistent_disparity(left, right, settings, disparity, confidence, settings.min_disparity + settings.num_disparities);
   long known = 0, estimated = 0, bad = 0;
   for (int y = 0; y < truth.rows; ++y)
     for (int x = 0; x < truth.cols; ++x) {

@@ -1,0 +1,28 @@
+# Towel corner grasp points (source 000, section III, pipelined as in section IV): segment,
+# flow both ways, border classification (Eq. 1), RANSAC corners, stereo only for frames with a
+# corner, a plane fit per corner, grasps 5 cm in from each accepted tip.
+#
+# Runs as shipped on a rendered flat towel (capture.flat_towel). For a recorded sequence, swap
+# the capture stage for:
+#   capture: { type: capture.stereo_dir, params: { dir: PATH/TO/SEQUENCE } }
+#
+#   graspflow run graphs/towel_corners.yaml
+#   graspflow run graphs/towel_corners.yaml --set corners.debug_dir=out/corners   # pictures
+graph: towel_corners
+pipeline: { depth: 4, workers: 2, mode: offline, on_error: stop }
+stages:
+  capture:  { type: capture.flat_towel, params: { views: 16 } }
+  segment:  { type: segment.chroma_key, in: { image: capture.left } }
+  flow:
+    type: flow.dis
+    in:
+      image: { from: capture.left, window: 2 }
+      foreground: { from: segment.foreground, window: 2 }
+  border:   { type: border.score, in: { foreground: segment.foreground, flow: flow.flow } }
+  corners:  { type: corners.ransac, in: { border: border.border, image: capture.left } }
+  stereo:
+    type: stereo.sgbm
+    in: { left: capture.left, right: capture.right, rig: capture.rig, corners: corners.corners }
+    params: { min_disparity: 64, num_disparities: 128 }   # the towel is 1 to 1.5 m away
+  localize: { type: localize.plane, in: { corners: corners.corners, points: stereo.points, rig: capture.rig } }
+  grasp:    { type: grasp.corner, in: { corners: localize.corners, foreground: segment.foreground }, params: { mode: first } }

@@ -1,0 +1,156 @@
+#include "stages/capture/flat_towel.h"
+
+#include <cmath>
+#include <random>
+
+#include <opencv2/imgproc.hpp>
+
+#include "engine/registry.h"
+#include "stages/opencv_threads.h"
+#include "stages/payload/truth.h"
+
+namespace graspflow::vision {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}
+
+Contract FlatTowelSource::contract() {
+  Contract c("capture.flat_towel", "A rigid flat towel turning in front of a stereo pair and a green background");
+  c.implements("source 000, section IV (16 views of 12 degrees), with a flat towel");
+  c.output<Image>("left", "the left image, rectified");
+  c.output<Image>("right", "the right image, rectified");
+  c.output<StereoRig>("rig", "the rectified stereo geometry");
+  c.output<FrameInfo>("info", "the view's index and rotation");
+  c.output<TowelTruth>("truth", "the towel's corners in 3-D and in the left image");
+  c.param_int("views", 16, "frames", "views rendered").range(1, 100000);
+  c.param_double("start_deg", -36, "deg", "rotation of the first view").range(-360, 360);
+  c.param_double("step_deg", 4.8, "deg", "rotation between views").range(-90, 90);
+  c.param_int("width", 1632, "px", "image width").range(64, 8192);
+  c.param_int("height", 1224, "px", "image height").range(64, 8192);
+  c.param_double("focal_px", 1600, "px", "focal length at that width").range(1, 1e5);
+  c.param_double("baseline_m", 0.1, "m", "distance between the cameras").range(0.001, 10);
+  c.param_double("towel_width_m", 0.5, "m", "the towel's width").range(0.05, 5);
+  c.param_double("towel_height_m", 0.35, "m", "the towel's height").range(0.05, 5);
+  c.param_double("distance_m", 1.2, "m", "depth of the grip").range(0.1, 20);
+  c.param_double("grip_y_m", -0.3, "m", "height of the grip (y points down)").range(-10, 10);
+  c.param_double("noise", 3, "grey levels", "standard deviation of the sensor noise").range(0, 100);
+  c.param_int("seed", 1, "", "seed of the texture and the noise").at_least(0);
+  return c;
+}
+
+Status FlatTowelSource::open(const Params& p) {
+  use_engine_threads_only();
+  views_ = static_cast<int>(p.get_int("views"));
+  start_deg_ = p.get_double("start_deg");
+  step_deg_ = p.get_double("step_deg");
+  width_m_ = p.get_double("towel_width_m");
+  height_m_ = p.get_double("towel_height_m");
+  distance_m_ = p.get_double("distance_m");
+  grip_y_m_ = p.get_double("grip_y_m");
+  noise_ = p.get_double("noise");
+  seed_ = p.get_int("seed");
+  rig_.size = cv::Size(static_cast<int>(p.get_int("width")), static_cast<int>(p.get_int("height")));
+  rig_.focal_px = p.get_double("focal_px");
+  rig_.cx = rig_.size.width / 2.0;
+  rig_.cy = rig_.size.height / 2.0;
+  rig_.baseline_m = p.get_double("baseline_m");
+  rig_.Q = (cv::Mat_<double>(4, 4) << 1, 0, 0, -rig_.cx, 0, 1, 0, -rig_.cy, 0, 0, 0, rig_.focal_px, 0, 0,
+            1.0 / rig_.baseline_m, 0);
+  // Stripes of two colours far from green, with fine texture for the flow and the stereo.
+  std::mt19937_64 rng(static_cast<uint64_t>(seed_));
+  texture_ = cv::Mat(512, 512, CV_8UC3);
+  const cv::Vec3b a(40, 60, 200), b(200, 180, 240);  // BGR: red and pale pink
+  std::uniform_int_distribution<int> jitter(-40, 40);
+  for (int y = 0; y < texture_.rows; ++y)
+    for (int x = 0; x < texture_.cols; ++x) {
+      const cv::Vec3b base = ((x + y) / 32) % 2 ? a : b;
+      const int j = jitter(rng);
+      texture_.at<cv::Vec3b>(y, x) = cv::Vec3b(cv::saturate_cast<uchar>(base[0] + j), cv::saturate_cast<uchar>(base[1] + j),
+                                               cv::saturate_cast<uchar>(base[2] + j));
+    }
+  cv::GaussianBlur(texture_, texture_, cv::Size(0, 0), 1.0);
+  noise_field_ = cv::Mat(rig_.size.height + 64, rig_.size.width + 64, CV_16SC3);
+  cv::RNG field(static_cast<uint64_t>(seed_) + 17);
+  field.fill(noise_field_, cv::RNG::NORMAL, 0, noise_);
+  return Status::ok();
+}
+
+cv::Mat FlatTowelSource::render(const cv::Vec3d corners[4], double eye_x, uint64_t noise_seed) const {
+  cv::Mat image(rig_.size, CV_8UC3, cv::Scalar(40, 170, 40));  // the green background
+  std::vector<cv::Point2f> quad;
+  for (int k = 0; k < 4; ++k) {
+    const cv::Vec3d& c = corners[k];
+    quad.emplace_back(static_cast<float>(rig_.focal_px * (c[0] - eye_x) / c[2] + rig_.cx),
+                      static_cast<float>(rig_.focal_px * c[1] / c[2] + rig_.cy));
+  }
+  const std::vector<cv::Point2f> square{{0, 0}, {511, 0}, {511, 511}, {0, 511}};
+  const cv::Mat h = cv::getPerspectiveTransform(square, quad);
+  cv::Mat towel, coverage;
+  cv::warpPerspective(texture_, towel, h, rig_.size, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+  cv::warpPerspective(cv::Mat(512, 512, CV_32F, cv::Scalar(1.0)), coverage, h, rig_.size, cv::INTER_LINEAR,
+                      cv::BORDER_CONSTANT);
+  for (int y = 0; y < image.rows; ++y) {
+    auto* out = image.ptr<cv::Vec3b>(y);
+    const auto* t = towel.ptr<cv::Vec3b>(y);
+    const float* w = coverage.ptr<float>(y);
+    for (int x = 0; x < image.cols; ++x)
+      if (w[x] > 0) out[x] = out[x] * (1 - w[x]) + t[x] * w[x];
+  }
+  if (noise_ > 0) {
+    // Sensor noise: a window of the noise field drawn once at open, at an offset drawn per image
+    // (drawing 6 million normal samples per image would cost more than the rest of the render).
+    cv::RNG rng(noise_seed);
+    const int dx = rng.uniform(0, noise_field_.cols - image.cols + 1);
+    const int dy = rng.uniform(0, noise_field_.rows - image.rows + 1);
+    cv::Mat wide;
+    image.convertTo(wide, CV_16SC3);
+    wide += noise_field_(cv::Rect(dx, dy, image.cols, image.rows));
+    wide.convertTo(image, CV_8UC3);
+  }
+  return image;
+}
+
+Status FlatTowelSource::process(FrameContext& frame) {
+  if (produced_ >= views_) {
+    frame.end_of_stream();
+    return Status::ok();
+  }
+  const int view = produced_++;
+  const double rotation = start_deg_ + view * step_deg_;
+  // The towel's corners in its own plane, the grip at the origin and one diagonal straight down:
+  // the rectangle is turned in its plane by the diagonal's angle.
+  const double corner_xy[4][2] = {{0, 0}, {width_m_, 0}, {width_m_, height_m_}, {0, height_m_}};
+  const double diag = std::atan2(height_m_, width_m_);  // the diagonal's angle from the x axis
+  const double turn = kPi / 2 - diag;                      // turns the diagonal to point down (+y)
+  const double r = rotation * kPi / 180;
+  cv::Vec3d corners[4];
+  TowelTruth truth;
+  truth.rotation_deg = rotation;
+  for (int k = 0; k < 4; ++k) {
+    const double x0 = corner_xy[k][0], y0 = corner_xy[k][1];
+    const double x = x0 * std::cos(turn) - y0 * std::sin(turn), y = x0 * std::sin(turn) + y0 * std::cos(turn);
+    // Turn about the vertical (y) axis through the grip.
+    corners[k] = cv::Vec3d(x * std::cos(r), grip_y_m_ + y, distance_m_ + x * std::sin(r));
+    truth.corners_3d.push_back(corners[k]);
+    const cv::Point2f px(static_cast<float>(rig_.focal_px * corners[k][0] / corners[k][2] + rig_.cx),
+                         static_cast<float>(rig_.focal_px * corners[k][1] / corners[k][2] + rig_.cy));
+    truth.corners_left.push_back(px);
+    truth.visible.push_back(px.x >= 0 && px.y >= 0 && px.x < rig_.size.width && px.y < rig_.size.height);
+  }
+  const uint64_t base = static_cast<uint64_t>(seed_) * 1000003ull + static_cast<uint64_t>(view) * 2;
+  frame.out("left", Image{render(corners, 0.0, base), ""});
+  frame.out("right", Image{render(corners, rig_.baseline_m, base + 1), ""});
+  frame.out("rig", rig_);
+  FrameInfo info;
+  info.index = view;
+  info.rotation_deg = rotation;
+  info.has_rotation = true;
+  frame.out("info", info);
+  frame.out("truth", std::move(truth));
+  return Status::ok();
+}
+
+}  // namespace graspflow::vision
+
+GRASPFLOW_REGISTER_STAGE(graspflow::vision::FlatTowelSource)

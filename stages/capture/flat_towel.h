@@ -1,0 +1,44 @@
+// capture.flat_towel: a rigid, flat rectangular towel held by one corner, rendered by a
+// rectified stereo pair in front of a green background while it turns about the vertical axis
+// through the grip, with its ground truth.
+//
+// A stand-in for a recorded sequence: it needs no files and knows every answer, so a graph of
+// the perception stages runs as shipped and its tests can check the corners in 2-D and 3-D. A
+// flat towel has no folds; the simulated cloth of the scene issue replaces it for that.
+//
+// Geometry: the left camera at the origin looking down +z, y down, the right camera `baseline_m`
+// along +x. The towel (width_m x height_m, one diagonal vertical under the grip) hangs with the
+// grip at (0, grip_y_m, distance_m) and turns by start_deg + k * step_deg for view k. Its
+// texture is stripes of two colours with sensor noise on top; the same seed gives the same
+// pixels.
+//
+// Ports match capture.stereo_dir, plus `truth`.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include "engine/stage.h"
+#include "stages/payload/image.h"
+
+namespace graspflow::vision {
+
+class FlatTowelSource : public Stage {
+ public:
+  static Contract contract();
+  Status open(const Params& params) override;
+  Status process(FrameContext& frame) override;
+
+ private:
+  cv::Mat render(const cv::Vec3d corners[4], double eye_x, uint64_t noise_seed) const;
+
+  StereoRig rig_;
+  int views_ = 16;
+  double start_deg_ = 0, step_deg_ = 0;
+  double width_m_ = 0, height_m_ = 0, distance_m_ = 0, grip_y_m_ = 0, noise_ = 0;
+  int64_t seed_ = 0;
+  cv::Mat texture_;
+  cv::Mat noise_field_;  // CV_16SC3, a little larger than the image
+  int produced_ = 0;
+};
+
+}  // namespace graspflow::vision
