@@ -28,17 +28,31 @@ std::optional<Graph> load_or_report(const std::string& path, const Overrides& ov
   return graph;
 }
 
+}  // namespace
+
+sigset_t watched_signals() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  sigaddset(&set, SIGUSR1);  // our own "watch no more"
+  return set;
+}
+
+void block_watched_signals() {
+  const sigset_t set = watched_signals();
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+}
+
+namespace {
+
 /// Turns SIGINT and SIGTERM into a drain: the first asks the scheduler to stop after the frames
 /// in flight, a second SIGINT ends the process at once. The signals are blocked in every
 /// thread and taken by sigwait() here, so no work happens inside a signal handler.
 class SignalWatcher {
  public:
   explicit SignalWatcher(Scheduler& scheduler) {
-    sigemptyset(&set_);
-    sigaddset(&set_, SIGINT);
-    sigaddset(&set_, SIGTERM);
-    sigaddset(&set_, SIGUSR1);  // our own "watch no more"
-    pthread_sigmask(SIG_BLOCK, &set_, nullptr);
+    set_ = watched_signals();
     thread_ = std::thread([this, &scheduler] {
       bool stopping = false;
       for (;;) {

@@ -2,6 +2,8 @@
 // 0 success, 1 a run that failed, 2 a graph file or command line that is wrong.
 #pragma once
 
+#include <signal.h>
+
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -18,6 +20,12 @@ struct RunCommand {
   std::string trace;
   bool quiet = false;
 };
+
+/// Blocks SIGINT, SIGTERM (and the watcher's own SIGUSR1) in the calling thread and every thread
+/// it starts later; main() calls it first, so that a signal that comes early waits for `run`'s
+/// watcher instead of killing the process.
+void block_watched_signals();
+sigset_t watched_signals();
 
 int run(const RunCommand& command);
 int check(const std::string& graph, const Overrides& overrides);

@@ -15,6 +15,7 @@ void add_overrides(CLI::App* app, graspflow::Overrides& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  graspflow::cli::block_watched_signals();
   CLI::App app{"graspflow: a real-time pipelined dataflow engine for cloth grasp perception"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "graspflow 0.1.0");

@@ -21,9 +21,11 @@ add_executable(stage_tests
   stages/border_test.cc
   stages/stereo_test.cc
   stages/stereo_dir_test.cc
+  stages/towel_corners_test.cc
 )
-target_link_libraries(stage_tests PRIVATE graspflow_stages graspflow_engine GTest::gtest_main)
-target_compile_definitions(stage_tests PRIVATE GRASPFLOW_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+target_link_libraries(stage_tests PRIVATE graspflow_test_stages graspflow_stages graspflow_engine GTest::gtest_main)
+target_compile_definitions(stage_tests PRIVATE GRASPFLOW_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+  GRASPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(stage_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS stages TIMEOUT 300)
 
 # The graspflow command as a user runs it: a real process, real files, real signals.

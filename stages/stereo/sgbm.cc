@@ -145,7 +145,8 @@ Status SgbmStereo::process(FrameContext& frame) {
     cv::Mat d16;
     zeroed.convertTo(d16, CV_16U, 16.0);  // disparity x 16, as the KITTI and Middlebury tools read it
     debug_.png("disparity16", frame.seq(), d16);
-    debug_.png("disparity", frame.seq(), DebugImages::heat_map(zeroed, static_cast<float>(settings_.num_disparities)));
+    debug_.png("disparity", frame.seq(),
+               DebugImages::heat_map(zeroed, static_cast<float>(settings_.min_disparity + settings_.num_disparities)));
   }
   frame.out("points", std::move(cloud));
   return Status::ok();

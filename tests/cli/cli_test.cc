@@ -61,6 +61,19 @@ class CliTest : public ::testing::Test {
 
 const std::string kGraphs = std::string(GRASPFLOW_SOURCE_DIR) + "/graphs/";
 
+/// Waits until `pid` has blocked SIGINT (graspflow does so first thing), so that a signal sent
+/// next reaches its watcher rather than the default action.
+void wait_until_signals_are_watched(pid_t pid) {
+  for (int i = 0; i < 1000; ++i) {
+    std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+    for (std::string line; std::getline(status, line);)
+      if (line.rfind("SigBlk:", 0) == 0 && (std::stoull(line.substr(7), nullptr, 16) & (1ull << (SIGINT - 1))))
+        return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ADD_FAILURE() << "graspflow never blocked SIGINT";
+}
+
 TEST_F(CliTest, RunWritesStatsJsonWithTheDocumentedKeysAndBalancedCounts) {
   const std::string stats = (dir_ / "stats.json").string();
   Output o = graspflow("run " + kGraphs + "busy_chain.yaml --frames 40 --set work1.ms=0.2 --stats-json " + stats);
@@ -178,6 +191,7 @@ stages:
     execl(GRASPFLOW_BIN, GRASPFLOW_BIN, "run", g.c_str(), "--quiet", "--stats-json", stats.c_str(), nullptr);
     _exit(127);
   }
+  wait_until_signals_are_watched(pid);
   std::this_thread::sleep_for(std::chrono::milliseconds(700));
   kill(pid, SIGINT);
   int raw = 0;
@@ -198,19 +212,34 @@ stages:
   src:  { type: debug.counter, params: { frames: 0 } }
   work: { type: debug.busy, in: { in: src.out }, params: { ms: 5000, mode: sleep } }
 )");
+  int err[2];
+  ASSERT_EQ(pipe(err), 0);
   pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
+    dup2(err[1], STDERR_FILENO);
+    close(err[0]);
     execl(GRASPFLOW_BIN, GRASPFLOW_BIN, "run", g.c_str(), "--quiet", nullptr);
     _exit(127);
   }
+  close(err[1]);
+  wait_until_signals_are_watched(pid);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   kill(pid, SIGINT);  // would drain two 5 s frames
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  // Standard signals do not queue: wait until the first one was taken before sending the next.
+  std::string said;
+  char buf[256];
+  while (said.find("draining") == std::string::npos) {
+    const ssize_t n = read(err[0], buf, sizeof buf);
+    if (n <= 0) break;
+    said.append(buf, static_cast<size_t>(n));
+  }
+  EXPECT_NE(said.find("interrupted, draining the frames in flight"), std::string::npos) << said;
   const auto sent = std::chrono::steady_clock::now();
   kill(pid, SIGINT);
   int raw = 0;
   waitpid(pid, &raw, 0);
+  close(err[0]);
   const auto waited = std::chrono::steady_clock::now() - sent;
   ASSERT_TRUE(WIFEXITED(raw));
   EXPECT_EQ(WEXITSTATUS(raw), 130);

@@ -11,6 +11,29 @@ namespace graspflow::testing {
 
 using debug::Tick;
 
+PacketLog& PacketLog::get() {
+  static PacketLog log;
+  return log;
+}
+
+void PacketLog::keep(const std::string& key, const Packet& packet) {
+  std::lock_guard lock(mutex_);
+  auto& list = packets_[key];
+  list.insert(std::upper_bound(list.begin(), list.end(), packet.seq(),
+                               [](uint64_t seq, const Packet& p) { return seq < p.seq(); }),
+              packet);
+}
+
+std::vector<Packet> PacketLog::packets(const std::string& key) {
+  std::lock_guard lock(mutex_);
+  return packets_[key];
+}
+
+void PacketLog::clear() {
+  std::lock_guard lock(mutex_);
+  packets_.clear();
+}
+
 ProbeLog& ProbeLog::get() {
   static ProbeLog log;
   return log;
@@ -179,6 +202,28 @@ class Record : public Stage {
   double ms_ = 0;
 };
 
+/// test.keep: a sink that keeps every packet it gets in PacketLog under its `log` key.
+class Keep : public Stage {
+ public:
+  static Contract contract() {
+    Contract c("test.keep", "Keeps the packets it gets");
+    c.input_any("in", "any packet");
+    c.param_string("log", "keep", "", "packet log key");
+    return c;
+  }
+  Status open(const Params& p) override {
+    log_ = p.get_string("log");
+    return Status::ok();
+  }
+  Status process(FrameContext& f) override {
+    PacketLog::get().keep(log_, f.packet("in"));
+    return Status::ok();
+  }
+
+ private:
+  std::string log_;
+};
+
 /// test.throw: throws on every frame whose sequence number is a multiple of `every`.
 class Throw : public Stage {
  public:
@@ -273,6 +318,7 @@ GRASPFLOW_REGISTER_STAGE(graspflow::testing::Join)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::WindowProbe)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::Record)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::Throw)
+GRASPFLOW_REGISTER_STAGE(graspflow::testing::Keep)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::TextSource)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::TextSink)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::InFlightProbe)

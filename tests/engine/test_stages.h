@@ -8,7 +8,22 @@
 #include <string>
 #include <vector>
 
+#include "engine/packet.h"
+
 namespace graspflow::testing {
+
+/// The packets test.keep kept, by log key, in frame order. Thread-safe.
+class PacketLog {
+ public:
+  static PacketLog& get();
+  void keep(const std::string& key, const Packet& packet);
+  std::vector<Packet> packets(const std::string& key);
+  void clear();
+
+ private:
+  std::mutex mutex_;
+  std::map<std::string, std::vector<Packet>> packets_;
+};
 
 /// What the probes saw, by log key. Thread-safe.
 class ProbeLog {

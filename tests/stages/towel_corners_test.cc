@@ -1,0 +1,102 @@
+// graphs/towel_corners.yaml end to end on the rendered flat towel, whose corners are known:
+// every stage of source 000, section III, in the pipeline of section IV.
+#include <gtest/gtest.h>
+
+#include "engine/registry.h"
+#include "engine/scheduler.h"
+#include "stages/paper_scale.h"
+#include "stages/payload/corners.h"
+#include "stages/payload/truth.h"
+#include "tests/engine/test_stages.h"
+
+namespace graspflow::vision {
+namespace {
+
+using testing::PacketLog;
+
+/// The shipped graph with test.keep sinks on the outputs a test looks at.
+Graph towel_graph() {
+  Diagnostics diags;
+  GraphFile file = read_graph_file(std::string(GRASPFLOW_SOURCE_DIR) + "/graphs/towel_corners.yaml", diags);
+  for (const auto& [name, from] : {std::pair{"keep_truth", "capture.truth"}, std::pair{"keep_2d", "corners.corners"},
+                                   std::pair{"keep_3d", "localize.corners"}, std::pair{"keep_grasps", "grasp.grasps"}}) {
+    StageSpec keep;
+    keep.name = name;
+    keep.type.text = "test.keep";
+    keep.params.emplace_back("log", Written{name, {}});
+    keep.param_where.emplace_back();
+    InputSpec in;
+    in.port = "in";
+    const std::string f = from;
+    in.from_stage = f.substr(0, f.find('.'));
+    in.from_port = f.substr(f.find('.') + 1);
+    keep.inputs.push_back(in);
+    file.stages.push_back(keep);
+  }
+  auto graph = build_graph(file, StageRegistry::global(), diags);
+  EXPECT_TRUE(graph) << diags.str();
+  return *graph;
+}
+
+TEST(TowelCorners, FindsTheFlatTowelsCornersIn2DAnd3DAndPlansGraspsAtThem) {
+  PacketLog::get().clear();
+  const Graph graph = towel_graph();
+  Scheduler scheduler(graph, {});
+  RunResult result = scheduler.run();
+  ASSERT_TRUE(result.status.is_ok()) << result.status.message();
+  ASSERT_EQ(result.stats.frames_completed, 16u);
+
+  std::map<uint64_t, TowelTruth> truth;
+  for (const Packet& p : PacketLog::get().packets("keep_truth")) truth[p.seq()] = p.get<TowelTruth>();
+  const double match_px = paper_pixels(150, cv::Size(1632, 1224));  // section V's 150 px at 3312x4416
+
+  // 2-D: once the border score has built up, every frame has corners, each on a true corner.
+  const auto found_2d = PacketLog::get().packets("keep_2d");
+  EXPECT_GE(found_2d.size(), 12u);
+  int close = 0, detections = 0;
+  for (const Packet& p : found_2d) {
+    for (const Corner2D& c : p.get<Corners2D>()) {
+      double nearest = 1e9;
+      for (const auto& t : truth.at(p.seq()).corners_left) nearest = std::min(nearest, cv::norm(c.tip - t));
+      ++detections;
+      EXPECT_LT(nearest, match_px) << "frame " << p.seq() << ": a corner " << nearest << " px from any true one";
+      close += nearest < 5;
+    }
+  }
+  EXPECT_GE(close, detections * 9 / 10) << "tips within 5 px of the truth";
+
+  // 3-D: accepted corners lie within 1.5 cm of the true corner.
+  int accepted = 0;
+  std::map<uint64_t, Corners3D> corners_3d;
+  for (const Packet& p : PacketLog::get().packets("keep_3d")) {
+    corners_3d[p.seq()] = p.get<Corners3D>();
+    for (const Corner3D& c : p.get<Corners3D>()) {
+      if (!c.accepted) continue;
+      ++accepted;
+      double nearest = 1e9;
+      for (const auto& t : truth.at(p.seq()).corners_3d) nearest = std::min(nearest, cv::norm(c.tip - t));
+      EXPECT_LT(nearest, 0.015) << "frame " << p.seq();
+      EXPECT_NEAR(cv::norm(c.normal), 1.0, 1e-9);
+    }
+  }
+  EXPECT_GE(accepted, 10);
+
+  // Grasps: 5 cm from a tip along the bisector, approaching against the normal.
+  int grasps = 0;
+  for (const Packet& p : PacketLog::get().packets("keep_grasps")) {
+    for (const GraspCandidate& g : p.get<GraspCandidates>()) {
+      ++grasps;
+      const Corner3D& corner = corners_3d.at(p.seq()).at(static_cast<size_t>(g.corner));
+      EXPECT_TRUE(corner.accepted);
+      EXPECT_NEAR(cv::norm(g.position - corner.tip), 0.05, 1e-9);
+      EXPECT_NEAR((g.position - corner.tip).dot(corner.normal), 0.0, 1e-9) << "in the corner's plane";
+      EXPECT_NEAR(cv::norm(g.approach), 1.0, 1e-9);
+      EXPECT_NEAR(g.approach.dot(g.closing), 0.0, 1e-9);
+      EXPECT_GT(g.approach[2], 0.0) << "moves from the camera's side towards the cloth";
+    }
+  }
+  EXPECT_GE(grasps, 10);
+}
+
+}  // namespace
+}  // namespace graspflow::vision
