@@ -24,19 +24,13 @@
 #include "engine/graph.h"
 #include "engine/registry.h"
 #include "engine/scheduler.h"
+#include "bench/measure.h"
 
 namespace {
 
 using namespace graspflow;
-
-struct Spread {
-  double median = 0, min = 0, max = 0;
-};
-
-Spread spread(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return {v[v.size() / 2], v.front(), v.back()};
-}
+using bench::Spread;
+using bench::spread;
 
 std::string chain_yaml(int stages, double ms, int depth, int workers) {
   std::string y = "graph: chain\npipeline: { depth: " + std::to_string(depth) + ", workers: " +
@@ -51,16 +45,7 @@ std::string chain_yaml(int stages, double ms, int depth, int workers) {
   return y;
 }
 
-Graph load(const std::string& yaml) {
-  Diagnostics d;
-  GraphFile f = parse_graph_text(yaml, "bench", d);
-  auto g = build_graph(f, StageRegistry::global(), d);
-  if (!g) {
-    std::fprintf(stderr, "%s", d.str().c_str());
-    std::exit(1);
-  }
-  return *g;
-}
+Graph load(const std::string& yaml) { return bench::load_or_exit(yaml, {}, true); }
 
 struct EngineRun {
   double seconds;
@@ -68,9 +53,10 @@ struct EngineRun {
   uint64_t frames;
 };
 
-EngineRun run_engine(const Graph& g, uint64_t frames) {
+EngineRun run_engine(const Graph& g, uint64_t frames, bool cpu_time) {
   RunOptions o;
   o.max_frames = frames;
+  o.cpu_time = cpu_time;  // for the work-conserving bound; off where it would be measured itself
   Scheduler s(g, o);
   RunResult r = s.run();
   if (!r.status.is_ok() || r.stats.frames_completed != frames) {
@@ -78,7 +64,7 @@ EngineRun run_engine(const Graph& g, uint64_t frames) {
     std::exit(1);
   }
   double busy = 0;
-  for (const auto& st : r.stats.stages) busy += static_cast<double>(st.busy_ns) / 1e9;
+  for (const auto& st : r.stats.stages) busy += static_cast<double>(st.cpu_ns) / 1e9;
   return {r.stats.wall_seconds, busy, r.stats.frames_completed};
 }
 
@@ -135,7 +121,7 @@ int main(int argc, char** argv) {
     const Graph g = load(chain_yaml(8, 1.0, depth, workers));
     std::vector<double> fps, bound_fraction;
     for (int r = 0; r < repeats; ++r) {
-      EngineRun e = run_engine(g, sweep_frames);
+      EngineRun e = run_engine(g, sweep_frames, true);
       fps.push_back(static_cast<double>(e.frames) / e.seconds);
       // Work-conserving bound: two cores can do at most 2 * wall seconds of stage work.
       const double bound_fps = workers * static_cast<double>(e.frames) / e.busy_seconds;
@@ -172,7 +158,7 @@ int main(int argc, char** argv) {
       std::vector<double> per_stage, engine_us, loop_us;
       for (int r = 0; r < repeats; ++r) {
         const double loop = run_plain_loop(g, overhead_frames);
-        const EngineRun e = run_engine(g, overhead_frames);
+        const EngineRun e = run_engine(g, overhead_frames, false);
         loop_us.push_back(loop / overhead_frames * 1e6);
         engine_us.push_back(e.seconds / overhead_frames * 1e6);
         per_stage.push_back((e.seconds - loop) / overhead_frames / stages * 1e6);

@@ -135,6 +135,7 @@ int run(const RunCommand& command) {
   RunOptions options;
   options.max_frames = command.frames;
   options.trace = !command.trace.empty();
+  options.cpu_time = command.cpu_time;
   options.on_failure = [](const std::string& message) { std::fprintf(stderr, "graspflow: %s\n", message.c_str()); };
   Scheduler scheduler(*graph, options);
   RunResult result;

@@ -19,6 +19,7 @@ struct RunCommand {
   std::string stats_json;
   std::string trace;
   bool quiet = false;
+  bool cpu_time = false;
 };
 
 /// Blocks SIGINT, SIGTERM (and the watcher's own SIGUSR1) in the calling thread and every thread

@@ -27,6 +27,8 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--frames", run.frames, "Stop the source after N frames (default: when it ends)");
   run_cmd->add_option("--stats-json", run.stats_json, "Write the run's metrics as JSON to FILE");
   run_cmd->add_option("--trace", run.trace, "Write a Chrome/Perfetto trace (one slice per stage per frame) to FILE");
+  run_cmd->add_flag("--cpu-time", run.cpu_time,
+                    "Also measure each stage's CPU time (cpu_seconds; a system call per stage call)");
   run_cmd->add_flag("--quiet", run.quiet, "No progress line and no summary");
 
   std::string check_graph;

@@ -79,6 +79,7 @@ nlohmann::json RunStats::to_json() const {
                                    {"failed", s.failed},
                                    {"busy_seconds", static_cast<double>(s.busy_ns) / 1e9},
                                    {"latency_ms", s.latency.summary_ms()}};
+    if (cpu_time_measured) j["stages"][stage_names[i]]["cpu_seconds"] = static_cast<double>(s.cpu_ns) / 1e9;
   }
   j["edges"] = nlohmann::json::object();
   for (size_t i = 0; i < edges.size(); ++i)

@@ -45,7 +45,9 @@ struct StageStats {
   uint64_t frames = 0;   ///< process() calls that returned
   uint64_t skipped = 0;  ///< frames passed without a call: a required input carried nothing
   uint64_t failed = 0;   ///< process() calls that returned an error or threw
-  uint64_t busy_ns = 0;  ///< time inside process(), summed
+  uint64_t busy_ns = 0;  ///< wall time inside process(), summed
+  uint64_t cpu_ns = 0;   ///< the calling thread's CPU time inside process(), summed: below busy_ns
+                         ///< when the thread waited (for a core, for I/O, sleeping)
   LatencyHistogram latency;  ///< time inside process(), per call
 };
 
@@ -61,6 +63,7 @@ struct RunStats {
   int workers = 0;
   std::string mode;
   double wall_seconds = 0;
+  bool cpu_time_measured = false;  ///< StageStats::cpu_ns is filled in (RunOptions::cpu_time)
 
   uint64_t frames_admitted = 0;   ///< handed to the engine by the source
   uint64_t frames_completed = 0;  ///< every stage passed them

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <ctime>
 
 namespace graspflow {
 
@@ -20,6 +21,13 @@ struct Scheduler::FrameRecord {
 };
 
 namespace {
+
+/// The calling thread's CPU time (CLOCK_THREAD_CPUTIME_ID), ns.
+uint64_t thread_cpu_ns() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<uint64_t>(t.tv_sec) * 1'000'000'000ull + static_cast<uint64_t>(t.tv_nsec);
+}
 
 uint64_t nanos(Clock::duration d) {
   return static_cast<uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(d).count());
@@ -54,6 +62,7 @@ Scheduler::Scheduler(const Graph& graph, RunOptions options)
   stats_.depth = graph_.pipeline.depth;
   stats_.workers = graph_.pipeline.workers;
   stats_.mode = to_string(graph_.pipeline.mode);
+  stats_.cpu_time_measured = options_.cpu_time;
   for (const auto& s : graph_.stages) stats_.stage_names.push_back(s.name);
   stats_.stages.resize(graph_.stages.size());
   for (const auto& e : graph_.edges) stats_.edge_names.push_back(e.name);
@@ -184,7 +193,9 @@ void Scheduler::source_loop() {
     const uint64_t seq = next_seq_++;  // only this thread writes it
     FrameContext ctx(node.type->contract, seq, Clock::now(), {}, &stop_);
     const auto begin = Clock::now();
+    const uint64_t cpu_begin = options_.cpu_time ? thread_cpu_ns() : 0;
     Status status = guarded([&] { return stages_[s]->process(ctx); });
+    const uint64_t cpu = options_.cpu_time ? thread_cpu_ns() - cpu_begin : 0;
     const auto end = Clock::now();
     if (status.is_ok() && ctx.at_end_of_stream()) return;
 
@@ -194,6 +205,7 @@ void Scheduler::source_loop() {
       StageStats& st = stats_.stages[s];
       ++st.frames;
       st.busy_ns += nanos(end - begin);
+      st.cpu_ns += cpu;
       st.latency.record(nanos(end - begin));
       if (trace_) trace_->slice(s, seq, TraceRecorder::kSourceTrack, begin, end);
       ++stats_.frames_admitted;
@@ -290,10 +302,13 @@ void Scheduler::worker_loop(int worker) {
     FrameContext ctx(node.type->contract, task.frame->seq, task.frame->capture, std::move(task.inputs),
                      &stop_);
     const auto begin = Clock::now();
+    const uint64_t cpu_begin = options_.cpu_time ? thread_cpu_ns() : 0;
     Status status = guarded([&] { return stages_[task.stage]->process(ctx); });
+    const uint64_t cpu = options_.cpu_time ? thread_cpu_ns() - cpu_begin : 0;
     const auto end = Clock::now();
     lock.lock();
 
+    stats_.stages[task.stage].cpu_ns += cpu;
     finish(task, status, ctx.outputs(), begin, end, worker, failures);
     if (!failures.empty() && options_.on_failure) {
       lock.unlock();  // the callback may print or take locks of its own

@@ -52,6 +52,9 @@ namespace graspflow {
 struct RunOptions {
   uint64_t max_frames = 0;  ///< stop the source after this many frames; 0: when it ends
   bool trace = false;       ///< keep a slice per stage per frame for TraceRecorder::write
+  /// Also measure each call's thread CPU time (StageStats::cpu_ns). Off by default: reading a
+  /// thread's CPU clock is a system call, about 1 us per call on these machines.
+  bool cpu_time = false;
   /// Called for every frame a stage fails on, with "stage 'S' failed on frame N: MESSAGE";
   /// never with the engine's lock held. Default: nothing (the count is in the stats).
   std::function<void(const std::string&)> on_failure;

@@ -361,6 +361,26 @@ stages:
   EXPECT_EQ(r.stats.frames_completed, 7u);
 }
 
+TEST_F(SchedulerTest, CpuTimeTellsWorkFromWaiting) {
+  RunOptions options;
+  options.cpu_time = true;
+  RunResult r = run_text(R"(
+pipeline: { depth: 2, workers: 2 }
+stages:
+  src:   { type: debug.counter, params: { frames: 20 } }
+  spin:  { type: debug.busy, in: { in: src.out }, params: { ms: 3, mode: spin } }
+  sleep: { type: debug.busy, in: { in: spin.out }, params: { ms: 3, mode: sleep } }
+)",
+                         options);
+  ASSERT_TRUE(r.status.is_ok());
+  const StageStats &spin = r.stats.stages[1], &sleep = r.stats.stages[2];
+  EXPECT_GT(spin.cpu_ns, spin.busy_ns / 2);    // spinning is work (unless the core was taken away)
+  EXPECT_LE(spin.cpu_ns, spin.busy_ns + 1000000);
+  EXPECT_LT(sleep.cpu_ns, sleep.busy_ns / 10);  // sleeping is not
+  EXPECT_TRUE(r.stats.to_json()["stages"]["spin"].contains("cpu_seconds"));
+  EXPECT_FALSE(run_text("stages:\n  src: { type: debug.counter, params: { frames: 2 } }\n").stats.to_json()["stages"]["src"].contains("cpu_seconds"));
+}
+
 TEST_F(SchedulerTest, TraceHasOneSlicePerStagePerFrame) {
   RunOptions options;
   options.trace = true;

@@ -1,0 +1,88 @@
+// towel_bench: graphs/towel_corners.yaml on the rendered towel at 1632x1224 (2 Mpx), 2 workers,
+// depth 1 against depth 4 in one run: frames/s, the speedup, each stage's CPU time per frame,
+// and the two-core bound (2 cores / the summed stage CPU time per frame) with the fraction
+// reached. CPU time, not wall time: with the source thread beside two workers on two cores, a
+// stage's wall time also counts the time its thread waited for a core.
+//
+//   towel_bench [--repeats N] [--views N] [--json FILE] [--markdown FILE]
+#include <cstring>
+#include <fstream>
+#include <map>
+
+#include <nlohmann/json.hpp>
+
+#include "bench/measure.h"
+#include "engine/scheduler.h"
+
+using namespace graspflow;
+
+int main(int argc, char** argv) {
+  int repeats = 3, views = 48;
+  std::string json_path, markdown_path, graph_path = std::string(GRASPFLOW_SOURCE_DIR) + "/graphs/towel_corners.yaml";
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--repeats") && i + 1 < argc) repeats = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--views") && i + 1 < argc) views = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--json") && i + 1 < argc) json_path = argv[++i];
+    else if (!std::strcmp(argv[i], "--markdown") && i + 1 < argc) markdown_path = argv[++i];
+    else {
+      std::fprintf(stderr, "usage: towel_bench [--repeats N] [--views N] [--json FILE] [--markdown FILE]\n");
+      return 2;
+    }
+  }
+  nlohmann::json out;
+  std::string md = "### towel_corners.yaml at 1632x1224, 2 workers, " + std::to_string(views) + " views per run\n\n";
+  md += "| depth | frames/s (median) | min | max | speedup | stage CPU time per frame (ms) | of the two-core bound |\n";
+  md += "|---:|---:|---:|---:|---:|---:|---:|\n";
+  std::map<std::string, std::vector<double>> stage_ms;  // depth 4 only
+  std::vector<std::string> names;
+  double depth1 = 0;
+  char line[512];
+  for (int depth : {1, 4}) {
+    Overrides o;
+    o.depth = std::to_string(depth);
+    o.sets = {"capture.views=" + std::to_string(views)};
+    const Graph g = bench::load_or_exit(graph_path, o, false);
+    std::vector<double> fps, busy_ms, fraction;
+    for (int r = 0; r < repeats; ++r) {
+      RunOptions options;
+      options.cpu_time = true;
+      Scheduler s(g, options);
+      RunResult result = s.run();
+      if (!result.status.is_ok()) {
+        std::fprintf(stderr, "towel_bench: %s\n", result.status.message().c_str());
+        return 1;
+      }
+      const double frames = static_cast<double>(result.stats.frames_completed);
+      double busy = 0;
+      names = result.stats.stage_names;
+      for (size_t i = 0; i < result.stats.stages.size(); ++i) {
+        const double ms = static_cast<double>(result.stats.stages[i].cpu_ns) / 1e6 / frames;
+        busy += ms;
+        if (depth == 4) stage_ms[names[i]].push_back(ms);
+      }
+      fps.push_back(frames / result.stats.wall_seconds);
+      busy_ms.push_back(busy);
+      fraction.push_back(fps.back() / (2000.0 / busy));
+    }
+    const bench::Spread f = bench::spread(fps);
+    if (depth == 1) depth1 = f.median;
+    const double work = bench::spread(busy_ms).median, reached = bench::spread(fraction).median;
+    out["throughput"].push_back({{"depth", depth}, {"fps_median", f.median}, {"fps_min", f.min}, {"fps_max", f.max},
+                                 {"stage_ms_per_frame", work}, {"bound_fraction", reached}});
+    std::snprintf(line, sizeof line, "| %d | %.2f | %.2f | %.2f | %.2fx | %.0f | %.2f |\n", depth, f.median, f.min, f.max,
+                  f.median / depth1, work, reached);
+    md += line;
+    std::fprintf(stderr, "depth %d: %.2f frames/s, %.0f ms of stage work per frame\n", depth, f.median, work);
+  }
+  md += "\nPer stage at depth 4 (ms per frame, median of the runs; CPU time inside `process()`):\n\n| stage | ms per frame |\n|---|---:|\n";
+  for (const auto& name : names) {
+    const double ms = bench::spread(stage_ms[name]).median;
+    out["stages_ms_per_frame"][name] = ms;
+    std::snprintf(line, sizeof line, "| %s | %.1f |\n", name.c_str(), ms);
+    md += line;
+  }
+  if (!json_path.empty()) std::ofstream(json_path) << out.dump(2) << "\n";
+  if (!markdown_path.empty()) std::ofstream(markdown_path) << md;
+  std::printf("%s", md.c_str());
+  return 0;
+}
