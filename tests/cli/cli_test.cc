@@ -61,10 +61,17 @@ class CliTest : public ::testing::Test {
 
 const std::string kGraphs = std::string(GRASPFLOW_SOURCE_DIR) + "/graphs/";
 
-/// Waits until `pid` has blocked SIGINT (graspflow does so first thing), so that a signal sent
-/// next reaches its watcher rather than the default action.
+/// Waits until `pid` runs graspflow and has blocked SIGINT (its main() does so first thing), so
+/// that a signal sent next reaches its watcher rather than the default action. The executable
+/// is checked too: between fork and exec the child is still the test, whose mask says nothing.
 void wait_until_signals_are_watched(pid_t pid) {
+  const auto graspflow_exe = fs::canonical(GRASPFLOW_BIN);
   for (int i = 0; i < 1000; ++i) {
+    std::error_code ec;
+    if (fs::read_symlink("/proc/" + std::to_string(pid) + "/exe", ec) != graspflow_exe) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      continue;
+    }
     std::ifstream status("/proc/" + std::to_string(pid) + "/status");
     for (std::string line; std::getline(status, line);)
       if (line.rfind("SigBlk:", 0) == 0 && (std::stoull(line.substr(7), nullptr, 16) & (1ull << (SIGINT - 1))))

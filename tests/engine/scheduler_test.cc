@@ -374,9 +374,11 @@ stages:
                          options);
   ASSERT_TRUE(r.status.is_ok());
   const StageStats &spin = r.stats.stages[1], &sleep = r.stats.stages[2];
-  EXPECT_GT(spin.cpu_ns, spin.busy_ns / 2);    // spinning is work (unless the core was taken away)
+  // Spinning is work and sleeping is not, however loaded the machine is (which only lowers
+  // the spinning stage's share of its wall time).
+  EXPECT_LT(sleep.cpu_ns, sleep.busy_ns / 10);
+  EXPECT_GT(spin.cpu_ns, 10 * sleep.cpu_ns);
   EXPECT_LE(spin.cpu_ns, spin.busy_ns + 1000000);
-  EXPECT_LT(sleep.cpu_ns, sleep.busy_ns / 10);  // sleeping is not
   EXPECT_TRUE(r.stats.to_json()["stages"]["spin"].contains("cpu_seconds"));
   EXPECT_FALSE(run_text("stages:\n  src: { type: debug.counter, params: { frames: 2 } }\n").stats.to_json()["stages"]["src"].contains("cpu_seconds"));
 }

@@ -157,7 +157,9 @@ TEST_F(StereoDir, FrameMetadataGivesTheRotation) {
     ASSERT_TRUE(source.process(ctx).is_ok());
     const auto& info = ctx.outputs()[3].get<FrameInfo>();
     EXPECT_EQ(info.has_rotation, seq == 1);
-    if (seq == 1) EXPECT_DOUBLE_EQ(info.rotation_deg, 12);
+    if (seq == 1) {
+      EXPECT_DOUBLE_EQ(info.rotation_deg, 12);
+    }
   }
 }
 
