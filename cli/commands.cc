@@ -11,6 +11,7 @@
 
 #include "cli/progress.h"
 #include "engine/graph.h"
+#include "engine/log.h"
 #include "engine/registry.h"
 #include "engine/scheduler.h"
 
@@ -136,7 +137,7 @@ int run(const RunCommand& command) {
   options.max_frames = command.frames;
   options.trace = !command.trace.empty();
   options.cpu_time = command.cpu_time;
-  options.on_failure = [](const std::string& message) { std::fprintf(stderr, "graspflow: %s\n", message.c_str()); };
+  options.on_failure = [](const std::string& message) { log_note(message); };
   Scheduler scheduler(*graph, options);
   RunResult result;
   {
@@ -152,16 +153,16 @@ int run(const RunCommand& command) {
     std::ofstream out(command.stats_json);
     out << result.stats.to_json().dump(2) << "\n";
     if (!out) {
-      std::fprintf(stderr, "graspflow: cannot write %s\n", command.stats_json.c_str());
+      log_note("cannot write " + command.stats_json);
       status = 1;
     }
   }
   if (result.trace && !result.trace->write(command.trace, result.stats.stage_names, graph->pipeline.workers)) {
-    std::fprintf(stderr, "graspflow: cannot write %s\n", command.trace.c_str());
+    log_note("cannot write " + command.trace);
     status = 1;
   }
   if (!result.status.is_ok()) {
-    std::fprintf(stderr, "graspflow: run failed: %s\n", result.status.message().c_str());
+    log_note("run failed: " + result.status.message());
     return 1;
   }
   return status;
@@ -231,7 +232,7 @@ int list_stages(const std::string& only_type, bool markdown) {
     std::cout << o.str() << "\n";
   }
   if (!found) {
-    std::fprintf(stderr, "graspflow: no stage type '%s' (graspflow stages lists them)\n", only_type.c_str());
+    log_note("no stage type '" + only_type + "' (graspflow stages lists them)");
     return 2;
   }
   return 0;

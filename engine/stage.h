@@ -32,6 +32,8 @@
 
 namespace graspflow {
 
+/// What process() sees of one frame. It refers to the stage's contract, which must outlive it
+/// (the registry's does).
 class FrameContext {
  public:
   FrameContext(const Contract& contract, uint64_t seq, Clock::time_point capture_time,

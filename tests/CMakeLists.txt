@@ -22,6 +22,9 @@ add_executable(stage_tests
   stages/stereo_test.cc
   stages/stereo_dir_test.cc
   stages/towel_corners_test.cc
+  stages/segment_test.cc
+  stages/localize_grasp_test.cc
+  stages/video_test.cc
 )
 target_link_libraries(stage_tests PRIVATE graspflow_test_stages graspflow_stages graspflow_engine GTest::gtest_main)
 target_compile_definitions(stage_tests PRIVATE GRASPFLOW_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"

@@ -45,7 +45,7 @@ BorderMap BorderScore::step(const Foreground& fg, const FlowField* flow, uint64_
   const cv::Mat band = (fg.mask > 0) & (distance <= delta);
 
   BorderMap out;
-  out.score = cv::Mat::zeros(size, CV_32F);
+  out.score = cv::Mat(size, CV_32F, cv::Scalar(0));
   const bool continues = flow && previous_seq_ && flow->previous_seq == *previous_seq_ &&
                          previous_score_.size() == size && flow->to_previous.size() == size;
   if (continues) {

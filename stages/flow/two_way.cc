@@ -32,7 +32,7 @@ FlowField TwoWayFlow::compute(const cv::Mat& current, const cv::Mat& previous, c
   box &= cv::Rect(0, 0, current.cols, current.rows);
   FlowField out;
   out.to_previous = cv::Mat(current.size(), CV_32FC2, cv::Scalar::all(std::nanf("")));
-  out.confidence = cv::Mat::zeros(current.size(), CV_32F);
+  out.confidence = cv::Mat(current.size(), CV_32F, cv::Scalar(0));
   if (box.area() == 0) return out;
 
   const double scale = std::min(1.0, std::sqrt(max_megapixels_ * 1e6 / box.area()));

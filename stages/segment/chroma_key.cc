@@ -120,7 +120,7 @@ Status ChromaKeySegment::process(FrameContext& frame) {
   std::vector<uchar> keep(n, 0);
   for (int k = 0; k < std::min<int>(components_, static_cast<int>(order.size())); ++k) keep[order[k]] = 255;
   Foreground fg;
-  fg.mask = cv::Mat::zeros(mask.size(), CV_8U);
+  fg.mask = cv::Mat(mask.size(), CV_8U, cv::Scalar(0));
   for (int y = 0; y < mask.rows; ++y) {
     const int* l = labels.ptr<int>(y);
     uchar* m = fg.mask.ptr<uchar>(y);

@@ -35,7 +35,7 @@ void consistent_disparity(const cv::Mat& left_bgr, const cv::Mat& right_bgr, con
   const cv::Mat dl = dl_padded(image), dr = dr_padded(image);
 
   disparity = cv::Mat(dl.size(), CV_32F, cv::Scalar(std::nanf("")));
-  confidence = cv::Mat::zeros(dl.size(), CV_32F);
+  confidence = cv::Mat(dl.size(), CV_32F, cv::Scalar(0));
   const int invalid = (s.min_disparity - 1) * 16;
   for (int y = 0; y < dl.rows; ++y) {
     const short* l = dl.ptr<short>(y);
@@ -105,7 +105,7 @@ Status SgbmStereo::process(FrameContext& frame) {
   if (left.bgr.size() != right.bgr.size()) return Status::error("left and right images differ in size");
   PointCloud cloud;
   cloud.disparity = cv::Mat(left.bgr.size(), CV_32F, cv::Scalar(std::nanf("")));
-  cloud.confidence = cv::Mat::zeros(left.bgr.size(), CV_32F);
+  cloud.confidence = cv::Mat(left.bgr.size(), CV_32F, cv::Scalar(0));
   const cv::Rect image(0, 0, left.bgr.cols, left.bgr.rows);
   std::vector<cv::Rect> regions;
   if (around_px_ > 0) {

@@ -308,3 +308,32 @@ TEST_F(CliTest, DotLabelsNonDefaultQueuesWithALineBreak) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST_F(CliTest, TowelGraphWritesItsPicturesAndFilesForTools) {
+  const std::string out = (dir_ / "debug").string();
+  Output o = graspflow("run " + kGraphs + "towel_corners.yaml --frames 5 --quiet --set flow.debug_dir=" + out +
+                       " --set stereo.debug_dir=" + out + " --set corners.debug_dir=" + out);
+  ASSERT_EQ(o.status, 0) << o.text;
+  EXPECT_TRUE(fs::exists(dir_ / "debug" / "corners_000004.png"));
+  EXPECT_TRUE(fs::exists(dir_ / "debug" / "flow_000001.png"));
+  // Middlebury .flo: the float 202021.25, then width and height.
+  std::ifstream flo(dir_ / "debug" / "flow_000003.flo", std::ios::binary);
+  float magic = 0;
+  int32_t size[2] = {};
+  flo.read(reinterpret_cast<char*>(&magic), 4);
+  flo.read(reinterpret_cast<char*>(size), 8);
+  EXPECT_FLOAT_EQ(magic, 202021.25f);
+  EXPECT_EQ(size[0], 1632);
+  EXPECT_EQ(size[1], 1224);
+  // Disparity x 16 as a 16-bit PNG: IHDR's bit depth byte is 16.
+  std::ifstream png(dir_ / "debug" / "disparity16_000004.png", std::ios::binary);
+  char header[25] = {};
+  png.read(header, sizeof header);
+  ASSERT_TRUE(png) << "no disparity16_000004.png";
+  EXPECT_EQ(std::string(header + 12, 4), "IHDR");
+  EXPECT_EQ(static_cast<int>(header[24]), 16);
+}
+
+}  // namespace
