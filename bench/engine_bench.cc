@@ -11,7 +11,11 @@
 // Each figure is the median of --repeats runs, with the min and max beside it. Writes JSON
 // (--json FILE), a Markdown table (--markdown FILE) and the depth sweep for gnuplot
 // (--plot-data FILE); bench/run calls it.
+#include <unistd.h>
+
 #include <algorithm>
+#include <atomic>
+#include <thread>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -20,6 +24,9 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+#include <oneapi/tbb/flow_graph.h>
+#include <oneapi/tbb/global_control.h>
+#include <oneapi/tbb/parallel_pipeline.h>
 
 #include "engine/graph.h"
 #include "engine/registry.h"
@@ -69,22 +76,129 @@ EngineRun run_engine(const Graph& g, uint64_t frames, bool cpu_time) {
 }
 
 /// The same stage objects' process() called in a plain loop, frame after frame, on one thread.
-double run_plain_loop(const Graph& g, uint64_t frames) {
+double run_plain_loop(const Graph& g, uint64_t frames);
+
+/// The graph's stages, opened, for the loops below that call them without the engine.
+std::vector<std::unique_ptr<Stage>> open_stages(const Graph& g) {
   std::vector<std::unique_ptr<Stage>> stages;
   for (const auto& n : g.stages) {
     stages.push_back(n.type->create());
     if (!stages.back()->open(n.params).is_ok()) std::exit(1);
   }
+  return stages;
+}
+
+/// One call of stage i on the packet of the stage before it.
+Packet call(const Graph& g, std::vector<std::unique_ptr<Stage>>& stages, size_t i, uint64_t seq, const Packet& in) {
+  std::vector<std::vector<Packet>> inputs;
+  if (i > 0) inputs.push_back({in});
+  FrameContext ctx(g.stages[i].type->contract, seq, Clock::time_point{}, std::move(inputs), nullptr);
+  if (!stages[i]->process(ctx).is_ok()) std::exit(1);
+  return ctx.outputs().empty() ? Packet() : ctx.outputs()[0];
+}
+
+/// oneTBB's parallel_pipeline running the same stage objects: a serial first filter (the
+/// source), one parallel filter per stage, `depth` tokens, `threads` threads in all.
+double run_tbb_pipeline(const Graph& g, uint64_t frames, int depth, int threads) {
+  auto stages = open_stages(g);
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
+  uint64_t next = 0;
+  const auto t0 = Clock::now();
+  auto chain = tbb::make_filter<void, std::pair<uint64_t, Packet>>(
+      tbb::filter_mode::serial_in_order, [&](tbb::flow_control& fc) -> std::pair<uint64_t, Packet> {
+        if (next >= frames) {
+          fc.stop();
+          return {};
+        }
+        const uint64_t seq = next++;
+        return {seq, call(g, stages, 0, seq, Packet())};
+      });
+  for (size_t i = 1; i < stages.size(); ++i)
+    chain = chain & tbb::make_filter<std::pair<uint64_t, Packet>, std::pair<uint64_t, Packet>>(
+                        tbb::filter_mode::parallel, [&, i](std::pair<uint64_t, Packet> f) {
+                          return std::pair{f.first, call(g, stages, i, f.first, f.second)};
+                        });
+  tbb::parallel_pipeline(static_cast<size_t>(depth),
+                         chain & tbb::make_filter<std::pair<uint64_t, Packet>, void>(
+                                     tbb::filter_mode::parallel, [](std::pair<uint64_t, Packet>) {}));
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+/// oneTBB's flow graph: an input node (the source), a limiter of `depth` frames, one
+/// function node of unlimited concurrency per stage.
+double run_tbb_flow_graph(const Graph& g, uint64_t frames, int depth, int threads) {
+  using Frame = std::pair<uint64_t, Packet>;
+  auto stages = open_stages(g);
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
+  tbb::flow::graph graph;
+  uint64_t next = 0;
+  tbb::flow::input_node<Frame> source(graph, [&](tbb::flow_control& fc) -> Frame {
+    if (next >= frames) {
+      fc.stop();
+      return {};
+    }
+    const uint64_t seq = next++;
+    return {seq, call(g, stages, 0, seq, Packet())};
+  });
+  tbb::flow::limiter_node<Frame> in_flight(graph, static_cast<size_t>(depth));
+  std::vector<std::unique_ptr<tbb::flow::function_node<Frame, Frame>>> nodes;
+  for (size_t i = 1; i < stages.size(); ++i)
+    nodes.push_back(std::make_unique<tbb::flow::function_node<Frame, Frame>>(
+        graph, tbb::flow::unlimited, [&, i](Frame f) { return Frame{f.first, call(g, stages, i, f.first, f.second)}; }));
+  tbb::flow::function_node<Frame, tbb::flow::continue_msg> sink(graph, tbb::flow::unlimited,
+                                                                 [](Frame) { return tbb::flow::continue_msg(); });
+  tbb::flow::make_edge(source, in_flight);
+  tbb::flow::make_edge(in_flight, *nodes.front());
+  for (size_t i = 1; i < nodes.size(); ++i) tbb::flow::make_edge(*nodes[i - 1], *nodes[i]);
+  tbb::flow::make_edge(*nodes.back(), sink);
+  tbb::flow::make_edge(sink, in_flight.decrementer());
+  const auto t0 = Clock::now();
+  source.activate();
+  graph.wait_for_all();
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+/// Resident memory now, in MiB (/proc/self/statm).
+double resident_mib() {
+  std::ifstream statm("/proc/self/statm");
+  long pages = 0, resident = 0;
+  statm >> pages >> resident;
+  return static_cast<double>(resident) * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0);
+}
+
+struct MemoryRun {
+  double after_tenth = 0, at_end = 0, peak = 0;
+};
+
+/// Runs `frames` frames while sampling resident memory every 10 ms.
+MemoryRun run_for_memory(const Graph& g, uint64_t frames) {
+  RunOptions o;
+  o.max_frames = frames;
+  Scheduler s(g, o);
+  MemoryRun m;
+  std::atomic<bool> done{false};
+  std::thread sampler([&] {
+    while (!done) {
+      const double now = resident_mib();
+      m.peak = std::max(m.peak, now);
+      if (m.after_tenth == 0 && s.progress().completed >= frames / 10) m.after_tenth = now;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  });
+  RunResult r = s.run();
+  done = true;
+  sampler.join();
+  m.at_end = resident_mib();
+  if (!r.status.is_ok() || r.stats.frames_completed != frames) std::exit(1);
+  return m;
+}
+
+double run_plain_loop(const Graph& g, uint64_t frames) {
+  auto stages = open_stages(g);
   const auto t0 = Clock::now();
   for (uint64_t f = 0; f < frames; ++f) {
     Packet carried;
-    for (size_t i = 0; i < stages.size(); ++i) {
-      std::vector<std::vector<Packet>> inputs;
-      if (i > 0) inputs.push_back({carried});
-      FrameContext ctx(g.stages[i].type->contract, f, t0, std::move(inputs), nullptr);
-      if (!stages[i]->process(ctx).is_ok()) std::exit(1);
-      if (!ctx.outputs().empty()) carried = ctx.outputs()[0];
-    }
+    for (size_t i = 0; i < stages.size(); ++i) carried = call(g, stages, i, f, carried);
   }
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
@@ -192,6 +306,52 @@ int main(int argc, char** argv) {
     std::snprintf(line, sizeof line, "| %d | %d | %.2f | %.2f |\n", config.first, config.second, fixed, marginal);
     md += line;
   }
+
+  // --- Peers: oneTBB on the same stage objects ---------------------------------------------
+  md += "\n### Against oneTBB: the same stage objects, depth 4, 2 threads for the stages\n\n";
+  md += "| chain | graspflow us/frame | parallel_pipeline us/frame | flow graph us/frame | graspflow / "
+        "parallel_pipeline | graspflow / flow graph |\n|---|---:|---:|---:|---:|---:|\n";
+  for (auto [stages, ms] : {std::pair{1, 0.0}, std::pair{4, 0.0}, std::pair{16, 0.0}, std::pair{8, 1.0}}) {
+    const Graph g = load(chain_yaml(stages, ms, 4, 2));
+    const uint64_t frames = ms > 0 ? (quick ? 60 : 300) : overhead_frames;
+    std::vector<double> ours, pipeline, flow, r_pipeline, r_flow;
+    for (int r = 0; r < repeats; ++r) {
+      ours.push_back(run_engine(g, frames, false).seconds / frames * 1e6);
+      pipeline.push_back(run_tbb_pipeline(g, frames, 4, 2) / frames * 1e6);
+      flow.push_back(run_tbb_flow_graph(g, frames, 4, 2) / frames * 1e6);
+      r_pipeline.push_back(ours.back() / pipeline.back());
+      r_flow.push_back(ours.back() / flow.back());
+    }
+    const std::string name = std::to_string(stages) + (ms > 0 ? " x 1 ms" : " x nothing");
+    out["peers"].push_back({{"chain", name},
+                            {"graspflow_us_per_frame", spread(ours).median},
+                            {"tbb_parallel_pipeline_us_per_frame", spread(pipeline).median},
+                            {"tbb_flow_graph_us_per_frame", spread(flow).median},
+                            {"ratio_to_parallel_pipeline", spread(r_pipeline).median},
+                            {"ratio_to_flow_graph", spread(r_flow).median}});
+    std::snprintf(line, sizeof line, "| %s | %.2f | %.2f | %.2f | %.2f | %.2f |\n", name.c_str(), spread(ours).median,
+                  spread(pipeline).median, spread(flow).median, spread(r_pipeline).median, spread(r_flow).median);
+    md += line;
+    std::fprintf(stderr, "%s: graspflow %.2f us/frame, parallel_pipeline %.2f, flow graph %.2f\n", name.c_str(),
+                 spread(ours).median, spread(pipeline).median, spread(flow).median);
+  }
+
+  // --- Memory -------------------------------------------------------------------------------
+  {
+    const uint64_t frames = 10000;
+    const Graph g = load(chain_yaml(8, 0.05, 4, 2));
+    const MemoryRun m = run_for_memory(g, frames);
+    out["memory"] = {{"frames", frames}, {"depth", 4}, {"rss_mib_after_tenth", m.after_tenth},
+                     {"rss_mib_at_end", m.at_end}, {"rss_mib_peak", m.peak}};
+    std::snprintf(line, sizeof line,
+                  "\n### Memory: 10,000 frames of 8 x 0.05 ms stages at depth 4\n\n| resident after 1,000 frames "
+                  "| at the end | peak |\n|---:|---:|---:|\n| %.1f MiB | %.1f MiB | %.1f MiB |\n",
+                  m.after_tenth, m.at_end, m.peak);
+    md += line;
+    std::fprintf(stderr, "memory: %.1f MiB after 1,000 frames, %.1f MiB at the end, peak %.1f\n", m.after_tenth,
+                 m.at_end, m.peak);
+  }
+
   out["repeats"] = repeats;
 
   if (!json_path.empty()) std::ofstream(json_path) << out.dump(2) << "\n";

@@ -1,8 +1,12 @@
 // towel_bench: graphs/towel_corners.yaml on the rendered towel at 1632x1224 (2 Mpx), 2 workers,
-// depth 1 against depth 4 in one run: frames/s, the speedup, each stage's CPU time per frame,
+// depths 1 to 8 in one run: frames/s, the speedup over depth 1, each stage's CPU time per frame,
 // and the two-core bound (2 cores / the summed stage CPU time per frame) with the fraction
 // reached. CPU time, not wall time: with the source thread beside two workers on two cores, a
 // stage's wall time also counts the time its thread waited for a core.
+//
+// Then real time at depth 4: the source paced at a camera's rate, from below the offline
+// throughput to above it; the frames dropped at admission, the latency, and the highest rate
+// with no drop.
 //
 //   towel_bench [--repeats N] [--views N] [--json FILE] [--markdown FILE]
 #include <cstring>
@@ -37,7 +41,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> names;
   double depth1 = 0;
   char line[512];
-  for (int depth : {1, 4}) {
+  for (int depth : {1, 2, 3, 4, 6, 8}) {
     Overrides o;
     o.depth = std::to_string(depth);
     o.sets = {"capture.views=" + std::to_string(views)};
@@ -74,6 +78,39 @@ int main(int argc, char** argv) {
     md += line;
     std::fprintf(stderr, "depth %d: %.2f frames/s, %.0f ms of stage work per frame\n", depth, f.median, work);
   }
+  // --- Real time -----------------------------------------------------------------------------
+  md += "\n### Real time at depth 4: the source paced like a camera, 8 s per rate\n\n";
+  md += "| source rate (frames/s) | completed frames/s | dropped at admission | frame latency p50 (ms) | p99 (ms) |\n";
+  md += "|---:|---:|---:|---:|---:|\n";
+  double sustained = 0;
+  for (double rate : {2.0, 3.0, 4.0, 4.5, 5.0, 6.0, 8.0}) {
+    Overrides o;
+    o.depth = "4";
+    o.mode = "realtime";
+    o.sets = {"capture.views=" + std::to_string(static_cast<int>(rate * 8)), "capture.rate=" + std::to_string(rate)};
+    const Graph g = bench::load_or_exit(graph_path, o, false);
+    Scheduler s(g, {});
+    RunResult result = s.run();
+    if (!result.status.is_ok()) return 1;
+    const auto& st = result.stats;
+    const uint64_t dropped = st.frames_dropped();
+    if (dropped == 0) sustained = std::max(sustained, rate);
+    const double p50 = static_cast<double>(st.frame_latency.quantile_ns(0.5)) / 1e6;
+    const double p99 = static_cast<double>(st.frame_latency.quantile_ns(0.99)) / 1e6;
+    out["realtime"].push_back({{"rate", rate}, {"completed_fps", st.frames_completed / st.wall_seconds},
+                               {"dropped", dropped}, {"admitted", st.frames_admitted}, {"latency_p50_ms", p50},
+                               {"latency_p99_ms", p99}});
+    std::snprintf(line, sizeof line, "| %.1f | %.2f | %llu of %llu | %.0f | %.0f |\n", rate,
+                  st.frames_completed / st.wall_seconds, static_cast<unsigned long long>(dropped),
+                  static_cast<unsigned long long>(st.frames_admitted), p50, p99);
+    md += line;
+    std::fprintf(stderr, "real time %.1f frames/s: %llu dropped, p99 %.0f ms\n", rate,
+                 static_cast<unsigned long long>(dropped), p99);
+  }
+  out["realtime_sustained_fps"] = sustained;
+  std::snprintf(line, sizeof line, "\nThe highest rate sustained with no drop: %.1f frames/s.\n", sustained);
+  md += line;
+
   md += "\nPer stage at depth 4 (ms per frame, median of the runs; CPU time inside `process()`):\n\n| stage | ms per frame |\n|---|---:|\n";
   for (const auto& name : names) {
     const double ms = bench::spread(stage_ms[name]).median;

@@ -36,6 +36,7 @@ Contract FlatTowelSource::contract() {
   c.param_double("grip_y_m", -0.3, "m", "height of the grip (y points down)").range(-10, 10);
   c.param_double("noise", 3, "grey levels", "standard deviation of the sensor noise").range(0, 100);
   c.param_int("seed", 1, "", "seed of the texture and the noise").at_least(0);
+  c.param_double("rate", 0, "frames/s", "pace of the views, as a camera's; 0 for as fast as admitted").range(0, 1000);
   return c;
 }
 
@@ -50,6 +51,7 @@ Status FlatTowelSource::open(const Params& p) {
   grip_y_m_ = p.get_double("grip_y_m");
   noise_ = p.get_double("noise");
   seed_ = p.get_int("seed");
+  pacer_ = SourcePacer(p.get_double("rate"));
   rig_.size = cv::Size(static_cast<int>(p.get_int("width")), static_cast<int>(p.get_int("height")));
   rig_.focal_px = p.get_double("focal_px");
   rig_.cx = rig_.size.width / 2.0;
@@ -113,6 +115,10 @@ cv::Mat FlatTowelSource::render(const cv::Vec3d corners[4], double eye_x, uint64
 
 Status FlatTowelSource::process(FrameContext& frame) {
   if (produced_ >= views_) {
+    frame.end_of_stream();
+    return Status::ok();
+  }
+  if (!pacer_.wait(frame)) {
     frame.end_of_stream();
     return Status::ok();
   }

@@ -17,6 +17,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "engine/pacer.h"
 #include "engine/stage.h"
 #include "stages/payload/image.h"
 
@@ -39,6 +40,7 @@ class FlatTowelSource : public Stage {
   cv::Mat texture_;
   cv::Mat noise_field_;  // CV_16SC3, a little larger than the image
   int produced_ = 0;
+  SourcePacer pacer_;
 };
 
 }  // namespace graspflow::vision

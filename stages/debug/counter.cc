@@ -16,7 +16,7 @@ Contract CounterSource::contract() {
 
 Status CounterSource::open(const Params& params) {
   frames_ = params.get_int("frames");
-  rate_ = params.get_double("rate");
+  pacer_ = SourcePacer(params.get_double("rate"));
   start_ = params.get_int("start");
   return Status::ok();
 }
@@ -26,16 +26,9 @@ Status CounterSource::process(FrameContext& frame) {
     frame.end_of_stream();
     return Status::ok();
   }
-  if (rate_ > 0) {
-    // Pace against the first tick, not the previous one, so that delays do not accumulate.
-    if (produced_ == 0) first_ = Clock::now();
-    const auto due = first_ + std::chrono::duration_cast<Clock::duration>(
-                                  std::chrono::duration<double>(static_cast<double>(produced_) / rate_));
-    if (!frame.sleep_until(due)) {
-      frame.end_of_stream();
-      return Status::ok();
-    }
-    frame.set_capture_time(Clock::now());
+  if (!pacer_.wait(frame)) {
+    frame.end_of_stream();
+    return Status::ok();
   }
   frame.out("out", Tick{static_cast<uint64_t>(start_ + produced_)});
   ++produced_;

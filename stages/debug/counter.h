@@ -9,6 +9,7 @@
 //     source: { type: debug.counter, params: { frames: 1000, rate: 30 } }
 #pragma once
 
+#include "engine/pacer.h"
 #include "engine/stage.h"
 
 namespace graspflow::debug {
@@ -21,10 +22,9 @@ class CounterSource : public Stage {
 
  private:
   int64_t frames_ = 0;
-  double rate_ = 0;
+  SourcePacer pacer_;
   int64_t start_ = 0;
   int64_t produced_ = 0;
-  Clock::time_point first_{};
 };
 
 }  // namespace graspflow::debug
