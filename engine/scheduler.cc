@@ -66,6 +66,34 @@ Scheduler::Scheduler(const Graph& graph, RunOptions options)
   for (const auto& s : graph_.stages) stats_.stage_names.push_back(s.name);
   stats_.stages.resize(graph_.stages.size());
   for (const auto& e : graph_.edges) stats_.edge_names.push_back(e.name);
+
+  // A link s -> c is fused when s is a parallel stage (not the source) with exactly one edge
+  // out, that edge has no window, c is parallel with that edge as its only connected input,
+  // and none of c's own queues can hold c back (a block queue smaller than the depth would need
+  // a reservation when c starts; a fused stage starts without the lock).
+  fused_next_.assign(graph_.stages.size(), -1);
+  const auto queues_never_block = [&](const StageNode& n) {
+    for (const auto& port : n.output_edges)
+      for (int e : port)
+        if (graph_.edges[e].policy == QueuePolicy::Block && graph_.edges[e].capacity < graph_.pipeline.depth)
+          return false;
+    return true;
+  };
+  for (size_t s = 0; s < graph_.stages.size(); ++s) {
+    const StageNode& n = graph_.stages[s];
+    if (static_cast<int>(s) == graph_.source || n.concurrency != Concurrency::Parallel) continue;
+    size_t out = 0;
+    for (const auto& port : n.output_edges) out += port.size();
+    if (out != 1) continue;
+    int e = -1;
+    for (const auto& port : n.output_edges)
+      if (!port.empty()) e = port[0];
+    const Edge& link = graph_.edges[e];
+    const StageNode& c = graph_.stages[link.to_stage];
+    const auto connected = std::count_if(c.input_edge.begin(), c.input_edge.end(), [](int i) { return i >= 0; });
+    if (link.window == 1 && c.concurrency == Concurrency::Parallel && connected == 1 && queues_never_block(c))
+      fused_next_[s] = link.to_stage;
+  }
 }
 
 Scheduler::~Scheduler() = default;
@@ -278,8 +306,24 @@ void Scheduler::wake_workers(int tasks) {
   for (int i = 0; i < std::min(tasks, idle_workers_); ++i) work_cv_.notify_one();
 }
 
+Scheduler::StepResult Scheduler::run_step(int stage, const FrameRecord& frame,
+                                          std::vector<std::vector<Packet>> inputs) {
+  StepResult r;
+  r.stage = stage;
+  r.ran = true;
+  FrameContext ctx(graph_.stages[stage].type->contract, frame.seq, frame.capture, std::move(inputs), &stop_);
+  r.begin = Clock::now();
+  const uint64_t cpu_begin = options_.cpu_time ? thread_cpu_ns() : 0;
+  r.status = guarded([&] { return stages_[stage]->process(ctx); });
+  r.cpu_ns = options_.cpu_time ? thread_cpu_ns() - cpu_begin : 0;
+  r.end = Clock::now();
+  r.outputs = std::move(ctx.outputs());
+  return r;
+}
+
 void Scheduler::worker_loop(int worker) {
   std::vector<std::string> failures;
+  std::vector<StepResult> steps;
   std::unique_lock lock(mutex_);
   for (;;) {
     while (ready_.empty() && !(source_done_ && alive_.empty())) {
@@ -298,18 +342,25 @@ void Scheduler::worker_loop(int worker) {
     ready_.pop_back();
 
     lock.unlock();
-    const StageNode& node = graph_.stages[task.stage];
-    FrameContext ctx(node.type->contract, task.frame->seq, task.frame->capture, std::move(task.inputs),
-                     &stop_);
-    const auto begin = Clock::now();
-    const uint64_t cpu_begin = options_.cpu_time ? thread_cpu_ns() : 0;
-    Status status = guarded([&] { return stages_[task.stage]->process(ctx); });
-    const uint64_t cpu = options_.cpu_time ? thread_cpu_ns() - cpu_begin : 0;
-    const auto end = Clock::now();
+    // The task's stage, then the stages fused after it, each on the packet the one before made.
+    steps.clear();
+    steps.push_back(run_step(task.stage, *task.frame, std::move(task.inputs)));
+    for (int c : task.chain) {
+      const StepResult& before = steps.back();
+      if (!before.ran || !before.status.is_ok() || before.outputs[0].empty()) {
+        StepResult not_run;
+        not_run.stage = c;
+        steps.push_back(std::move(not_run));
+        continue;
+      }
+      std::vector<std::vector<Packet>> inputs(graph_.stages[c].input_edge.size());
+      const int port = graph_.edges[graph_.stages[before.stage].output_edges[0][0]].to_port;
+      inputs[port].push_back(before.outputs[0]);
+      steps.push_back(run_step(c, *task.frame, std::move(inputs)));
+    }
     lock.lock();
 
-    stats_.stages[task.stage].cpu_ns += cpu;
-    finish(task, status, ctx.outputs(), begin, end, worker, failures);
+    finish(task, steps, worker, failures);
     if (!failures.empty() && options_.on_failure) {
       lock.unlock();  // the callback may print or take locks of its own
       for (const auto& f : failures) options_.on_failure(f);
@@ -320,38 +371,47 @@ void Scheduler::worker_loop(int worker) {
   work_cv_.notify_all();  // the others see the end too
 }
 
-void Scheduler::finish(Task& task, const Status& status, std::vector<Packet>& outputs,
-                       Clock::time_point begin, Clock::time_point end, int track,
-                       std::vector<std::string>& failures) {
-  const int s = task.stage;
+void Scheduler::finish(Task& task, std::vector<StepResult>& steps, int track, std::vector<std::string>& failures) {
   FrameRecord& f = *task.frame;
-  const StageNode& node = graph_.stages[s];
-  for (const auto& port : node.output_edges)
+  for (const auto& port : graph_.stages[task.stage].output_edges)
     for (int e : port) --queues_[e].reserved;
-  serial_busy_[s] = false;
+  serial_busy_[task.stage] = false;
 
-  StageStats& st = stats_.stages[s];
-  ++st.frames;
-  st.busy_ns += nanos(end - begin);
-  st.latency.record(nanos(end - begin));
-  if (trace_) trace_->slice(s, f.seq, track, begin, end);
-
-  if (!status.is_ok()) {
-    ++st.failed;
-    std::string message = "stage '" + node.name + "' failed on frame " + std::to_string(f.seq) + ": " +
-                          status.message();
-    kill(f.seq, Fate::Failed, message);
-    failures.push_back(message);
-    if (graph_.pipeline.on_error == ErrorPolicy::Stop && first_error_.empty()) {
-      first_error_ = message;
-      stop_.request();
+  for (size_t i = 0; i < steps.size(); ++i) {
+    StepResult& r = steps[i];
+    const int s = r.stage;
+    const StageNode& node = graph_.stages[s];
+    StageStats& st = stats_.stages[s];
+    if (r.ran) {
+      ++st.frames;
+      st.busy_ns += nanos(r.end - r.begin);
+      st.cpu_ns += r.cpu_ns;
+      st.latency.record(nanos(r.end - r.begin));
+      if (trace_) trace_->slice(s, f.seq, track, r.begin, r.end);
+      if (!r.status.is_ok()) {
+        ++st.failed;
+        std::string message = "stage '" + node.name + "' failed on frame " + std::to_string(f.seq) + ": " +
+                              r.status.message();
+        kill(f.seq, Fate::Failed, message);
+        failures.push_back(message);
+        if (graph_.pipeline.on_error == ErrorPolicy::Stop && first_error_.empty()) {
+          first_error_ = message;
+          stop_.request();
+        }
+      }
+    } else if (f.fate == Fate::Alive) {
+      ++st.skipped;  // a fused stage whose input carried nothing
     }
-  } else {
-    for (size_t p = 0; p < node.output_edges.size(); ++p)
-      for (int e : node.output_edges[p])
-        if (f.fate == Fate::Alive) push(e, f.seq, outputs[p]);
+    if (i + 1 < steps.size()) {
+      // A fused link: handed over directly, counted as a queue would count it.
+      if (f.fate == Fate::Alive) ++queues_[node.output_edges[0][0]].stats.packets;
+    } else if (f.fate == Fate::Alive) {
+      for (size_t p = 0; p < node.output_edges.size(); ++p)
+        for (int e : node.output_edges[p])
+          if (f.fate == Fate::Alive) push(e, f.seq, r.ran ? r.outputs[p] : Packet());
+    }
+    pass(f, s);
   }
-  pass(f, s);
   schedule();
   retire_finished();
   wake_workers(static_cast<int>(ready_.size()) - 1);  // this worker takes one itself
@@ -455,7 +515,12 @@ bool Scheduler::try_start(int s, FrameRecord& f, const EarlierFrames& earlier) {
   for (const auto& port : node.output_edges)
     for (int e : port) ++queues_[e].reserved;
   if (node.concurrency == Concurrency::Serial) serial_busy_[s] = true;
-  ready_.push_back(Task{s, &f, std::move(inputs)});
+  Task task{s, &f, std::move(inputs), {}};
+  for (int c = fused_next_[s]; c >= 0; c = fused_next_[c]) {
+    f.visit[c] = Visit::Running;  // claimed: only this task runs it for this frame
+    task.chain.push_back(c);
+  }
+  ready_.push_back(std::move(task));
   return true;
 }
 

@@ -26,6 +26,12 @@
 // increasing order; every edge holds at most its capacity; admitted == completed + dropped +
 // failed at the end of every run.
 //
+// Fused links: where a parallel stage's one output feeds a parallel stage's one input, and
+// nothing else, the second can only ever run right after the first. The worker that runs the
+// first then runs the second too, without putting the packet through the queue and without
+// the lock in between: the bookkeeping for both is done once, afterwards, as if they had run
+// one after the other. This is what keeps a chain of short stages cheap.
+//
 // Why the block policy cannot deadlock: a stage starts frame g only if each of its block
 // queues has room for g *and* for every earlier frame still pending at that stage. The
 // earliest frame alive therefore always finds room everywhere, so it always completes.
@@ -111,6 +117,16 @@ class Scheduler {
     int stage;
     FrameRecord* frame;
     std::vector<std::vector<Packet>> inputs;
+    std::vector<int> chain;  // stages fused after this one, run by the same worker (fused_next_)
+  };
+  /// One stage call of a task, for finish().
+  struct StepResult {
+    int stage = -1;
+    bool ran = false;  // false: skipped, its input carried nothing or the frame failed before it
+    Status status = Status::ok();
+    std::vector<Packet> outputs;
+    Clock::time_point begin{}, end{};
+    uint64_t cpu_ns = 0;
   };
   /// The source's next frame, made while the pipeline was full (offline mode).
   struct GateFrame {
@@ -130,8 +146,8 @@ class Scheduler {
   bool source_has_room() const;
   bool source_may_continue() const;
   void admit(std::unique_ptr<FrameRecord> frame, std::vector<Packet>& outputs);
-  void finish(Task& task, const Status& status, std::vector<Packet>& outputs, Clock::time_point begin,
-              Clock::time_point end, int track, std::vector<std::string>& failures);
+  StepResult run_step(int stage, const FrameRecord& frame, std::vector<std::vector<Packet>> inputs);
+  void finish(Task& task, std::vector<StepResult>& steps, int track, std::vector<std::string>& failures);
   void schedule();
   bool try_start(int stage, FrameRecord& frame, const EarlierFrames& earlier);
   void push(int edge, uint64_t seq, const Packet& packet);
@@ -154,6 +170,9 @@ class Scheduler {
   std::vector<EdgeQueue> queues_;
   std::vector<Task> ready_;
   std::vector<bool> serial_busy_;
+  /// Per stage: the stage run right after it by the same worker, with no bookkeeping between,
+  /// or -1. See the constructor for when a link is fused.
+  std::vector<int> fused_next_;
   EarlierFrames earlier_;
   bool rescan_ = false;  // schedule(): a start may have enabled a frame already passed over
   std::deque<GateFrame> gate_;  // at most pipeline.prefetch frames

@@ -383,6 +383,48 @@ stages:
   EXPECT_FALSE(run_text("stages:\n  src: { type: debug.counter, params: { frames: 2 } }\n").stats.to_json()["stages"]["src"].contains("cpu_seconds"));
 }
 
+TEST_F(SchedulerTest, FusedChainKeepsEveryStagesAccountsThroughSkipsAndFailures) {
+  // src -> gate -> a -> fail -> b -> rec: gate, a, fail and b are parallel with one edge each,
+  // so one worker runs each frame through them in one go.
+  RunResult r = run_text(R"(
+pipeline: { depth: 4, workers: 2, on_error: drop_frame }
+stages:
+  src:  { type: debug.counter, params: { frames: 30 } }
+  gate: { type: test.gate, in: { in: src.out }, params: { every: 2 } }
+  a:    { type: debug.busy, in: { in: gate.out }, params: { ms: 0.2, jitter_ms: 0.5 } }
+  fail: { type: debug.fail_on, in: { in: a.out }, params: { frames: "4,9" } }
+  b:    { type: debug.busy, in: { in: fail.out }, params: { ms: 0 } }
+  rec:  { type: test.record, in: { in: b.out }, params: { serial: true, log: rec } }
+)");
+  ASSERT_TRUE(r.status.is_ok()) << r.status.message();
+  const auto stage = [&](const std::string& name) {
+    const auto at = std::find(r.stats.stage_names.begin(), r.stats.stage_names.end(), name);
+    return r.stats.stages.at(static_cast<size_t>(at - r.stats.stage_names.begin()));
+  };
+  const auto packets = [&](const std::string& edge) {
+    const auto at = std::find(r.stats.edge_names.begin(), r.stats.edge_names.end(), edge);
+    return r.stats.edges.at(static_cast<size_t>(at - r.stats.edge_names.begin())).packets;
+  };
+  // Even frames pass the gate; frame 4 fails; 9 is odd, so it never reaches `fail`.
+  EXPECT_EQ(r.stats.frames_failed, 1u);
+  EXPECT_EQ(r.stats.frames_completed, 29u);
+  EXPECT_EQ(stage("a").frames, 15u);
+  EXPECT_EQ(stage("a").skipped, 15u);
+  EXPECT_EQ(stage("fail").frames, 15u);
+  EXPECT_EQ(stage("fail").failed, 1u);
+  EXPECT_EQ(stage("b").frames, 14u);
+  EXPECT_EQ(stage("b").skipped, 15u);  // the odd frames; frame 4 had failed, so it is not skipped
+  std::vector<uint64_t> expected;
+  for (uint64_t k = 0; k < 30; k += 2)
+    if (k != 4) expected.push_back(k);
+  EXPECT_EQ(seqs("rec"), expected);
+  // A fused link counts its packets like a queue would (empty markers included).
+  EXPECT_EQ(packets("gate.out->a.in"), 30u);
+  EXPECT_EQ(packets("a.out->fail.in"), 30u);
+  EXPECT_EQ(packets("fail.out->b.in"), 29u);  // none for the failed frame
+  EXPECT_EQ(packets("b.out->rec.in"), 29u);
+}
+
 TEST_F(SchedulerTest, TraceHasOneSlicePerStagePerFrame) {
   RunOptions options;
   options.trace = true;
