@@ -30,6 +30,7 @@
 
 #include "engine/graph.h"
 #include "engine/registry.h"
+#include "engine/allocator.h"
 #include "engine/scheduler.h"
 #include "bench/measure.h"
 
@@ -206,6 +207,7 @@ double run_plain_loop(const Graph& g, uint64_t frames) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  keep_freed_memory();  // as graspflow itself does
   int repeats = 5;
   std::string json_path, markdown_path, plot_path;
   bool quick = false;

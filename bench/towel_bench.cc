@@ -16,11 +16,13 @@
 #include <nlohmann/json.hpp>
 
 #include "bench/measure.h"
+#include "engine/allocator.h"
 #include "engine/scheduler.h"
 
 using namespace graspflow;
 
 int main(int argc, char** argv) {
+  keep_freed_memory();  // as graspflow itself does
   int repeats = 3, views = 48;
   std::string json_path, markdown_path, graph_path = std::string(GRASPFLOW_SOURCE_DIR) + "/graphs/towel_corners.yaml";
   for (int i = 1; i < argc; ++i) {

@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cli/commands.h"
+#include "engine/allocator.h"
 
 namespace {
 
@@ -16,6 +17,7 @@ void add_overrides(CLI::App* app, graspflow::Overrides& o) {
 
 int main(int argc, char** argv) {
   graspflow::cli::block_watched_signals();
+  graspflow::keep_freed_memory();
   CLI::App app{"graspflow: a real-time pipelined dataflow engine for cloth grasp perception"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "graspflow 0.1.0");

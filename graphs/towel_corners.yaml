@@ -24,5 +24,10 @@ stages:
     type: stereo.sgbm
     in: { left: capture.left, right: capture.right, rig: capture.rig, corners: corners.corners }
     params: { min_disparity: 64, num_disparities: 128 }   # the towel is 1 to 1.5 m away
-  localize: { type: localize.plane, in: { corners: corners.corners, points: stereo.points, rig: capture.rig } }
-  grasp:    { type: grasp.corner, in: { corners: localize.corners, foreground: segment.foreground }, params: { mode: first } }
+  localize:
+    type: localize.plane
+    in: { corners: corners.corners, points: stereo.points, rig: capture.rig, image: capture.left }
+  grasp:
+    type: grasp.corner
+    in: { corners: localize.corners, foreground: segment.foreground, image: capture.left, rig: capture.rig }
+    params: { mode: first }

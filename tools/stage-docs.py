@@ -24,6 +24,8 @@ pictures = {
     "border.score": ("stages/border_border.png", "the score S_t as a heat map, border points B_t dotted"),
     "corners.ransac": ("stages/corners_corners.png", "the corners drawn over the image: sides in red, tips circled"),
     "stereo.sgbm": ("stages/stereo_disparity.png", "the disparity, matched only around the corners' tips"),
+    "localize.plane": ("stages/localize_localized.png", "accepted corners circled in yellow, with their normal"),
+    "grasp.corner": ("stages/grasp_grasps.png", "the grasps 5 cm in from each tip: closing axis and rank"),
 }
 
 def family(match):

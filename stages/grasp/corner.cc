@@ -2,9 +2,12 @@
 
 #include <algorithm>
 
+#include <opencv2/imgproc.hpp>
+
 #include "engine/registry.h"
 #include "stages/paper_scale.h"
 #include "stages/payload/foreground.h"
+#include "stages/payload/image.h"
 
 namespace graspflow::vision {
 
@@ -13,11 +16,14 @@ Contract CornerGrasp::contract() {
   c.implements("source 000, sections III-D and IV (footnote 7: 5 cm)");
   c.input<Corners3D>("corners", "the 3-D corners");
   c.optional_input<Foreground>("foreground", "the foreground, to tell the towel's bottommost corner");
+  c.optional_input<Image>("image", "the left image, only to draw the grasps on for debug_dir");
+  c.optional_input<StereoRig>("rig", "the rectified geometry, only to draw the grasps");
   c.output<GraspCandidates>("grasps", "ranked candidates; nothing when no corner is accepted");
   c.param_double("offset_m", 0.05, "m", "distance from the tip along the bisector").range(0, 1);
   c.param_string("mode", "first", "", "first: any corner; second: reject the bottommost").one_of({"first", "second"});
   c.param_double("bottom_margin_px", 150, "px at 3312x4416", "second mode: a tip this close to the lowest "
                  "foreground row is the bottommost corner").range(0, 10000);
+  DebugImages::declare(c);
   return c;
 }
 
@@ -25,7 +31,7 @@ Status CornerGrasp::open(const Params& p) {
   offset_m_ = p.get_double("offset_m");
   second_ = p.get_string("mode") == "second";
   bottom_margin_px_ = p.get_double("bottom_margin_px");
-  return Status::ok();
+  return debug_.open(p);
 }
 
 Status CornerGrasp::process(FrameContext& frame) {
@@ -59,6 +65,22 @@ Status CornerGrasp::process(FrameContext& frame) {
     grasps.push_back(g);
   }
   std::sort(grasps.begin(), grasps.end(), [](const auto& a, const auto& b) { return a.score > b.score; });
+  const Image* image = frame.in_optional<Image>("image");
+  const StereoRig* rig = frame.in_optional<StereoRig>("rig");
+  if (debug_.enabled() && image && rig) {
+    // Each grasp: where the fingers close (a cross), the closing axis (3 cm each way), its rank.
+    cv::Mat picture = image->bgr.clone();
+    for (size_t k = 0; k < grasps.size(); ++k) {
+      const GraspCandidate& g = grasps[k];
+      const cv::Point2f at = rig->project(g.position);
+      cv::drawMarker(picture, at, cv::Scalar(255, 0, 255), cv::MARKER_CROSS, 48, 6);
+      cv::line(picture, rig->project(g.position - 0.03 * g.closing), rig->project(g.position + 0.03 * g.closing),
+               cv::Scalar(255, 255, 0), 6);
+      cv::putText(picture, std::to_string(k + 1), at + cv::Point2f(14, -14), cv::FONT_HERSHEY_SIMPLEX, 2.0,
+                  cv::Scalar(255, 0, 255), 2);
+    }
+    debug_.png("grasps", frame.seq(), picture);
+  }
   if (!grasps.empty()) frame.out("grasps", std::move(grasps));
   return Status::ok();
 }

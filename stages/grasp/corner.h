@@ -13,6 +13,7 @@
 #pragma once
 
 #include "engine/stage.h"
+#include "stages/debug_images.h"
 #include "stages/payload/corners.h"
 
 namespace graspflow::vision {
@@ -27,6 +28,7 @@ class CornerGrasp : public Stage {
   double offset_m_ = 0.05;
   bool second_ = false;
   double bottom_margin_px_ = 150;
+  DebugImages debug_;
 };
 
 }  // namespace graspflow::vision

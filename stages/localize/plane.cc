@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include <Eigen/Eigenvalues>
+#include <opencv2/imgproc.hpp>
 
 #include "engine/registry.h"
 #include "stages/paper_scale.h"
@@ -105,6 +106,7 @@ Contract PlaneLocalize::contract() {
   c.input<Corners2D>("corners", "the 2-D corners");
   c.input<PointCloud>("points", "the stereo points");
   c.input<StereoRig>("rig", "the rectified geometry");
+  c.optional_input<Image>("image", "the left image, only to draw the result on for debug_dir");
   c.output<Corners3D>("corners", "every corner, accepted or with the reason it was rejected");
   c.param_double("radius_px", 300, "px at 3312x4416", "points within this distance of the tip are used")
       .range(1, 10000);
@@ -114,6 +116,7 @@ Contract PlaneLocalize::contract() {
   c.param_double("min_weight", 50, "", "total weight needed (about: full-weight points)").range(0, 1e9);
   c.param_double("outlier_m", 0.004, "m", "a point further from the plane is an outlier").range(0, 1);
   c.param_double("max_outlier_fraction", 0.10, "", "largest share of the weight on outliers").range(0, 1);
+  DebugImages::declare(c);
   return c;
 }
 
@@ -124,7 +127,7 @@ Status PlaneLocalize::open(const Params& p) {
   at_paper_size_.min_weight = p.get_double("min_weight");
   at_paper_size_.outlier_m = p.get_double("outlier_m");
   at_paper_size_.max_outlier_fraction = p.get_double("max_outlier_fraction");
-  return Status::ok();
+  return debug_.open(p);
 }
 
 Status PlaneLocalize::process(FrameContext& frame) {
@@ -137,6 +140,19 @@ Status PlaneLocalize::process(FrameContext& frame) {
   s.sigma_px *= scale;
   Corners3D out;
   for (const Corner2D& c : corners) out.push_back(localize_corner(c, points, rig, s));
+  const Image* image = frame.in_optional<Image>("image");
+  if (debug_.enabled() && image) {
+    // Accepted corners in yellow with their normal (5 cm, projected); rejected ones in blue with why.
+    cv::Mat picture = image->bgr.clone();
+    for (const Corner3D& c : out) {
+      const cv::Scalar colour = c.accepted ? cv::Scalar(0, 255, 255) : cv::Scalar(255, 0, 0);
+      cv::circle(picture, c.image.tip, 24, colour, 6);
+      if (c.accepted) cv::line(picture, c.image.tip, rig.project(c.tip + 0.05 * c.normal), colour, 6);
+      else cv::putText(picture, c.rejected_because.substr(0, 40), c.image.tip + cv::Point2f(14, 0),
+                       cv::FONT_HERSHEY_SIMPLEX, 0.8, colour, 2);
+    }
+    debug_.png("localized", frame.seq(), picture);
+  }
   frame.out("corners", std::move(out));
   return Status::ok();
 }

@@ -13,6 +13,7 @@
 #pragma once
 
 #include "engine/stage.h"
+#include "stages/debug_images.h"
 #include "stages/payload/corners.h"
 #include "stages/payload/image.h"
 #include "stages/payload/points.h"
@@ -39,6 +40,7 @@ class PlaneLocalize : public Stage {
 
  private:
   PlaneFitSettings at_paper_size_;
+  DebugImages debug_;
 };
 
 }  // namespace graspflow::vision

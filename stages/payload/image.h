@@ -22,6 +22,11 @@ struct StereoRig {
   double cx = 0, cy = 0; ///< rectified principal point of the left camera
   double baseline_m = 0; ///< distance between the optical centres
   cv::Mat Q;             ///< 4x4 disparity-to-depth matrix (cv::stereoRectify)
+
+  /// Where a point of the left camera's frame (metres) appears in the left image.
+  cv::Point2f project(const cv::Vec3d& p) const {
+    return {static_cast<float>(focal_px * p[0] / p[2] + cx), static_cast<float>(focal_px * p[1] / p[2] + cy)};
+  }
 };
 
 /// What a recorded sequence says of a frame beyond its images.

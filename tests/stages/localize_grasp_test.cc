@@ -83,7 +83,7 @@ GraspCandidates grasps(const Corners3D& corners, const std::string& mode, const 
   for (const auto& spec : contract.params) p.set(spec.name, spec.default_value);
   p.set("mode", mode);
   EXPECT_TRUE(stage.open(p).is_ok());
-  std::vector<std::vector<Packet>> in(2);
+  std::vector<std::vector<Packet>> in(contract.inputs.size());
   in[0].push_back(Packet::make(corners, 0, Clock::now()));
   in[1].push_back(fg ? Packet::make(*fg, 0, Clock::now()) : Packet());
   FrameContext ctx(contract, 0, Clock::now(), std::move(in), nullptr);
