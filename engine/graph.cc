@@ -148,7 +148,7 @@ std::optional<Graph> build_graph(const GraphFile& file, const StageRegistry& reg
                                        " (graspflow stages lists them)");
     } else {
       const Contract& c = node.type->contract;
-      for (const auto& p : c.params) node.params.set(p.name, p.default_value);
+      node.params = Params::defaults(c.params);
       std::vector<std::string> param_names;
       for (const auto& p : c.params) param_names.push_back(p.name);
       for (size_t i = 0; i < spec.params.size(); ++i) {

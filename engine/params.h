@@ -56,6 +56,13 @@ std::optional<ParamValue> parse_param(const ParamSpec& spec, std::string_view te
 /// The parameter values a stage is opened with: every declared parameter, defaults filled in.
 class Params {
  public:
+  /// Every declared parameter at its default.
+  static Params defaults(const std::vector<ParamSpec>& specs) {
+    Params p;
+    for (const auto& spec : specs) p.set(spec.name, spec.default_value);
+    return p;
+  }
+
   void set(const std::string& name, ParamValue value) { values_[name] = std::move(value); }
   bool has(const std::string& name) const { return values_.count(name) != 0; }
 

@@ -34,8 +34,7 @@ FlowField cloth_motion(uint64_t previous) {
 
 std::unique_ptr<BorderScore> open_border(double delta_at_image_px) {
   auto stage = std::make_unique<BorderScore>();
-  Params p;
-  for (const auto& spec : BorderScore::contract().params) p.set(spec.name, spec.default_value);
+  Params p = Params::defaults(BorderScore::contract().params);
   p.set("delta_px", delta_at_image_px / paper_scale(cv::Size(kWidth, kHeight)));
   EXPECT_TRUE(stage->open(p).is_ok());
   return stage;

@@ -15,8 +15,7 @@ namespace {
 
 std::unique_ptr<TwoWayFlow> open_flow(const std::string& type, const std::string& preset = "") {
   const StageType* t = StageRegistry::global().find(type);
-  Params p;
-  for (const auto& spec : t->contract.params) p.set(spec.name, spec.default_value);
+  Params p = Params::defaults(t->contract.params);
   if (!preset.empty()) p.set("preset", preset);
   std::unique_ptr<Stage> stage = t->create();
   EXPECT_TRUE(stage->open(p).is_ok());
@@ -75,8 +74,7 @@ TEST(TwoWayFlow, RescalingToTheMegapixelCapKeepsTheFlowInFullResolutionPixels) {
   const cv::Mat move = (cv::Mat_<double>(2, 3) << 1, 0, 6, 0, 1, 4);
   cv::warpAffine(previous, current, move, previous.size(), cv::INTER_CUBIC, cv::BORDER_REFLECT);
   const StageType* t = StageRegistry::global().find("flow.dis");
-  Params p;
-  for (const auto& spec : t->contract.params) p.set(spec.name, spec.default_value);
+  Params p = Params::defaults(t->contract.params);
   p.set("max_megapixels", 0.5);  // the 1.9 Mpx image is computed at half size
   auto stage = t->create();
   ASSERT_TRUE(stage->open(p).is_ok());

@@ -79,8 +79,7 @@ TEST(LocalizePlane, RejectsTooLittleConfidentWeight) {
 GraspCandidates grasps(const Corners3D& corners, const std::string& mode, const Foreground* fg) {
   CornerGrasp stage;
   const Contract contract = CornerGrasp::contract();
-  Params p;
-  for (const auto& spec : contract.params) p.set(spec.name, spec.default_value);
+  Params p = Params::defaults(contract.params);
   p.set("mode", mode);
   EXPECT_TRUE(stage.open(p).is_ok());
   std::vector<std::vector<Packet>> in(contract.inputs.size());

@@ -25,8 +25,7 @@ cv::Mat scene() {
 Foreground segment(const cv::Mat& image, const std::string& source = "", const std::string& mask_dir = "") {
   ChromaKeySegment stage;
   const Contract contract = ChromaKeySegment::contract();
-  Params p;
-  for (const auto& spec : contract.params) p.set(spec.name, spec.default_value);
+  Params p = Params::defaults(contract.params);
   p.set("mask_dir", mask_dir);
   EXPECT_TRUE(stage.open(p).is_ok());
   std::vector<std::vector<Packet>> in{{Packet::make(Image{image, source}, 0, Clock::now())}};

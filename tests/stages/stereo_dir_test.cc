@@ -38,8 +38,7 @@ class StereoDir : public ::testing::Test {
   }
 
   Status open_dir(StereoDirSource& source) {
-    Params p;
-    for (const auto& spec : StereoDirSource::contract().params) p.set(spec.name, spec.default_value);
+    Params p = Params::defaults(StereoDirSource::contract().params);
     p.set("dir", dir_.string());
     return source.open(p);
   }

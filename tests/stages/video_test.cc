@@ -20,8 +20,7 @@ TEST(VideoSource, ReadsEveryFrameAndLeavesTheStereoOutputsEmpty) {
   }
   VideoSource source;
   const Contract contract = VideoSource::contract();
-  Params p;
-  for (const auto& spec : contract.params) p.set(spec.name, spec.default_value);
+  Params p = Params::defaults(contract.params);
   p.set("path", path.string());
   ASSERT_TRUE(source.open(p).is_ok());
   int frames = 0;
@@ -41,8 +40,7 @@ TEST(VideoSource, ReadsEveryFrameAndLeavesTheStereoOutputsEmpty) {
 
 TEST(VideoSource, MissingFileIsNamed) {
   VideoSource source;
-  Params p;
-  for (const auto& spec : VideoSource::contract().params) p.set(spec.name, spec.default_value);
+  Params p = Params::defaults(VideoSource::contract().params);
   p.set("path", std::string("/no/such/video.avi"));
   EXPECT_EQ(source.open(p).message(), "/no/such/video.avi: no such file");
 }
