@@ -71,7 +71,7 @@ Scheduler::Scheduler(const Graph& graph, RunOptions options)
   // out, that edge has no window, c is parallel with that edge as its only connected input,
   // and none of c's own queues can hold c back (a block queue smaller than the depth would need
   // a reservation when c starts; a fused stage starts without the lock).
-  fused_next_.assign(graph_.stages.size(), -1);
+  fused_edge_.assign(graph_.stages.size(), -1);
   const auto queues_never_block = [&](const StageNode& n) {
     for (const auto& port : n.output_edges)
       for (int e : port)
@@ -92,7 +92,7 @@ Scheduler::Scheduler(const Graph& graph, RunOptions options)
     const StageNode& c = graph_.stages[link.to_stage];
     const auto connected = std::count_if(c.input_edge.begin(), c.input_edge.end(), [](int i) { return i >= 0; });
     if (link.window == 1 && c.concurrency == Concurrency::Parallel && connected == 1 && queues_never_block(c))
-      fused_next_[s] = link.to_stage;
+      fused_edge_[s] = e;
   }
 }
 
@@ -347,15 +347,15 @@ void Scheduler::worker_loop(int worker) {
     steps.push_back(run_step(task.stage, *task.frame, std::move(task.inputs)));
     for (int c : task.chain) {
       const StepResult& before = steps.back();
-      if (!before.ran || !before.status.is_ok() || before.outputs[0].empty()) {
+      const Edge& link = graph_.edges[fused_edge_[before.stage]];
+      if (!before.ran || !before.status.is_ok() || before.outputs[link.from_port].empty()) {
         StepResult not_run;
         not_run.stage = c;
         steps.push_back(std::move(not_run));
         continue;
       }
       std::vector<std::vector<Packet>> inputs(graph_.stages[c].input_edge.size());
-      const int port = graph_.edges[graph_.stages[before.stage].output_edges[0][0]].to_port;
-      inputs[port].push_back(before.outputs[0]);
+      inputs[link.to_port].push_back(before.outputs[link.from_port]);
       steps.push_back(run_step(c, *task.frame, std::move(inputs)));
     }
     lock.lock();
@@ -404,7 +404,7 @@ void Scheduler::finish(Task& task, std::vector<StepResult>& steps, int track, st
     }
     if (i + 1 < steps.size()) {
       // A fused link: handed over directly, counted as a queue would count it.
-      if (f.fate == Fate::Alive) ++queues_[node.output_edges[0][0]].stats.packets;
+      if (f.fate == Fate::Alive) ++queues_[fused_edge_[s]].stats.packets;
     } else if (f.fate == Fate::Alive) {
       for (size_t p = 0; p < node.output_edges.size(); ++p)
         for (int e : node.output_edges[p])
@@ -516,7 +516,8 @@ bool Scheduler::try_start(int s, FrameRecord& f, const EarlierFrames& earlier) {
     for (int e : port) ++queues_[e].reserved;
   if (node.concurrency == Concurrency::Serial) serial_busy_[s] = true;
   Task task{s, &f, std::move(inputs), {}};
-  for (int c = fused_next_[s]; c >= 0; c = fused_next_[c]) {
+  for (int c = s; fused_edge_[c] >= 0;) {
+    c = graph_.edges[fused_edge_[c]].to_stage;
     f.visit[c] = Visit::Running;  // claimed: only this task runs it for this frame
     task.chain.push_back(c);
   }

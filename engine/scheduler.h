@@ -117,7 +117,7 @@ class Scheduler {
     int stage;
     FrameRecord* frame;
     std::vector<std::vector<Packet>> inputs;
-    std::vector<int> chain;  // stages fused after this one, run by the same worker (fused_next_)
+    std::vector<int> chain;  // stages fused after this one, run by the same worker (fused_edge_)
   };
   /// One stage call of a task, for finish().
   struct StepResult {
@@ -170,9 +170,9 @@ class Scheduler {
   std::vector<EdgeQueue> queues_;
   std::vector<Task> ready_;
   std::vector<bool> serial_busy_;
-  /// Per stage: the stage run right after it by the same worker, with no bookkeeping between,
-  /// or -1. See the constructor for when a link is fused.
-  std::vector<int> fused_next_;
+  /// Per stage: its one out-edge when that link is fused (its consumer runs right after it, on
+  /// the same worker, with no bookkeeping between), or -1. See the constructor for when.
+  std::vector<int> fused_edge_;
   EarlierFrames earlier_;
   bool rescan_ = false;  // schedule(): a start may have enabled a frame already passed over
   std::deque<GateFrame> gate_;  // at most pipeline.prefetch frames

@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "tests/engine/run_graph.h"
+#include "stages/debug/tick.h"
 #include "tests/engine/test_stages.h"
 
 namespace graspflow::testing {
@@ -24,7 +25,10 @@ std::vector<uint64_t> iota(uint64_t n) {
 
 class SchedulerTest : public ::testing::Test {
  protected:
-  void SetUp() override { ProbeLog::get().clear(); }
+  void SetUp() override {
+    ProbeLog::get().clear();
+    PacketLog::get().clear();
+  }
 };
 
 TEST_F(SchedulerTest, FramesInFlightNeverExceedTheDepth) {
@@ -423,6 +427,23 @@ stages:
   EXPECT_EQ(packets("a.out->fail.in"), 30u);
   EXPECT_EQ(packets("fail.out->b.in"), 29u);  // none for the failed frame
   EXPECT_EQ(packets("b.out->rec.in"), 29u);
+}
+
+TEST_F(SchedulerTest, FusedLinkFromAStagesSecondOutputCarriesThatOutput) {
+  // `two` has one edge out, from its second port: the link to `a` is fused, and `a` must get
+  // the second output's packet (value + 1000), which the window probe records by sequence.
+  RunResult r = run_text(R"(
+pipeline: { depth: 4, workers: 2 }
+stages:
+  src: { type: debug.counter, params: { frames: 12 } }
+  two: { type: test.two_out, in: { in: src.out } }
+  a:   { type: debug.fail_on, in: { in: two.second }, params: { frames: "" } }
+  keep: { type: test.keep, in: { in: a.out }, params: { log: second } }
+)");
+  ASSERT_TRUE(r.status.is_ok()) << r.status.message();
+  const auto kept = PacketLog::get().packets("second");
+  ASSERT_EQ(kept.size(), 12u);
+  for (const Packet& p : kept) EXPECT_EQ(p.get<debug::Tick>().value, p.seq() + 1000);
 }
 
 TEST_F(SchedulerTest, TraceHasOneSlicePerStagePerFrame) {

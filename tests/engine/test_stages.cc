@@ -202,6 +202,23 @@ class Record : public Stage {
   double ms_ = 0;
 };
 
+/// test.two_out: the tick on two outputs, `first` and `second`; a graph may use either alone.
+class TwoOutputs : public Stage {
+ public:
+  static Contract contract() {
+    Contract c("test.two_out", "The tick on two outputs");
+    c.input<Tick>("in", "tick");
+    c.output<Tick>("first", "the tick");
+    c.output<Tick>("second", "the tick plus 1000");
+    return c;
+  }
+  Status process(FrameContext& f) override {
+    f.out("first", f.in<Tick>("in"));
+    f.out("second", Tick{f.in<Tick>("in").value + 1000});
+    return Status::ok();
+  }
+};
+
 /// test.keep: a sink that keeps every packet it gets in PacketLog under its `log` key.
 class Keep : public Stage {
  public:
@@ -319,6 +336,7 @@ GRASPFLOW_REGISTER_STAGE(graspflow::testing::WindowProbe)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::Record)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::Throw)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::Keep)
+GRASPFLOW_REGISTER_STAGE(graspflow::testing::TwoOutputs)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::TextSource)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::TextSink)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::InFlightProbe)
