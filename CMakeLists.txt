@@ -32,6 +32,9 @@ find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video calib3d ximgproc)
 find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(PkgConfig REQUIRED)
+# Bullet's single-precision build (bullet.pc); its CMake config file names no imported targets.
+pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet)
 
 # The engine knows nothing of cloth: packets, ports, stages, queues, scheduler, graph files, metrics.
 add_library(graspflow_engine STATIC
@@ -48,6 +51,26 @@ add_library(graspflow_engine STATIC
 target_include_directories(graspflow_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(graspflow_engine PUBLIC Threads::Threads yaml-cpp nlohmann_json::nlohmann_json)
 
+# Simulated scenes: cloth (Bullet soft bodies), a z-buffered rasterizer, ground truth.
+add_library(graspflow_sim STATIC
+  sim/cloth.cc
+  sim/render.cc
+  sim/scene.cc
+  sim/catalogue.cc
+)
+target_include_directories(graspflow_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(graspflow_sim SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(graspflow_sim PUBLIC ${OpenCV_LIBS} PkgConfig::BULLET)
+
+# Scoring a detector against ground truth (source 000, section V), and the data sets it reads.
+add_library(graspflow_eval STATIC
+  eval/matching.cc
+  eval/harris.cc
+  eval/dataset.cc
+)
+target_link_libraries(graspflow_eval PUBLIC graspflow_engine ${OpenCV_LIBS})
+target_include_directories(graspflow_eval SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+
 # Stages register themselves by type name from static initialisers, so they are an OBJECT
 # library: its object files are linked whole and no registration is dropped by the linker.
 add_library(graspflow_stages OBJECT
@@ -59,6 +82,7 @@ add_library(graspflow_stages OBJECT
   stages/capture/stereo_dir.cc
   stages/capture/video.cc
   stages/capture/flat_towel.cc
+  stages/capture/synthetic_towel.cc
   stages/segment/chroma_key.cc
   stages/flow/two_way.cc
   stages/flow/dis.cc
@@ -69,15 +93,17 @@ add_library(graspflow_stages OBJECT
   stages/localize/plane.cc
   stages/grasp/corner.cc
 )
-target_link_libraries(graspflow_stages PUBLIC graspflow_engine ${OpenCV_LIBS} Eigen3::Eigen)
+target_link_libraries(graspflow_stages PUBLIC graspflow_engine graspflow_sim ${OpenCV_LIBS} Eigen3::Eigen)
 target_include_directories(graspflow_stages SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 add_executable(graspflow
   cli/main.cc
   cli/commands.cc
   cli/progress.cc
+  cli/synth.cc
+  cli/eval.cc
 )
-target_link_libraries(graspflow PRIVATE graspflow_stages graspflow_engine CLI11::CLI11)
+target_link_libraries(graspflow PRIVATE graspflow_stages graspflow_eval graspflow_sim graspflow_engine CLI11::CLI11)
 
 if(GRASPFLOW_BUILD_TESTS)
   enable_testing()

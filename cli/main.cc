@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cli/commands.h"
+#include "cli/synth.h"
 #include "engine/allocator.h"
 
 namespace {
@@ -51,6 +52,30 @@ int main(int argc, char** argv) {
   dot_cmd->add_option("graph", dot_graph, "The graph file (YAML)")->required();
   add_overrides(dot_cmd, dot_overrides);
 
+  graspflow::cli::SynthCommand synth;
+  auto* synth_cmd = app.add_subcommand("synth", "Write simulated hanging-towel sequences with ground truth");
+  synth_cmd->add_option("--out", synth.out, "The data set's folder")->required();
+  synth_cmd->add_option("--towels", synth.towels, "Towels, each of a random size, colour and stiffness")
+      ->capture_default_str();
+  synth_cmd->add_option("--trials", synth.trials, "Sequences per towel: held by a point, then by a corner, ...")
+      ->capture_default_str();
+  synth_cmd->add_option("--seed", synth.seed, "Seed of everything drawn at random")->capture_default_str();
+  synth_cmd->add_option("--views", synth.views, "Views per sequence")->capture_default_str();
+  synth_cmd->add_option("--step-deg", synth.step_deg, "Rotation between views, degrees")->capture_default_str();
+  synth_cmd->add_option("--width", synth.width, "Image width, px")->capture_default_str()->check(CLI::Range(64, 8192));
+  synth_cmd->add_option("--height", synth.height, "Image height, px")->capture_default_str()->check(CLI::Range(64, 8192));
+  synth_cmd->add_option("--format", synth.format, "Image files: jpg (quality 95) or png")->capture_default_str();
+  synth_cmd->add_option("--jobs", synth.jobs, "Sequences simulated at once (default: one per core)");
+
+  graspflow::cli::EvalCommand eval;
+  auto* eval_cmd = app.add_subcommand("eval", "Score a graph's corner detector and the Harris baselines on a data set");
+  eval_cmd->add_option("--graph", eval.graph, "The graph file whose detector is scored")->required();
+  eval_cmd->add_option("--dataset", eval.dataset, "A data set written by graspflow synth")->required();
+  eval_cmd->add_option("--json", eval.json, "Also write the tables as JSON to FILE");
+  eval_cmd->add_option("--train-fraction", eval.train_fraction,
+                       "Share of the towels the Harris baselines are tuned on")->capture_default_str()
+      ->check(CLI::Range(0.0, 0.5));
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -63,5 +88,7 @@ int main(int argc, char** argv) {
   if (*check_cmd) return graspflow::cli::check(check_graph, check_overrides);
   if (*stages_cmd) return graspflow::cli::list_stages(stage_type, markdown);
   if (*dot_cmd) return graspflow::cli::dot(dot_graph, dot_overrides);
+  if (*synth_cmd) return graspflow::cli::synth(synth);
+  if (*eval_cmd) return graspflow::cli::evaluate(eval);
   return 2;
 }

@@ -1,5 +1,7 @@
 #include "cli/progress.h"
 
+#include <unistd.h>
+
 #include <cstdio>
 
 namespace graspflow::cli {
@@ -29,6 +31,30 @@ void ProgressLine::draw() {
                static_cast<unsigned long long>(p.completed), fps,
                static_cast<unsigned long long>(p.in_flight), static_cast<unsigned long long>(p.dropped),
                static_cast<unsigned long long>(p.failed));
+  std::fflush(stderr);
+}
+
+}  // namespace graspflow::cli
+
+namespace graspflow::cli {
+
+CountProgress::CountProgress(std::string label, uint64_t total, std::string unit)
+    : label_(std::move(label)), unit_(std::move(unit)), total_(total), shown_(isatty(STDERR_FILENO) != 0) {
+  step(0);
+}
+
+CountProgress::~CountProgress() {
+  if (!shown_) return;
+  std::fprintf(stderr, "\r\033[K");
+  std::fflush(stderr);
+}
+
+void CountProgress::step(uint64_t n) {
+  std::lock_guard lock(mutex_);
+  done_ += n;
+  if (!shown_) return;
+  std::fprintf(stderr, "\r\033[K%s: %llu/%llu %s", label_.c_str(), static_cast<unsigned long long>(done_),
+               static_cast<unsigned long long>(total_), unit_.c_str());
   std::fflush(stderr);
 }
 

@@ -2,8 +2,9 @@
 # flow both ways, border classification (Eq. 1), RANSAC corners, stereo only for frames with a
 # corner, a plane fit per corner, grasps 5 cm in from each accepted tip.
 #
-# Runs as shipped on a rendered flat towel (capture.flat_towel). For a recorded sequence, swap
-# the capture stage for:
+# Runs as shipped on a towel simulated as cloth, held by one corner and turned 16 times by 12
+# degrees (capture.synthetic_towel). For a recorded or `graspflow synth` sequence, swap the
+# capture stage for:
 #   capture: { type: capture.stereo_dir, params: { dir: PATH/TO/SEQUENCE } }
 #
 #   graspflow run graphs/towel_corners.yaml
@@ -11,7 +12,7 @@
 graph: towel_corners
 pipeline: { depth: 4, workers: 2, mode: offline, on_error: stop }
 stages:
-  capture:  { type: capture.flat_towel, params: { views: 16 } }
+  capture:  { type: capture.synthetic_towel, params: { views: 16, step_deg: 12, grip: corner } }
   segment:  { type: segment.chroma_key, in: { image: capture.left } }
   flow:
     type: flow.dis

@@ -31,9 +31,15 @@ target_compile_definitions(stage_tests PRIVATE GRASPFLOW_DATA_DIR="${PROJECT_SOU
   GRASPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(stage_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS stages TIMEOUT 300)
 
+# Simulated scenes and the evaluation's scoring.
+add_executable(sim_tests sim/sim_test.cc eval/eval_test.cc)
+target_link_libraries(sim_tests PRIVATE graspflow_sim graspflow_eval GTest::gtest_main)
+gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS sim TIMEOUT 300)
+
 # The graspflow command as a user runs it: a real process, real files, real signals.
 add_executable(cli_tests cli/cli_test.cc)
-target_link_libraries(cli_tests PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main)
+target_link_libraries(cli_tests PRIVATE nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs GTest::gtest_main)
+target_include_directories(cli_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(cli_tests PRIVATE
   GRASPFLOW_BIN="$<TARGET_FILE:graspflow>"
   GRASPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -9,11 +9,17 @@
 
 namespace graspflow::vision {
 
+/// Per towel corner k (the same k in every vector), and the view as a whole.
 struct TowelTruth {
-  std::vector<cv::Vec3d> corners_3d;      ///< left camera frame, metres
-  std::vector<cv::Point2f> corners_left;  ///< in the left image, px
-  std::vector<bool> visible;              ///< inside the image and seen against the background
+  std::vector<cv::Vec3d> corners_3d;       ///< left camera frame, metres
+  std::vector<cv::Point2f> corners_left;   ///< in the left image, px
+  std::vector<cv::Point2f> corners_right;  ///< in the right image, px (empty if not known)
+  /// The positive label of source 000, section V: the corner is seen against the background
+  /// (not hidden, not in front of the cloth, not held, inside the image).
+  std::vector<bool> visible;
+  std::vector<bool> held;  ///< in the gripper's fingers (empty if nothing holds it)
   double rotation_deg = 0;
+  cv::Mat depth;  ///< CV_32F depth of the left image, metres, 0 on the background; may be empty
 };
 
 }  // namespace graspflow::vision

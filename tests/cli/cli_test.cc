@@ -14,6 +14,8 @@
 #include <thread>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 namespace {
 
@@ -256,7 +258,8 @@ stages:
 TEST_F(CliTest, HelpListsEverySubcommandAndFlag) {
   Output o = graspflow("--help");
   EXPECT_EQ(o.status, 0);
-  for (const char* word : {"run", "check", "stages", "dot"}) EXPECT_NE(o.text.find(word), std::string::npos);
+  for (const char* word : {"run", "check", "stages", "dot", "synth", "eval"})
+    EXPECT_NE(o.text.find(word), std::string::npos);
   Output r = graspflow("run --help");
   for (const char* flag : {"--frames", "--depth", "--workers", "--set", "--stats-json", "--trace", "--mode"})
     EXPECT_NE(r.text.find(flag), std::string::npos) << flag;
@@ -313,7 +316,14 @@ namespace {
 
 TEST_F(CliTest, TowelGraphWritesItsPicturesAndFilesForTools) {
   const std::string out = (dir_ / "debug").string();
-  Output o = graspflow("run " + kGraphs + "towel_corners.yaml --frames 5 --quiet --set flow.debug_dir=" + out +
+  // On the flat towel, which shows a corner in every frame, so that stereo runs on frame 4.
+  std::ifstream shipped(kGraphs + "towel_corners.yaml");
+  std::string text((std::istreambuf_iterator<char>(shipped)), std::istreambuf_iterator<char>());
+  const std::string capture = "{ type: capture.synthetic_towel, params: { views: 16, step_deg: 12, grip: corner } }";
+  ASSERT_NE(text.find(capture), std::string::npos) << "the shipped graph's capture line changed";
+  text.replace(text.find(capture), capture.size(), "{ type: capture.flat_towel, params: { views: 16 } }");
+  const std::string graph = write("flat.yaml", text);
+  Output o = graspflow("run " + graph + " --frames 5 --quiet --set flow.debug_dir=" + out +
                        " --set stereo.debug_dir=" + out + " --set corners.debug_dir=" + out);
   ASSERT_EQ(o.status, 0) << o.text;
   EXPECT_TRUE(fs::exists(dir_ / "debug" / "corners_000004.png"));
@@ -334,6 +344,88 @@ TEST_F(CliTest, TowelGraphWritesItsPicturesAndFilesForTools) {
   ASSERT_TRUE(png) << "no disparity16_000004.png";
   EXPECT_EQ(std::string(header + 12, 4), "IHDR");
   EXPECT_EQ(static_cast<int>(header[24]), 16);
+}
+
+}  // namespace
+
+namespace {
+
+// Projects a point of the left camera's frame through a rectified 3x4 projection matrix.
+cv::Point2d project(const cv::Mat& P, const cv::Vec3d& X) {
+  const cv::Mat x = P * (cv::Mat_<double>(4, 1) << X[0], X[1], X[2], 1);
+  return {x.at<double>(0) / x.at<double>(2), x.at<double>(1) / x.at<double>(2)};
+}
+
+TEST_F(CliTest, SynthWritesSequencesWhoseTruthAgreesWithTheirCalibration) {
+  const std::string data = (dir_ / "data").string();
+  Output o = graspflow("synth --out " + data + " --towels 1 --trials 2 --views 2 --width 480 --height 360 --seed 4");
+  ASSERT_EQ(o.status, 0) << o.text;
+  for (const char* seq : {"towel_000_trial_0", "towel_000_trial_1"}) {
+    const fs::path dir = fs::path(data) / seq;
+    for (const char* f : {"left/000001.jpg", "right/000001.jpg", "depth/000001.png", "frames.yml", "scene.yml"})
+      EXPECT_TRUE(fs::exists(dir / f)) << (dir / f);
+    cv::FileStorage calibration((dir / "calibration.yml").string(), cv::FileStorage::READ);
+    cv::Mat P1, P2;
+    calibration["P1"] >> P1;
+    calibration["P2"] >> P2;
+    ASSERT_EQ(P1.size(), cv::Size(4, 3));
+    cv::FileStorage truth((dir / "truth.yml").string(), cv::FileStorage::READ);
+    int corners = 0;
+    for (const cv::FileNode& frame : truth["frames"])
+      for (const cv::FileNode& c : frame["corners"]) {
+        cv::Vec3d X;
+        cv::Vec2f left, right;
+        c["position"] >> X;
+        c["left"] >> left;
+        c["right"] >> right;
+        EXPECT_LT(cv::norm(project(P1, X) - cv::Point2d(left[0], left[1])), 0.5);
+        EXPECT_LT(cv::norm(project(P2, X) - cv::Point2d(right[0], right[1])), 0.5);
+        ++corners;
+      }
+    EXPECT_EQ(corners, 2 * 4) << "two views of four corners";
+  }
+  // The same seed writes the same images.
+  const std::string again = (dir_ / "again").string();
+  ASSERT_EQ(graspflow("synth --out " + again + " --towels 1 --trials 1 --views 1 --width 480 --height 360 --seed 4 --format png")
+                .status, 0);
+  const std::string third = (dir_ / "third").string();
+  ASSERT_EQ(graspflow("synth --out " + third + " --towels 1 --trials 1 --views 1 --width 480 --height 360 --seed 4 --format png")
+                .status, 0);
+  const cv::Mat a = cv::imread(again + "/towel_000_trial_0/left/000000.png");
+  const cv::Mat b = cv::imread(third + "/towel_000_trial_0/left/000000.png");
+  ASSERT_FALSE(a.empty());
+  EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0);
+}
+
+TEST_F(CliTest, EvalScoresEveryVisibleCornerOfTheTestSplitOnce) {
+  const std::string data = (dir_ / "data").string();
+  ASSERT_EQ(graspflow("synth --out " + data + " --towels 2 --trials 2 --views 3 --width 480 --height 360 --seed 2")
+                .status, 0);
+  const std::string json = (dir_ / "eval.json").string();
+  Output o = graspflow("eval --graph " + kGraphs + "towel_corners.yaml --dataset " + data + " --json " + json +
+                       " --train-fraction 0.5");
+  ASSERT_EQ(o.status, 0) << o.text;
+  for (const char* method : {"BC+RANSAC", "RANSAC", "BC+Harris", "Harris"}) EXPECT_NE(o.text.find(method), std::string::npos);
+  // Towel 0 trains the Harris baselines; towel 1 is the test split: its visible corners are the
+  // positives, so every method's TP + FN is their number.
+  int visible = 0;
+  for (const char* seq : {"towel_001_trial_0", "towel_001_trial_1"}) {
+    cv::FileStorage truth(data + "/" + seq + "/truth.yml", cv::FileStorage::READ);
+    for (const cv::FileNode& frame : truth["frames"])
+      for (const cv::FileNode& c : frame["corners"]) visible += static_cast<int>(c["visible"]);
+  }
+  const nlohmann::json j = read_json(json);
+  EXPECT_EQ(j["first_corner"]["test_images"], 6);
+  EXPECT_EQ(j["second_corner"]["test_images"], 3) << "the trial held by a corner";
+  for (const auto& [method, m] : j["first_corner"]["methods"].items()) {
+    EXPECT_EQ(m["tp"].get<int>() + m["fn"].get<int>(), visible) << method;
+    const double p = m["precision"].get<double>();
+    EXPECT_GE(p, 0.0);
+    EXPECT_LE(p, 1.0);
+  }
+  Output missing = graspflow("eval --graph " + kGraphs + "towel_corners.yaml --dataset " + (dir_ / "nothing").string());
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(missing.text.find("dataset.yml"), std::string::npos) << missing.text;
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
-// graphs/towel_corners.yaml end to end on the rendered flat towel, whose corners are known:
-// every stage of source 000, section III, in the pipeline of section IV.
+// graphs/towel_corners.yaml end to end: on the rendered flat towel, whose corners are known
+// exactly (every stage of source 000, section III, in the pipeline of section IV), and as
+// shipped, on the simulated cloth towel.
 #include <gtest/gtest.h>
 
 #include "engine/registry.h"
@@ -14,10 +15,18 @@ namespace {
 
 using testing::PacketLog;
 
-/// The shipped graph with test.keep sinks on the outputs a test looks at.
-Graph towel_graph() {
+/// The shipped graph with test.keep sinks on the outputs a test looks at; with `flat`, on
+/// capture.flat_towel instead of the simulated cloth.
+Graph towel_graph(bool flat) {
   Diagnostics diags;
   GraphFile file = read_graph_file(std::string(GRASPFLOW_SOURCE_DIR) + "/graphs/towel_corners.yaml", diags);
+  if (flat)
+    for (StageSpec& s : file.stages)
+      if (s.name == "capture") {
+        s.type.text = "capture.flat_towel";
+        s.params = {{"views", Written{"16", {}}}};
+        s.param_where = {SourceLocation{}};
+      }
   for (const auto& [name, from] : {std::pair{"keep_truth", "capture.truth"}, std::pair{"keep_2d", "corners.corners"},
                                    std::pair{"keep_3d", "localize.corners"}, std::pair{"keep_grasps", "grasp.grasps"}}) {
     StageSpec keep;
@@ -40,7 +49,7 @@ Graph towel_graph() {
 
 TEST(TowelCorners, FindsTheFlatTowelsCornersIn2DAnd3DAndPlansGraspsAtThem) {
   PacketLog::get().clear();
-  const Graph graph = towel_graph();
+  const Graph graph = towel_graph(true);
   Scheduler scheduler(graph, {});
   RunResult result = scheduler.run();
   ASSERT_TRUE(result.status.is_ok()) << result.status.message();
@@ -96,6 +105,31 @@ TEST(TowelCorners, FindsTheFlatTowelsCornersIn2DAnd3DAndPlansGraspsAtThem) {
     }
   }
   EXPECT_GE(grasps, 10);
+}
+
+TEST(TowelCorners, AsShippedOnTheSimulatedClothMostDetectionsAreVisibleCorners) {
+  PacketLog::get().clear();
+  const Graph graph = towel_graph(false);
+  Scheduler scheduler(graph, {});
+  RunResult result = scheduler.run();
+  ASSERT_TRUE(result.status.is_ok()) << result.status.message();
+  ASSERT_EQ(result.stats.frames_completed, 16u);
+  std::map<uint64_t, TowelTruth> truth;
+  for (const Packet& p : PacketLog::get().packets("keep_truth")) truth[p.seq()] = p.get<TowelTruth>();
+  const double match_px = paper_pixels(150, cv::Size(1632, 1224));
+  int detections = 0, on_visible = 0;
+  for (const Packet& p : PacketLog::get().packets("keep_2d"))
+    for (const Corner2D& c : p.get<Corners2D>()) {
+      ++detections;
+      const TowelTruth& t = truth.at(p.seq());
+      for (size_t k = 0; k < t.corners_left.size(); ++k)
+        if (t.visible[k] && cv::norm(c.tip - t.corners_left[k]) <= match_px) {
+          ++on_visible;
+          break;
+        }
+    }
+  EXPECT_GE(detections, 4) << "the default towel shows corners in several views";
+  EXPECT_GE(on_visible * 3, detections * 2) << on_visible << " of " << detections << " detections on a visible corner";
 }
 
 }  // namespace

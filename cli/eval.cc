@@ -1,0 +1,356 @@
+// graspflow eval: the detector and the paper's baselines scored on a data set (section V).
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/progress.h"
+#include "cli/synth.h"
+#include "engine/graph.h"
+#include "engine/log.h"
+#include "engine/registry.h"
+#include "engine/scheduler.h"
+#include "eval/dataset.h"
+#include "eval/harris.h"
+#include "eval/matching.h"
+#include "stages/corners/ransac.h"
+#include "stages/paper_scale.h"
+#include "stages/payload/border.h"
+#include "stages/payload/corners.h"
+#include "stages/payload/foreground.h"
+
+namespace graspflow::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kDownscale = 0.25;           // of the maps the Harris response is computed on
+constexpr double kMatchPx = 150;              // at 3312x4416 (section V): about 3 cm
+const double kHarrisK[] = {0.04, 0.1, 0.2};  // the grid searched, as in section V
+const double kHarrisB[] = {150, 250, 350};
+const double kHarrisR[] = {450, 600, 800};
+constexpr int kSettings = 3 * 3 * 3;
+
+eval::HarrisSetting setting(int i) { return {kHarrisK[i / 9], kHarrisB[(i / 3) % 3], kHarrisR[i % 3]}; }
+
+enum Map { EdgeMap = 0, BorderMap = 1 };
+
+/// What eval keeps of one frame: every method's detections (Harris ones with their response).
+struct FrameResult {
+  std::vector<cv::Point2f> bc_ransac, ransac;
+  std::vector<eval::Peak> harris[2][kSettings];
+  cv::Size size;
+};
+
+// eval.collect: the stage eval adds to the graph; it sees each frame's corners, foreground and
+// border map and computes the baselines on them, in the engine's workers.
+class Collect : public Stage {
+ public:
+  Collect(std::map<uint64_t, FrameResult>* out, std::mutex* mutex, vision::CornerSearch search)
+      : out_(out), mutex_(mutex), search_(search) {}
+  static Contract contract() {
+    Contract c("eval.collect", "graspflow eval's recorder (added by eval, not for graph files)");
+    c.optional_input<vision::Corners2D>("corners", "the detector's corners");
+    c.input<vision::Foreground>("foreground", "the foreground and its edge map");
+    c.input<vision::BorderMap>("border", "the border points");
+    return c;
+  }
+  Status process(FrameContext& frame) override {
+    FrameResult r;
+    const auto& fg = frame.in<vision::Foreground>("foreground");
+    const auto& border = frame.in<vision::BorderMap>("border");
+    r.size = fg.mask.size();
+    if (const auto* corners = frame.in_optional<vision::Corners2D>("corners"))
+      for (const auto& c : *corners) r.bc_ransac.push_back(c.tip);
+    // RANSAC on the raw edge map: every edge point is a border point.
+    vision::CornerSearch s = search_;
+    const double scale = vision::paper_scale(r.size);
+    s.d_inlier_px *= scale, s.l_gap_px *= scale, s.l_min_px *= scale;
+    for (const auto& c : vision::fit_corners(fg.edges, s, 0x5eed + frame.seq())) r.ransac.push_back(c.tip);
+    std::vector<cv::Point2f> edge_points, border_points;
+    for (const auto& e : fg.edges) edge_points.push_back(e.position);
+    for (const auto& e : border.points) border_points.push_back(e.position);
+    const cv::Mat maps[2] = {eval::point_map(edge_points, r.size, kDownscale),
+                             eval::point_map(border_points, r.size, kDownscale)};
+    for (int m = 0; m < 2; ++m)
+      for (int i = 0; i < kSettings; ++i) r.harris[m][i] = eval::harris_peaks(maps[m], r.size, kDownscale, setting(i));
+    std::lock_guard lock(*mutex_);
+    (*out_)[frame.seq()] = std::move(r);
+    return Status::ok();
+  }
+
+ private:
+  std::map<uint64_t, FrameResult>* out_;
+  std::mutex* mutex_;
+  vision::CornerSearch search_;
+};
+
+const StageSpec* find_stage(const GraphFile& g, const std::string& type_prefix) {
+  for (const auto& s : g.stages)
+    if (s.type.text.rfind(type_prefix, 0) == 0) return &s;
+  return nullptr;
+}
+
+/// The graph file, with its source swapped for capture.stereo_dir on `dir`, the collector
+/// added, and the stages the collector does not need left out (stereo, the plane fit and the
+/// grasp are the filtering section V leaves out).
+Status eval_graph(const GraphFile& original, const std::string& dir, GraphFile& out) {
+  out = original;
+  const StageSpec* corners = find_stage(out, "corners.");
+  const StageSpec* border = find_stage(out, "border.");
+  const StageSpec* segment = find_stage(out, "segment.");
+  if (!corners || !border || !segment)
+    return Status::error(original.file + ": eval needs a segment.*, a border.* and a corners.* stage");
+  StageSpec* source = nullptr;
+  for (auto& s : out.stages)
+    if (s.inputs.empty()) source = &s;
+  if (!source) return Status::error(original.file + ": no source stage");
+  source->type.text = "capture.stereo_dir";
+  source->params = {{"dir", Written{dir, source->where}}};
+  source->param_where = {source->where};
+  StageSpec collect;
+  collect.name = "eval_collect";
+  collect.where = source->where;
+  collect.type = Written{"eval.collect", source->where};
+  const auto link = [&](const std::string& port, const StageSpec* from, const std::string& from_port) {
+    InputSpec in;
+    in.port = port;
+    in.from_stage = from->name;
+    in.from_port = from_port;
+    in.where = in.from_where = from->where;
+    collect.inputs.push_back(in);
+  };
+  link("corners", corners, "corners");
+  link("foreground", segment, "foreground");
+  link("border", border, "border");
+  out.stages.push_back(collect);
+  // Keep the collector's ancestors only.
+  std::set<std::string> needed{"eval_collect"};
+  for (bool grew = true; grew;) {
+    grew = false;
+    for (const auto& s : out.stages)
+      if (needed.count(s.name))
+        for (const auto& in : s.inputs) grew |= needed.insert(in.from_stage).second;
+  }
+  std::erase_if(out.stages, [&](const StageSpec& s) { return !needed.count(s.name); });
+  return Status::ok();
+}
+
+struct Scored {
+  std::string method, parameters;
+  eval::Counts counts;
+};
+
+/// The detections of frame `r` for a method, those of a Harris setting at or above `threshold`.
+std::vector<cv::Point2f> harris_at(const FrameResult& r, int map, int i, float threshold) {
+  std::vector<cv::Point2f> out;
+  for (const auto& p : r.harris[map][i])
+    if (p.response >= threshold) out.push_back(p.position);
+  return out;
+}
+
+/// Section V, second evaluation: the bottommost corner leaves the detections and the truth.
+void drop_bottommost(std::vector<cv::Point2f>& points) {
+  if (points.empty()) return;
+  points.erase(std::max_element(points.begin(), points.end(),
+                                [](const cv::Point2f& a, const cv::Point2f& b) { return a.y < b.y; }));
+}
+
+struct Item {
+  const FrameResult* result;
+  const eval::FrameTruth* truth;
+  bool train;
+  bool second;  // held by one corner: in the second-corner evaluation
+};
+
+std::vector<cv::Point2f> positives(const eval::FrameTruth& t, bool second) {
+  std::vector<cv::Point2f> out;
+  const eval::CornerLabel* bottom = nullptr;
+  for (const auto& c : t.corners)
+    if (!c.held && (!bottom || c.left.y > bottom->left.y)) bottom = &c;
+  for (const auto& c : t.corners)
+    if (c.visible && !(second && &c == bottom)) out.push_back(c.left);
+  return out;
+}
+
+eval::Counts score(const std::vector<Item>& items, bool train, bool second,
+                   const std::function<std::vector<cv::Point2f>(const FrameResult&)>& detect) {
+  eval::Counts counts;
+  for (const Item& it : items) {
+    if (it.train != train || (second && !it.second)) continue;
+    std::vector<cv::Point2f> d = detect(*it.result);
+    if (second) drop_bottommost(d);
+    counts.add(d, positives(*it.truth, second), kMatchPx * vision::paper_scale(it.result->size));
+  }
+  return counts;
+}
+
+std::vector<Scored> evaluate_case(const std::vector<Item>& items, bool second) {
+  std::vector<Scored> out;
+  out.push_back({"BC+RANSAC", "", score(items, false, second, [](const FrameResult& r) { return r.bc_ransac; })});
+  out.push_back({"RANSAC", "", score(items, false, second, [](const FrameResult& r) { return r.ransac; })});
+  for (int map : {BorderMap, EdgeMap}) {
+    // Grid search on the training split: every setting at every threshold among its responses.
+    double best_f = -1;
+    int best_i = 0;
+    float best_t = 0;
+    for (int i = 0; i < kSettings; ++i) {
+      std::vector<float> responses;
+      for (const Item& it : items)
+        if (it.train && (!second || it.second))
+          for (const auto& p : it.result->harris[map][i]) responses.push_back(p.response);
+      std::sort(responses.begin(), responses.end());
+      std::vector<float> thresholds;
+      const size_t n = responses.size();
+      for (size_t q = 0; q < 100 && n > 0; ++q) thresholds.push_back(responses[q * n / 100]);
+      for (float t : thresholds) {
+        const double f = score(items, true, second, [&](const FrameResult& r) { return harris_at(r, map, i, t); }).f_beta();
+        if (f > best_f) best_f = f, best_i = i, best_t = t;
+      }
+    }
+    const eval::HarrisSetting s = setting(best_i);
+    char params[128];
+    std::snprintf(params, sizeof params, "K=%.2g B=%.0f R=%.0f threshold=%.3g", s.k, s.block_px, s.radius_px, best_t);
+    out.push_back({map == BorderMap ? "BC+Harris" : "Harris", params,
+                   score(items, false, second, [&](const FrameResult& r) { return harris_at(r, map, best_i, best_t); })});
+  }
+  return out;
+}
+
+void print_table(const char* title, size_t images, const std::vector<Scored>& rows) {
+  std::printf("\n%s (test split: %zu images)\n", title, images);
+  std::printf("  %-10s %9s %7s %6s %6s %6s %6s   %s\n", "method", "precision", "recall", "F0.5", "TP", "FP", "FN",
+              "parameters (from the training split)");
+  for (const auto& r : rows)
+    std::printf("  %-10s %9.3f %7.3f %6.3f %6llu %6llu %6llu   %s\n", r.method.c_str(), r.counts.precision(),
+                r.counts.recall(), r.counts.f_beta(), static_cast<unsigned long long>(r.counts.tp),
+                static_cast<unsigned long long>(r.counts.fp), static_cast<unsigned long long>(r.counts.fn),
+                r.parameters.c_str());
+}
+
+nlohmann::json to_json(size_t images, const std::vector<Scored>& rows) {
+  nlohmann::json j;
+  j["test_images"] = images;
+  for (const auto& r : rows)
+    j["methods"][r.method] = {{"precision", r.counts.precision()}, {"recall", r.counts.recall()},
+                              {"f0_5", r.counts.f_beta()},        {"tp", r.counts.tp},
+                              {"fp", r.counts.fp},                {"fn", r.counts.fn},
+                              {"parameters", r.parameters}};
+  return j;
+}
+
+}  // namespace
+
+int evaluate(const EvalCommand& command) {
+  std::vector<eval::SequenceEntry> sequences;
+  if (Status s = eval::read_dataset_index((fs::path(command.dataset) / "dataset.yml").string(), sequences); !s.is_ok()) {
+    log_note(s.message());
+    return 2;
+  }
+  Diagnostics diags;
+  const GraphFile file = read_graph_file(command.graph, diags);
+  if (!diags.empty()) {
+    std::cerr << diags.str();
+    return 2;
+  }
+  // The detector's own corner settings, for the RANSAC baseline on the raw edge map.
+  vision::CornerSearch search;
+  {
+    auto graph = build_graph(file, StageRegistry::global(), diags);
+    if (!graph) {
+      std::cerr << diags.str();
+      return 2;
+    }
+    for (const auto& s : graph->stages)
+      if (s.type->contract.type == "corners.ransac") {
+        search.d_inlier_px = s.params.get_double("d_inlier_px");
+        search.l_gap_px = s.params.get_double("l_gap_px");
+        search.l_min_px = s.params.get_double("l_min_px");
+        search.angle_min_deg = s.params.get_double("angle_min_deg");
+        search.angle_max_deg = s.params.get_double("angle_max_deg");
+        search.iterations = static_cast<int>(s.params.get_int("iterations"));
+        search.max_corners = static_cast<int>(s.params.get_int("max_corners"));
+      }
+  }
+  std::vector<std::map<uint64_t, FrameResult>> results(sequences.size());
+  std::vector<std::vector<eval::FrameTruth>> truths(sequences.size());
+  std::mutex mutex;
+  CountProgress progress("eval", sequences.size(), "sequences");
+  for (size_t i = 0; i < sequences.size(); ++i) {
+    const std::string dir = (fs::path(command.dataset) / sequences[i].dir).string();
+    if (Status s = eval::read_truth((fs::path(dir) / "truth.yml").string(), truths[i]); !s.is_ok()) {
+      log_note(s.message());
+      return 1;
+    }
+    GraphFile g;
+    if (Status s = eval_graph(file, dir, g); !s.is_ok()) {
+      log_note(s.message());
+      return 2;
+    }
+    StageRegistry registry = StageRegistry::global();
+    auto* sink = &results[i];
+    registry.add(Collect::contract(), [sink, &mutex, search] { return std::make_unique<Collect>(sink, &mutex, search); });
+    auto graph = build_graph(g, registry, diags);
+    if (!graph) {
+      std::cerr << diags.str();
+      return 2;
+    }
+    Scheduler scheduler(*graph, {});
+    const RunResult run = scheduler.run();
+    if (!run.status.is_ok()) {
+      log_note(dir + ": " + run.status.message());
+      return 1;
+    }
+    if (results[i].size() != truths[i].size()) {
+      log_note(dir + ": " + std::to_string(results[i].size()) + " frames scored but truth.yml has " +
+               std::to_string(truths[i].size()));
+      return 1;
+    }
+    progress.step();
+  }
+  // Frames in sequence order; the training split is every fifth towel (both its trials).
+  std::vector<Item> items;
+  size_t test_first = 0, test_second = 0;
+  for (size_t i = 0; i < sequences.size(); ++i) {
+    const bool train = command.train_fraction > 0 &&
+                       sequences[i].towel % std::max(1, static_cast<int>(std::lround(1 / command.train_fraction))) == 0;
+    const bool second = sequences[i].grip == "corner";
+    size_t k = 0;
+    for (const auto& [seq, r] : results[i]) {
+      items.push_back({&r, &truths[i][k++], train, second});
+      if (!train) ++test_first, test_second += second;
+    }
+  }
+  const auto first = evaluate_case(items, false);
+  const auto second = evaluate_case(items, true);
+  std::printf("%s on %s: %zu sequences, %zu images\n", command.graph.c_str(), command.dataset.c_str(),
+              sequences.size(), items.size());
+  print_table("First corner (any corner counts)", test_first, first);
+  print_table("Second corner (bottommost excluded, towels held by a corner)", test_second, second);
+  if (!command.json.empty()) {
+    nlohmann::json j;
+    j["graph"] = command.graph;
+    j["dataset"] = command.dataset;
+    j["sequences"] = sequences.size();
+    j["images"] = items.size();
+    j["match_px_at_3312x4416"] = kMatchPx;
+    j["first_corner"] = to_json(test_first, first);
+    j["second_corner"] = to_json(test_second, second);
+    std::ofstream out(command.json);
+    out << j.dump(2) << "\n";
+    if (!out) {
+      log_note("cannot write " + command.json);
+      return 1;
+    }
+  }
+  return 0;
+}
+
+}  // namespace graspflow::cli

@@ -1,0 +1,306 @@
+#include "sim/cloth.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <unordered_map>
+
+#include <BulletSoftBody/btSoftBodyHelpers.h>
+#include <BulletSoftBody/btSoftBodyRigidBodyCollisionConfiguration.h>
+#include <BulletSoftBody/btSoftRigidDynamicsWorld.h>
+#include <btBulletDynamicsCommon.h>
+
+namespace graspflow::sim {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+cv::Vec2d corner_uv(const TowelSpec& t, int k) {
+  switch (((k % 4) + 4) % 4) {
+    case 0: return {0, 0};
+    case 1: return {t.width_m, 0};
+    case 2: return {t.width_m, t.length_m};
+    default: return {0, t.length_m};
+  }
+}
+
+btVector3 bt(const cv::Vec3d& v) { return {btScalar(v[0]), btScalar(v[1]), btScalar(v[2])}; }
+}  // namespace
+
+const char* to_string(Pattern p) {
+  switch (p) {
+    case Pattern::Plain: return "plain";
+    case Pattern::Stripes: return "stripes";
+    case Pattern::Checks: return "checks";
+  }
+  return "?";
+}
+
+bool parse_pattern(const std::string& text, Pattern& out) {
+  for (Pattern p : {Pattern::Plain, Pattern::Stripes, Pattern::Checks})
+    if (text == to_string(p)) return out = p, true;
+  return false;
+}
+
+const char* to_string(GripKind g) {
+  switch (g) {
+    case GripKind::Point: return "point";
+    case GripKind::Corner: return "corner";
+    case GripKind::TwoCorners: return "two_corners";
+  }
+  return "?";
+}
+
+bool parse_grip(const std::string& text, GripKind& out) {
+  for (GripKind g : {GripKind::Point, GripKind::Corner, GripKind::TwoCorners})
+    if (text == to_string(g)) return out = g, true;
+  return false;
+}
+
+std::vector<int> held_corners(const GripSpec& grip) {
+  switch (grip.kind) {
+    case GripKind::Point: return {};
+    case GripKind::Corner: return {grip.corner % 4};
+    case GripKind::TwoCorners: return {grip.corner % 4, (grip.corner + 1) % 4};
+  }
+  return {};
+}
+
+// Bullet's objects, in the order they must be made (and the reverse of the order they go).
+struct ClothSim::World {
+  btSoftBodyRigidBodyCollisionConfiguration config;
+  btCollisionDispatcher dispatcher{&config};
+  btDbvtBroadphase broadphase;
+  btSequentialImpulseConstraintSolver solver;
+  btSoftRigidDynamicsWorld world{&dispatcher, &broadphase, &solver, &config};
+  btSoftBody* cloth = nullptr;
+  int nx = 0, ny = 0;
+  std::vector<cv::Vec2d> uv;
+  std::vector<int> held;
+  std::vector<cv::Vec3d> held_offset;  // from the grip, before any turn
+  double thickness = 0;
+  uint64_t self_contacts = 0;
+
+  // Self-collision: nodes that are far apart on the cloth (more than two cells) but nearer than
+  // `thickness` in space are pushed apart along the line between them, the held ones not at
+  // all. A spatial hash of cells `thickness` wide finds the pairs in linear time.
+  void keep_thickness() {
+    if (thickness <= 0) return;
+    btSoftBody::tNodeArray& nodes = cloth->m_nodes;
+    const int count = nodes.size();
+    const double cell = thickness;
+    std::unordered_map<uint64_t, std::vector<int>> grid;
+    grid.reserve(static_cast<size_t>(count));
+    const auto key = [&](long x, long y, long z) {
+      return (static_cast<uint64_t>(x & 0x1FFFFF) << 42) | (static_cast<uint64_t>(y & 0x1FFFFF) << 21) |
+             static_cast<uint64_t>(z & 0x1FFFFF);
+    };
+    std::vector<std::array<long, 3>> at(static_cast<size_t>(count));
+    for (int i = 0; i < count; ++i) {
+      const btVector3& x = nodes[i].m_x;
+      at[i] = {std::lround(std::floor(x.x() / cell)), std::lround(std::floor(x.y() / cell)),
+               std::lround(std::floor(x.z() / cell))};
+      grid[key(at[i][0], at[i][1], at[i][2])].push_back(i);
+    }
+    for (int i = 0; i < count; ++i)
+      for (long dx = -1; dx <= 1; ++dx)
+        for (long dy = -1; dy <= 1; ++dy)
+          for (long dz = -1; dz <= 1; ++dz) {
+            const auto found = grid.find(key(at[i][0] + dx, at[i][1] + dy, at[i][2] + dz));
+            if (found == grid.end()) continue;
+            for (int j : found->second) {
+              if (j <= i) continue;
+              if (std::abs(i % nx - j % nx) <= 2 && std::abs(i / nx - j / nx) <= 2) continue;
+              btSoftBody::Node& a = nodes[i];
+              btSoftBody::Node& b = nodes[j];
+              const btVector3 d = b.m_x - a.m_x;
+              const double dist = d.length();
+              if (dist >= thickness || dist < 1e-9) continue;
+              const double wa = a.m_im, wb = b.m_im;
+              if (wa + wb == 0) continue;
+              const btVector3 push = d * btScalar((thickness - dist) / dist / (wa + wb));
+              // Moved with their previous positions too: Bullet takes a node's velocity from how
+              // far it moved in the step, and a contact that gave the cloth speed each step would
+              // keep two layers pressed together trembling for ever.
+              a.m_x -= push * btScalar(wa);
+              a.m_q -= push * btScalar(wa);
+              b.m_x += push * btScalar(wb);
+              b.m_q += push * btScalar(wb);
+              ++self_contacts;
+            }
+          }
+  }
+
+  ~World() {
+    if (cloth) {
+      world.removeSoftBody(cloth);
+      delete cloth;
+    }
+  }
+};
+
+ClothSim::ClothSim(const TowelSpec& towel, const GripSpec& grip, const SimSettings& settings, uint64_t seed)
+    : world_(std::make_unique<World>()), towel_(towel), grip_(grip), settings_(settings), seed_(seed) {}
+
+ClothSim::~ClothSim() = default;
+
+void ClothSim::drop() {
+  World& w = *world_;
+  std::mt19937_64 rng(seed_);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const double spacing = std::max(towel_.width_m, towel_.length_m) / (towel_.resolution - 1);
+  w.nx = std::max(2, static_cast<int>(std::lround(towel_.width_m / spacing)) + 1);
+  w.ny = std::max(2, static_cast<int>(std::lround(towel_.length_m / spacing)) + 1);
+
+  // Where the flat towel starts: an affine map from towel coordinates to the camera frame that
+  // puts the grip's point of the cloth at the grip. Held by a point or one corner, the towel
+  // starts nearly horizontal at a random heading and falls; by two corners, it starts hanging
+  // nearly flat below the edge between them.
+  cv::Vec2d grip_uv;
+  cv::Vec3d du, dv;  // camera-frame displacement per metre of u and of v
+  const cv::Vec3d& g = grip_.position;
+  if (grip_.kind == GripKind::TwoCorners) {
+    const cv::Vec2d a = corner_uv(towel_, grip_.corner), b = corner_uv(towel_, grip_.corner + 1);
+    grip_uv = (a + b) * 0.5;
+    const cv::Vec2d along = (b - a) / cv::norm(b - a);
+    const cv::Vec2d across(-along[1], along[0]);  // the other towel axis
+    const double tilt = (unit(rng) - 0.5) * 0.6;   // out of the vertical plane, rad
+    const cv::Vec3d x(1, 0, 0), down(0, std::cos(tilt), std::sin(tilt));
+    // The towel point grip_uv + s * along + t * across goes to g + s * x + |t| * down; across
+    // points into the towel from the held edge for corner pairs 0-1 and 1-2 and out of it for
+    // 2-3 and 3-0, hence the sign.
+    const cv::Vec2d centre(towel_.width_m / 2, towel_.length_m / 2);
+    const double sign = (centre - grip_uv).dot(across) >= 0 ? 1.0 : -1.0;
+    du = x * along[0] + down * (sign * across[0]);
+    dv = x * along[1] + down * (sign * across[1]);
+  } else {
+    grip_uv = grip_.kind == GripKind::Corner ? corner_uv(towel_, grip_.corner) : cv::Vec2d(grip_.point_uv);
+    const double heading = unit(rng) * 2 * kPi;
+    const double tilt_a = (unit(rng) - 0.5) * 0.5, tilt_b = (unit(rng) - 0.5) * 0.5;
+    const cv::Vec3d ex(std::cos(heading), std::tan(tilt_a), std::sin(heading));
+    const cv::Vec3d ez(-std::sin(heading), std::tan(tilt_b), std::cos(heading));
+    du = ex;
+    dv = ez;
+  }
+  const auto place = [&](cv::Vec2d uv) { return g + du * (uv[0] - grip_uv[0]) + dv * (uv[1] - grip_uv[1]); };
+
+  btSoftBodyWorldInfo& info = w.world.getWorldInfo();
+  info.m_gravity = btVector3(0, 9.81f, 0);  // y points down
+  info.air_density = 1.2f;
+  info.m_sparsesdf.Initialize();
+  w.world.setGravity(info.m_gravity);
+  w.cloth = btSoftBodyHelpers::CreatePatch(info, bt(place({0, 0})), bt(place({towel_.width_m, 0})),
+                                           bt(place({0, towel_.length_m})),
+                                           bt(place({towel_.width_m, towel_.length_m})), w.nx, w.ny, 0, true);
+  btSoftBody& cloth = *w.cloth;
+  cloth.getCollisionShape()->setMargin(btScalar(spacing * 0.25));
+  btSoftBody::Material* stretch = cloth.m_materials[0];
+  stretch->m_kLST = btScalar(towel_.stretch);
+  btSoftBody::Material* bend = cloth.appendMaterial();
+  bend->m_kLST = btScalar(towel_.bending);
+  cloth.generateBendingConstraints(2, bend);
+  cloth.m_cfg.kDP = btScalar(settings_.air_damping);
+  cloth.m_cfg.piterations = 8;
+  cloth.setTotalMass(btScalar(towel_.mass_kg));
+  // CreatePatch numbers its nodes row by row from corner 00, u along the rows.
+  w.uv.resize(static_cast<size_t>(w.nx * w.ny));
+  for (int iy = 0; iy < w.ny; ++iy)
+    for (int ix = 0; ix < w.nx; ++ix)
+      w.uv[static_cast<size_t>(iy * w.nx + ix)] =
+          cv::Vec2d(ix * towel_.width_m / (w.nx - 1), iy * towel_.length_m / (w.ny - 1));
+
+  // The fingers hold the cloth within their radius, at least the nearest few nodes.
+  const double radius = std::max(grip_.radius_m, spacing * 1.5);
+  std::vector<cv::Vec2d> held_uv{grip_uv};
+  if (grip_.kind == GripKind::TwoCorners)
+    held_uv = {corner_uv(towel_, grip_.corner), corner_uv(towel_, grip_.corner + 1)};
+  for (int i = 0; i < cloth.m_nodes.size(); ++i)
+    for (const cv::Vec2d& h : held_uv)
+      if (cv::norm(w.uv[static_cast<size_t>(i)] - h) <= radius) {
+        cloth.setMass(i, 0);
+        w.held.push_back(i);
+        const btVector3& x = cloth.m_nodes[i].m_x;
+        w.held_offset.emplace_back(x.x() - g[0], x.y() - g[1], x.z() - g[2]);
+        break;
+      }
+  // A random push, as the shake before each attempt in source 000 gives.
+  std::normal_distribution<double> push(0.0, 0.3);
+  for (int i = 0; i < cloth.m_nodes.size(); ++i)
+    if (cloth.m_nodes[i].m_im > 0) cloth.m_nodes[i].m_v = btVector3(btScalar(push(rng)), 0, btScalar(push(rng)));
+  w.world.addSoftBody(w.cloth);
+  // Bullet's soft bodies collide with other bodies but not with themselves (its cluster
+  // self-collision, CL_SELF, found no contact in these scenes), so the cloth keeps its
+  // thickness here. btSoftRigidDynamicsWorld calls its "post-tick" callback after the nodes'
+  // predicted motion and before the links are solved (the pre-tick one comes before both).
+  w.thickness = settings_.thickness * spacing;
+  w.world.setInternalTickCallback(
+      [](btDynamicsWorld* world, btScalar) { static_cast<World*>(world->getWorldUserInfo())->keep_thickness(); }, &w,
+      false);
+  step(static_cast<int>(std::lround(settings_.drop_s / settings_.time_step_s)), 0);
+}
+
+void ClothSim::turn(double degrees) {
+  const int turning = std::max(1, static_cast<int>(std::lround(settings_.turn_s / settings_.time_step_s)));
+  step(turning, degrees / (turning * settings_.time_step_s));
+  step(static_cast<int>(std::lround(settings_.settle_s / settings_.time_step_s)), 0);
+}
+
+void ClothSim::step(int steps, double turn_rate_deg_per_s) {
+  World& w = *world_;
+  const double dt = settings_.time_step_s;
+  for (int s = 0; s < steps; ++s) {
+    // Bullet moves every node by its velocity, held ones too (they only ignore forces), so the
+    // fingers are moved by giving the held nodes the velocity that takes them to where the
+    // grip's rotation puts them at the end of this step, and none when it does not turn.
+    rotation_deg_ += turn_rate_deg_per_s * dt;
+    const double r = rotation_deg_ * kPi / 180, c = std::cos(r), sn = std::sin(r);
+    for (size_t k = 0; k < w.held.size(); ++k) {
+      // About the vertical (y) axis through the grip; the same sense as capture.flat_towel.
+      const cv::Vec3d& o = w.held_offset[k];
+      const cv::Vec3d target = grip_.position + cv::Vec3d(o[0] * c - o[2] * sn, o[1], o[0] * sn + o[2] * c);
+      btSoftBody::Node& n = w.cloth->m_nodes[w.held[k]];
+      n.m_v = (bt(target) - n.m_x) / btScalar(dt);
+    }
+    w.world.stepSimulation(btScalar(dt), 1, btScalar(dt));
+    simulated_s_ += dt;
+  }
+}
+
+uint64_t ClothSim::self_contacts() const { return world_->self_contacts; }
+
+double ClothSim::max_speed() const {
+  double fastest = 0;
+  for (int i = 0; i < world_->cloth->m_nodes.size(); ++i)
+    if (world_->cloth->m_nodes[i].m_im > 0)
+      fastest = std::max(fastest, static_cast<double>(world_->cloth->m_nodes[i].m_v.length()));
+  return fastest;
+}
+
+double ClothSim::mean_speed() const {
+  double sum = 0;
+  for (int i = 0; i < world_->cloth->m_nodes.size(); ++i) sum += world_->cloth->m_nodes[i].m_v.length();
+  return sum / world_->cloth->m_nodes.size();
+}
+
+ClothMesh ClothSim::mesh() const {
+  const World& w = *world_;
+  const btSoftBody& cloth = *w.cloth;
+  ClothMesh m;
+  m.positions.reserve(static_cast<size_t>(cloth.m_nodes.size()));
+  for (int i = 0; i < cloth.m_nodes.size(); ++i) {
+    const btVector3& x = cloth.m_nodes[i].m_x;
+    m.positions.emplace_back(x.x(), x.y(), x.z());
+  }
+  m.uv = w.uv;
+  const btSoftBody::Node* first = &cloth.m_nodes[0];
+  for (int f = 0; f < cloth.m_faces.size(); ++f) {
+    const btSoftBody::Face& face = cloth.m_faces[f];
+    m.triangles.emplace_back(static_cast<int>(face.m_n[0] - first), static_cast<int>(face.m_n[1] - first),
+                             static_cast<int>(face.m_n[2] - first));
+  }
+  m.corner_nodes = {0, w.nx - 1, w.nx * w.ny - 1, (w.ny - 1) * w.nx};
+  m.held_nodes = w.held;
+  return m;
+}
+
+}  // namespace graspflow::sim

@@ -1,0 +1,162 @@
+#include "sim/scene.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include <opencv2/imgproc.hpp>
+
+namespace graspflow::sim {
+
+namespace {
+const cv::Vec3b kBackground(40, 170, 40);  // BGR: the solid green of source 000's backdrop
+const cv::Vec3b kGripper(70, 70, 70);
+}  // namespace
+
+cv::Mat towel_texture(const TowelSpec& towel, double texels_per_m, uint64_t seed) {
+  const int cols = std::max(8, static_cast<int>(std::ceil(towel.width_m * texels_per_m)) + 2);
+  const int rows = std::max(8, static_cast<int>(std::ceil(towel.length_m * texels_per_m)) + 2);
+  const double band = 0.04 * texels_per_m;  // stripes and checks 4 cm wide
+  cv::Mat texture(rows, cols, CV_8UC3);
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<int> weave(-35, 35);
+  for (int y = 0; y < rows; ++y)
+    for (int x = 0; x < cols; ++x) {
+      bool b = false;
+      if (towel.pattern == Pattern::Stripes) b = static_cast<int>(y / band) % 2 == 1;
+      if (towel.pattern == Pattern::Checks) b = (static_cast<int>(x / band) + static_cast<int>(y / band)) % 2 == 1;
+      const cv::Vec3b base = b ? towel.colour_b : towel.colour_a;
+      const int j = weave(rng);
+      for (int c = 0; c < 3; ++c) texture.at<cv::Vec3b>(y, x)[c] = cv::saturate_cast<uchar>(base[c] + j);
+    }
+  cv::GaussianBlur(texture, texture, cv::Size(0, 0), 0.8);
+  return texture;
+}
+
+bool against_background(const Rendering& seen, const Camera& camera, const cv::Vec3d& corner,
+                        const AgainstBackground& rule) {
+  if (corner[2] <= 0) return false;
+  const cv::Point2d p = camera.project(corner);
+  const int x = static_cast<int>(std::lround(p.x)), y = static_cast<int>(std::lround(p.y));
+  if (x < 0 || y < 0 || x >= seen.depth.cols || y >= seen.depth.rows) return false;
+  // Hidden: every covered pixel next to the tip is much nearer than the tip.
+  bool hidden = true;
+  for (int dy = -1; dy <= 1 && hidden; ++dy)
+    for (int dx = -1; dx <= 1 && hidden; ++dx) {
+      const int xx = std::clamp(x + dx, 0, seen.depth.cols - 1), yy = std::clamp(y + dy, 0, seen.depth.rows - 1);
+      const float d = seen.depth.at<float>(yy, xx);
+      if (d == 0 || d >= corner[2] - rule.occlusion_m) hidden = false;
+    }
+  if (hidden) return false;
+  const double radius = rule.radius_px * std::hypot(seen.depth.cols, seen.depth.rows) / std::hypot(1632.0, 1224.0);
+  const int r = std::max(1, static_cast<int>(std::ceil(radius)));
+  int inside = 0, background = 0;
+  for (int dy = -r; dy <= r; ++dy)
+    for (int dx = -r; dx <= r; ++dx) {
+      if (dx * dx + dy * dy > radius * radius) continue;
+      const int xx = x + dx, yy = y + dy;
+      ++inside;
+      // Outside the image counts as not background: a corner cut by the frame is not seen whole.
+      if (xx >= 0 && yy >= 0 && xx < seen.surface.cols && yy < seen.surface.rows && seen.surface.at<uchar>(yy, xx) == 0)
+        ++background;
+    }
+  return background >= rule.fraction * inside;
+}
+
+Scene::Scene(const SceneSpec& spec) : spec_(spec), cloth_(spec.towel, spec.grip, spec.sim, spec.seed) {
+  left_.size = spec.rig.size;
+  left_.focal_px = spec.rig.focal_px;
+  left_.cx = spec.rig.size.width / 2.0;
+  left_.cy = spec.rig.size.height / 2.0;
+  right_ = left_;
+  right_.eye_x = spec.rig.baseline_m;
+  texture_ = towel_texture(spec.towel, texels_per_m_, spec.seed * 7919 + 3);
+  noise_field_ = cv::Mat(spec.rig.size.height + 64, spec.rig.size.width + 64, CV_16SC3);
+  cv::RNG field(spec.seed * 104729 + 11);
+  field.fill(noise_field_, cv::RNG::NORMAL, 0, spec.noise);
+}
+
+void Scene::settle() { cloth_.drop(); }
+
+void Scene::turn(double degrees) { cloth_.turn(degrees); }
+
+Pose Scene::pose() const { return Pose{cloth_.mesh(), cloth_.rotation_deg()}; }
+
+std::vector<Surface> Scene::surfaces(const Pose& pose, std::vector<cv::Vec3d>& gripper_positions,
+                                     std::vector<cv::Vec3i>& gripper_triangles) const {
+  const ClothMesh& mesh = pose.mesh;
+  std::vector<Surface> out(1);
+  out[0].positions = &mesh.positions;
+  out[0].triangles = &mesh.triangles;
+  out[0].uv = &mesh.uv;
+  out[0].texture = &texture_;
+  out[0].texels_per_m = texels_per_m_;
+  if (!spec_.gripper) return out;
+  // Fingers around each held place and a wrist rising out of the top of the image.
+  std::vector<cv::Vec3d> grips;
+  if (spec_.grip.kind == GripKind::TwoCorners) {
+    for (int k : held_corners(spec_.grip)) grips.push_back(mesh.positions[static_cast<size_t>(mesh.corner_nodes[k])]);
+  } else {
+    grips.push_back(spec_.grip.position);
+  }
+  const double yaw = pose.rotation_deg;
+  for (const cv::Vec3d& g : grips) {
+    append_box(g + cv::Vec3d(0, -0.015, 0), {0.02, 0.03, 0.012}, yaw, gripper_positions, gripper_triangles);
+    append_box(g + cv::Vec3d(0, -0.045 - 0.5, 0), {0.0125, 0.5, 0.0125}, yaw, gripper_positions, gripper_triangles);
+  }
+  Surface gripper;
+  gripper.positions = &gripper_positions;
+  gripper.triangles = &gripper_triangles;
+  gripper.colour = kGripper;
+  out.push_back(gripper);
+  return out;
+}
+
+cv::Mat Scene::finish(const cv::Mat& rendered, uint64_t noise_seed) const {
+  cv::Mat image;
+  if (spec_.blur_px > 0)
+    cv::GaussianBlur(rendered, image, cv::Size(0, 0), spec_.blur_px);
+  else
+    image = rendered.clone();
+  if (spec_.noise > 0) {
+    // A window of the noise field at an offset drawn per image: drawing 6 million normal
+    // samples per image would cost more than the rendering.
+    cv::RNG rng(noise_seed);
+    const int dx = rng.uniform(0, noise_field_.cols - image.cols + 1);
+    const int dy = rng.uniform(0, noise_field_.rows - image.rows + 1);
+    cv::Mat wide;
+    image.convertTo(wide, CV_16SC3);
+    wide += noise_field_(cv::Rect(dx, dy, image.cols, image.rows));
+    wide.convertTo(image, CV_8UC3);
+  }
+  return image;
+}
+
+View Scene::render_view(const Pose& pose, int index) const {
+  const ClothMesh& mesh = pose.mesh;
+  std::vector<cv::Vec3d> gripper_positions;
+  std::vector<cv::Vec3i> gripper_triangles;
+  const std::vector<Surface> scene = surfaces(pose, gripper_positions, gripper_triangles);
+  const Lighting light;
+  const Rendering left = render(scene, left_, light, kBackground);
+  const Rendering right = render(scene, right_, light, kBackground);
+  View view;
+  const uint64_t base = spec_.seed * 1000003ull + static_cast<uint64_t>(index) * 2;
+  view.left = finish(left.bgr, base);
+  view.right = finish(right.bgr, base + 1);
+  view.truth.rotation_deg = pose.rotation_deg;
+  view.truth.depth = left.depth;
+  const std::vector<int> held = held_corners(spec_.grip);
+  for (int k = 0; k < 4; ++k) {
+    CornerTruth& c = view.truth.corners[static_cast<size_t>(k)];
+    c.position = mesh.positions[static_cast<size_t>(mesh.corner_nodes[static_cast<size_t>(k)])];
+    c.left = left_.project(c.position);
+    c.right = right_.project(c.position);
+    c.held = std::find(held.begin(), held.end(), k) != held.end();
+    c.in_image = c.left.x >= 0 && c.left.y >= 0 && c.left.x < left_.size.width && c.left.y < left_.size.height;
+    c.against_background = !c.held && against_background(left, left_, c.position);
+  }
+  return view;
+}
+
+}  // namespace graspflow::sim

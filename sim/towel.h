@@ -1,0 +1,66 @@
+// What a simulated scene is made of: a towel, how it is held, and its mesh at a moment.
+//
+// Frames: everything is in the left camera's frame, metres, x right, y DOWN (gravity is +y),
+// z forward, as in the rectified images the perception stages see. The towel's own coordinates
+// (u, v) run over [0, width] x [0, length] of the flat cloth; corner k of the towel is
+// (0,0), (width,0), (width,length), (0,length) for k = 0..3, and adjacent corners differ by one.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+namespace graspflow::sim {
+
+enum class Pattern { Plain, Stripes, Checks };
+const char* to_string(Pattern p);
+bool parse_pattern(const std::string& text, Pattern& out);
+
+struct TowelSpec {
+  double width_m = 0.40;
+  double length_m = 0.60;
+  double mass_kg = 0.25;
+  /// Stretch stiffness of the cloth's links, (0, 1] as Bullet's kLST; bending stiffness is its
+  /// own number: a thick terry towel bends less than a tea towel.
+  double stretch = 0.9;
+  double bending = 0.3;
+  Pattern pattern = Pattern::Stripes;
+  cv::Vec3b colour_a{40, 60, 200};   ///< BGR
+  cv::Vec3b colour_b{200, 180, 240};
+  /// Nodes along the longer side; the shorter side gets as many as keep the cells square.
+  int resolution = 40;
+};
+
+/// How the towel is held before the views are taken (source 000, section IV):
+///   point       by a point of the cloth, as after picking it from the pile (before the first
+///               corner grasp);
+///   corner      by one corner, as after the first corner grasp (before the second);
+///   two_corners by two adjacent corners, held apart at their distance on the flat towel.
+enum class GripKind { Point, Corner, TwoCorners };
+const char* to_string(GripKind g);
+bool parse_grip(const std::string& text, GripKind& out);
+
+struct GripSpec {
+  GripKind kind = GripKind::Corner;
+  cv::Point2d point_uv{0.2, 0.3};  ///< GripKind::Point: where, in the towel's (u, v), metres
+  int corner = 0;                  ///< Corner and TwoCorners (then with corner + 1 mod 4)
+  cv::Vec3d position{0, -0.45, 1.3};  ///< the grip (for two corners: their midpoint), camera frame
+  double radius_m = 0.015;            ///< cloth within this of the grip is held by the fingers
+};
+
+/// The towel's surface at one moment, as triangles with the towel coordinates of each node.
+struct ClothMesh {
+  std::vector<cv::Vec3d> positions;  ///< camera frame, metres
+  std::vector<cv::Vec2d> uv;         ///< towel coordinates, metres
+  std::vector<cv::Vec3i> triangles;  ///< node indices
+  std::array<int, 4> corner_nodes{};  ///< node of towel corner k
+  std::vector<int> held_nodes;        ///< nodes the gripper holds
+};
+
+/// The towel corners the gripper holds, which are not grasp points (the fingers cover them).
+std::vector<int> held_corners(const GripSpec& grip);
+
+}  // namespace graspflow::sim

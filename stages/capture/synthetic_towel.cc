@@ -1,0 +1,163 @@
+#include "stages/capture/synthetic_towel.h"
+
+#include "engine/registry.h"
+#include "sim/catalogue.h"
+#include "stages/opencv_threads.h"
+#include "stages/payload/truth.h"
+
+namespace graspflow::vision {
+
+Contract SyntheticTowelSource::contract() {
+  Contract c("capture.synthetic_towel",
+             "A towel simulated as cloth, held by a gripper and turned in front of a stereo pair and a green background");
+  c.implements("source 000, section IV (16 views of 12 degrees, settling after each) and section V (ground truth)");
+  c.output<Image>("left", "the left image, rectified");
+  c.output<Image>("right", "the right image, rectified");
+  c.output<StereoRig>("rig", "the rectified stereo geometry");
+  c.output<FrameInfo>("info", "the view's index and rotation");
+  c.output<TowelTruth>("truth", "corners in 3-D and both images, held and visible labels, depth");
+  c.param_int("views", 16, "frames", "views taken").range(1, 1000);
+  c.param_double("step_deg", 12, "deg", "rotation of the grip between views").range(-90, 90);
+  c.param_int("width", 1632, "px", "image width").range(64, 8192);
+  c.param_int("height", 1224, "px", "image height").range(64, 8192);
+  c.param_double("focal_px", 1400, "px", "focal length at 1632 px width (scaled with width)").range(1, 1e5);
+  c.param_double("baseline_m", 0.1, "m", "distance between the cameras").range(0.001, 10);
+  c.param_double("towel_width_m", 0.40, "m", "the towel's width (source 000: 0.32 to 0.48)").range(0.05, 3);
+  c.param_double("towel_length_m", 0.60, "m", "the towel's length (source 000: 0.32 to 0.78)").range(0.05, 3);
+  c.param_double("mass_kg", 0.25, "kg", "the towel's mass").range(0.001, 20);
+  c.param_double("stretch", 0.9, "", "stretch stiffness of the cloth, Bullet's kLST").range(0.01, 1);
+  c.param_double("bending", 0.3, "", "bending stiffness of the cloth").range(0.0, 1);
+  c.param_string("pattern", "stripes", "", "the towel's pattern").one_of({"plain", "stripes", "checks"});
+  c.param_string("colour_a", "red", "", "its first colour (see docs/stages.md for the names)");
+  c.param_string("colour_b", "pink", "", "its second colour");
+  c.param_string("grip", "corner", "", "how it is held: point (before the first corner grasp), corner "
+                 "(before the second), two_corners").one_of({"point", "corner", "two_corners"});
+  c.param_int("corner", 0, "", "the held corner (corner, two_corners: with the next one)").range(0, 3);
+  c.param_double("grip_u_m", -1, "m", "grip point across the towel (point); -1 for a random one").range(-1, 3);
+  c.param_double("grip_v_m", -1, "m", "grip point along the towel (point); -1 for a random one").range(-1, 3);
+  c.param_double("distance_m", 1.1, "m", "depth of the grip").range(0.2, 20);
+  c.param_double("grip_y_m", -0.42, "m", "height of the grip (y points down)").range(-10, 10);
+  c.param_int("resolution", 30, "nodes", "cloth nodes along the towel's longer side").range(4, 200);
+  c.param_double("drop_s", 3, "s", "simulated settling time after the drop").range(0, 60);
+  c.param_double("turn_s", 0.4, "s", "simulated time a turn takes").range(0.01, 60);
+  c.param_double("settle_s", 1.2, "s", "simulated settling time after each turn").range(0, 60);
+  c.param_double("thickness", 0.75, "node spacings", "self-collision distance; 0 lets the cloth pass through itself")
+      .range(0, 2);
+  c.param_double("noise", 3, "grey levels", "standard deviation of the sensor noise").range(0, 100);
+  c.param_bool("gripper", true, "", "draw the gripper's fingers and wrist");
+  c.param_int("seed", 1, "", "seed of the drop, the texture and the noise").at_least(0);
+  c.param_double("rate", 0, "frames/s", "pace of the views, as a camera's; 0 for as fast as admitted").range(0, 1000);
+  return c;
+}
+
+Status SyntheticTowelSource::scene_spec(const Params& p, sim::SceneSpec& spec) {
+  spec.rig.size = cv::Size(static_cast<int>(p.get_int("width")), static_cast<int>(p.get_int("height")));
+  spec.rig.focal_px = p.get_double("focal_px") * spec.rig.size.width / 1632.0;
+  spec.rig.baseline_m = p.get_double("baseline_m");
+  sim::TowelSpec& t = spec.towel;
+  t.width_m = p.get_double("towel_width_m");
+  t.length_m = p.get_double("towel_length_m");
+  t.mass_kg = p.get_double("mass_kg");
+  t.stretch = p.get_double("stretch");
+  t.bending = p.get_double("bending");
+  t.resolution = static_cast<int>(p.get_int("resolution"));
+  sim::parse_pattern(p.get_string("pattern"), t.pattern);
+  for (const char* key : {"colour_a", "colour_b"}) {
+    cv::Vec3b& colour = std::string(key) == "colour_a" ? t.colour_a : t.colour_b;
+    if (!sim::find_colour(p.get_string(key), colour)) {
+      std::string names;
+      for (const auto& c : sim::towel_colours()) names += (names.empty() ? "" : ", ") + c.name;
+      return Status::error(std::string("parameter '") + key + "': unknown colour '" + p.get_string(key) +
+                           "' (one of: " + names + ")");
+    }
+  }
+  spec.seed = static_cast<uint64_t>(p.get_int("seed"));
+  sim::GripKind kind;
+  sim::parse_grip(p.get_string("grip"), kind);
+  spec.grip = sim::random_grip(kind, t, spec.seed);
+  spec.grip.corner = static_cast<int>(p.get_int("corner"));
+  const double u = p.get_double("grip_u_m"), v = p.get_double("grip_v_m");
+  if (u >= 0) spec.grip.point_uv.x = u;
+  if (v >= 0) spec.grip.point_uv.y = v;
+  if (kind == sim::GripKind::Point &&
+      (spec.grip.point_uv.x > t.width_m || spec.grip.point_uv.y > t.length_m))
+    return Status::error("the grip point (" + std::to_string(spec.grip.point_uv.x) + ", " +
+                         std::to_string(spec.grip.point_uv.y) + ") m is off the towel");
+  spec.grip.position = cv::Vec3d(0, p.get_double("grip_y_m"), p.get_double("distance_m"));
+  spec.sim.drop_s = p.get_double("drop_s");
+  spec.sim.turn_s = p.get_double("turn_s");
+  spec.sim.settle_s = p.get_double("settle_s");
+  spec.sim.thickness = p.get_double("thickness");
+  spec.noise = p.get_double("noise");
+  spec.gripper = p.get_bool("gripper");
+  return Status::ok();
+}
+
+StereoRig rig_of(const sim::Scene& scene) {
+  StereoRig rig;
+  const sim::Camera& left = scene.left_camera();
+  rig.size = left.size;
+  rig.focal_px = left.focal_px;
+  rig.cx = left.cx;
+  rig.cy = left.cy;
+  rig.baseline_m = scene.right_camera().eye_x - left.eye_x;
+  rig.Q = (cv::Mat_<double>(4, 4) << 1, 0, 0, -rig.cx, 0, 1, 0, -rig.cy, 0, 0, 0, rig.focal_px, 0, 0,
+           1.0 / rig.baseline_m, 0);
+  return rig;
+}
+
+TowelTruth truth_of(const sim::View& view) {
+  TowelTruth truth;
+  truth.rotation_deg = view.truth.rotation_deg;
+  truth.depth = view.truth.depth;
+  for (const sim::CornerTruth& c : view.truth.corners) {
+    truth.corners_3d.push_back(c.position);
+    truth.corners_left.emplace_back(static_cast<float>(c.left.x), static_cast<float>(c.left.y));
+    truth.corners_right.emplace_back(static_cast<float>(c.right.x), static_cast<float>(c.right.y));
+    truth.visible.push_back(c.against_background);
+    truth.held.push_back(c.held);
+  }
+  return truth;
+}
+
+Status SyntheticTowelSource::open(const Params& p) {
+  use_engine_threads_only();
+  sim::SceneSpec spec;
+  if (Status s = scene_spec(p, spec); !s.is_ok()) return s;
+  pacer_ = SourcePacer(p.get_double("rate"));
+  scene_ = std::make_unique<sim::Scene>(spec);
+  rig_ = rig_of(*scene_);
+  const int views = static_cast<int>(p.get_int("views"));
+  const double step = p.get_double("step_deg");
+  scene_->settle();
+  poses_.clear();
+  for (int k = 0; k < views; ++k) {
+    if (k > 0) scene_->turn(step);
+    poses_.push_back(scene_->pose());
+  }
+  produced_ = 0;
+  return Status::ok();
+}
+
+Status SyntheticTowelSource::process(FrameContext& frame) {
+  if (produced_ >= static_cast<int>(poses_.size()) || !pacer_.wait(frame)) {
+    frame.end_of_stream();
+    return Status::ok();
+  }
+  const int k = produced_++;
+  sim::View view = scene_->render_view(poses_[static_cast<size_t>(k)], k);
+  frame.out("left", Image{view.left, ""});
+  frame.out("right", Image{view.right, ""});
+  frame.out("rig", rig_);
+  FrameInfo info;
+  info.index = k;
+  info.rotation_deg = view.truth.rotation_deg;
+  info.has_rotation = true;
+  frame.out("info", info);
+  frame.out("truth", truth_of(view));
+  return Status::ok();
+}
+
+}  // namespace graspflow::vision
+
+GRASPFLOW_REGISTER_STAGE(graspflow::vision::SyntheticTowelSource)

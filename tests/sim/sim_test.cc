@@ -1,0 +1,181 @@
+// The simulated scenes: determinism, the ground truth against the geometry, the labelling rule
+// on hand-built scenes, self-collision.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sim/cloth.h"
+#include "sim/scene.h"
+
+namespace graspflow::sim {
+namespace {
+
+SceneSpec small_scene(uint64_t seed) {
+  SceneSpec spec;
+  spec.rig.size = cv::Size(408, 306);
+  spec.rig.focal_px = 350;
+  spec.towel.resolution = 16;
+  spec.sim.drop_s = 0.6;
+  spec.sim.turn_s = 0.1;
+  spec.sim.settle_s = 0.2;
+  spec.seed = seed;
+  return spec;
+}
+
+TEST(Scene, SameSeedGivesTheSamePixelsAndTruth) {
+  View views[3];
+  for (int run = 0; run < 3; ++run) {
+    Scene scene(small_scene(run < 2 ? 5 : 6));
+    scene.settle();
+    scene.turn(12);
+    views[run] = scene.render_view(scene.pose(), 1);
+  }
+  EXPECT_EQ(cv::norm(views[0].left, views[1].left, cv::NORM_INF), 0);
+  EXPECT_EQ(cv::norm(views[0].right, views[1].right, cv::NORM_INF), 0);
+  EXPECT_EQ(cv::norm(views[0].truth.depth, views[1].truth.depth, cv::NORM_INF), 0);
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(views[0].truth.corners[k].position, views[1].truth.corners[k].position);
+  EXPECT_GT(cv::norm(views[0].left, views[2].left, cv::NORM_L1), 0) << "another seed, another scene";
+}
+
+TEST(Scene, TruthAgreesWithTheCamerasAndTheDepthMap) {
+  Scene scene(small_scene(3));
+  scene.settle();
+  const View view = scene.render_view(scene.pose(), 0);
+  int checked = 0;
+  for (const CornerTruth& c : view.truth.corners) {
+    const cv::Point2d l = scene.left_camera().project(c.position), r = scene.right_camera().project(c.position);
+    EXPECT_LT(cv::norm(l - c.left), 0.5);
+    EXPECT_LT(cv::norm(r - c.right), 0.5);
+    EXPECT_NEAR(c.left.y, c.right.y, 1e-9) << "rectified: same row in both images";
+    EXPECT_NEAR(c.left.x - c.right.x, 350 * 0.1 / c.position[2], 1e-6) << "disparity = f b / z";
+    if (c.against_background) {
+      // A visible corner is on the towel's silhouette: some depth nearby is the corner's own.
+      const int x = static_cast<int>(std::lround(c.left.x)), y = static_cast<int>(std::lround(c.left.y));
+      float nearest = 1e9f;
+      for (int dy = -2; dy <= 2; ++dy)
+        for (int dx = -2; dx <= 2; ++dx) {
+          const float d = view.truth.depth.at<float>(std::clamp(y + dy, 0, 305), std::clamp(x + dx, 0, 407));
+          if (d > 0) nearest = std::min(nearest, std::abs(d - static_cast<float>(c.position[2])));
+        }
+      EXPECT_LT(nearest, 0.02);
+      ++checked;
+    }
+    EXPECT_TRUE(!c.held || !c.against_background) << "a held corner is never a positive";
+  }
+  EXPECT_TRUE(view.truth.corners[0].held) << "the default grip holds corner 0";
+}
+
+// A flat square 0.2 m wide at z = 1 m, seen straight on.
+struct Square {
+  std::vector<cv::Vec3d> positions{{-0.1, -0.1, 1}, {0.1, -0.1, 1}, {0.1, 0.1, 1}, {-0.1, 0.1, 1}};
+  std::vector<cv::Vec3i> triangles{{0, 1, 2}, {0, 2, 3}};
+  Camera camera;
+  Rendering seen;
+  Square() {
+    camera.size = cv::Size(400, 300);
+    camera.focal_px = 400;
+    camera.cx = 200;
+    camera.cy = 150;
+    Surface s;
+    s.positions = &positions;
+    s.triangles = &triangles;
+    seen = render({s}, camera, Lighting{}, cv::Vec3b(0, 255, 0));
+  }
+};
+
+TEST(AgainstBackground, ACornerOfTheSilhouetteIsOne) {
+  Square sq;
+  EXPECT_TRUE(against_background(sq.seen, sq.camera, {0.1, 0.1, 1}));
+  EXPECT_TRUE(against_background(sq.seen, sq.camera, {-0.1, -0.1, 1}));
+}
+
+TEST(AgainstBackground, ACornerInFrontOfTheClothIsNot) {
+  Square sq;
+  // A corner lying on the cloth, 5 mm in front of it, in the middle: cloth all around.
+  EXPECT_FALSE(against_background(sq.seen, sq.camera, {0.0, 0.0, 0.995}));
+}
+
+TEST(AgainstBackground, ACornerBehindTheClothIsNot) {
+  Square sq;
+  EXPECT_FALSE(against_background(sq.seen, sq.camera, {0.0, 0.0, 1.2})) << "hidden";
+  EXPECT_FALSE(against_background(sq.seen, sq.camera, {0.1, 0.1, 1.2}))
+      << "behind the square's corner: hidden although background is near";
+}
+
+TEST(AgainstBackground, ACornerOutsideTheImageIsNot) {
+  Square sq;
+  EXPECT_FALSE(against_background(sq.seen, sq.camera, {1.0, 0.0, 1.0}));
+  EXPECT_FALSE(against_background(sq.seen, sq.camera, {0.0, 0.0, -1.0}));
+}
+
+TEST(Render, SharedEdgesAreDrawnOnceAndDepthIsExact) {
+  Square sq;
+  // The square covers x in [160, 240], y in [110, 190] at z = 1: 81 x 81 pixel centres or 80 x 80
+  // depending on the edge rule, never a gap or a double on the diagonal.
+  const int covered = cv::countNonZero(sq.seen.surface);
+  EXPECT_GE(covered, 80 * 80);
+  EXPECT_LE(covered, 81 * 81);
+  EXPECT_FLOAT_EQ(sq.seen.depth.at<float>(150, 200), 1.0f);
+  EXPECT_EQ(sq.seen.depth.at<float>(10, 10), 0.0f);
+}
+
+// Smallest distance between two nodes more than two cells apart on the cloth.
+double closest_far_pair(const ClothMesh& mesh, int nx) {
+  double closest = 1e9;
+  for (size_t i = 0; i < mesh.positions.size(); ++i)
+    for (size_t j = i + 1; j < mesh.positions.size(); ++j) {
+      const int a = static_cast<int>(i), b = static_cast<int>(j);
+      if (std::abs(a % nx - b % nx) <= 2 && std::abs(a / nx - b / nx) <= 2) continue;
+      closest = std::min(closest, cv::norm(mesh.positions[i] - mesh.positions[j]));
+    }
+  return closest;
+}
+
+TEST(ClothSim, SelfCollisionKeepsLayersApart) {
+  TowelSpec towel;
+  towel.resolution = 30;
+  GripSpec grip;
+  grip.kind = GripKind::Point;
+  grip.point_uv = {0.2, 0.3};  // the middle: the two halves hang against each other
+  SimSettings on, off;
+  on.drop_s = off.drop_s = 2.0;
+  off.thickness = 0;
+  ClothSim with(towel, grip, on, 9), without(towel, grip, off, 9);
+  with.drop();
+  without.drop();
+  const ClothMesh m = with.mesh();
+  const int nx = m.corner_nodes[1] + 1;
+  const double spacing = towel.length_m / (towel.resolution - 1);
+  EXPECT_GT(with.self_contacts(), 0u);
+  EXPECT_EQ(without.self_contacts(), 0u);
+  EXPECT_GT(closest_far_pair(m, nx), 0.5 * on.thickness * spacing);
+}
+
+TEST(ClothSim, TurningTheGripTurnsTheTowel) {
+  TowelSpec towel;
+  towel.resolution = 12;
+  GripSpec grip;  // by corner 0
+  SimSettings s;
+  s.drop_s = 1.0;
+  ClothSim sim(towel, grip, s, 2);
+  sim.drop();
+  const ClothMesh before = sim.mesh();
+  sim.turn(90);
+  const ClothMesh after = sim.mesh();
+  EXPECT_NEAR(sim.rotation_deg(), 90, 1e-6);
+  // The held nodes turned 90 degrees about the vertical through the grip.
+  for (int n : before.held_nodes) {
+    const cv::Vec3d a = before.positions[n] - grip.position, b = after.positions[n] - grip.position;
+    EXPECT_NEAR(b[0], -a[2], 1e-4);
+    EXPECT_NEAR(b[2], a[0], 1e-4);
+    EXPECT_NEAR(b[1], a[1], 1e-4);
+  }
+  // The cloth's centre of mass stays under the grip (it hangs), and its horizontal spread turned.
+  cv::Vec3d centre(0, 0, 0);
+  for (const auto& p : after.positions) centre += p;
+  centre /= static_cast<double>(after.positions.size());
+  EXPECT_GT(centre[1], grip.position[1]) << "below the grip";
+}
+
+}  // namespace
+}  // namespace graspflow::sim
