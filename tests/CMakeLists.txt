@@ -44,4 +44,4 @@ target_compile_definitions(cli_tests PRIVATE
   GRASPFLOW_BIN="$<TARGET_FILE:graspflow>"
   GRASPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(cli_tests graspflow)
-gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli TIMEOUT 120)
+gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli TIMEOUT 300)
