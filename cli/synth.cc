@@ -117,6 +117,12 @@ int synth(const SynthCommand& command) {
     log_note(command.out + ": cannot be made: " + ec.message());
     return 1;
   }
+  // OpenCV fills its table of image codecs on first use, unguarded (ThreadSanitizer saw two
+  // threads' first imwrite race on it): fill it here, before the threads start.
+  if (!cv::haveImageWriter("." + command.format)) {
+    log_note("this OpenCV cannot write ." + command.format + " files");
+    return 1;
+  }
   CountProgress progress("synth", jobs.size() * static_cast<uint64_t>(command.views), "views");
   std::atomic<size_t> next{0};
   std::vector<std::string> errors(jobs.size());
