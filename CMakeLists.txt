@@ -35,6 +35,14 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
 # Bullet's single-precision build (bullet.pc); its CMake config file names no imported targets.
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet)
+# LCM ships no CMake config (its lcm.pc needs libglib2.0-dev); libccd's config misreports its
+# version, so both come through pkg-config.
+pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
+pkg_check_modules(CCD REQUIRED IMPORTED_TARGET ccd)
+find_package(OpenSSL REQUIRED)
+
+# The LCM message types: generated C++ headers (graspflow_msgs) and graspflow_msgs.jar.
+add_subdirectory(msgs)
 
 # The engine knows nothing of cloth: packets, ports, stages, queues, scheduler, graph files, metrics.
 add_library(graspflow_engine STATIC
@@ -71,6 +79,14 @@ add_library(graspflow_eval STATIC
 target_link_libraries(graspflow_eval PUBLIC graspflow_engine ${OpenCV_LIBS})
 target_include_directories(graspflow_eval SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
+# LCM: the shared connections, command signing, the statistics channel.
+add_library(graspflow_bus STATIC
+  bus/bus.cc
+  bus/signing.cc
+  bus/stats_publisher.cc
+)
+target_link_libraries(graspflow_bus PUBLIC graspflow_engine graspflow_msgs PkgConfig::LCM OpenSSL::Crypto)
+
 # Stages register themselves by type name from static initialisers, so they are an OBJECT
 # library: its object files are linked whole and no registration is dropped by the linker.
 add_library(graspflow_stages OBJECT
@@ -92,8 +108,15 @@ add_library(graspflow_stages OBJECT
   stages/stereo/sgbm.cc
   stages/localize/plane.cc
   stages/grasp/corner.cc
+  stages/grasp/collision.cc
+  stages/grasp/filter.cc
+  stages/lcm_codec.cc
+  stages/publish/lcm.cc
+  stages/capture/lcm.cc
+  stages/act/grasp.cc
 )
-target_link_libraries(graspflow_stages PUBLIC graspflow_engine graspflow_sim ${OpenCV_LIBS} Eigen3::Eigen)
+target_link_libraries(graspflow_stages PUBLIC graspflow_engine graspflow_sim graspflow_bus ${OpenCV_LIBS}
+                      Eigen3::Eigen PkgConfig::CCD)
 target_include_directories(graspflow_stages SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 add_executable(graspflow
@@ -102,8 +125,24 @@ add_executable(graspflow
   cli/progress.cc
   cli/synth.cc
   cli/eval.cc
+  cli/lcm_tools.cc
 )
-target_link_libraries(graspflow PRIVATE graspflow_stages graspflow_eval graspflow_sim graspflow_engine CLI11::CLI11)
+target_link_libraries(graspflow PRIVATE graspflow_stages graspflow_eval graspflow_sim graspflow_bus graspflow_engine
+                      CLI11::CLI11)
+# Where `graspflow spy` finds the jar of our types (GRASPFLOW_MSGS_JAR in the environment wins).
+target_compile_definitions(graspflow PRIVATE GRASPFLOW_MSGS_JAR="${GRASPFLOW_MSGS_JAR}"
+                           GRASPFLOW_LCM_JAVA_JAR="${GRASPFLOW_LCM_JAVA_JAR}")
+
+# The driver processes, each its own executable with a simulated backend.
+add_library(graspflow_driver_common STATIC
+  drivers/common/guard.cc
+  drivers/common/runtime.cc
+)
+target_link_libraries(graspflow_driver_common PUBLIC graspflow_bus CLI11::CLI11)
+add_executable(graspflow-arm-driver drivers/arm/main.cc drivers/arm/simulated_arm.cc)
+target_link_libraries(graspflow-arm-driver PRIVATE graspflow_driver_common)
+add_executable(graspflow-gripper-driver drivers/gripper/main.cc drivers/gripper/simulated_gripper.cc)
+target_link_libraries(graspflow-gripper-driver PRIVATE graspflow_driver_common)
 
 if(GRASPFLOW_BUILD_TESTS)
   enable_testing()

@@ -9,6 +9,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "bus/stats_publisher.h"
 #include "cli/progress.h"
 #include "engine/graph.h"
 #include "engine/log.h"
@@ -139,9 +140,20 @@ int run(const RunCommand& command) {
   options.cpu_time = command.cpu_time;
   options.on_failure = [](const std::string& message) { log_note(message); };
   Scheduler scheduler(*graph, options);
+  std::shared_ptr<bus::LcmBus> stats_bus;
+  if (!graph->lcm.stats_channel.empty()) {
+    std::string error;
+    stats_bus = bus::LcmBus::open(graph->lcm.url, error);
+    if (!stats_bus) {
+      log_note(command.graph + ": lcm.stats_channel: " + error);
+      return 1;
+    }
+  }
   RunResult result;
   {
     SignalWatcher signals(scheduler);
+    std::optional<bus::StatsPublisher> stats;
+    if (stats_bus) stats.emplace(scheduler, *graph, stats_bus, graph->lcm.stats_channel, graph->lcm.stats_hz);
     std::optional<ProgressLine> progress;
     if (!command.quiet && isatty(STDERR_FILENO)) progress.emplace(scheduler);
     result = scheduler.run();

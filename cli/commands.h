@@ -33,4 +33,10 @@ int check(const std::string& graph, const Overrides& overrides);
 int list_stages(const std::string& only_type, bool markdown);
 int dot(const std::string& graph, const Overrides& overrides);
 
+/// `graspflow keygen FILE`: a fresh command key, readable by its owner only; refuses to
+/// overwrite an existing file.
+int keygen(const std::string& path);
+/// `graspflow spy`: lcm-spy with graspflow's types on its class path; returns only on failure.
+int spy(const std::string& url);
+
 }  // namespace graspflow::cli

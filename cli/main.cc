@@ -12,6 +12,7 @@ void add_overrides(CLI::App* app, graspflow::Overrides& o) {
   app->add_option("--depth", o.depth, "Frames in flight at most, 1 to 64 (overrides pipeline.depth)");
   app->add_option("--workers", o.workers, "Worker threads, 1 to 64 (overrides pipeline.workers)");
   app->add_option("--mode", o.mode, "offline or realtime (overrides pipeline.mode)");
+  app->add_option("--lcm-url", o.lcm_url, "LCM URL of the graph's LCM stages and statistics (overrides lcm.url)");
 }
 
 }  // namespace
@@ -76,6 +77,14 @@ int main(int argc, char** argv) {
                        "Share of the towels the Harris baselines are tuned on")->capture_default_str()
       ->check(CLI::Range(0.0, 0.5));
 
+  std::string key_path;
+  auto* keygen_cmd = app.add_subcommand("keygen", "Write a fresh key for signing arm and gripper commands");
+  keygen_cmd->add_option("file", key_path, "The key file to create (never overwritten)")->required();
+
+  std::string spy_url;
+  auto* spy_cmd = app.add_subcommand("spy", "Start lcm-spy with every graspflow message type decoded");
+  spy_cmd->add_option("--lcm-url", spy_url, "LCM URL (default: udpm://239.255.76.67:7667?ttl=0)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -90,5 +99,7 @@ int main(int argc, char** argv) {
   if (*dot_cmd) return graspflow::cli::dot(dot_graph, dot_overrides);
   if (*synth_cmd) return graspflow::cli::synth(synth);
   if (*eval_cmd) return graspflow::cli::evaluate(eval);
+  if (*keygen_cmd) return graspflow::cli::keygen(key_path);
+  if (*spy_cmd) return graspflow::cli::spy(spy_url);
   return 2;
 }

@@ -41,6 +41,19 @@ const std::vector<ParamSpec>& pipeline_settings_specs() {
   return specs;
 }
 
+const std::vector<ParamSpec>& lcm_settings_specs() {
+  static const std::vector<ParamSpec> specs = [] {
+    std::vector<ParamSpec> s(3);
+    s[0] = {"url", ParamType::String, std::string(LcmSettings{}.url), {}, {}, {}, "",
+            "the LCM URL of every LCM stage that names none (ttl=0: this machine only)"};
+    s[1] = {"stats_channel", ParamType::String, std::string(), {}, {}, {}, "",
+            "publish the run's metrics on this channel (pipeline_stats_t); empty: not at all"};
+    s[2] = {"stats_hz", ParamType::Double, 2.0, 0.1, 100.0, {}, "Hz", "how often the metrics are published"};
+    return s;
+  }();
+  return specs;
+}
+
 const std::vector<ParamSpec>& edge_settings_specs() {
   static const std::vector<ParamSpec> specs = [] {
     std::vector<ParamSpec> s(3);
@@ -116,7 +129,10 @@ std::optional<Graph> build_graph(const GraphFile& file, const StageRegistry& reg
   Graph g;
   g.file = file.file;
   g.name = file.name;
-  g.lcm = file.lcm;
+  const auto& ls = lcm_settings_specs();
+  g.lcm.url = setting<std::string>(file.lcm.url, ls[0], "lcm", diags);
+  g.lcm.stats_channel = setting<std::string>(file.lcm.stats_channel, ls[1], "lcm", diags);
+  g.lcm.stats_hz = setting<double>(file.lcm.stats_hz, ls[2], "lcm", diags);
 
   const auto& ps = pipeline_settings_specs();
   g.pipeline.depth = static_cast<int>(setting<int64_t>(file.pipeline.depth, ps[0], "pipeline", diags));
@@ -149,6 +165,7 @@ std::optional<Graph> build_graph(const GraphFile& file, const StageRegistry& reg
     } else {
       const Contract& c = node.type->contract;
       node.params = Params::defaults(c.params);
+      node.params.set_surroundings({file.name, spec.name, g.lcm.url});
       std::vector<std::string> param_names;
       for (const auto& p : c.params) param_names.push_back(p.name);
       for (size_t i = 0; i < spec.params.size(); ++i) {

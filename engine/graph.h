@@ -62,14 +62,22 @@ struct PipelineSettings {
   ErrorPolicy on_error = ErrorPolicy::Stop;
 };
 
+/// Where the graph's LCM stages publish and subscribe unless a stage names its own URL, and
+/// the channel the engine's statistics go to (none when empty). docs/lcm.md.
+struct LcmSettings {
+  std::string url = "udpm://239.255.76.67:7667?ttl=0";
+  std::string stats_channel;
+  double stats_hz = 2;
+};
+
 struct Graph {
   std::string file;
   std::string name;
   PipelineSettings pipeline;
+  LcmSettings lcm;
   std::vector<StageNode> stages;  ///< topological order; stages[source] has no inputs
   std::vector<Edge> edges;
   int source = -1;
-  YAML::Node lcm;
 
   int stage_index(const std::string& name) const;
 };
@@ -77,6 +85,8 @@ struct Graph {
 /// The pipeline settings' own specs (name, type, default, range), shared by the checks, the
 /// command line and the docs.
 const std::vector<ParamSpec>& pipeline_settings_specs();
+/// The lcm section's specs: url, stats_channel, stats_hz.
+const std::vector<ParamSpec>& lcm_settings_specs();
 /// The edge settings' specs: window, capacity and policy.
 const std::vector<ParamSpec>& edge_settings_specs();
 

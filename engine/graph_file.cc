@@ -139,7 +139,14 @@ class Reader {
           if (p[name]) *slot = scalar(p[name], std::string("pipeline ") + name);
       }
     }
-    if (root["lcm"]) g.lcm.reset(root["lcm"]);
+    if (const auto l = root["lcm"]) {
+      if (is_map(l, "lcm")) {
+        check_keys(l, {"url", "stats_channel", "stats_hz"}, "lcm");
+        for (auto [name, slot] : {std::pair{"url", &g.lcm.url}, std::pair{"stats_channel", &g.lcm.stats_channel},
+                                  std::pair{"stats_hz", &g.lcm.stats_hz}})
+          if (l[name]) *slot = scalar(l[name], std::string("lcm ") + name);
+      }
+    }
     const auto stages = root["stages"];
     if (!stages) {
       error(root, "the graph file has no 'stages' section");
@@ -230,6 +237,7 @@ void apply_overrides(GraphFile& g, const Overrides& o, Diagnostics& diags) {
   if (o.depth) g.pipeline.depth = Written{*o.depth, cli("--depth " + *o.depth)};
   if (o.workers) g.pipeline.workers = Written{*o.workers, cli("--workers " + *o.workers)};
   if (o.mode) g.pipeline.mode = Written{*o.mode, cli("--mode " + *o.mode)};
+  if (o.lcm_url) g.lcm.url = Written{*o.lcm_url, cli("--lcm-url " + *o.lcm_url)};
 }
 
 }  // namespace graspflow

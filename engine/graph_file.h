@@ -57,12 +57,19 @@ struct PipelineSpec {
   std::optional<Written> prefetch;
 };
 
+/// The lcm section: where the graph's LCM stages talk, and the statistics channel.
+struct LcmSpec {
+  std::optional<Written> url;
+  std::optional<Written> stats_channel;
+  std::optional<Written> stats_hz;
+};
+
 struct GraphFile {
   std::string file;
   std::string name;
   PipelineSpec pipeline;
+  LcmSpec lcm;
   std::vector<StageSpec> stages;
-  YAML::Node lcm;  ///< reserved for the LCM settings; kept as written
 };
 
 /// Reads and parses a graph file. Syntax and shape errors go to `diags`.
@@ -76,6 +83,7 @@ struct Overrides {
   std::optional<std::string> depth;
   std::optional<std::string> workers;
   std::optional<std::string> mode;
+  std::optional<std::string> lcm_url;
 };
 
 void apply_overrides(GraphFile& file, const Overrides& overrides, Diagnostics& diags);

@@ -78,8 +78,20 @@ class Params {
 
   const std::map<std::string, ParamValue>& values() const { return values_; }
 
+  /// What the graph says around the stage's own parameters: its name and the graph's (for
+  /// the sender of the messages it publishes: "graspflow/GRAPH/STAGE"), and the graph's LCM URL
+  /// (for an LCM stage that names none).
+  struct Surroundings {
+    std::string graph;
+    std::string stage;
+    std::string lcm_url;
+  };
+  void set_surroundings(Surroundings s) { surroundings_ = std::move(s); }
+  const Surroundings& surroundings() const { return surroundings_; }
+
  private:
   std::map<std::string, ParamValue> values_;
+  Surroundings surroundings_;
 };
 
 }  // namespace graspflow

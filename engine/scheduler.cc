@@ -117,6 +117,17 @@ Progress Scheduler::progress() const {
   return p;
 }
 
+RunStats Scheduler::snapshot(uint64_t* in_flight) const {
+  std::lock_guard lock(mutex_);
+  RunStats s = stats_;
+  if (s.edges.empty())  // still running: the edges' figures are moved in at the end
+    for (const auto& q : queues_) s.edges.push_back(q.stats);
+  if (started_ != Clock::time_point{} && s.wall_seconds == 0)
+    s.wall_seconds = std::chrono::duration<double>(Clock::now() - started_).count();
+  if (in_flight) *in_flight = alive_.size();
+  return s;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Lifecycle
 // ---------------------------------------------------------------------------------------------

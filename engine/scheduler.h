@@ -98,6 +98,9 @@ class Scheduler {
   void request_stop();
 
   Progress progress() const;
+  /// The metrics so far, as run() will return them at the end; for a live statistics channel.
+  /// Copies every histogram under the engine's lock: meant for a few calls a second.
+  RunStats snapshot(uint64_t* in_flight = nullptr) const;
 
  private:
   enum class Visit : uint8_t { Pending, Running, Passed };

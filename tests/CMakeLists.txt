@@ -45,3 +45,38 @@ target_compile_definitions(cli_tests PRIVATE
   GRASPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(cli_tests graspflow)
 gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli TIMEOUT 300)
+
+# LCM inside one process (memq://): signing, codecs, publish/capture, statistics, the guard,
+# grasp.filter and the simulated backends.
+add_executable(bus_tests lcm/bus_test.cc ${PROJECT_SOURCE_DIR}/drivers/arm/simulated_arm.cc
+               ${PROJECT_SOURCE_DIR}/drivers/gripper/simulated_gripper.cc)
+target_link_libraries(bus_tests PRIVATE graspflow_test_stages graspflow_stages graspflow_driver_common
+                      graspflow_engine GTest::gtest_main)
+target_include_directories(bus_tests PRIVATE ${PROJECT_SOURCE_DIR})
+gtest_discover_tests(bus_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS lcm TIMEOUT 120)
+
+# Real processes over LCM on loopback: the drivers, graspflow run, lcm-logger, Java.
+find_package(Java 17 REQUIRED COMPONENTS Development)
+set(java_test_dir ${CMAKE_CURRENT_BINARY_DIR}/java)
+add_custom_command(
+  OUTPUT ${java_test_dir}/DecodeCheck.class
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${java_test_dir}
+  COMMAND ${Java_JAVAC_EXECUTABLE} -nowarn -cp ${GRASPFLOW_MSGS_JAR}:${GRASPFLOW_LCM_JAVA_JAR} -d ${java_test_dir}
+          ${CMAKE_CURRENT_SOURCE_DIR}/lcm/DecodeCheck.java
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lcm/DecodeCheck.java graspflow_msgs_jar ${GRASPFLOW_MSGS_JAR}
+  COMMENT "javac DecodeCheck.java")
+add_custom_target(java_decode_check ALL DEPENDS ${java_test_dir}/DecodeCheck.class)
+
+add_executable(lcm_integration_tests lcm/drivers_test.cc)
+target_link_libraries(lcm_integration_tests PRIVATE graspflow_bus GTest::gtest_main)
+target_include_directories(lcm_integration_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(lcm_integration_tests PRIVATE
+  GRASPFLOW_BIN="$<TARGET_FILE:graspflow>"
+  GRASPFLOW_ARM_DRIVER="$<TARGET_FILE:graspflow-arm-driver>"
+  GRASPFLOW_GRIPPER_DRIVER="$<TARGET_FILE:graspflow-gripper-driver>"
+  GRASPFLOW_MSGS_JAR="${GRASPFLOW_MSGS_JAR}"
+  GRASPFLOW_LCM_JAVA_JAR="${GRASPFLOW_LCM_JAVA_JAR}"
+  GRASPFLOW_JAVA_TEST_DIR="${java_test_dir}"
+  GRASPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(lcm_integration_tests graspflow graspflow-arm-driver graspflow-gripper-driver java_decode_check)
+gtest_discover_tests(lcm_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS lcm_integration TIMEOUT 300)

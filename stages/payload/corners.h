@@ -41,6 +41,14 @@ struct GraspCandidate {
   cv::Vec3d closing;    ///< unit: the direction the fingers close along
   int corner = -1;      ///< index into the Corners3D it came from
   double score = 0;     ///< higher is better; candidates are sorted by it
+  double opening_m = 0.06;  ///< finger opening before closing
+
+  // Filled in by grasp.filter:
+  bool checked = false;
+  bool feasible = false;
+  std::string rejected_because;  ///< empty when feasible
+  std::string arm;               ///< the arm that takes it
+  cv::Vec3d base_position, base_approach, base_closing;  ///< the pose in that arm's base frame
 };
 
 using GraspCandidates = std::vector<GraspCandidate>;

@@ -1,0 +1,72 @@
+#include "drivers/common/guard.h"
+
+#include <cmath>
+
+namespace graspflow::drivers {
+
+CommandGuard::CommandGuard(std::string driver, std::shared_ptr<bus::LcmBus> bus, std::string rejection_channel,
+                           bus::CommandKey key, GuardLimits limits)
+    : driver_(std::move(driver)),
+      bus_(std::move(bus)),
+      rejection_channel_(std::move(rejection_channel)),
+      key_(std::move(key)),
+      limits_(limits) {}
+
+std::string CommandGuard::screen_envelope(const graspflow_msgs::header_t& header, int64_t command_seq,
+                                          bool planner_alive) const {
+  const int64_t now = bus::now_utime();
+  if (now - header.utime > static_cast<int64_t>(limits_.max_age_s * 1e6)) return "stale";
+  if (header.utime - now > static_cast<int64_t>(limits_.max_future_s * 1e6)) return "future";
+  {
+    std::lock_guard lock(mutex_);
+    auto it = last_seq_.find(header.sender);
+    if (it != last_seq_.end() && command_seq <= it->second) return "replayed";
+  }
+  if (!planner_alive) return "planner_lost";
+  return "";
+}
+
+int64_t CommandGuard::reject(const graspflow_msgs::header_t& header, int64_t command_seq, const std::string& channel,
+                             const std::string& reason, const std::string& detail) {
+  graspflow_msgs::rejection_t r;
+  {
+    std::lock_guard lock(mutex_);
+    r.rejected_total = ++rejected_[reason];
+    r.header.seq = ++status_seq_;
+  }
+  r.header.utime = bus::now_utime();
+  r.header.sender = driver_;
+  r.driver = driver_;
+  r.channel = channel;
+  r.command_seq = command_seq;
+  r.command_sender = header.sender;
+  r.reason = reason;
+  r.detail = detail;
+  bus_->publish(rejection_channel_, r);
+  return r.rejected_total;
+}
+
+void CommandGuard::accept(const graspflow_msgs::header_t& header, int64_t command_seq) {
+  std::lock_guard lock(mutex_);
+  last_seq_[header.sender] = command_seq;
+  ++accepted_;
+}
+
+int64_t CommandGuard::accepted() const {
+  std::lock_guard lock(mutex_);
+  return accepted_;
+}
+
+int64_t CommandGuard::rejected() const {
+  std::lock_guard lock(mutex_);
+  int64_t n = 0;
+  for (const auto& [reason, k] : rejected_) n += k;
+  return n;
+}
+
+std::map<std::string, int64_t> CommandGuard::rejected_by_reason() const {
+  std::lock_guard lock(mutex_);
+  return rejected_;
+}
+
+}  // namespace graspflow::drivers

@@ -1,0 +1,83 @@
+// CommandGuard: what every driver checks before it lets a command near its backend, in this
+// order (docs/drivers.md):
+//   unsigned / forged   the HMAC-SHA256 is all zero / does not match the shared key
+//   stale / future      header.utime is older than max_age_s, or ahead of this clock by more
+//                       than max_future_s
+//   replayed            command_seq is not above every one accepted from this sender (a
+//                       replay, or a message overtaken by a newer one)
+//   planner_lost        the planner's heartbeat is missing (commands then wait for it)
+// then the driver's own checks of the numbers (not_finite, workspace, joint_limit, speed,
+// width, force, unknown_action). Every rejection is counted by reason and published as a
+// rejection_t; only a command that passes all is recorded as accepted.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include "bus/bus.h"
+#include "bus/signing.h"
+#include "graspflow_msgs/header_t.hpp"
+#include "graspflow_msgs/rejection_t.hpp"
+
+namespace graspflow::drivers {
+
+struct GuardLimits {
+  double max_age_s = 0.5;
+  double max_future_s = 0.05;
+};
+
+class CommandGuard {
+ public:
+  CommandGuard(std::string driver, std::shared_ptr<bus::LcmBus> bus, std::string rejection_channel,
+               bus::CommandKey key, GuardLimits limits);
+
+  /// The envelope checks (authentication, freshness, order). Returns the rejection reason, or
+  /// empty. `planner_alive` comes from the driver's heartbeat watch.
+  template <class Msg>
+  std::string screen(const Msg& cmd, bool planner_alive) const {
+    if (bus::unsigned_command(cmd)) return "unsigned";
+    if (!key_.verify(cmd)) return "forged";
+    return screen_envelope(cmd.header, cmd.command_seq, planner_alive);
+  }
+
+  /// Counts and publishes a rejection; returns the count for that reason.
+  int64_t reject(const graspflow_msgs::header_t& header, int64_t command_seq, const std::string& channel,
+                 const std::string& reason, const std::string& detail);
+  void accept(const graspflow_msgs::header_t& header, int64_t command_seq);
+
+  int64_t accepted() const;
+  int64_t rejected() const;
+  std::map<std::string, int64_t> rejected_by_reason() const;
+
+ private:
+  std::string screen_envelope(const graspflow_msgs::header_t& header, int64_t command_seq, bool planner_alive) const;
+
+  std::string driver_;
+  std::shared_ptr<bus::LcmBus> bus_;
+  std::string rejection_channel_;
+  bus::CommandKey key_;
+  GuardLimits limits_;
+  mutable std::mutex mutex_;
+  std::map<std::string, int64_t> last_seq_;  // by sender
+  std::map<std::string, int64_t> rejected_;  // by reason
+  int64_t accepted_ = 0;
+  int64_t status_seq_ = 0;
+};
+
+/// True when every value is a finite number.
+template <class... T>
+bool all_finite(const T&... arrays) {
+  bool ok = true;
+  auto one = [&](const auto& a) {
+    for (double v : a) ok = ok && std::isfinite(v);
+  };
+  (one(arrays), ...);
+  return ok;
+}
+
+}  // namespace graspflow::drivers

@@ -1,0 +1,85 @@
+#include "drivers/common/runtime.h"
+
+#include <csignal>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+namespace graspflow::drivers {
+
+namespace {
+volatile std::sig_atomic_t g_stop = 0;
+void on_stop_signal(int) { g_stop = 1; }
+}  // namespace
+
+void install_stop_signals() {
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+bool stop_requested() { return g_stop != 0; }
+
+HeartbeatWatch::HeartbeatWatch(const std::shared_ptr<bus::LcmBus>& bus, const std::string& channel, double timeout_s)
+    : timeout_s_(timeout_s) {
+  sub_ = bus->subscribe<graspflow_msgs::heartbeat_t>(
+      channel, [this](const graspflow_msgs::heartbeat_t&, const bus::LcmBus::Received& r) {
+        last_utime_ = r.recv_utime;
+      });
+}
+
+bool HeartbeatWatch::alive() const {
+  const int64_t last = last_utime_.load();
+  return last > 0 && bus::now_utime() - last <= static_cast<int64_t>(timeout_s_ * 1e6);
+}
+
+void run_loop(const std::shared_ptr<bus::LcmBus>& bus, const std::string& sender, const std::string& heartbeat_channel,
+              std::chrono::microseconds heartbeat_period, std::chrono::microseconds period,
+              const std::function<void(double dt)>& tick, const std::function<std::string()>& state) {
+  using clock = std::chrono::steady_clock;
+  auto next = clock::now();
+  auto next_heartbeat = next;
+  auto last = next;
+  int64_t beats = 0;
+  while (!stop_requested()) {
+    const auto now = clock::now();
+    tick(std::chrono::duration<double>(now - last).count());
+    last = now;
+    if (now >= next_heartbeat) {
+      graspflow_msgs::heartbeat_t hb;
+      hb.header.seq = ++beats;
+      hb.header.utime = bus::now_utime();
+      hb.header.sender = sender;
+      hb.period_us = heartbeat_period.count();
+      hb.state = state();
+      bus->publish(heartbeat_channel, hb);
+      next_heartbeat += heartbeat_period;
+    }
+    next += period;
+    std::this_thread::sleep_until(next);
+  }
+}
+
+std::vector<double> parse_list(const std::string& text, size_t count, const std::string& what) {
+  std::vector<double> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size()) throw std::invalid_argument(what + ": '" + item + "' is not a number");
+    out.push_back(v);
+  }
+  if (out.size() != count)
+    throw std::invalid_argument(what + ": " + std::to_string(count) + " numbers separated by commas, not '" + text + "'");
+  return out;
+}
+
+}  // namespace graspflow::drivers

@@ -1,0 +1,42 @@
+// What both drivers run on: a clean stop on SIGINT/SIGTERM, the planner's heartbeat watch,
+// their own heartbeat, and a fixed-rate loop for the backend and the status.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "bus/bus.h"
+#include "graspflow_msgs/heartbeat_t.hpp"
+
+namespace graspflow::drivers {
+
+/// SIGINT and SIGTERM end run_loop() after the current tick.
+void install_stop_signals();
+bool stop_requested();
+
+/// Whether the planner's heartbeat came within `timeout_s`; false before the first one.
+class HeartbeatWatch {
+ public:
+  HeartbeatWatch(const std::shared_ptr<bus::LcmBus>& bus, const std::string& channel, double timeout_s);
+  bool alive() const;
+
+ private:
+  double timeout_s_;
+  std::atomic<int64_t> last_utime_{0};
+  bus::LcmBus::Subscription sub_;
+};
+
+/// Calls `tick(dt)` every `period` until a stop signal, publishing a heartbeat_t on
+/// `heartbeat_channel` every `heartbeat_period`.
+void run_loop(const std::shared_ptr<bus::LcmBus>& bus, const std::string& sender, const std::string& heartbeat_channel,
+              std::chrono::microseconds heartbeat_period, std::chrono::microseconds period,
+              const std::function<void(double dt)>& tick, const std::function<std::string()>& state);
+
+/// "a,b,c" as numbers; throws std::invalid_argument naming `what`.
+std::vector<double> parse_list(const std::string& text, size_t count, const std::string& what);
+
+}  // namespace graspflow::drivers

@@ -1,0 +1,148 @@
+// graspflow-gripper-driver: takes signed gripper commands over LCM, checks each, opens and
+// closes a simulated two-finger gripper (drivers/gripper/backend.h is the seam for a real one),
+// and publishes its status and a heartbeat. docs/drivers.md.
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+
+#include <CLI/CLI.hpp>
+
+#include "bus/bus.h"
+#include "bus/signing.h"
+#include "drivers/common/guard.h"
+#include "drivers/common/runtime.h"
+#include "drivers/gripper/simulated_gripper.h"
+#include "graspflow_msgs/gripper_command_t.hpp"
+#include "graspflow_msgs/gripper_status_t.hpp"
+
+using namespace graspflow;
+using namespace graspflow::drivers;
+
+int main(int argc, char** argv) {
+  std::string url = bus::kDefaultUrl, key_file, prefix = "GRASPFLOW_GRIPPER",
+              planner_heartbeat = "GRASPFLOW_PLANNER_HEARTBEAT";
+  double status_hz = 50, heartbeat_hz = 10, planner_timeout_s = 0.5, max_age_s = 0.5;
+  double max_width = 0.10, max_force = 40, max_speed = 0.1, object_width = 0.004;
+  CLI::App app{"graspflow-gripper-driver: checks signed gripper commands from LCM and carries them out on a "
+               "simulated gripper"};
+  app.add_option("--lcm-url", url, "LCM URL (ttl=0: this machine only)")->capture_default_str();
+  app.add_option("--key-file", key_file, "The key shared with the planner (graspflow keygen FILE)")->required();
+  app.add_option("--channel-prefix", prefix, "Channels PREFIX_COMMAND, _STATUS, _REJECTED, _HEARTBEAT")
+      ->capture_default_str();
+  app.add_option("--planner-heartbeat", planner_heartbeat, "The planner's heartbeat channel")->capture_default_str();
+  app.add_option("--planner-timeout-s", planner_timeout_s, "Commands wait for a planner heard within this")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--status-hz", status_hz, "Status messages per second")->capture_default_str()
+      ->check(CLI::Range(1.0, 1000.0));
+  app.add_option("--heartbeat-hz", heartbeat_hz, "Heartbeats per second")->capture_default_str()
+      ->check(CLI::Range(0.1, 100.0));
+  app.add_option("--max-age-s", max_age_s, "Reject commands older than this")->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--max-width", max_width, "Widest opening (m)")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--max-force", max_force, "Strongest grip (N)")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--max-speed", max_speed, "Fastest finger speed (m/s)")->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--object-width", object_width, "Simulation: the width of what lies between the fingers (m)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  CLI11_PARSE(app, argc, argv);
+
+  std::string error;
+  auto key = bus::CommandKey::load(key_file, error);
+  if (!key) {
+    std::fprintf(stderr, "graspflow-gripper-driver: %s\n", error.c_str());
+    return 2;
+  }
+  auto lcm = bus::LcmBus::open(url, error);
+  if (!lcm) {
+    std::fprintf(stderr, "graspflow-gripper-driver: %s\n", error.c_str());
+    return 1;
+  }
+  install_stop_signals();
+
+  const std::string sender = "graspflow-gripper-driver";
+  const std::string command_channel = prefix + "_COMMAND", status_channel = prefix + "_STATUS";
+  CommandGuard guard(sender, lcm, prefix + "_REJECTED", *key, {max_age_s, 0.05});
+  HeartbeatWatch planner(lcm, planner_heartbeat, planner_timeout_s);
+
+  std::mutex mutex;
+  SimulatedGripper gripper(max_width, object_width);
+  int64_t last_seq = 0, status_seq = 0;
+  std::string last_action = "open";  // the simulated gripper starts open
+
+  const auto publish_status = [&] {  // with `mutex` held
+    const GripperState s = gripper.state();
+    graspflow_msgs::gripper_status_t m;
+    m.header.seq = ++status_seq;
+    m.header.utime = bus::now_utime();
+    m.header.sender = sender;
+    m.state = s.moving ? "moving" : last_action == "close" ? "closed" : "open";
+    m.last_command_seq = last_seq;
+    m.width_m = s.width_m;
+    m.force_n = s.force_n;
+    m.holding = s.holding;
+    m.accepted = guard.accepted();
+    m.rejected = guard.rejected();
+    lcm->publish(status_channel, m);
+  };
+
+  char buf[200];
+  const auto check_numbers = [&](const graspflow_msgs::gripper_command_t& c) -> std::pair<std::string, std::string> {
+    if (c.action != "open" && c.action != "close") return {"unknown_action", "action '" + c.action + "'"};
+    if (!std::isfinite(c.width_m) || !std::isfinite(c.force_n) || !std::isfinite(c.speed))
+      return {"not_finite", "a NaN or infinite value"};
+    if (c.width_m < 0 || c.width_m > max_width) {
+      std::snprintf(buf, sizeof buf, "width %.4f m outside 0 to %.4f", c.width_m, max_width);
+      return {"width", buf};
+    }
+    if (c.force_n < 0 || c.force_n > max_force) {
+      std::snprintf(buf, sizeof buf, "force %.1f N outside 0 to %.1f", c.force_n, max_force);
+      return {"force", buf};
+    }
+    if (!(c.speed > 0) || c.speed > max_speed) {
+      std::snprintf(buf, sizeof buf, "speed %.3f m/s outside (0, %.3f]", c.speed, max_speed);
+      return {"speed", buf};
+    }
+    return {};
+  };
+
+  auto sub = lcm->subscribe<graspflow_msgs::gripper_command_t>(
+      command_channel, [&](const graspflow_msgs::gripper_command_t& c, const bus::LcmBus::Received&) {
+        std::string reason = guard.screen(c, planner.alive()), why;
+        if (reason.empty()) std::tie(reason, why) = check_numbers(c);
+        if (!reason.empty()) {
+          const int64_t n = guard.reject(c.header, c.command_seq, command_channel, reason, why);
+          std::fprintf(stderr, "graspflow-gripper-driver: rejected command %lld from '%s': %s%s%s (%lld so far)\n",
+                       static_cast<long long>(c.command_seq), c.header.sender.c_str(), reason.c_str(),
+                       why.empty() ? "" : ": ", why.c_str(), static_cast<long long>(n));
+          return;
+        }
+        std::lock_guard lock(mutex);
+        guard.accept(c.header, c.command_seq);
+        last_seq = c.command_seq;
+        last_action = c.action;
+        gripper.move_to(c.action == "open" ? c.width_m : std::min(c.width_m, max_width), c.force_n, c.speed);
+        publish_status();
+      });
+
+  std::fprintf(stderr, "graspflow-gripper-driver: listening on %s (%s)\n", command_channel.c_str(), lcm->url().c_str());
+  const auto status_period = std::chrono::duration<double>(1.0 / status_hz);
+  auto next_status = std::chrono::steady_clock::now();
+  run_loop(
+      lcm, sender, prefix + "_HEARTBEAT", std::chrono::microseconds(static_cast<int64_t>(1e6 / heartbeat_hz)),
+      std::chrono::microseconds(2000),
+      [&](double dt) {
+        std::lock_guard lock(mutex);
+        gripper.step(dt);
+        const auto now = std::chrono::steady_clock::now();
+        if (now >= next_status) {
+          publish_status();
+          next_status += std::chrono::duration_cast<std::chrono::steady_clock::duration>(status_period);
+          if (next_status < now) next_status = now;
+        }
+      },
+      [] { return std::string("ok"); });
+
+  std::fprintf(stderr, "graspflow-gripper-driver: stopped; %lld commands accepted, %lld rejected\n",
+               static_cast<long long>(guard.accepted()), static_cast<long long>(guard.rejected()));
+  return 0;
+}

@@ -1,0 +1,42 @@
+#include "drivers/gripper/simulated_gripper.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace graspflow::drivers {
+
+void SimulatedGripper::move_to(double width_m, double force_n, double speed) {
+  target_ = width_m;
+  commanded_force_ = force_n;
+  speed_ = speed;
+  if (target_ > width_) {  // opening lets go
+    holding_ = false;
+    force_ = 0;
+  }
+}
+
+void SimulatedGripper::step(double dt) {
+  const double stop = target_ < object_ && width_ >= object_ ? object_ : target_;
+  const double step = speed_ * dt;
+  if (std::abs(stop - width_) <= step) {
+    width_ = stop;
+  } else {
+    width_ += stop > width_ ? step : -step;
+  }
+  if (width_ == object_ && target_ < object_ && object_ > 0) {
+    holding_ = true;
+    force_ = commanded_force_;
+  }
+}
+
+GripperState SimulatedGripper::state() const {
+  GripperState s;
+  s.width_m = width_;
+  s.force_n = force_;
+  s.holding = holding_;
+  const double stop = target_ < object_ && object_ > 0 ? object_ : target_;
+  s.moving = std::abs(width_ - stop) > 1e-6;
+  return s;
+}
+
+}  // namespace graspflow::drivers

@@ -1,0 +1,89 @@
+// act.grasp: carries out the best feasible grasp with the arm and gripper drivers, over LCM.
+//
+// From the first frame whose grasp.filter output holds a feasible candidate, it runs one
+// sequence (up to max_grasps of them per run), each step a signed command that it sends and
+// then follows in the driver's status until the driver reports it done:
+//   open     gripper opens to the candidate's opening
+//   approach arm to the pre-grasp point, approach_m back along the approach
+//   grasp    arm to the grasp point, at approach_speed
+//   close    gripper closes with grip_force_n; done when it reports closed
+//   lift     arm up by lift_m
+// Frames that arrive while a sequence runs are passed over (counted). A step the driver has
+// not taken up within resend_s is sent again under a new command_seq (the driver may have
+// been restarted); a step not done within step_timeout_s, or rejected by the driver, fails the
+// sequence. command_seq starts at the clock's microseconds, so a restarted planner never
+// reuses a sequence number a driver has seen.
+//
+// It also publishes the planner's heartbeat, which the drivers need to move at all. close()
+// waits up to finish_timeout_s for a running sequence, and fails the run if it failed.
+#pragma once
+
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "bus/bus.h"
+#include "bus/signing.h"
+#include "engine/stage.h"
+#include "graspflow_msgs/arm_status_t.hpp"
+#include "graspflow_msgs/gripper_status_t.hpp"
+#include "graspflow_msgs/rejection_t.hpp"
+#include "stages/payload/corners.h"
+
+namespace graspflow::vision {
+
+class GraspActor : public Stage {
+ public:
+  static Contract contract();
+  Status open(const Params& params) override;
+  Status process(FrameContext& frame) override;
+  Status close() override;
+
+  /// Roll, pitch, yaw (radians) of the tool frame whose z is `approach` and y is `closing`.
+  static cv::Vec3d tool_rpy(const cv::Vec3d& approach, const cv::Vec3d& closing);
+
+ private:
+  struct Step {
+    std::string phase;    // open, approach, grasp, close, lift
+    bool arm = false;     // arm or gripper
+    cv::Vec3d position;   // arm
+    cv::Vec3d rpy;        // arm
+    double speed = 0;
+    double width_m = 0;   // gripper
+    std::string action;   // move, open, close
+  };
+  void actor_loop();
+  void send(const Step& step);       // with mutex_ held
+  bool step_done(const Step& step) const;  // with mutex_ held
+
+  std::shared_ptr<bus::LcmBus> bus_;
+  std::optional<bus::CommandKey> key_;
+  std::string sender_;
+  std::string arm_command_, gripper_command_, heartbeat_channel_;
+  double approach_m_ = 0.1, lift_m_ = 0.15, speed_ = 0.25, approach_speed_ = 0.1, grip_force_n_ = 20;
+  double resend_s_ = 1, step_timeout_s_ = 10, finish_timeout_s_ = 30, heartbeat_period_s_ = 0.1;
+  int max_grasps_ = 1;
+
+  std::vector<bus::LcmBus::Subscription> subs_;
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  bool stopping_ = false;
+  std::vector<Step> steps_;   // of the sequence under way
+  size_t step_ = 0;
+  int64_t step_seq_ = 0;      // the command_seq the current step was last sent under
+  Clock::time_point step_started_{}, step_sent_{};
+  int64_t next_seq_ = 0;
+  int sequences_ = 0;
+  uint64_t frames_passed_over_ = 0;
+  std::optional<graspflow_msgs::arm_status_t> arm_status_;
+  std::optional<graspflow_msgs::gripper_status_t> gripper_status_;
+  std::string failure_;       // of the last sequence
+  std::string outcome_;       // of the last sequence, for the log
+  std::thread actor_;
+};
+
+}  // namespace graspflow::vision

@@ -1,0 +1,60 @@
+// capture.lcm: a source of camera images (graspflow_msgs.image_t) from an LCM channel, live or
+// from a log that lcm-logger wrote.
+//
+// Live: images are queued as they arrive (up to `queue`; beyond it the oldest is dropped and
+// counted) and the stream ends after `frames` images, or when none has come for `timeout_s`.
+// From a log: every image on the channel, in the log's order, as fast as the pipeline takes
+// them (offline mode) or at the times they were recorded (realtime mode's pacing is the log's).
+// A message that does not decode is an error naming the log or the channel and the event.
+//
+// Outputs `image` and `info` (info.index is the sender's sequence number, header.seq, so a
+// replay's frames can be matched to the recording's).
+#pragma once
+
+#include <condition_variable>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "bus/bus.h"
+#include "engine/stage.h"
+#include "graspflow_msgs/image_t.hpp"
+
+namespace graspflow::vision {
+
+class LcmCapture : public Stage {
+ public:
+  static Contract contract();
+  Status open(const Params& params) override;
+  Status process(FrameContext& frame) override;
+  Status close() override;
+
+ private:
+  Status next_from_log(graspflow_msgs::image_t& msg, bool& end);
+  Status next_live(FrameContext& frame, graspflow_msgs::image_t& msg, bool& end);
+
+  std::string channel_;
+  int64_t frames_ = 0;
+  int64_t emitted_ = 0;
+  double timeout_s_ = 0;
+  // from a log
+  std::string log_path_;
+  std::unique_ptr<lcm::LogFile> log_;
+  int64_t event_ = 0;
+  bool paced_ = false;
+  int64_t first_log_utime_ = -1;
+  Clock::time_point first_wall_{};
+  // live
+  std::shared_ptr<bus::LcmBus> bus_;
+  bus::LcmBus::Subscription sub_;
+  std::mutex mutex_;
+  std::condition_variable arrived_;
+  std::deque<graspflow_msgs::image_t> queue_;
+  size_t queue_max_ = 4;
+  uint64_t dropped_ = 0;
+};
+
+}  // namespace graspflow::vision

@@ -1,0 +1,81 @@
+// grasp.filter: keeps the grasps the arm can carry out (design.md; source 000, section IV's
+// grasping, which the paper did not check).
+//
+// Each candidate from grasp.corner is put in the arm's base frame (the camera's pose in that
+// frame is a parameter: base_from_camera, ROS's body convention, REP 103) and checked, in this
+// order, the first failure being its reason:
+//   workspace  the grasp point and the pre-grasp point (approach_m back along the approach)
+//              lie inside the arm's workspace box;
+//   table      neither the gripper nor its approach corridor reaches below the table's top;
+//   cloth      the gripper, swept along its approach, meets no cloth other than the patch it
+//              grasps (the points within clearance_radius_m of the grasp point).
+// The cloth is the stereo points on the foreground (when it is connected) whose match
+// confidence reaches min_confidence: stereo's stray matches must not veto a grasp.
+// The gripper is three boxes: two fingers `opening_m` apart and the palm behind them, each
+// stretched back by approach_m to cover the approach. The cloth is the stereo point cloud
+// around the grasp binned into voxel_m cubes (a cube with min_points points is occupied); the
+// boxes are tested against each occupied cube with libccd's GJK.
+//
+// Output: every candidate, checked, feasible ones first by score; an infeasible one keeps its
+// reason (rejected_because), which grasp_plan_t carries to lcm-spy.
+#pragma once
+
+#include "engine/stage.h"
+#include "stages/grasp/collision.h"
+#include "stages/payload/corners.h"
+#include "stages/payload/foreground.h"
+#include "stages/payload/image.h"
+#include "stages/payload/points.h"
+
+namespace graspflow::vision {
+
+/// Where the camera is in the arm's base frame: base = rotation * camera + translation.
+struct CameraPose {
+  cv::Matx33d rotation = cv::Matx33d::eye();
+  cv::Vec3d translation;
+  cv::Vec3d point(const cv::Vec3d& camera) const { return rotation * camera + translation; }
+  cv::Vec3d direction(const cv::Vec3d& camera) const { return rotation * camera; }
+  /// From the camera body's position and roll/pitch/yaw in the base frame (x forward, y left,
+  /// z up), with the optical frame (x right, y down, z forward) fixed to the body as in REP 103.
+  static CameraPose from_body(const cv::Vec3d& xyz, double roll, double pitch, double yaw);
+};
+
+struct GripperShape {
+  double opening_m = 0.06;
+  double finger_length_m = 0.05;
+  double finger_width_m = 0.02;
+  double finger_thickness_m = 0.01;
+  double palm_depth_m = 0.03;
+  double approach_m = 0.10;
+  /// The fingers and the palm at a grasp, swept back along the approach; all in one frame.
+  std::vector<Box> boxes(const cv::Vec3d& position, const cv::Vec3d& approach, const cv::Vec3d& closing) const;
+};
+
+class GraspFilter : public Stage {
+ public:
+  static Contract contract();
+  Status open(const Params& params) override;
+  Status process(FrameContext& frame) override;
+
+  /// The reason a grasp (camera frame, base-frame fields filled in) is infeasible; empty if
+  /// it is feasible. `cloud` may be null (no cloth check).
+  std::string check(const GraspCandidate& g, const PointCloud* cloud, const Foreground* fg,
+                    const StereoRig* rig) const;
+
+ private:
+  std::string check_cloth(const GraspCandidate& g, const PointCloud& cloud, const Foreground* fg,
+                          const StereoRig* rig) const;
+
+  CameraPose camera_;
+  GripperShape gripper_;
+  cv::Vec3d workspace_min_, workspace_max_;
+  double table_z_m_ = 0;
+  double clearance_radius_m_ = 0.05;
+  double voxel_m_ = 0.01;
+  int min_points_ = 3;
+  double min_confidence_ = 0.5;
+  int max_iterations_ = 100;
+  std::string arm_;
+};
+
+}  // namespace graspflow::vision

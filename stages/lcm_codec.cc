@@ -1,0 +1,205 @@
+#include "stages/lcm_codec.h"
+
+#include <cmath>
+#include <map>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "bus/bus.h"
+
+namespace graspflow::vision {
+
+namespace {
+
+template <class Msg>
+std::vector<uint8_t> encoded(const Msg& m) {
+  std::vector<uint8_t> buf(static_cast<size_t>(m.getEncodedSize()));
+  m.encode(buf.data(), 0, static_cast<int>(buf.size()));
+  return buf;
+}
+
+void put2(float out[2], cv::Point2f p) {
+  out[0] = p.x;
+  out[1] = p.y;
+}
+
+void put3(double out[3], const cv::Vec3d& v) {
+  for (int i = 0; i < 3; ++i) out[i] = v[i];
+}
+
+graspflow_msgs::corner2d_t to_message(const Corner2D& c) {
+  graspflow_msgs::corner2d_t m;
+  put2(m.tip, c.tip);
+  put2(m.ray_a, c.ray_a);
+  put2(m.ray_b, c.ray_b);
+  m.side_a_px = c.side_a;
+  m.side_b_px = c.side_b;
+  m.size_px = c.size;
+  m.inliers = c.inliers;
+  return m;
+}
+
+}  // namespace
+
+graspflow_msgs::header_t make_header(uint64_t seq, const std::string& sender) {
+  graspflow_msgs::header_t h;
+  h.seq = static_cast<int64_t>(seq);
+  h.utime = bus::now_utime();
+  h.sender = sender;
+  return h;
+}
+
+graspflow_msgs::corners2d_t to_message(const Corners2D& corners, const graspflow_msgs::header_t& header) {
+  graspflow_msgs::corners2d_t m;
+  m.header = header;
+  for (const auto& c : corners) m.corners.push_back(to_message(c));
+  m.num_corners = static_cast<int32_t>(m.corners.size());
+  return m;
+}
+
+graspflow_msgs::corners3d_t to_message(const Corners3D& corners, const graspflow_msgs::header_t& header) {
+  graspflow_msgs::corners3d_t m;
+  m.header = header;
+  for (const auto& c : corners) {
+    graspflow_msgs::corner3d_t o;
+    o.image = to_message(c.image);
+    put3(o.tip, c.tip);
+    put3(o.ray_a, c.ray_a);
+    put3(o.ray_b, c.ray_b);
+    put3(o.normal, c.normal);
+    o.accepted = c.accepted;
+    o.rejected_because = c.rejected_because;
+    m.corners.push_back(o);
+  }
+  m.num_corners = static_cast<int32_t>(m.corners.size());
+  return m;
+}
+
+graspflow_msgs::grasp_plan_t to_message(const GraspCandidates& grasps, const graspflow_msgs::header_t& header) {
+  graspflow_msgs::grasp_plan_t m;
+  m.header = header;
+  for (const auto& g : grasps) {
+    graspflow_msgs::grasp_candidate_t o;
+    put3(o.position, g.position);
+    put3(o.approach, g.approach);
+    put3(o.closing, g.closing);
+    put3(o.base_position, g.base_position);
+    put3(o.base_approach, g.base_approach);
+    put3(o.base_closing, g.base_closing);
+    o.opening_m = g.opening_m;
+    o.arm = g.arm;
+    o.score = g.score;
+    o.corner = g.corner;
+    o.checked = g.checked;
+    o.feasible = g.feasible;
+    o.rejected_because = g.rejected_because;
+    m.candidates.push_back(o);
+  }
+  m.num_candidates = static_cast<int32_t>(m.candidates.size());
+  return m;
+}
+
+graspflow_msgs::image_t to_message(const Image& image, const graspflow_msgs::header_t& header,
+                                   const std::string& encoding) {
+  graspflow_msgs::image_t m;
+  m.header = header;
+  m.width = image.bgr.cols;
+  m.height = image.bgr.rows;
+  m.encoding = encoding;
+  if (encoding == "bgr8") {
+    const cv::Mat rows = image.bgr.isContinuous() ? image.bgr : image.bgr.clone();
+    m.data.assign(rows.data, rows.data + rows.total() * rows.elemSize());
+  } else {
+    std::vector<int> settings;
+    if (encoding == "jpeg") settings = {cv::IMWRITE_JPEG_QUALITY, 95};
+    cv::imencode(encoding == "png" ? ".png" : ".jpg", image.bgr, m.data, settings);
+  }
+  m.size = static_cast<int32_t>(m.data.size());
+  return m;
+}
+
+Corners2D from_message(const graspflow_msgs::corners2d_t& m) {
+  Corners2D out;
+  for (const auto& c : m.corners) {
+    Corner2D o;
+    o.tip = {c.tip[0], c.tip[1]};
+    o.ray_a = {c.ray_a[0], c.ray_a[1]};
+    o.ray_b = {c.ray_b[0], c.ray_b[1]};
+    o.side_a = c.side_a_px;
+    o.side_b = c.side_b_px;
+    o.size = c.size_px;
+    o.inliers = c.inliers;
+    out.push_back(o);
+  }
+  return out;
+}
+
+std::optional<Image> from_message(const graspflow_msgs::image_t& m, std::string& error) {
+  Image image;
+  image.source = "lcm frame " + std::to_string(m.header.seq) + " from " + m.header.sender;
+  if (m.width <= 0 || m.height <= 0) {
+    error = "image of " + std::to_string(m.width) + "x" + std::to_string(m.height) + " px";
+    return std::nullopt;
+  }
+  if (m.encoding == "bgr8") {
+    const size_t need = static_cast<size_t>(m.width) * m.height * 3;
+    if (m.data.size() != need) {
+      error = "bgr8 image of " + std::to_string(m.width) + "x" + std::to_string(m.height) + " carries " +
+              std::to_string(m.data.size()) + " bytes, not " + std::to_string(need);
+      return std::nullopt;
+    }
+    image.bgr = cv::Mat(m.height, m.width, CV_8UC3, const_cast<uint8_t*>(m.data.data())).clone();
+  } else if (m.encoding == "png" || m.encoding == "jpeg") {
+    image.bgr = cv::imdecode(m.data, cv::IMREAD_COLOR);
+    if (image.bgr.empty()) {
+      error = "the " + m.encoding + " data does not decode";
+      return std::nullopt;
+    }
+    if (image.bgr.cols != m.width || image.bgr.rows != m.height) {
+      error = "the " + m.encoding + " data is " + std::to_string(image.bgr.cols) + "x" +
+              std::to_string(image.bgr.rows) + " px, the message says " + std::to_string(m.width) + "x" +
+              std::to_string(m.height);
+      return std::nullopt;
+    }
+  } else {
+    error = "unknown encoding '" + m.encoding + "' (bgr8, png or jpeg)";
+    return std::nullopt;
+  }
+  return image;
+}
+
+const std::vector<PortEncoder>& port_encoders() {
+  static const std::vector<PortEncoder> encoders = {
+      {PortTypeName<Image>::value, "graspflow_msgs.image_t",
+       [](const Packet& p, const graspflow_msgs::header_t& h, const std::string& enc) {
+         return encoded(to_message(p.get<Image>(), h, enc));
+       }},
+      {PortTypeName<Corners2D>::value, "graspflow_msgs.corners2d_t",
+       [](const Packet& p, const graspflow_msgs::header_t& h, const std::string&) {
+         return encoded(to_message(p.get<Corners2D>(), h));
+       }},
+      {PortTypeName<Corners3D>::value, "graspflow_msgs.corners3d_t",
+       [](const Packet& p, const graspflow_msgs::header_t& h, const std::string&) {
+         return encoded(to_message(p.get<Corners3D>(), h));
+       }},
+      {PortTypeName<GraspCandidates>::value, "graspflow_msgs.grasp_plan_t",
+       [](const Packet& p, const graspflow_msgs::header_t& h, const std::string&) {
+         return encoded(to_message(p.get<GraspCandidates>(), h));
+       }},
+  };
+  return encoders;
+}
+
+const PortEncoder* find_port_encoder(std::type_index type) {
+  static const std::map<std::type_index, const PortEncoder*> by_type = [] {
+    const auto& e = port_encoders();
+    return std::map<std::type_index, const PortEncoder*>{{typeid(Image), &e[0]},
+                                                        {typeid(Corners2D), &e[1]},
+                                                        {typeid(Corners3D), &e[2]},
+                                                        {typeid(GraspCandidates), &e[3]}};
+  }();
+  auto it = by_type.find(type);
+  return it == by_type.end() ? nullptr : it->second;
+}
+
+}  // namespace graspflow::vision

@@ -1,0 +1,47 @@
+// The LCM messages of the payloads that travel on ports (docs/lcm.md), both ways where a
+// source reads them back: what publish.lcm sends and capture.lcm receives.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <typeindex>
+#include <vector>
+
+#include "engine/packet.h"
+#include "graspflow_msgs/corners2d_t.hpp"
+#include "graspflow_msgs/corners3d_t.hpp"
+#include "graspflow_msgs/grasp_plan_t.hpp"
+#include "graspflow_msgs/header_t.hpp"
+#include "graspflow_msgs/image_t.hpp"
+#include "stages/payload/corners.h"
+#include "stages/payload/image.h"
+
+namespace graspflow::vision {
+
+graspflow_msgs::header_t make_header(uint64_t seq, const std::string& sender);
+
+graspflow_msgs::corners2d_t to_message(const Corners2D& corners, const graspflow_msgs::header_t& header);
+graspflow_msgs::corners3d_t to_message(const Corners3D& corners, const graspflow_msgs::header_t& header);
+graspflow_msgs::grasp_plan_t to_message(const GraspCandidates& grasps, const graspflow_msgs::header_t& header);
+/// encoding: bgr8 (raw rows), png or jpeg (quality 95).
+graspflow_msgs::image_t to_message(const Image& image, const graspflow_msgs::header_t& header,
+                                   const std::string& encoding);
+
+Corners2D from_message(const graspflow_msgs::corners2d_t& m);
+/// The image, or nullopt with `error` saying what is wrong with the message.
+std::optional<Image> from_message(const graspflow_msgs::image_t& m, std::string& error);
+
+/// How publish.lcm turns a packet into an encoded message: one entry per publishable port type.
+struct PortEncoder {
+  std::string port_type;  ///< as `graspflow stages` names it
+  std::string lcm_type;   ///< graspflow_msgs.X
+  std::function<std::vector<uint8_t>(const Packet&, const graspflow_msgs::header_t&, const std::string& encoding)>
+      encode;
+};
+/// The encoder for a payload type, or nullptr when no message carries it.
+const PortEncoder* find_port_encoder(std::type_index type);
+const std::vector<PortEncoder>& port_encoders();
+
+}  // namespace graspflow::vision

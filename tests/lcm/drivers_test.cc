@@ -1,0 +1,466 @@
+// The real thing over LCM on loopback: the driver executables, `graspflow run`, lcm-logger and
+// Java, each its own process. Every test talks on its own UDP port, so tests running at once
+// do not hear each other. Needs multicast on this machine (tools/lcm-loopback sets it up).
+#include <gtest/gtest.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include <lcm/lcm-cpp.hpp>
+
+#include "bus/bus.h"
+#include "bus/signing.h"
+#include "graspflow_msgs/arm_command_t.hpp"
+#include "graspflow_msgs/arm_status_t.hpp"
+#include "graspflow_msgs/corners2d_t.hpp"
+#include "graspflow_msgs/grasp_plan_t.hpp"
+#include "graspflow_msgs/gripper_command_t.hpp"
+#include "graspflow_msgs/gripper_status_t.hpp"
+#include "graspflow_msgs/heartbeat_t.hpp"
+#include "graspflow_msgs/image_t.hpp"
+#include "graspflow_msgs/pipeline_stats_t.hpp"
+#include "graspflow_msgs/rejection_t.hpp"
+
+namespace graspflow {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+/// A child process: argv[0] is the executable's path; stdout and stderr go to `log`.
+class Process {
+ public:
+  Process(std::vector<std::string> argv, std::string log) : argv_(std::move(argv)), log_(std::move(log)) { start(); }
+  ~Process() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+  void start() {
+    pid_ = fork();
+    if (pid_ == 0) {
+      const int fd = ::open(log_.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+      dup2(fd, 1);
+      dup2(fd, 2);
+      std::vector<char*> args;
+      for (auto& a : argv_) args.push_back(a.data());
+      args.push_back(nullptr);
+      execvp(args[0], args.data());
+      _exit(127);
+    }
+  }
+  void signal(int sig) { ::kill(pid_, sig); }
+  /// The exit status, or -1 if it has not exited within `limit` (then it is killed).
+  int wait(std::chrono::milliseconds limit) {
+    const auto end = Clock::now() + limit;
+    int status = 0;
+    while (Clock::now() < end) {
+      if (waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      }
+      std::this_thread::sleep_for(10ms);
+    }
+    return -1;
+  }
+  std::string log_text() const {
+    std::ifstream in(log_);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+
+ private:
+  std::vector<std::string> argv_;
+  std::string log_;
+  pid_t pid_ = -1;
+};
+
+template <class F>
+bool eventually(F done, std::chrono::milliseconds limit) {
+  const auto end = Clock::now() + limit;
+  while (Clock::now() < end) {
+    if (done()) return true;
+    std::this_thread::sleep_for(5ms);
+  }
+  return done();
+}
+
+/// The latest message seen on a channel, and how many came.
+template <class Msg>
+class Latest {
+ public:
+  Latest(bus::LcmBus& bus, const std::string& channel) {
+    sub_ = bus.subscribe<Msg>(channel, [this](const Msg& m, const bus::LcmBus::Received&) {
+      std::lock_guard lock(mutex_);
+      all_.push_back(m);
+    });
+  }
+  std::optional<Msg> last() const {
+    std::lock_guard lock(mutex_);
+    if (all_.empty()) return std::nullopt;
+    return all_.back();
+  }
+  std::vector<Msg> all() const {
+    std::lock_guard lock(mutex_);
+    return all_;
+  }
+  size_t count() const {
+    std::lock_guard lock(mutex_);
+    return all_.size();
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::vector<Msg> all_;
+  bus::LcmBus::Subscription sub_;
+};
+
+/// Sends the planner's heartbeat while it lives (tests that play the planner themselves).
+class PlannerHeartbeat {
+ public:
+  explicit PlannerHeartbeat(std::shared_ptr<bus::LcmBus> bus) : bus_(std::move(bus)) {
+    thread_ = std::thread([this] {
+      int64_t n = 0;
+      while (!stop_) {
+        graspflow_msgs::heartbeat_t hb;
+        hb.header.seq = ++n;
+        hb.header.utime = bus::now_utime();
+        hb.header.sender = "test planner";
+        hb.period_us = 50000;
+        hb.state = "ok";
+        bus_->publish("GRASPFLOW_PLANNER_HEARTBEAT", hb);
+        std::this_thread::sleep_for(50ms);
+      }
+    });
+  }
+  ~PlannerHeartbeat() { stop(); }
+  void stop() {
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+
+ private:
+  std::shared_ptr<bus::LcmBus> bus_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+class LcmIntegration : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("graspflow_lcm_" + std::to_string(getpid()));
+    fs::create_directories(dir_);
+    // Its own port: tests that run at once stay apart.
+    url_ = "udpm://239.255.76.67:" + std::to_string(20000 + getpid() % 30000) + "?ttl=0";
+    key_path_ = (dir_ / "grasp.key").string();
+    std::ofstream(key_path_) << bus::CommandKey::generate_file_text();
+    std::string error;
+    key_ = bus::CommandKey::load(key_path_, error);
+    ASSERT_TRUE(key_) << error;
+    bus_ = bus::LcmBus::open(url_, error);
+    ASSERT_TRUE(bus_) << error << " (tools/lcm-loopback sets up multicast on lo)";
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::unique_ptr<Process> arm_driver(const std::vector<std::string>& extra = {}) {
+    std::vector<std::string> argv = {GRASPFLOW_ARM_DRIVER, "--lcm-url", url_, "--key-file", key_path_};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    return std::make_unique<Process>(argv, (dir_ / "arm.log").string());
+  }
+  std::unique_ptr<Process> gripper_driver() {
+    return std::make_unique<Process>(
+        std::vector<std::string>{GRASPFLOW_GRIPPER_DRIVER, "--lcm-url", url_, "--key-file", key_path_},
+        (dir_ / "gripper.log").string());
+  }
+  std::unique_ptr<Process> graspflow_run(const std::string& graph, const std::vector<std::string>& extra = {}) {
+    std::vector<std::string> argv = {GRASPFLOW_BIN, "run", graph, "--lcm-url", url_, "--quiet"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    return std::make_unique<Process>(argv, (dir_ / "run.log").string());
+  }
+  std::string write(const std::string& name, const std::string& text) {
+    const auto path = dir_ / name;
+    std::ofstream(path) << text;
+    return path.string();
+  }
+
+  graspflow_msgs::arm_command_t arm_move(int64_t seq, double x, double y, double z, double speed = 0.2) {
+    graspflow_msgs::arm_command_t c{};
+    c.header.utime = bus::now_utime();
+    c.header.sender = "test planner";
+    c.command_seq = seq;
+    c.action = "move";
+    c.phase = "approach";
+    c.position[0] = x;
+    c.position[1] = y;
+    c.position[2] = z;
+    c.max_speed = speed;
+    key_->sign(c);
+    return c;
+  }
+
+  fs::path dir_;
+  std::string url_, key_path_;
+  std::optional<bus::CommandKey> key_;
+  std::shared_ptr<bus::LcmBus> bus_;
+};
+
+const std::string kGraspGraph = std::string(GRASPFLOW_SOURCE_DIR) + "/graphs/towel_grasp.yaml";
+
+TEST_F(LcmIntegration, AGraspPlanBringsTheArmToItsGoalAndTheGripperClosed) {
+  Latest<graspflow_msgs::arm_status_t> arm(*bus_, "GRASPFLOW_ARM_STATUS");
+  Latest<graspflow_msgs::gripper_status_t> gripper(*bus_, "GRASPFLOW_GRIPPER_STATUS");
+  Latest<graspflow_msgs::grasp_plan_t> plans(*bus_, "GRASPFLOW_GRASP_PLAN");
+  Latest<graspflow_msgs::pipeline_stats_t> stats(*bus_, "GRASPFLOW_STATS");
+  Latest<graspflow_msgs::corners2d_t> corners(*bus_, "GRASPFLOW_CORNERS2D");
+  auto arm_proc = arm_driver();
+  auto gripper_proc = gripper_driver();
+  ASSERT_TRUE(eventually([&] { return arm.count() > 0 && gripper.count() > 0; }, 10s)) << "the drivers are silent";
+
+  auto run = graspflow_run(kGraspGraph, {"--set", "act.key_file=" + key_path_});
+  const int status = run->wait(280s);
+  ASSERT_EQ(status, 0) << run->log_text();
+  ASSERT_TRUE(eventually([&] { return stats.last() && stats.last()->completed == 16; }, 5s));
+
+  // The arm ends where act.grasp's lift step sends it: 15 cm above a feasible grasp of a plan.
+  ASSERT_TRUE(eventually([&] { return arm.last()->last_phase == "lift" && arm.last()->at_goal; }, 5s));
+  const auto a = *arm.last();
+  EXPECT_EQ(a.state, "at_goal");
+  bool above_a_grasp = false;
+  for (const auto& plan : plans.all())
+    for (const auto& c : plan.candidates)
+      if (c.feasible && std::abs(a.position[0] - c.base_position[0]) < 1e-3 &&
+          std::abs(a.position[1] - c.base_position[1]) < 1e-3 &&
+          std::abs(a.position[2] - (c.base_position[2] + 0.15)) < 1e-3)
+        above_a_grasp = true;
+  EXPECT_TRUE(above_a_grasp) << "arm at " << a.position[0] << ", " << a.position[1] << ", " << a.position[2];
+  EXPECT_EQ(a.accepted, 3) << "approach, grasp, lift";
+  EXPECT_EQ(a.rejected, 0);
+  const auto g = *gripper.last();
+  EXPECT_EQ(g.state, "closed");
+  EXPECT_TRUE(g.holding);
+  EXPECT_GT(g.force_n, 0);
+  EXPECT_GE(corners.count(), 10u) << "every frame with corners is published";
+  EXPECT_EQ(stats.last()->num_stages, 13);
+
+  arm_proc->signal(SIGINT);
+  gripper_proc->signal(SIGINT);
+  EXPECT_EQ(arm_proc->wait(5s), 0) << "a clean exit on SIGINT";
+  EXPECT_EQ(gripper_proc->wait(5s), 0);
+  EXPECT_NE(arm_proc->log_text().find("stopped; 3 commands accepted, 0 rejected"), std::string::npos)
+      << arm_proc->log_text();
+}
+
+TEST_F(LcmIntegration, ForgedReplayedStaleOutOfWorkspaceAndNaNCommandsAreRejectedAndCounted) {
+  Latest<graspflow_msgs::arm_status_t> arm(*bus_, "GRASPFLOW_ARM_STATUS");
+  Latest<graspflow_msgs::rejection_t> rejections(*bus_, "GRASPFLOW_ARM_REJECTED");
+  Latest<graspflow_msgs::rejection_t> gripper_rejections(*bus_, "GRASPFLOW_GRIPPER_REJECTED");
+  auto arm_proc = arm_driver();
+  auto gripper_proc = gripper_driver();
+  PlannerHeartbeat heartbeat(bus_);
+  ASSERT_TRUE(eventually([&] { return arm.last() && arm.last()->planner_alive; }, 10s));
+
+  const auto good = arm_move(100, 0.4, 0.0, 1.0);
+  bus_->publish("GRASPFLOW_ARM_COMMAND", good);
+  ASSERT_TRUE(eventually([&] { return arm.last()->last_command_seq == 100; }, 3s)) << "a good command is taken";
+
+  auto forged = arm_move(101, 0.4, 0.1, 1.0);
+  bus::CommandKey(std::vector<uint8_t>(32, 1)).sign(forged);
+  auto unsigned_cmd = arm_move(102, 0.4, 0.1, 1.0);
+  std::fill(std::begin(unsigned_cmd.hmac), std::end(unsigned_cmd.hmac), 0);
+  auto stale = arm_move(103, 0.4, 0.1, 1.0);
+  stale.header.utime -= 3'000'000;
+  key_->sign(stale);
+  const auto outside = arm_move(104, 2.5, 0.0, 1.0);
+  const auto nan = arm_move(105, std::nan(""), 0.0, 1.0);
+  const auto too_fast = arm_move(106, 0.4, 0.0, 1.0, 5.0);
+  for (const auto& c : {forged, unsigned_cmd, good /* replayed */, stale, outside, nan, too_fast}) {
+    bus_->publish("GRASPFLOW_ARM_COMMAND", c);
+    std::this_thread::sleep_for(20ms);
+  }
+  graspflow_msgs::gripper_command_t squeeze{};
+  squeeze.header.utime = bus::now_utime();
+  squeeze.header.sender = "test planner";
+  squeeze.command_seq = 1;
+  squeeze.action = "close";
+  squeeze.force_n = 400;
+  squeeze.speed = 0.05;
+  key_->sign(squeeze);
+  bus_->publish("GRASPFLOW_GRIPPER_COMMAND", squeeze);
+
+  ASSERT_TRUE(eventually([&] { return rejections.count() == 7 && gripper_rejections.count() == 1; }, 5s))
+      << rejections.count() << " arm rejections";
+  std::vector<std::string> reasons;
+  for (const auto& r : rejections.all()) reasons.push_back(r.reason + " " + std::to_string(r.command_seq));
+  EXPECT_EQ(reasons, (std::vector<std::string>{"forged 101", "unsigned 102", "replayed 100", "stale 103",
+                                               "workspace 104", "not_finite 105", "speed 106"}));
+  EXPECT_EQ(gripper_rejections.last()->reason, "force");
+  ASSERT_TRUE(eventually([&] { return arm.last()->rejected == 7; }, 3s));
+  EXPECT_EQ(arm.last()->accepted, 1);
+  EXPECT_EQ(arm.last()->last_command_seq, 100) << "no rejected command reached the arm";
+  ASSERT_TRUE(eventually([&] { return arm.last()->at_goal; }, 5s));
+  EXPECT_NEAR(arm.last()->position[0], 0.4, 1e-6);
+  EXPECT_NEAR(arm.last()->position[1], 0.0, 1e-6);
+}
+
+TEST_F(LcmIntegration, LosingThePlannersHeartbeatHoldsTheArm) {
+  Latest<graspflow_msgs::arm_status_t> arm(*bus_, "GRASPFLOW_ARM_STATUS");
+  Latest<graspflow_msgs::rejection_t> rejections(*bus_, "GRASPFLOW_ARM_REJECTED");
+  auto arm_proc = arm_driver({"--planner-timeout-s", "0.3"});
+  auto heartbeat = std::make_unique<PlannerHeartbeat>(bus_);
+  ASSERT_TRUE(eventually([&] { return arm.last() && arm.last()->planner_alive; }, 10s));
+  bus_->publish("GRASPFLOW_ARM_COMMAND", arm_move(1, 0.9, 0.5, 1.5, 0.05));  // ~0.8 m at 5 cm/s
+  ASSERT_TRUE(eventually([&] { return arm.last()->state == "moving"; }, 3s));
+  std::this_thread::sleep_for(300ms);
+  heartbeat.reset();
+  ASSERT_TRUE(eventually([&] { return arm.last()->state == "holding"; }, 3s)) << arm.last()->state;
+  ASSERT_TRUE(eventually([&] { return arm.last()->speed == 0; }, 2s));
+  const auto held = *arm.last();
+  std::this_thread::sleep_for(300ms);
+  const auto later = *arm.last();
+  EXPECT_FALSE(later.planner_alive);
+  EXPECT_FALSE(later.at_goal);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(later.position[i], held.position[i]) << "the arm stays still";
+  EXPECT_LT(later.position[0], 0.85) << "it stopped short of its goal";
+
+  bus_->publish("GRASPFLOW_ARM_COMMAND", arm_move(2, 0.4, 0.0, 1.0));
+  ASSERT_TRUE(eventually([&] { return rejections.count() == 1; }, 3s));
+  EXPECT_EQ(rejections.last()->reason, "planner_lost") << "no motion without a planner";
+}
+
+TEST_F(LcmIntegration, AnArmDriverKilledAndRestartedMidRunResumes) {
+  Latest<graspflow_msgs::arm_status_t> arm(*bus_, "GRASPFLOW_ARM_STATUS");
+  Latest<graspflow_msgs::gripper_status_t> gripper(*bus_, "GRASPFLOW_GRIPPER_STATUS");
+  auto arm_proc = arm_driver();
+  auto gripper_proc = gripper_driver();
+  ASSERT_TRUE(eventually([&] { return arm.count() > 0 && gripper.count() > 0; }, 10s));
+  auto run = graspflow_run(kGraspGraph, {"--set", "act.key_file=" + key_path_, "--set", "act.resend_s=0.5"});
+  // As soon as the arm has taken the approach and is moving: kill it, and start a fresh one.
+  ASSERT_TRUE(eventually([&] { return arm.last()->state == "moving"; }, 240s)) << run->log_text();
+  arm_proc->signal(SIGKILL);
+  EXPECT_EQ(arm_proc->wait(5s), 128 + SIGKILL);
+  const size_t before = arm.count();
+  std::this_thread::sleep_for(500ms);
+  EXPECT_EQ(arm.count(), before) << "no arm status while the driver is down";
+  arm_proc->start();
+  ASSERT_EQ(run->wait(240s), 0) << run->log_text();
+  ASSERT_TRUE(eventually([&] { return arm.last()->last_phase == "lift" && arm.last()->at_goal; }, 5s));
+  EXPECT_TRUE(gripper.last()->holding);
+  EXPECT_EQ(arm.last()->accepted, 3) << "the fresh driver took the approach again, then grasp and lift";
+}
+
+TEST_F(LcmIntegration, TheJavaTypesDecodeAMessageTheCppSidePublished) {
+  Process java({"java", "-cp", std::string(GRASPFLOW_MSGS_JAR) + ":" + GRASPFLOW_LCM_JAVA_JAR + ":" + GRASPFLOW_JAVA_TEST_DIR,
+                "DecodeCheck", url_, "TEST_PLAN"},
+               (dir_ / "java.log").string());
+  graspflow_msgs::grasp_plan_t plan;
+  plan.header.seq = 42;
+  plan.header.utime = bus::now_utime();
+  plan.header.sender = "graspflow/test/publish";
+  plan.candidates.resize(2);
+  plan.num_candidates = 2;
+  plan.candidates[0].base_position[0] = 0.375;
+  plan.candidates[0].rejected_because = "table: too low";
+  plan.candidates[1].feasible = true;
+  int status = -1;
+  for (int i = 0; i < 600 && status < 0; ++i) {  // until Java has started and heard one
+    bus_->publish("TEST_PLAN", plan);
+    status = java.wait(50ms);
+  }
+  ASSERT_EQ(status, 0) << java.log_text();
+  EXPECT_NE(java.log_text().find("seq=42 sender=graspflow/test/publish candidates=2 base_x=0.375 feasible=true "
+                                 "rejected=table: too low"),
+            std::string::npos)
+      << java.log_text();
+}
+
+TEST_F(LcmIntegration, ReplayingARecordedLogReproducesTheSameDetections) {
+  // A small simulated run that publishes its left images and its corners, recorded by lcm-logger.
+  const auto chain = [](const std::string& image) {
+    return R"(
+  segment: { type: segment.chroma_key, in: { image: )" + image + R"( } }
+  flow:
+    type: flow.dis
+    in: { image: { from: )" + image + R"(, window: 2 }, foreground: { from: segment.foreground, window: 2 } }
+  border:  { type: border.score, in: { foreground: segment.foreground, flow: flow.flow } }
+  corners: { type: corners.ransac, in: { border: border.border, image: )" + image + R"( } }
+)";
+  };
+  const std::string record = write("record.yaml", R"(
+graph: record
+stages:
+  capture: { type: capture.synthetic_towel, params: { views: 8, width: 544, height: 408, noise: 0, rate: 2 } }
+)" + chain("capture.left") + R"(
+  images:  { type: publish.lcm, in: { in: capture.left }, params: { channel: REC_LEFT, encoding: png } }
+  found:   { type: publish.lcm, in: { in: corners.corners }, params: { channel: REC_CORNERS } }
+)");
+  const std::string log_path = (dir_ / "run.lcmlog").string();
+  // Images of a few hundred kB arrive in bursts of UDP fragments: give the logger a large buffer.
+  Process logger({"lcm-logger", "--lcm-url=" + url_ + "&recv_buf_size=4194304", "-c", "REC_.*", "-f", log_path},
+                 (dir_ / "logger.log").string());
+  std::this_thread::sleep_for(500ms);  // the logger subscribes
+  auto run = graspflow_run(record);
+  ASSERT_EQ(run->wait(240s), 0) << run->log_text();
+  std::this_thread::sleep_for(500ms);
+  logger.signal(SIGINT);
+  ASSERT_EQ(logger.wait(5s), 0) << logger.log_text();
+
+  std::vector<graspflow_msgs::corners2d_t> recorded;
+  int images = 0;
+  std::string image_seqs;
+  {
+    lcm::LogFile log(log_path, "r");
+    ASSERT_TRUE(log.good());
+    while (const lcm::LogEvent* ev = log.readNextEvent()) {
+      if (ev->channel == "REC_LEFT") {
+        ++images;
+        graspflow_msgs::image_t m;
+        if (m.decode(ev->data, 0, ev->datalen) >= 0) image_seqs += " " + std::to_string(m.header.seq);
+      }
+      if (ev->channel != "REC_CORNERS") continue;
+      graspflow_msgs::corners2d_t m;
+      ASSERT_GE(m.decode(ev->data, 0, ev->datalen), 0);
+      recorded.push_back(m);
+    }
+  }
+  ASSERT_EQ(images, 8) << "every image is in the log; these are:" << image_seqs << "\n" << logger.log_text();
+  ASSERT_GE(recorded.size(), 3u) << "corners.ransac publishes only frames where it found corners";
+
+  Latest<graspflow_msgs::corners2d_t> replayed(*bus_, "REPLAY_CORNERS");
+  const std::string replay = write("replay.yaml", R"(
+graph: replay
+stages:
+  capture: { type: capture.lcm, params: { log: ")" + log_path + R"(", channel: REC_LEFT } }
+)" + chain("capture.image") + R"(
+  found:   { type: publish.lcm, in: { in: corners.corners }, params: { channel: REPLAY_CORNERS } }
+)");
+  auto second = graspflow_run(replay);
+  ASSERT_EQ(second->wait(240s), 0) << second->log_text();
+  ASSERT_TRUE(eventually([&] { return replayed.count() == recorded.size(); }, 5s)) << replayed.count();
+  const auto again = replayed.all();
+  for (size_t i = 0; i < recorded.size(); ++i) {
+    ASSERT_EQ(again[i].header.seq, recorded[i].header.seq) << "the same frames have corners";
+    ASSERT_EQ(again[i].corners.size(), recorded[i].corners.size()) << "frame " << recorded[i].header.seq;
+    for (size_t k = 0; k < again[i].corners.size(); ++k) {
+      EXPECT_EQ(again[i].corners[k].tip[0], recorded[i].corners[k].tip[0]) << "frame " << i;
+      EXPECT_EQ(again[i].corners[k].tip[1], recorded[i].corners[k].tip[1]) << "frame " << i;
+      EXPECT_EQ(again[i].corners[k].ray_a[0], recorded[i].corners[k].ray_a[0]) << "frame " << i;
+      EXPECT_EQ(again[i].corners[k].inliers, recorded[i].corners[k].inliers) << "frame " << i;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace graspflow
