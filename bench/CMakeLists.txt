@@ -7,3 +7,11 @@ target_link_libraries(engine_bench PRIVATE graspflow_stages graspflow_engine TBB
 add_executable(towel_bench towel_bench.cc)
 target_link_libraries(towel_bench PRIVATE graspflow_stages graspflow_engine)
 target_compile_definitions(towel_bench PRIVATE GRASPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(lcm_bench lcm_bench.cc)
+target_link_libraries(lcm_bench PRIVATE graspflow_stages graspflow_bus graspflow_engine)
+target_include_directories(lcm_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(lcm_bench PRIVATE GRASPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  GRASPFLOW_ARM_DRIVER="$<TARGET_FILE:graspflow-arm-driver>"
+  GRASPFLOW_GRIPPER_DRIVER="$<TARGET_FILE:graspflow-gripper-driver>")
+add_dependencies(lcm_bench graspflow-arm-driver graspflow-gripper-driver)

@@ -175,6 +175,18 @@ class LcmIntegration : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
+  /// What the drivers wrote, for a failure's message.
+  std::string driver_logs() const {
+    std::string out;
+    for (const char* name : {"arm.log", "gripper.log"}) {
+      std::ifstream in(dir_ / name);
+      std::stringstream s;
+      s << in.rdbuf();
+      out += std::string("--- ") + name + ":\n" + s.str();
+    }
+    return out;
+  }
+
   std::unique_ptr<Process> arm_driver(const std::vector<std::string>& extra = {}) {
     std::vector<std::string> argv = {GRASPFLOW_ARM_DRIVER, "--lcm-url", url_, "--key-file", key_path_};
     argv.insert(argv.end(), extra.begin(), extra.end());
@@ -227,7 +239,8 @@ TEST_F(LcmIntegration, AGraspPlanBringsTheArmToItsGoalAndTheGripperClosed) {
   Latest<graspflow_msgs::corners2d_t> corners(*bus_, "GRASPFLOW_CORNERS2D");
   auto arm_proc = arm_driver();
   auto gripper_proc = gripper_driver();
-  ASSERT_TRUE(eventually([&] { return arm.count() > 0 && gripper.count() > 0; }, 10s)) << "the drivers are silent";
+  ASSERT_TRUE(eventually([&] { return arm.count() > 0 && gripper.count() > 0; }, 10s))
+      << "the drivers are silent\n" << driver_logs();
 
   auto run = graspflow_run(kGraspGraph, {"--set", "act.key_file=" + key_path_});
   const int status = run->wait(280s);
@@ -270,7 +283,7 @@ TEST_F(LcmIntegration, ForgedReplayedStaleOutOfWorkspaceAndNaNCommandsAreRejecte
   auto arm_proc = arm_driver();
   auto gripper_proc = gripper_driver();
   PlannerHeartbeat heartbeat(bus_);
-  ASSERT_TRUE(eventually([&] { return arm.last() && arm.last()->planner_alive; }, 10s));
+  ASSERT_TRUE(eventually([&] { return arm.last() && arm.last()->planner_alive; }, 10s)) << driver_logs();
 
   const auto good = arm_move(100, 0.4, 0.0, 1.0);
   bus_->publish("GRASPFLOW_ARM_COMMAND", good);
@@ -320,7 +333,7 @@ TEST_F(LcmIntegration, LosingThePlannersHeartbeatHoldsTheArm) {
   Latest<graspflow_msgs::rejection_t> rejections(*bus_, "GRASPFLOW_ARM_REJECTED");
   auto arm_proc = arm_driver({"--planner-timeout-s", "0.3"});
   auto heartbeat = std::make_unique<PlannerHeartbeat>(bus_);
-  ASSERT_TRUE(eventually([&] { return arm.last() && arm.last()->planner_alive; }, 10s));
+  ASSERT_TRUE(eventually([&] { return arm.last() && arm.last()->planner_alive; }, 10s)) << driver_logs();
   bus_->publish("GRASPFLOW_ARM_COMMAND", arm_move(1, 0.9, 0.5, 1.5, 0.05));  // ~0.8 m at 5 cm/s
   ASSERT_TRUE(eventually([&] { return arm.last()->state == "moving"; }, 3s));
   std::this_thread::sleep_for(300ms);
@@ -345,7 +358,7 @@ TEST_F(LcmIntegration, AnArmDriverKilledAndRestartedMidRunResumes) {
   Latest<graspflow_msgs::gripper_status_t> gripper(*bus_, "GRASPFLOW_GRIPPER_STATUS");
   auto arm_proc = arm_driver();
   auto gripper_proc = gripper_driver();
-  ASSERT_TRUE(eventually([&] { return arm.count() > 0 && gripper.count() > 0; }, 10s));
+  ASSERT_TRUE(eventually([&] { return arm.count() > 0 && gripper.count() > 0; }, 10s)) << driver_logs();
   auto run = graspflow_run(kGraspGraph, {"--set", "act.key_file=" + key_path_, "--set", "act.resend_s=0.5"});
   // As soon as the arm has taken the approach and is moving: kill it, and start a fresh one.
   ASSERT_TRUE(eventually([&] { return arm.last()->state == "moving"; }, 240s)) << run->log_text();
