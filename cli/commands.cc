@@ -91,9 +91,10 @@ std::string ms(double v) {
 
 void print_summary(const RunStats& s) {
   const auto j = s.to_json();
-  std::printf("graph %s: %llu frames completed in %.2f s (%.1f frames/s); depth %d, %d workers, %s\n",
+  std::printf("graph %s: %llu frames completed in %.2f s (%.1f frames/s), after %.2f s opening the stages; "
+              "depth %d, %d workers, %s\n",
               s.graph.c_str(), static_cast<unsigned long long>(s.frames_completed), s.wall_seconds,
-              j["frames_per_second"].get<double>(), s.depth, s.workers, s.mode.c_str());
+              j["frames_per_second"].get<double>(), s.open_seconds, s.depth, s.workers, s.mode.c_str());
   std::printf("  frames: admitted %llu, completed %llu, dropped %llu, failed %llu; in flight at most %llu\n",
               static_cast<unsigned long long>(s.frames_admitted), static_cast<unsigned long long>(s.frames_completed),
               static_cast<unsigned long long>(s.frames_dropped()), static_cast<unsigned long long>(s.frames_failed),

@@ -62,6 +62,7 @@ nlohmann::json RunStats::to_json() const {
   j["depth"] = depth;
   j["workers"] = workers;
   j["mode"] = mode;
+  j["open_seconds"] = open_seconds;
   j["wall_seconds"] = wall_seconds;
   j["frames_admitted"] = frames_admitted;
   j["frames_completed"] = frames_completed;

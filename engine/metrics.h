@@ -62,7 +62,8 @@ struct RunStats {
   int depth = 0;
   int workers = 0;
   std::string mode;
-  double wall_seconds = 0;
+  double open_seconds = 0;  ///< opening the stages (a simulated scene is made there), before the source
+  double wall_seconds = 0;  ///< from the source's start to the last frame retired
   bool cpu_time_measured = false;  ///< StageStats::cpu_ns is filled in (RunOptions::cpu_time)
 
   uint64_t frames_admitted = 0;   ///< handed to the engine by the source

@@ -122,8 +122,8 @@ RunStats Scheduler::snapshot(uint64_t* in_flight) const {
   RunStats s = stats_;
   if (s.edges.empty())  // still running: the edges' figures are moved in at the end
     for (const auto& q : queues_) s.edges.push_back(q.stats);
-  if (started_ != Clock::time_point{} && s.wall_seconds == 0)
-    s.wall_seconds = std::chrono::duration<double>(Clock::now() - started_).count();
+  if (source_started_ != Clock::time_point{} && s.wall_seconds == 0)
+    s.wall_seconds = std::chrono::duration<double>(Clock::now() - source_started_).count();
   if (in_flight) *in_flight = alive_.size();
   return s;
 }
@@ -161,6 +161,11 @@ RunResult Scheduler::run() {
   if (options_.trace) trace_ = std::make_unique<TraceRecorder>(started_);
 
   Status opened = open_stages();
+  {
+    std::lock_guard lock(mutex_);
+    source_started_ = Clock::now();
+    stats_.open_seconds = std::chrono::duration<double>(source_started_ - started_).count();
+  }
   if (!opened.is_ok()) {
     close_stages();
     result.status = opened;
@@ -182,7 +187,7 @@ RunResult Scheduler::run() {
   Status closed = close_stages();
   std::lock_guard lock(mutex_);
   assert(alive_.empty() && ready_.empty());
-  stats_.wall_seconds = std::chrono::duration<double>(finished - started_).count();
+  stats_.wall_seconds = std::chrono::duration<double>(finished - source_started_).count();
   for (size_t e = 0; e < queues_.size(); ++e) stats_.edges.push_back(queues_[e].stats);
   result.stats = stats_;
   result.trace = std::move(trace_);

@@ -186,7 +186,8 @@ class Scheduler {
   std::string first_error_;
   RunStats stats_;
   std::unique_ptr<TraceRecorder> trace_;
-  Clock::time_point started_{};
+  Clock::time_point started_{};         // run() began: the stages open
+  Clock::time_point source_started_{};  // every stage is open: the source starts
 };
 
 }  // namespace graspflow

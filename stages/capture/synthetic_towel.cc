@@ -1,5 +1,9 @@
 #include "stages/capture/synthetic_towel.h"
 
+#include <map>
+#include <memory>
+#include <mutex>
+
 #include "engine/registry.h"
 #include "sim/catalogue.h"
 #include "stages/opencv_threads.h"
@@ -120,6 +124,37 @@ TowelTruth truth_of(const sim::View& view) {
   return truth;
 }
 
+namespace {
+
+/// The simulated sequences of this process, by every parameter that shapes them: a benchmark
+/// or a test that runs the same graph again renders the same poses without simulating the
+/// cloth again (the simulation is deterministic, so this changes no pixel). A few at most.
+std::shared_ptr<const std::vector<sim::Pose>> simulated_poses(const Params& p, sim::Scene& scene) {
+  static std::mutex mutex;
+  static std::map<std::string, std::shared_ptr<const std::vector<sim::Pose>>> cache;
+  std::string key;
+  for (const auto& [name, value] : p.values())
+    if (name != "rate") key += name + "=" + format_param(value) + ";";
+  {
+    std::lock_guard lock(mutex);
+    if (auto it = cache.find(key); it != cache.end()) return it->second;
+  }
+  const int views = static_cast<int>(p.get_int("views"));
+  const double step = p.get_double("step_deg");
+  auto poses = std::make_shared<std::vector<sim::Pose>>();
+  scene.settle();
+  for (int k = 0; k < views; ++k) {
+    if (k > 0) scene.turn(step);
+    poses->push_back(scene.pose());
+  }
+  std::lock_guard lock(mutex);
+  if (cache.size() >= 4) cache.clear();
+  cache[key] = poses;
+  return poses;
+}
+
+}  // namespace
+
 Status SyntheticTowelSource::open(const Params& p) {
   use_engine_threads_only();
   sim::SceneSpec spec;
@@ -127,25 +162,18 @@ Status SyntheticTowelSource::open(const Params& p) {
   pacer_ = SourcePacer(p.get_double("rate"));
   scene_ = std::make_unique<sim::Scene>(spec);
   rig_ = rig_of(*scene_);
-  const int views = static_cast<int>(p.get_int("views"));
-  const double step = p.get_double("step_deg");
-  scene_->settle();
-  poses_.clear();
-  for (int k = 0; k < views; ++k) {
-    if (k > 0) scene_->turn(step);
-    poses_.push_back(scene_->pose());
-  }
+  poses_ = simulated_poses(p, *scene_);
   produced_ = 0;
   return Status::ok();
 }
 
 Status SyntheticTowelSource::process(FrameContext& frame) {
-  if (produced_ >= static_cast<int>(poses_.size()) || !pacer_.wait(frame)) {
+  if (produced_ >= static_cast<int>(poses_->size()) || !pacer_.wait(frame)) {
     frame.end_of_stream();
     return Status::ok();
   }
   const int k = produced_++;
-  sim::View view = scene_->render_view(poses_[static_cast<size_t>(k)], k);
+  sim::View view = scene_->render_view((*poses_)[static_cast<size_t>(k)], k);
   frame.out("left", Image{view.left, ""});
   frame.out("right", Image{view.right, ""});
   frame.out("rig", rig_);

@@ -35,7 +35,7 @@ class SyntheticTowelSource : public Stage {
 
  private:
   std::unique_ptr<sim::Scene> scene_;
-  std::vector<sim::Pose> poses_;
+  std::shared_ptr<const std::vector<sim::Pose>> poses_;  // shared with runs of the same scene
   StereoRig rig_;
   int produced_ = 0;
   SourcePacer pacer_;

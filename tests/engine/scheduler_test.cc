@@ -462,3 +462,19 @@ stages:
 
 }  // namespace
 }  // namespace graspflow::testing
+
+TEST(RunTiming, OpeningTheStagesIsTimedApartFromTheFrames) {
+  // A stage that takes 300 ms to open (a simulated scene is built there) must not count
+  // against the frames' throughput: 20 frames of 2 ms take about 40 ms.
+  auto r = graspflow::testing::run_text(R"(
+pipeline: { depth: 1, workers: 1 }
+stages:
+  source: { type: debug.counter, params: { frames: 20 } }
+  slow:   { type: test.slow_open, in: { in: source.out }, params: { ms: 300 } }
+  work:   { type: debug.busy, in: { in: slow.out }, params: { ms: 2 } }
+)");
+  ASSERT_TRUE(r.status.is_ok()) << r.status.message();
+  EXPECT_GE(r.stats.open_seconds, 0.3);
+  EXPECT_LT(r.stats.wall_seconds, r.stats.open_seconds) << "the 300 ms of open() are not in wall_seconds";
+  EXPECT_GE(r.stats.wall_seconds, 0.04);
+}

@@ -265,6 +265,26 @@ class Throw : public Stage {
   uint64_t every_ = 1;
 };
 
+/// test.slow_open: takes `ms` to open (as a simulated scene does), then passes ticks on.
+class SlowOpen : public Stage {
+ public:
+  static Contract contract() {
+    Contract c("test.slow_open", "Sleeps in open(), then passes its input on");
+    c.input<Tick>("in", "tick");
+    c.output<Tick>("out", "tick");
+    c.param_double("ms", 300, "ms", "how long open() takes").range(0, 60000);
+    return c;
+  }
+  Status open(const Params& p) override {
+    std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(p.get_double("ms")));
+    return Status::ok();
+  }
+  Status process(FrameContext& f) override {
+    f.out("out", f.in<Tick>("in"));
+    return Status::ok();
+  }
+};
+
 /// test.text_source and test.text_sink: a second payload type, for type-mismatch checks.
 class TextSource : public Stage {
  public:
@@ -340,3 +360,4 @@ GRASPFLOW_REGISTER_STAGE(graspflow::testing::TwoOutputs)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::TextSource)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::TextSink)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::InFlightProbe)
+GRASPFLOW_REGISTER_STAGE(graspflow::testing::SlowOpen)
