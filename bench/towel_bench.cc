@@ -81,15 +81,55 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "depth %d: %.2f frames/s, %.0f ms of stage work per frame\n", depth, f.median, work);
   }
   // --- Real time -----------------------------------------------------------------------------
-  md += "\n### Real time at depth 4: the source paced like a camera, 8 s per rate\n\n";
+  // --- Depth 1 with nothing made ahead ----------------------------------------------------
+  // With the default prefetch the source renders the next frames while the one admitted frame
+  // is processed, so depth 1 already uses more than one core. Without it, depth 1 is one frame
+  // at a time, source included: the plain sequential baseline.
+  {
+    Diagnostics d;
+    GraphFile f = read_graph_file(graph_path, d);
+    Overrides o;
+    o.depth = "1";
+    o.sets = {"capture.views=" + std::to_string(views)};
+    apply_overrides(f, o, d);
+    f.pipeline.prefetch = Written{"0", {"towel_bench", 0, 0}};
+    auto g = build_graph(f, StageRegistry::global(), d);
+    if (!g) {
+      std::fprintf(stderr, "%s", d.str().c_str());
+      return 1;
+    }
+    std::vector<double> fps;
+    for (int r = 0; r < repeats; ++r) {
+      Scheduler s(*g, {});
+      RunResult result = s.run();
+      if (!result.status.is_ok()) return 1;
+      fps.push_back(static_cast<double>(result.stats.frames_completed) / result.stats.wall_seconds);
+    }
+    const bench::Spread f1 = bench::spread(fps);
+    double depth4 = 0;
+    for (const auto& row : out["throughput"])
+      if (row["depth"] == 4) depth4 = row["fps_median"];
+    out["depth1_prefetch0"] = {{"fps_median", f1.median}, {"fps_min", f1.min}, {"fps_max", f1.max},
+                               {"depth4_speedup", depth4 / f1.median}};
+    std::snprintf(line, sizeof line,
+                  "\nDepth 1 with `prefetch: 0` (one frame at a time, the source's rendering included): %.2f "
+                  "frames/s (%.2f to %.2f); depth 4 is %.2fx that.\n",
+                  f1.median, f1.min, f1.max, depth4 / f1.median);
+    md += line;
+    std::fprintf(stderr, "depth 1, prefetch 0: %.2f frames/s\n", f1.median);
+  }
+  md += "\n### Real time at depth 4: the source paced like a camera, " + std::to_string(views) +
+        " views per rate\n\n";
   md += "| source rate (frames/s) | completed frames/s | dropped at admission | frame latency p50 (ms) | p99 (ms) |\n";
   md += "|---:|---:|---:|---:|---:|\n";
   double sustained = 0;
-  for (double rate : {2.0, 3.0, 4.0, 4.5, 5.0, 6.0, 8.0}) {
+  // The same views at every rate: the simulated sequence is made once (the capture stage keeps
+  // it), and rates above the offline throughput show the drops.
+  for (double rate : {3.0, 4.0, 6.0, 8.0, 10.0, 12.0, 16.0}) {
     Overrides o;
     o.depth = "4";
     o.mode = "realtime";
-    o.sets = {"capture.views=" + std::to_string(static_cast<int>(rate * 8)), "capture.rate=" + std::to_string(rate)};
+    o.sets = {"capture.views=" + std::to_string(views), "capture.rate=" + std::to_string(rate)};
     const Graph g = bench::load_or_exit(graph_path, o, false);
     Scheduler s(g, {});
     RunResult result = s.run();

@@ -33,10 +33,18 @@ namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
+/// This process's scratch folder, removed when the tests end.
+fs::path scratch() { return fs::temp_directory_path() / ("graspflow_bus_" + std::to_string(getpid())); }
+
+class ScratchFolder : public ::testing::Environment {
+ public:
+  void SetUp() override { fs::create_directories(scratch()); }
+  void TearDown() override { fs::remove_all(scratch()); }
+};
+const auto* const g_scratch = ::testing::AddGlobalTestEnvironment(new ScratchFolder);
+
 std::string temp_path(const std::string& name) {
-  return (fs::temp_directory_path() /
-          ("graspflow_bus_" + std::to_string(getpid()) + "_" +
-           ::testing::UnitTest::GetInstance()->current_test_info()->name() + "_" + name))
+  return (scratch() / (std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" + name))
       .string();
 }
 
