@@ -34,8 +34,8 @@ namespace {
 constexpr double kDownscale = 0.25;           // of the maps the Harris response is computed on
 constexpr double kMatchPx = 150;              // at 3312x4416 (section V): about 3 cm
 const double kHarrisK[] = {0.04, 0.1, 0.2};  // the grid searched, as in section V
-const double kHarrisB[] = {150, 250, 350};
-const double kHarrisR[] = {450, 600, 800};
+const double kHarrisB[] = {75, 150, 250};  // reaching below the paper's: the towels are smaller in the frame
+const double kHarrisR[] = {225, 450, 600};
 constexpr int kSettings = 3 * 3 * 3;
 
 eval::HarrisSetting setting(int i) { return {kHarrisK[i / 9], kHarrisB[(i / 3) % 3], kHarrisR[i % 3]}; }

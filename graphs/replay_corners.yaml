@@ -14,6 +14,13 @@ stages:
     in:
       image: { from: capture.image, window: 2 }
       foreground: { from: segment.foreground, window: 2 }
-  border:   { type: border.score, in: { foreground: segment.foreground, flow: flow.flow } }
-  corners:  { type: corners.ransac, in: { border: border.border, image: capture.image } }
+  # As graphs/towel_corners.yaml (tuned for the simulated rig; docs/evaluation.md).
+  border:
+    type: border.score
+    in: { foreground: segment.foreground, flow: flow.flow }
+    params: { threshold: 2.1, steep_deg: 50 }
+  corners:
+    type: corners.ransac
+    in: { border: border.border, image: capture.image }
+    params: { l_min_px: 250, angle_max_deg: 100 }
   publish:  { type: publish.lcm, in: { in: corners.corners }, params: { channel: GRASPFLOW_CORNERS2D_REPLAY } }

@@ -265,8 +265,12 @@ TEST_F(LcmIntegration, AGraspPlanBringsTheArmToItsGoalAndTheGripperClosed) {
   EXPECT_EQ(g.state, "closed");
   EXPECT_TRUE(g.holding);
   EXPECT_GT(g.force_n, 0);
-  EXPECT_GE(corners.count(), 10u) << "every frame with corners is published";
   EXPECT_EQ(stats.last()->num_stages, 13);
+  int64_t published = -1;
+  for (const auto& st : stats.last()->stages)
+    if (st.name == "publish_corners") published = st.frames;
+  EXPECT_GT(published, 0);
+  EXPECT_EQ(static_cast<int64_t>(corners.count()), published) << "every frame with corners arrives, once";
 
   arm_proc->signal(SIGINT);
   gripper_proc->signal(SIGINT);
