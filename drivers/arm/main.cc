@@ -145,15 +145,7 @@ int main(int argc, char** argv) {
 
   auto sub = lcm->subscribe<graspflow_msgs::arm_command_t>(
       command_channel, [&](const graspflow_msgs::arm_command_t& c, const bus::LcmBus::Received&) {
-        std::string reason = guard.screen(c, planner.alive()), why;
-        if (reason.empty()) std::tie(reason, why) = check_numbers(c);
-        if (!reason.empty()) {
-          const int64_t n = guard.reject(c.header, c.command_seq, command_channel, reason, why);
-          std::fprintf(stderr, "graspflow-arm-driver: rejected command %lld from '%s': %s%s%s (%lld so far)\n",
-                       static_cast<long long>(c.command_seq), c.header.sender.c_str(), reason.c_str(),
-                       why.empty() ? "" : ": ", why.c_str(), static_cast<long long>(n));
-          return;
-        }
+        if (!guard.admit(c, planner.alive(), command_channel, check_numbers)) return;
         std::lock_guard lock(mutex);
         guard.accept(c.header, c.command_seq);
         last_seq = c.command_seq;
@@ -171,8 +163,7 @@ int main(int argc, char** argv) {
 
   std::fprintf(stderr, "graspflow-arm-driver: listening on %s (%s), status at %.0f Hz\n", command_channel.c_str(),
                lcm->url().c_str(), o.status_hz);
-  const auto status_period = std::chrono::duration<double>(1.0 / o.status_hz);
-  auto next_status = std::chrono::steady_clock::now();
+  Every status_due(o.status_hz);
   run_loop(
       lcm, sender, o.prefix + "_HEARTBEAT",
       std::chrono::microseconds(static_cast<int64_t>(1e6 / o.heartbeat_hz)), std::chrono::microseconds(2000),
@@ -184,12 +175,7 @@ int main(int argc, char** argv) {
           std::fprintf(stderr, "graspflow-arm-driver: the planner's heartbeat is gone: holding the arm\n");
         }
         arm.step(dt);
-        const auto now = std::chrono::steady_clock::now();
-        if (now >= next_status) {
-          publish_status();
-          next_status += std::chrono::duration_cast<std::chrono::steady_clock::duration>(status_period);
-          if (next_status < now) next_status = now;
-        }
+        if (status_due.due()) publish_status();
       },
       [&] {
         std::lock_guard lock(mutex);

@@ -13,11 +13,13 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
+#include <tuple>
 
 #include "bus/bus.h"
 #include "bus/signing.h"
@@ -43,6 +45,21 @@ class CommandGuard {
     if (bus::unsigned_command(cmd)) return "unsigned";
     if (!key_.verify(cmd)) return "forged";
     return screen_envelope(cmd.header, cmd.command_seq, planner_alive);
+  }
+
+  /// screen(), then the driver's `check_numbers(cmd)` (a {reason, detail} pair, empty when the
+  /// numbers are fine). A command that fails either is rejected: counted, published and written
+  /// to stderr; false is returned. True: the caller carries it out and calls accept().
+  template <class Msg, class Check>
+  bool admit(const Msg& cmd, bool planner_alive, const std::string& channel, Check check_numbers) {
+    std::string reason = screen(cmd, planner_alive), detail;
+    if (reason.empty()) std::tie(reason, detail) = check_numbers(cmd);
+    if (reason.empty()) return true;
+    const int64_t n = reject(cmd.header, cmd.command_seq, channel, reason, detail);
+    std::fprintf(stderr, "%s: rejected command %lld from '%s': %s%s%s (%lld so far)\n", driver_.c_str(),
+                 static_cast<long long>(cmd.command_seq), cmd.header.sender.c_str(), reason.c_str(),
+                 detail.empty() ? "" : ": ", detail.c_str(), static_cast<long long>(n));
+    return false;
   }
 
   /// Counts and publishes a rejection; returns the count for that reason.

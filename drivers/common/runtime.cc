@@ -40,14 +40,14 @@ void run_loop(const std::shared_ptr<bus::LcmBus>& bus, const std::string& sender
               const std::function<void(double dt)>& tick, const std::function<std::string()>& state) {
   using clock = std::chrono::steady_clock;
   auto next = clock::now();
-  auto next_heartbeat = next;
   auto last = next;
+  Every heartbeat_due(1e6 / static_cast<double>(heartbeat_period.count()));
   int64_t beats = 0;
   while (!stop_requested()) {
     const auto now = clock::now();
     tick(std::chrono::duration<double>(now - last).count());
     last = now;
-    if (now >= next_heartbeat) {
+    if (heartbeat_due.due()) {
       graspflow_msgs::heartbeat_t hb;
       hb.header.seq = ++beats;
       hb.header.utime = bus::now_utime();
@@ -55,7 +55,6 @@ void run_loop(const std::shared_ptr<bus::LcmBus>& bus, const std::string& sender
       hb.period_us = heartbeat_period.count();
       hb.state = state();
       bus->publish(heartbeat_channel, hb);
-      next_heartbeat += heartbeat_period;
     }
     next += period;
     std::this_thread::sleep_until(next);

@@ -107,15 +107,7 @@ int main(int argc, char** argv) {
 
   auto sub = lcm->subscribe<graspflow_msgs::gripper_command_t>(
       command_channel, [&](const graspflow_msgs::gripper_command_t& c, const bus::LcmBus::Received&) {
-        std::string reason = guard.screen(c, planner.alive()), why;
-        if (reason.empty()) std::tie(reason, why) = check_numbers(c);
-        if (!reason.empty()) {
-          const int64_t n = guard.reject(c.header, c.command_seq, command_channel, reason, why);
-          std::fprintf(stderr, "graspflow-gripper-driver: rejected command %lld from '%s': %s%s%s (%lld so far)\n",
-                       static_cast<long long>(c.command_seq), c.header.sender.c_str(), reason.c_str(),
-                       why.empty() ? "" : ": ", why.c_str(), static_cast<long long>(n));
-          return;
-        }
+        if (!guard.admit(c, planner.alive(), command_channel, check_numbers)) return;
         std::lock_guard lock(mutex);
         guard.accept(c.header, c.command_seq);
         last_seq = c.command_seq;
@@ -125,20 +117,14 @@ int main(int argc, char** argv) {
       });
 
   std::fprintf(stderr, "graspflow-gripper-driver: listening on %s (%s)\n", command_channel.c_str(), lcm->url().c_str());
-  const auto status_period = std::chrono::duration<double>(1.0 / status_hz);
-  auto next_status = std::chrono::steady_clock::now();
+  Every status_due(status_hz);
   run_loop(
       lcm, sender, prefix + "_HEARTBEAT", std::chrono::microseconds(static_cast<int64_t>(1e6 / heartbeat_hz)),
       std::chrono::microseconds(2000),
       [&](double dt) {
         std::lock_guard lock(mutex);
         gripper.step(dt);
-        const auto now = std::chrono::steady_clock::now();
-        if (now >= next_status) {
-          publish_status();
-          next_status += std::chrono::duration_cast<std::chrono::steady_clock::duration>(status_period);
-          if (next_status < now) next_status = now;
-        }
+        if (status_due.due()) publish_status();
       },
       [] { return std::string("ok"); });
 
