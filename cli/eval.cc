@@ -24,6 +24,7 @@
 #include "stages/payload/border.h"
 #include "stages/payload/corners.h"
 #include "stages/payload/foreground.h"
+#include "stages/payload/image.h"
 
 namespace graspflow::cli {
 
@@ -53,13 +54,14 @@ struct FrameResult {
 // border map and computes the baselines on them, in the engine's workers.
 class Collect : public Stage {
  public:
-  Collect(std::map<uint64_t, FrameResult>* out, std::mutex* mutex, vision::CornerSearch search)
-      : out_(out), mutex_(mutex), search_(search) {}
+  Collect(std::map<uint64_t, FrameResult>* out, std::mutex* mutex, vision::CornerSearch search, double grip_radius_px)
+      : out_(out), mutex_(mutex), search_(search), grip_radius_px_(grip_radius_px) {}
   static Contract contract() {
     Contract c("eval.collect", "graspflow eval's recorder (added by eval, not for graph files)");
     c.optional_input<vision::Corners2D>("corners", "the detector's corners");
     c.input<vision::Foreground>("foreground", "the foreground and its edge map");
     c.input<vision::BorderMap>("border", "the border points");
+    c.optional_input<vision::FrameInfo>("info", "where the gripper holds the cloth");
     return c;
   }
   Status process(FrameContext& frame) override {
@@ -81,6 +83,19 @@ class Collect : public Stage {
                              eval::point_map(border_points, r.size, kDownscale)};
     for (int m = 0; m < 2; ++m)
       for (int i = 0; i < kSettings; ++i) r.harris[m][i] = eval::harris_peaks(maps[m], r.size, kDownscale, setting(i));
+    // The detector drops corners where the gripper holds the cloth (grip_radius_px); the
+    // baselines get the same knowledge, so that only the method differs.
+    if (const auto* info = frame.in_optional<vision::FrameInfo>("info"); info && grip_radius_px_ > 0) {
+      const double radius = grip_radius_px_ * scale;
+      const auto at_grip = [&](const cv::Point2f& p) {
+        for (const auto& g : info->grips)
+          if (cv::norm(p - g) < radius) return true;
+        return false;
+      };
+      std::erase_if(r.ransac, at_grip);
+      for (auto& per_map : r.harris)
+        for (auto& peaks : per_map) std::erase_if(peaks, [&](const eval::Peak& p) { return at_grip(p.position); });
+    }
     std::lock_guard lock(*mutex_);
     (*out_)[frame.seq()] = std::move(r);
     return Status::ok();
@@ -90,6 +105,7 @@ class Collect : public Stage {
   std::map<uint64_t, FrameResult>* out_;
   std::mutex* mutex_;
   vision::CornerSearch search_;
+  double grip_radius_px_;
 };
 
 const StageSpec* find_stage(const GraphFile& g, const std::string& type_prefix) {
@@ -130,6 +146,7 @@ Status eval_graph(const GraphFile& original, const std::string& dir, GraphFile& 
   link("corners", corners, "corners");
   link("foreground", segment, "foreground");
   link("border", border, "border");
+  link("info", source, "info");  // capture.stereo_dir's: frames.yml's grips
   out.stages.push_back(collect);
   // Keep the collector's ancestors only.
   std::set<std::string> needed{"eval_collect"};
@@ -262,6 +279,7 @@ int evaluate(const EvalCommand& command) {
   }
   // The detector's own corner settings, for the RANSAC baseline on the raw edge map.
   vision::CornerSearch search;
+  double grip_radius_px = 0;
   {
     auto graph = build_graph(file, StageRegistry::global(), diags);
     if (!graph) {
@@ -277,6 +295,7 @@ int evaluate(const EvalCommand& command) {
         search.angle_max_deg = s.params.get_double("angle_max_deg");
         search.iterations = static_cast<int>(s.params.get_int("iterations"));
         search.max_corners = static_cast<int>(s.params.get_int("max_corners"));
+        grip_radius_px = s.params.get_double("grip_radius_px");
       }
   }
   std::vector<std::map<uint64_t, FrameResult>> results(sequences.size());
@@ -296,7 +315,9 @@ int evaluate(const EvalCommand& command) {
     }
     StageRegistry registry = StageRegistry::global();
     auto* sink = &results[i];
-    registry.add(Collect::contract(), [sink, &mutex, search] { return std::make_unique<Collect>(sink, &mutex, search); });
+    registry.add(Collect::contract(), [sink, &mutex, search, grip_radius_px] {
+      return std::make_unique<Collect>(sink, &mutex, search, grip_radius_px);
+    });
     auto graph = build_graph(g, registry, diags);
     if (!graph) {
       std::cerr << diags.str();

@@ -49,7 +49,9 @@ Status write_sequence(const fs::path& dir, const Job& job, const SynthCommand& c
     cv::Mat depth_mm;
     view.truth.depth.convertTo(depth_mm, CV_16U, 1000.0);
     cv::imwrite((dir / "depth" / (std::string(name) + ".png")).string(), depth_mm);
-    frames << "{" << "index" << k << "rotation_deg" << view.truth.rotation_deg << "}";
+    std::vector<float> grips;  // x, y of each held place in the left image: the robot's knowledge
+    for (const cv::Point2d& g : view.grips_left) grips.insert(grips.end(), {static_cast<float>(g.x), static_cast<float>(g.y)});
+    frames << "{" << "index" << k << "rotation_deg" << view.truth.rotation_deg << "grips" << grips << "}";
     eval::FrameTruth f;
     f.index = k;
     f.rotation_deg = view.truth.rotation_deg;

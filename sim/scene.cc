@@ -82,6 +82,17 @@ void Scene::turn(double degrees) { cloth_.turn(degrees); }
 
 Pose Scene::pose() const { return Pose{cloth_.mesh(), cloth_.rotation_deg()}; }
 
+std::vector<cv::Vec3d> Scene::grip_points(const Pose& pose) const {
+  std::vector<cv::Vec3d> grips;
+  if (spec_.grip.kind == GripKind::TwoCorners) {
+    for (int k : held_corners(spec_.grip))
+      grips.push_back(pose.mesh.positions[static_cast<size_t>(pose.mesh.corner_nodes[k])]);
+  } else {
+    grips.push_back(spec_.grip.position);
+  }
+  return grips;
+}
+
 std::vector<Surface> Scene::surfaces(const Pose& pose, std::vector<cv::Vec3d>& gripper_positions,
                                      std::vector<cv::Vec3i>& gripper_triangles) const {
   const ClothMesh& mesh = pose.mesh;
@@ -93,12 +104,7 @@ std::vector<Surface> Scene::surfaces(const Pose& pose, std::vector<cv::Vec3d>& g
   out[0].texels_per_m = texels_per_m_;
   if (!spec_.gripper) return out;
   // Fingers around each held place and a wrist rising out of the top of the image.
-  std::vector<cv::Vec3d> grips;
-  if (spec_.grip.kind == GripKind::TwoCorners) {
-    for (int k : held_corners(spec_.grip)) grips.push_back(mesh.positions[static_cast<size_t>(mesh.corner_nodes[k])]);
-  } else {
-    grips.push_back(spec_.grip.position);
-  }
+  const std::vector<cv::Vec3d> grips = grip_points(pose);
   const double yaw = pose.rotation_deg;
   for (const cv::Vec3d& g : grips) {
     append_box(g + cv::Vec3d(0, -0.015, 0), {0.02, 0.03, 0.012}, yaw, gripper_positions, gripper_triangles);
@@ -156,6 +162,7 @@ View Scene::render_view(const Pose& pose, int index) const {
     c.in_image = c.left.x >= 0 && c.left.y >= 0 && c.left.x < left_.size.width && c.left.y < left_.size.height;
     c.against_background = !c.held && against_background(left, left_, c.position);
   }
+  for (const cv::Vec3d& g : grip_points(pose)) view.grips_left.push_back(left_.project(g));
   return view;
 }
 

@@ -57,6 +57,9 @@ struct ViewTruth {
 struct View {
   cv::Mat left, right;  ///< CV_8UC3, rectified
   ViewTruth truth;
+  /// Where the gripper holds the cloth in the left image: not ground truth but what the robot
+  /// knows from its own kinematics, so a detector may use it.
+  std::vector<cv::Point2d> grips_left;
 };
 
 /// The labelling rule, on its own so it can be tested on hand-built scenes: whether `corner`
@@ -87,6 +90,8 @@ class Scene {
   Pose pose() const;
   /// Renders a pose; `index` picks the sensor noise, so each view has its own. Thread-safe.
   View render_view(const Pose& pose, int index) const;
+  /// The points the gripper holds, left camera frame: the grip, or the two held corners.
+  std::vector<cv::Vec3d> grip_points(const Pose& pose) const;
 
   const Camera& left_camera() const { return left_; }
   const Camera& right_camera() const { return right_; }

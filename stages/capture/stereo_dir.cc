@@ -173,6 +173,13 @@ Status StereoDirSource::open(const Params& params) {
         node["rotation_deg"] >> info_[index].rotation_deg;
         info_[index].has_rotation = true;
       }
+      if (!node["grips"].empty()) {
+        std::vector<float> xy;
+        node["grips"] >> xy;
+        if (xy.size() % 2 != 0)
+          return Status::error(meta + ": frame " + std::to_string(index) + ": grips must be x, y pairs");
+        for (size_t g = 0; g + 1 < xy.size(); g += 2) info_[index].grips.emplace_back(xy[g], xy[g + 1]);
+      }
     }
   }
   const auto limit = static_cast<size_t>(params.get_int("frames"));

@@ -6,7 +6,8 @@
 //   DIR/calibration.yml          OpenCV FileStorage: either K1 D1 K2 D2 R T (+ image_width,
 //                                image_height), rectified here once, or P1 P2 of images
 //                                that are rectified already
-//   DIR/frames.yml               optional: `frames: [{ index: 0, rotation_deg: 12 }, ...]`
+//   DIR/frames.yml               optional: `frames: [{ index: 0, rotation_deg: 12, grips: [x, y] }, ...]`
+//                                (grips: where the gripper holds the cloth in the left image, px)
 //
 // Every problem is reported with the file: at open, a missing folder or calibration, counts
 // or numbers that do not pair up, a bad calibration; per frame, an image that cannot be read,

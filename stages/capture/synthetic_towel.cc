@@ -18,7 +18,7 @@ Contract SyntheticTowelSource::contract() {
   c.output<Image>("left", "the left image, rectified");
   c.output<Image>("right", "the right image, rectified");
   c.output<StereoRig>("rig", "the rectified stereo geometry");
-  c.output<FrameInfo>("info", "the view's index and rotation");
+  c.output<FrameInfo>("info", "the view's index, rotation and where the gripper holds the towel");
   c.output<TowelTruth>("truth", "corners in 3-D and both images, held and visible labels, depth");
   c.param_int("views", 16, "frames", "views taken").range(1, 1000);
   c.param_double("step_deg", 12, "deg", "rotation of the grip between views").range(-90, 90);
@@ -181,6 +181,7 @@ Status SyntheticTowelSource::process(FrameContext& frame) {
   info.index = k;
   info.rotation_deg = view.truth.rotation_deg;
   info.has_rotation = true;
+  for (const cv::Point2d& g : view.grips_left) info.grips.emplace_back(g);
   frame.out("info", info);
   frame.out("truth", truth_of(view));
   return Status::ok();

@@ -148,6 +148,7 @@ Contract RansacCorners::contract() {
   c.implements("source 000, section III-C and footnote 7");
   c.input<BorderMap>("border", "the border points B_t with their directions");
   c.optional_input<Image>("image", "the image, only to draw the corners on for debug_dir");
+  c.optional_input<FrameInfo>("info", "where the gripper holds the cloth, for grip_radius_px");
   c.output<Corners2D>("corners", "the corners found, largest first; nothing when there is none");
   c.param_double("d_inlier_px", 25, "px at 3312x4416", "inlier distance from a ray").range(0.5, 1000);
   c.param_double("l_gap_px", 45, "px at 3312x4416", "summed gaps that end a side").range(1, 5000);
@@ -157,6 +158,8 @@ Contract RansacCorners::contract() {
   c.param_int("iterations", 2000, "", "RANSAC samples per corner").range(1, 1000000);
   c.param_int("max_corners", 4, "", "corners at most, with disjoint inliers").range(1, 64);
   c.param_int("seed", 1, "", "seed of the sampling; with the frame number, fixes every run").at_least(0);
+  c.param_double("grip_radius_px", 0, "px at 3312x4416", "drop corners whose tip is this close to where the "
+                 "gripper holds the cloth (the `info` input); 0: keep them").range(0, 20000);
   DebugImages::declare(c);
   return c;
 }
@@ -170,6 +173,7 @@ Status RansacCorners::open(const Params& p) {
   at_paper_size_.iterations = static_cast<int>(p.get_int("iterations"));
   at_paper_size_.max_corners = static_cast<int>(p.get_int("max_corners"));
   seed_ = static_cast<uint64_t>(p.get_int("seed"));
+  grip_radius_px_ = p.get_double("grip_radius_px");
   if (at_paper_size_.angle_min_deg >= at_paper_size_.angle_max_deg)
     return Status::error("angle_min_deg must be below angle_max_deg");
   return debug_.open(p);
@@ -185,6 +189,18 @@ Status RansacCorners::process(FrameContext& frame) {
   s.l_min_px *= scale;
   // The frame number joins the seed: parallel frames stay independent and every run repeats.
   Corners2D corners = fit_corners(border.points, s, seed_ * 0x9e3779b97f4a7c15ull + frame.seq());
+  // Where the gripper holds the cloth, the outline's kinks are the cloth draped over the fingers
+  // (or the fingers themselves), and a corner there could not be grasped anyway.
+  if (const FrameInfo* info = frame.in_optional<FrameInfo>("info"); info && grip_radius_px_ > 0) {
+    const double r = grip_radius_px_ * scale;
+    corners.erase(std::remove_if(corners.begin(), corners.end(),
+                                 [&](const Corner2D& c) {
+                                   for (const cv::Point2f& g : info->grips)
+                                     if (cv::norm(c.tip - g) < r) return true;
+                                   return false;
+                                 }),
+                  corners.end());
+  }
   if (debug_.enabled()) {
     const Image* image = frame.in_optional<Image>("image");
     cv::Mat picture = image ? image->bgr.clone() : DebugImages::heat_map(border.score, 8.0f);

@@ -47,6 +47,7 @@ class RansacCorners : public Stage {
 
  private:
   CornerSearch at_paper_size_;
+  double grip_radius_px_ = 0;
   uint64_t seed_ = 1;
   DebugImages debug_;
 };

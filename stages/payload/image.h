@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -34,6 +35,9 @@ struct FrameInfo {
   int index = 0;               ///< position in the sequence
   double rotation_deg = 0;     ///< the towel's rotation about the vertical axis, if recorded
   bool has_rotation = false;
+  /// Where the robot holds the cloth in the left image, from its kinematics (px); empty when
+  /// the source does not know.
+  std::vector<cv::Point2f> grips;
 };
 
 }  // namespace graspflow::vision

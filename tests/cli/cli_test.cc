@@ -383,6 +383,19 @@ TEST_F(CliTest, SynthWritesSequencesWhoseTruthAgreesWithTheirCalibration) {
         ++corners;
       }
     EXPECT_EQ(corners, 2 * 4) << "two views of four corners";
+    // Where the gripper holds the towel, as the robot knows it: for the corner-held trial, the
+    // held corner's own place in the image.
+    cv::FileStorage frames((dir / "frames.yml").string(), cv::FileStorage::READ);
+    std::vector<float> grips;
+    frames["frames"][1]["grips"] >> grips;
+    ASSERT_EQ(grips.size(), 2u) << seq;
+    if (std::string(seq) == "towel_000_trial_1")
+      for (const cv::FileNode& c : truth["frames"][1]["corners"])
+        if (static_cast<int>(c["held"]) == 1) {
+          cv::Vec2f left;
+          c["left"] >> left;
+          EXPECT_LT(cv::norm(cv::Point2f(grips[0], grips[1]) - cv::Point2f(left[0], left[1])), 3.0);
+        }
   }
   // The same seed writes the same images.
   const std::string again = (dir_ / "again").string();

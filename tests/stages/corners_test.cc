@@ -3,7 +3,9 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "engine/registry.h"
 #include "stages/corners/ransac.h"
+#include "stages/payload/image.h"
 #include "stages/segment/chroma_key.h"
 
 namespace graspflow::vision {
@@ -85,6 +87,38 @@ TEST(FitCorners, ShortSidesAreNotCorners) {
   cv::Mat mask = cv::Mat::zeros(600, 600, CV_8U);
   cv::rectangle(mask, cv::Rect(250, 250, 80, 80), cv::Scalar(255), -1);  // sides shorter than l_min
   EXPECT_TRUE(fit_corners(ChromaKeySegment::boundary(mask, 3.0, 24), search_at_1632(), 1).empty());
+}
+
+/// The stage's corners for one frame of `border`, with `grips` as the frame's info (if any).
+Corners2D stage_corners(const BorderMap& border, double grip_radius_px, const std::vector<cv::Point2f>* grips) {
+  const StageType* type = StageRegistry::global().find("corners.ransac");
+  Params p = Params::defaults(type->contract.params);
+  p.set("grip_radius_px", grip_radius_px);
+  RansacCorners stage;
+  EXPECT_TRUE(stage.open(p).is_ok());
+  std::vector<std::vector<Packet>> inputs(type->contract.inputs.size());
+  inputs[type->contract.input_index("border")] = {Packet::make(border, 0, {})};
+  if (grips) {
+    FrameInfo info;
+    info.grips = *grips;
+    inputs[type->contract.input_index("info")] = {Packet::make(info, 0, {})};
+  }
+  FrameContext frame(type->contract, 0, {}, std::move(inputs), nullptr);
+  EXPECT_TRUE(stage.process(frame).is_ok());
+  const Packet& out = frame.outputs()[0];
+  return out.empty() ? Corners2D{} : out.get<Corners2D>();
+}
+
+TEST(RansacCornersStage, CornersWhereTheGripperHoldsTheClothAreDropped) {
+  // At 1400x1400 a length at 3312x4416 is multiplied by 0.2536: 500 px there is 127 px here.
+  BorderMap border;
+  border.score = cv::Mat(1400, 1400, CV_32F, cv::Scalar(0));
+  border.points = ChromaKeySegment::boundary(sector({700.3f, 690.7f}, 17, 90), 3.0, 24);
+  const std::vector<cv::Point2f> near{{760, 700}}, far{{760, 900}};
+  ASSERT_FALSE(stage_corners(border, 500, nullptr).empty()) << "no grip known: the corner stays";
+  EXPECT_FALSE(stage_corners(border, 0, &near).empty()) << "grip_radius_px 0: the corner stays";
+  EXPECT_FALSE(stage_corners(border, 500, &far).empty()) << "a grip 210 px away is outside 127 px";
+  EXPECT_TRUE(stage_corners(border, 500, &near).empty()) << "a grip 60 px from the tip drops it";
 }
 
 }  // namespace

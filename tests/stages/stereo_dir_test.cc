@@ -78,6 +78,30 @@ TEST_F(StereoDir, GoodSequenceGivesEveryFrameWithTheRig) {
   EXPECT_EQ(frames, 3);
 }
 
+TEST_F(StereoDir, FramesFileGivesTheRotationAndWhereTheGripperHolds) {
+  std::ofstream(dir_ / "frames.yml") << "%YAML:1.0\n---\nframes:\n"
+                                        "  - { index: 0, rotation_deg: 12., grips: [ 80., 10. ] }\n"
+                                        "  - { index: 1, rotation_deg: 24., grips: [ 80., 10., 90., 12. ] }\n";
+  StereoDirSource source;
+  ASSERT_TRUE(open_dir(source).is_ok());
+  const int info_port = contract_.output_index("info");
+  std::vector<FrameInfo> infos;
+  for (uint64_t seq = 0; seq < 3; ++seq) {
+    FrameContext ctx(contract_, seq, Clock::now(), {}, nullptr);
+    ASSERT_TRUE(source.process(ctx).is_ok());
+    infos.push_back(ctx.outputs()[info_port].get<FrameInfo>());
+  }
+  EXPECT_DOUBLE_EQ(infos[1].rotation_deg, 24);
+  ASSERT_EQ(infos[0].grips.size(), 1u);
+  EXPECT_EQ(infos[0].grips[0], cv::Point2f(80, 10));
+  ASSERT_EQ(infos[1].grips.size(), 2u);
+  EXPECT_EQ(infos[1].grips[1], cv::Point2f(90, 12));
+  EXPECT_TRUE(infos[2].grips.empty()) << "frame 2 is not in frames.yml";
+
+  std::ofstream(dir_ / "frames.yml") << "%YAML:1.0\n---\nframes:\n  - { index: 0, grips: [ 80., 10., 90. ] }\n";
+  EXPECT_NE(first_error().find("frames.yml: frame 0: grips must be x, y pairs"), std::string::npos) << first_error();
+}
+
 TEST_F(StereoDir, UnrectifiedCalibrationIsRectifiedOnce) {
   cv::FileStorage out((dir_ / "calibration.yml").string(), cv::FileStorage::WRITE);
   out << "image_width" << 160 << "image_height" << 120;
