@@ -265,9 +265,10 @@ TEST_F(LcmIntegration, AGraspPlanBringsTheArmToItsGoalAndTheGripperClosed) {
   EXPECT_EQ(g.state, "closed");
   EXPECT_TRUE(g.holding);
   EXPECT_GT(g.force_n, 0);
-  EXPECT_EQ(stats.last()->num_stages, 13);
+  const graspflow_msgs::pipeline_stats_t final_stats = *stats.last();
+  EXPECT_EQ(final_stats.num_stages, 13);
   int64_t published = -1;
-  for (const auto& st : stats.last()->stages)
+  for (const auto& st : final_stats.stages)
     if (st.name == "publish_corners") published = st.frames;
   EXPECT_GT(published, 0);
   EXPECT_EQ(static_cast<int64_t>(corners.count()), published) << "every frame with corners arrives, once";
