@@ -103,7 +103,7 @@ void GraspActor::send(const Step& s) {
   step_seq_ = ++next_seq_;
   step_sent_ = Clock::now();
   graspflow_msgs::header_t h;
-  h.seq = sequences_;
+  h.seq = static_cast<int64_t>(grasp_frame_);  // the frame whose grasp this carries out
   h.utime = bus::now_utime();
   h.sender = sender_;
   if (s.arm) {
@@ -215,6 +215,7 @@ Status GraspActor::process(FrameContext& frame) {
   step_seq_ = 0;
   failure_.clear();
   ++sequences_;
+  grasp_frame_ = frame.seq();
   log_note("act.grasp: frame " + std::to_string(frame.seq()) + ": grasping at (" + std::to_string(best->base_position[0]) +
            ", " + std::to_string(best->base_position[1]) + ", " + std::to_string(best->base_position[2]) +
            ") m, base frame");
