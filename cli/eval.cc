@@ -87,11 +87,7 @@ class Collect : public Stage {
     // baselines get the same knowledge, so that only the method differs.
     if (const auto* info = frame.in_optional<vision::FrameInfo>("info"); info && grip_radius_px_ > 0) {
       const double radius = grip_radius_px_ * scale;
-      const auto at_grip = [&](const cv::Point2f& p) {
-        for (const auto& g : info->grips)
-          if (cv::norm(p - g) < radius) return true;
-        return false;
-      };
+      const auto at_grip = [&](const cv::Point2f& p) { return info->near_grip(p, radius); };
       std::erase_if(r.ransac, at_grip);
       for (auto& per_map : r.harris)
         for (auto& peaks : per_map) std::erase_if(peaks, [&](const eval::Peak& p) { return at_grip(p.position); });

@@ -193,13 +193,7 @@ Status RansacCorners::process(FrameContext& frame) {
   // (or the fingers themselves), and a corner there could not be grasped anyway.
   if (const FrameInfo* info = frame.in_optional<FrameInfo>("info"); info && grip_radius_px_ > 0) {
     const double r = grip_radius_px_ * scale;
-    corners.erase(std::remove_if(corners.begin(), corners.end(),
-                                 [&](const Corner2D& c) {
-                                   for (const cv::Point2f& g : info->grips)
-                                     if (cv::norm(c.tip - g) < r) return true;
-                                   return false;
-                                 }),
-                  corners.end());
+    std::erase_if(corners, [&](const Corner2D& c) { return info->near_grip(c.tip, r); });
   }
   if (debug_.enabled()) {
     const Image* image = frame.in_optional<Image>("image");

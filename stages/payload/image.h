@@ -38,6 +38,13 @@ struct FrameInfo {
   /// Where the robot holds the cloth in the left image, from its kinematics (px); empty when
   /// the source does not know.
   std::vector<cv::Point2f> grips;
+
+  /// True when `p` lies within `radius` px of a place the gripper holds.
+  bool near_grip(cv::Point2f p, double radius) const {
+    for (const cv::Point2f& g : grips)
+      if (cv::norm(p - g) < radius) return true;
+    return false;
+  }
 };
 
 }  // namespace graspflow::vision
