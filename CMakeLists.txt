@@ -63,6 +63,7 @@ target_link_libraries(graspflow_engine PUBLIC Threads::Threads yaml-cpp nlohmann
 add_library(graspflow_sim STATIC
   sim/cloth.cc
   sim/render.cc
+  sim/noise.cc
   sim/scene.cc
   sim/catalogue.cc
 )
@@ -75,6 +76,7 @@ add_library(graspflow_eval STATIC
   eval/matching.cc
   eval/harris.cc
   eval/dataset.cc
+  eval/outline.cc
 )
 target_link_libraries(graspflow_eval PUBLIC graspflow_engine ${OpenCV_LIBS})
 target_include_directories(graspflow_eval SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

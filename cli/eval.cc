@@ -9,6 +9,7 @@
 #include <set>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "cli/progress.h"
 #include "cli/synth.h"
@@ -19,6 +20,7 @@
 #include "eval/dataset.h"
 #include "eval/harris.h"
 #include "eval/matching.h"
+#include "eval/outline.h"
 #include "stages/corners/ransac.h"
 #include "stages/paper_scale.h"
 #include "stages/payload/border.h"
@@ -46,6 +48,11 @@ enum Map { EdgeMap = 0, BorderMap = 1 };
 /// What eval keeps of one frame: every method's detections (Harris ones with their response).
 struct FrameResult {
   std::vector<cv::Point2f> bc_ransac, ransac;
+  // The outline E_t, each point's disk-averaged score and whether it is in B_t: scored against
+  // the hem maps where the data set has them.
+  std::vector<cv::Point2f> edges;
+  std::vector<float> edge_score;
+  std::vector<uint8_t> edge_border;
   std::vector<eval::Peak> harris[2][kSettings];
   cv::Size size;
 };
@@ -76,10 +83,19 @@ class Collect : public Stage {
     const double scale = vision::paper_scale(r.size);
     s.d_inlier_px *= scale, s.l_gap_px *= scale, s.l_min_px *= scale;
     for (const auto& c : vision::fit_corners(fg.edges, s, 0x5eed + frame.seq())) r.ransac.push_back(c.tip);
-    std::vector<cv::Point2f> edge_points, border_points;
-    for (const auto& e : fg.edges) edge_points.push_back(e.position);
+    // B_t is a subsequence of E_t (border.score keeps the edges' order): walk both at once.
+    size_t b = 0;
+    for (size_t k = 0; k < fg.edges.size(); ++k) {
+      const cv::Point2f p = fg.edges[k].position;
+      const bool in_border = b < border.points.size() && border.points[b].position == p;
+      b += in_border;
+      r.edges.push_back(p);
+      r.edge_score.push_back(k < border.edge_score.size() ? border.edge_score[k] : std::nanf(""));
+      r.edge_border.push_back(in_border);
+    }
+    std::vector<cv::Point2f> border_points;
     for (const auto& e : border.points) border_points.push_back(e.position);
-    const cv::Mat maps[2] = {eval::point_map(edge_points, r.size, kDownscale),
+    const cv::Mat maps[2] = {eval::point_map(r.edges, r.size, kDownscale),
                              eval::point_map(border_points, r.size, kDownscale)};
     for (int m = 0; m < 2; ++m)
       for (int i = 0; i < kSettings; ++i) r.harris[m][i] = eval::harris_peaks(maps[m], r.size, kDownscale, setting(i));
@@ -259,6 +275,67 @@ nlohmann::json to_json(size_t images, const std::vector<Scored>& rows) {
   return j;
 }
 
+void print_outline(const eval::OutlineCounts& o) {
+  const auto share = [](uint64_t a, uint64_t b) { return b ? static_cast<double>(a) / static_cast<double>(b) : 0.0; };
+  std::printf("\nBorder classification against the hem truth (test split: %llu outline points on a hem, %llu on "
+              "folds)\n",
+              static_cast<unsigned long long>(o.hem), static_cast<unsigned long long>(o.fold));
+  std::printf("  B_t: precision %.3f (its points on a hem), recall %.3f (hem points in it), fold points in it %.3f\n",
+              o.precision(), o.recall(), share(o.fold_border, o.fold));
+  std::printf("  %-22s", "disk-averaged S above");
+  for (float t : eval::OutlineCounts::kThresholds) std::printf(" %6.1f", t);
+  std::printf("\n  %-22s", "hem points");
+  for (int k = 0; k < eval::OutlineCounts::kLevels; ++k) std::printf(" %6.3f", share(o.hem_above[k], o.hem));
+  std::printf("\n  %-22s", "fold points");
+  for (int k = 0; k < eval::OutlineCounts::kLevels; ++k) std::printf(" %6.3f", share(o.fold_above[k], o.fold));
+  std::printf("\n");
+}
+
+nlohmann::json outline_json(const eval::OutlineCounts& o) {
+  nlohmann::json j = {{"hem_points", o.hem},         {"fold_points", o.fold},
+                      {"hem_in_border", o.hem_border}, {"fold_in_border", o.fold_border},
+                      {"precision", o.precision()},  {"recall", o.recall()}};
+  for (int k = 0; k < eval::OutlineCounts::kLevels; ++k)
+    j["above"].push_back({{"score", eval::OutlineCounts::kThresholds[k]},
+                          {"hem", o.hem_above[k]},
+                          {"fold", o.fold_above[k]}});
+  return j;
+}
+
+nlohmann::json points_json(const std::vector<cv::Point2f>& points) {
+  nlohmann::json j = nlohmann::json::array();
+  for (const auto& p : points) j.push_back({p.x, p.y});
+  return j;
+}
+
+/// --detections: per frame, what each method found (Harris at its strongest settings' peaks is
+/// left out: its threshold is only known after the grid search) and the ground truth, so that
+/// a miss or a false positive can be looked up and drawn.
+Status write_detections(const std::string& path, const std::vector<eval::SequenceEntry>& sequences,
+                        const std::vector<std::map<uint64_t, FrameResult>>& results,
+                        const std::vector<std::vector<eval::FrameTruth>>& truths) {
+  nlohmann::json frames = nlohmann::json::array();
+  for (size_t i = 0; i < sequences.size(); ++i) {
+    size_t k = 0;
+    for (const auto& [seq, r] : results[i]) {
+      const eval::FrameTruth& t = truths[i][k++];
+      nlohmann::json corners = nlohmann::json::array();
+      for (const auto& c : t.corners)
+        corners.push_back({{"left", {c.left.x, c.left.y}}, {"visible", c.visible}, {"held", c.held}});
+      frames.push_back({{"sequence", sequences[i].dir},
+                        {"grip", sequences[i].grip},
+                        {"index", t.index},
+                        {"match_px", kMatchPx * vision::paper_scale(r.size)},
+                        {"bc_ransac", points_json(r.bc_ransac)},
+                        {"ransac", points_json(r.ransac)},
+                        {"truth", corners}});
+    }
+  }
+  std::ofstream out(path);
+  out << nlohmann::json{{"frames", frames}}.dump(1) << "\n";
+  return out ? Status::ok() : Status::error("cannot write " + path);
+}
+
 }  // namespace
 
 int evaluate(const EvalCommand& command) {
@@ -268,7 +345,10 @@ int evaluate(const EvalCommand& command) {
     return 2;
   }
   Diagnostics diags;
-  const GraphFile file = read_graph_file(command.graph, diags);
+  GraphFile file = read_graph_file(command.graph, diags);
+  Overrides overrides;
+  overrides.sets = command.sets;
+  if (diags.empty()) apply_overrides(file, overrides, diags);
   if (!diags.empty()) {
     std::cerr << diags.str();
     return 2;
@@ -332,17 +412,42 @@ int evaluate(const EvalCommand& command) {
     }
     progress.step();
   }
-  // Frames in sequence order; the training split is every fifth towel (both its trials).
+  // The training split is every 1/train_fraction-th towel (both its trials).
+  const auto in_training_split = [&](const eval::SequenceEntry& e) {
+    return command.train_fraction > 0 &&
+           e.towel % std::max(1, static_cast<int>(std::lround(1 / command.train_fraction))) == 0;
+  };
+  // Frames in sequence order.
   std::vector<Item> items;
   size_t test_first = 0, test_second = 0;
   for (size_t i = 0; i < sequences.size(); ++i) {
-    const bool train = command.train_fraction > 0 &&
-                       sequences[i].towel % std::max(1, static_cast<int>(std::lround(1 / command.train_fraction))) == 0;
+    const bool train = in_training_split(sequences[i]);
     const bool second = sequences[i].grip == "corner";
     size_t k = 0;
     for (const auto& [seq, r] : results[i]) {
       items.push_back({&r, &truths[i][k++], train, second});
       if (!train) ++test_first, test_second += second;
+    }
+  }
+  // Border classification itself, point by point, where the data set has hem maps.
+  eval::OutlineCounts outline;
+  bool have_hems = false;
+  for (size_t i = 0; i < sequences.size(); ++i) {
+    const fs::path hem_dir = fs::path(command.dataset) / sequences[i].dir / "hem";
+    const bool train = in_training_split(sequences[i]);
+    if (train || !fs::is_directory(hem_dir)) continue;
+    size_t k = 0;
+    for (const auto& [seq, r] : results[i]) {
+      char name[32];
+      std::snprintf(name, sizeof name, "%06d.png", truths[i][k++].index);
+      const cv::Mat png = cv::imread((hem_dir / name).string(), cv::IMREAD_UNCHANGED);
+      if (png.empty() || png.type() != CV_16U || png.size() != r.size) {
+        log_note((hem_dir / name).string() + ": missing, or not a 16-bit image of the frame's size");
+        return 1;
+      }
+      have_hems = true;
+      const auto labels = eval::label_outline(r.edges, eval::hem_from_png(png));
+      for (size_t e = 0; e < labels.size(); ++e) outline.add(labels[e], r.edge_score[e], r.edge_border[e] != 0);
     }
   }
   const auto first = evaluate_case(items, false);
@@ -351,6 +456,13 @@ int evaluate(const EvalCommand& command) {
               sequences.size(), items.size());
   print_table("First corner (any corner counts)", test_first, first);
   print_table("Second corner (bottommost excluded, towels held by a corner)", test_second, second);
+  if (have_hems) print_outline(outline);
+  if (!command.detections.empty()) {
+    if (Status s = write_detections(command.detections, sequences, results, truths); !s.is_ok()) {
+      log_note(s.message());
+      return 1;
+    }
+  }
   if (!command.json.empty()) {
     nlohmann::json j;
     j["graph"] = command.graph;
@@ -360,6 +472,7 @@ int evaluate(const EvalCommand& command) {
     j["match_px_at_3312x4416"] = kMatchPx;
     j["first_corner"] = to_json(test_first, first);
     j["second_corner"] = to_json(test_second, second);
+    if (have_hems) j["outline"] = outline_json(outline);
     std::ofstream out(command.json);
     out << j.dump(2) << "\n";
     if (!out) {

@@ -73,6 +73,9 @@ int main(int argc, char** argv) {
   eval_cmd->add_option("--graph", eval.graph, "The graph file whose detector is scored")->required();
   eval_cmd->add_option("--dataset", eval.dataset, "A data set written by graspflow synth")->required();
   eval_cmd->add_option("--json", eval.json, "Also write the tables as JSON to FILE");
+  eval_cmd->add_option("--set", eval.sets, "Override a stage parameter of the graph: STAGE.PARAM=VALUE (repeatable)");
+  eval_cmd->add_option("--detections", eval.detections,
+                       "Also write every frame's detections (each method) and truth as JSON to FILE");
   eval_cmd->add_option("--train-fraction", eval.train_fraction,
                        "Share of the towels the Harris baselines are tuned on")->capture_default_str()
       ->check(CLI::Range(0.0, 0.5));

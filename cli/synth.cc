@@ -28,7 +28,7 @@ struct Job {
 
 Status write_sequence(const fs::path& dir, const Job& job, const SynthCommand& command, CountProgress& progress) {
   std::error_code ec;
-  for (const char* sub : {"left", "right", "depth"}) fs::create_directories(dir / sub, ec);
+  for (const char* sub : {"left", "right", "depth", "hem"}) fs::create_directories(dir / sub, ec);
   if (ec) return Status::error((dir / "left").string() + ": cannot be made: " + ec.message());
   sim::Scene scene(job.spec);
   scene.settle();
@@ -49,6 +49,7 @@ Status write_sequence(const fs::path& dir, const Job& job, const SynthCommand& c
     cv::Mat depth_mm;
     view.truth.depth.convertTo(depth_mm, CV_16U, 1000.0);
     cv::imwrite((dir / "depth" / (std::string(name) + ".png")).string(), depth_mm);
+    cv::imwrite((dir / "hem" / (std::string(name) + ".png")).string(), eval::hem_to_png(view.truth.hem_m));
     std::vector<float> grips;  // x, y of each held place in the left image: the robot's knowledge
     for (const cv::Point2d& g : view.grips_left) grips.insert(grips.end(), {static_cast<float>(g.x), static_cast<float>(g.y)});
     frames << "{" << "index" << k << "rotation_deg" << view.truth.rotation_deg << "grips" << grips << "}";

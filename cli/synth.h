@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace graspflow::cli {
 
@@ -24,6 +25,8 @@ struct EvalCommand {
   std::string graph;
   std::string dataset;
   std::string json;
+  std::string detections;  ///< per-frame detections and truth, JSON
+  std::vector<std::string> sets;  ///< STAGE.PARAM=VALUE, as run's --set
   double train_fraction = 0.2;
 };
 int evaluate(const EvalCommand& command);

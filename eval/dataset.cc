@@ -1,8 +1,32 @@
 #include "eval/dataset.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include <opencv2/core/persistence.hpp>
 
 namespace graspflow::eval {
+
+cv::Mat hem_to_png(const cv::Mat& hem_m) {
+  cv::Mat out(hem_m.size(), CV_16U);
+  for (int y = 0; y < hem_m.rows; ++y) {
+    const float* h = hem_m.ptr<float>(y);
+    auto* o = out.ptr<uint16_t>(y);
+    for (int x = 0; x < hem_m.cols; ++x)
+      o[x] = h[x] < 0 ? kNoTowel : static_cast<uint16_t>(std::min(65534.0f, std::round(h[x] * 1000.0f)));
+  }
+  return out;
+}
+
+cv::Mat hem_from_png(const cv::Mat& png) {
+  cv::Mat out(png.size(), CV_32F);
+  for (int y = 0; y < png.rows; ++y) {
+    const auto* p = png.ptr<uint16_t>(y);
+    float* o = out.ptr<float>(y);
+    for (int x = 0; x < png.cols; ++x) o[x] = p[x] == kNoTowel ? -1.0f : p[x] / 1000.0f;
+  }
+  return out;
+}
 
 Status write_truth(const std::string& path, const std::vector<FrameTruth>& frames) {
   cv::FileStorage out;

@@ -8,8 +8,11 @@
 //   DIR/SEQ/frames.yml               index and rotation_deg of each frame
 //   DIR/SEQ/truth.yml                per frame, per towel corner: 3-D, left and right px, labels
 //   DIR/SEQ/depth/000000.png         16-bit depth of the left image, millimetres, 0 = background
+//   DIR/SEQ/hem/000000.png           16-bit distance along the cloth to the nearest hem, mm;
+//                                    65535 where the left image shows no towel
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -38,6 +41,11 @@ struct SequenceEntry {
   int towel = 0;        ///< which towel, so that a split keeps a towel's trials together
   int trial = 0;
 };
+
+/// The hem map of a view (metres, -1 off the towel) as the 16-bit PNG image synth writes, and back.
+cv::Mat hem_to_png(const cv::Mat& hem_m);
+cv::Mat hem_from_png(const cv::Mat& png);
+constexpr uint16_t kNoTowel = 65535;
 
 Status write_truth(const std::string& path, const std::vector<FrameTruth>& frames);
 Status read_truth(const std::string& path, std::vector<FrameTruth>& frames);

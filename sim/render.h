@@ -48,6 +48,7 @@ struct Rendering {
   cv::Mat bgr;      ///< CV_8UC3
   cv::Mat depth;    ///< CV_32F: z of the nearest surface, metres; 0 where only background
   cv::Mat surface;  ///< CV_8U: 1 + the index of the surface seen, 0 for the background
+  cv::Mat uv;       ///< CV_32FC2: the texture coordinates (m) seen; NaN where the surface has none
 };
 
 Rendering render(const std::vector<Surface>& surfaces, const Camera& camera, const Lighting& light,

@@ -71,9 +71,7 @@ Scene::Scene(const SceneSpec& spec) : spec_(spec), cloth_(spec.towel, spec.grip,
   right_ = left_;
   right_.eye_x = spec.rig.baseline_m;
   texture_ = towel_texture(spec.towel, texels_per_m_, spec.seed * 7919 + 3);
-  noise_field_ = cv::Mat(spec.rig.size.height + 64, spec.rig.size.width + 64, CV_16SC3);
-  cv::RNG field(spec.seed * 104729 + 11);
-  field.fill(noise_field_, cv::RNG::NORMAL, 0, spec.noise);
+  noise_ = SensorNoise(spec.rig.size, spec.noise, spec.seed * 104729 + 11);
 }
 
 void Scene::settle() { cloth_.drop(); }
@@ -124,17 +122,7 @@ cv::Mat Scene::finish(const cv::Mat& rendered, uint64_t noise_seed) const {
     cv::GaussianBlur(rendered, image, cv::Size(0, 0), spec_.blur_px);
   else
     image = rendered.clone();
-  if (spec_.noise > 0) {
-    // A window of the noise field at an offset drawn per image: drawing 6 million normal
-    // samples per image would cost more than the rendering.
-    cv::RNG rng(noise_seed);
-    const int dx = rng.uniform(0, noise_field_.cols - image.cols + 1);
-    const int dy = rng.uniform(0, noise_field_.rows - image.rows + 1);
-    cv::Mat wide;
-    image.convertTo(wide, CV_16SC3);
-    wide += noise_field_(cv::Rect(dx, dy, image.cols, image.rows));
-    wide.convertTo(image, CV_8UC3);
-  }
+  noise_.add(image, noise_seed);
   return image;
 }
 
@@ -152,6 +140,16 @@ View Scene::render_view(const Pose& pose, int index) const {
   view.right = finish(right.bgr, base + 1);
   view.truth.rotation_deg = pose.rotation_deg;
   view.truth.depth = left.depth;
+  view.truth.hem_m = cv::Mat(left.uv.size(), CV_32F, cv::Scalar(-1));
+  for (int y = 0; y < left.uv.rows; ++y) {
+    const auto* uv = left.uv.ptr<cv::Vec2f>(y);
+    const uchar* id = left.surface.ptr<uchar>(y);
+    float* hem = view.truth.hem_m.ptr<float>(y);
+    for (int x = 0; x < left.uv.cols; ++x)
+      if (id[x] == 1 && std::isfinite(uv[x][0]))  // surface 0 is the towel
+        hem[x] = std::max(0.0f, std::min({uv[x][0], static_cast<float>(spec_.towel.width_m) - uv[x][0], uv[x][1],
+                                          static_cast<float>(spec_.towel.length_m) - uv[x][1]}));
+  }
   const std::vector<int> held = held_corners(spec_.grip);
   for (int k = 0; k < 4; ++k) {
     CornerTruth& c = view.truth.corners[static_cast<size_t>(k)];

@@ -18,6 +18,7 @@
 #include <opencv2/core.hpp>
 
 #include "sim/cloth.h"
+#include "sim/noise.h"
 #include "sim/render.h"
 #include "sim/towel.h"
 
@@ -52,6 +53,11 @@ struct ViewTruth {
   double rotation_deg = 0;
   std::array<CornerTruth, 4> corners;
   cv::Mat depth;  ///< CV_32F, the left image's depth, metres; 0 on the background
+  /// CV_32F: for each pixel of the left image that shows the towel, how far the cloth point
+  /// seen there lies from the towel's nearest hem, metres (along the cloth); -1 elsewhere. An
+  /// outline pixel near 0 is a real border, one far from it a fold: the truth that border
+  /// classification (source 000, section III-B) is scored against.
+  cv::Mat hem_m;
 };
 
 struct View {
@@ -108,7 +114,7 @@ class Scene {
   Camera left_, right_;
   cv::Mat texture_;
   double texels_per_m_ = 800;
-  cv::Mat noise_field_;  // CV_16SC3, a little larger than an image; windows of it per image
+  SensorNoise noise_;
 };
 
 /// The towel's texture: its pattern in its two colours with a fine weave on top, so that flow

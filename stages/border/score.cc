@@ -67,6 +67,7 @@ BorderMap BorderScore::step(const Foreground& fg, const FlowField* flow, uint64_
   const int r = static_cast<int>(std::ceil(delta));
   const float r2 = static_cast<float>(delta * delta);
   const double steep = std::sin(steep_deg_ * CV_PI / 180.0);
+  out.edge_score.reserve(fg.edges.size());
   for (const EdgePoint& e : fg.edges) {
     const int cx = static_cast<int>(std::lround(e.position.x)), cy = static_cast<int>(std::lround(e.position.y));
     double sum = 0;
@@ -81,6 +82,7 @@ BorderMap BorderScore::step(const Foreground& fg, const FlowField* flow, uint64_
         ++count;
       }
     }
+    out.edge_score.push_back(count ? static_cast<float>(sum / count) : std::nanf(""));
     if (count == 0) continue;
     // |sin| of the edge's angle to the horizontal: above sin(steep_deg) the edge is steep.
     const bool is_steep = std::abs(e.direction.y) > steep;

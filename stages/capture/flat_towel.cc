@@ -57,8 +57,7 @@ Status FlatTowelSource::open(const Params& p) {
   rig_.cx = rig_.size.width / 2.0;
   rig_.cy = rig_.size.height / 2.0;
   rig_.baseline_m = p.get_double("baseline_m");
-  rig_.Q = (cv::Mat_<double>(4, 4) << 1, 0, 0, -rig_.cx, 0, 1, 0, -rig_.cy, 0, 0, 0, rig_.focal_px, 0, 0,
-            1.0 / rig_.baseline_m, 0);
+  rig_.set_q_from_geometry();
   // Stripes of two colours far from green, with fine texture for the flow and the stereo.
   std::mt19937_64 rng(static_cast<uint64_t>(seed_));
   texture_ = cv::Mat(512, 512, CV_8UC3);
@@ -72,9 +71,7 @@ Status FlatTowelSource::open(const Params& p) {
                                                cv::saturate_cast<uchar>(base[2] + j));
     }
   cv::GaussianBlur(texture_, texture_, cv::Size(0, 0), 1.0);
-  noise_field_ = cv::Mat(rig_.size.height + 64, rig_.size.width + 64, CV_16SC3);
-  cv::RNG field(static_cast<uint64_t>(seed_) + 17);
-  field.fill(noise_field_, cv::RNG::NORMAL, 0, noise_);
+  sensor_noise_ = sim::SensorNoise(rig_.size, noise_, static_cast<uint64_t>(seed_) + 17);
   return Status::ok();
 }
 
@@ -99,17 +96,7 @@ cv::Mat FlatTowelSource::render(const cv::Vec3d corners[4], double eye_x, uint64
     for (int x = 0; x < image.cols; ++x)
       if (w[x] > 0) out[x] = out[x] * (1 - w[x]) + t[x] * w[x];
   }
-  if (noise_ > 0) {
-    // Sensor noise: a window of the noise field drawn once at open, at an offset drawn per image
-    // (drawing 6 million normal samples per image would cost more than the rest of the render).
-    cv::RNG rng(noise_seed);
-    const int dx = rng.uniform(0, noise_field_.cols - image.cols + 1);
-    const int dy = rng.uniform(0, noise_field_.rows - image.rows + 1);
-    cv::Mat wide;
-    image.convertTo(wide, CV_16SC3);
-    wide += noise_field_(cv::Rect(dx, dy, image.cols, image.rows));
-    wide.convertTo(image, CV_8UC3);
-  }
+  sensor_noise_.add(image, noise_seed);
   return image;
 }
 

@@ -19,6 +19,7 @@
 
 #include "engine/pacer.h"
 #include "engine/stage.h"
+#include "sim/noise.h"
 #include "stages/payload/image.h"
 
 namespace graspflow::vision {
@@ -38,7 +39,7 @@ class FlatTowelSource : public Stage {
   double width_m_ = 0, height_m_ = 0, distance_m_ = 0, grip_y_m_ = 0, noise_ = 0;
   int64_t seed_ = 0;
   cv::Mat texture_;
-  cv::Mat noise_field_;  // CV_16SC3, a little larger than the image
+  sim::SensorNoise sensor_noise_;
   int produced_ = 0;
   SourcePacer pacer_;
 };

@@ -136,8 +136,7 @@ Status StereoDirSource::read_calibration(const std::string& path, StereoRig& rig
   }
   if (!(rig.focal_px > 0) || !(rig.baseline_m > 0))
     return Status::error(path + ": the focal length and baseline must be positive (left camera first)");
-  rig.Q = (cv::Mat_<double>(4, 4) << 1, 0, 0, -rig.cx, 0, 1, 0, -rig.cy, 0, 0, 0, rig.focal_px, 0, 0,
-           1.0 / rig.baseline_m, 0);
+  rig.set_q_from_geometry();
   return Status::ok();
 }
 

@@ -105,8 +105,7 @@ StereoRig rig_of(const sim::Scene& scene) {
   rig.cx = left.cx;
   rig.cy = left.cy;
   rig.baseline_m = scene.right_camera().eye_x - left.eye_x;
-  rig.Q = (cv::Mat_<double>(4, 4) << 1, 0, 0, -rig.cx, 0, 1, 0, -rig.cy, 0, 0, 0, rig.focal_px, 0, 0,
-           1.0 / rig.baseline_m, 0);
+  rig.set_q_from_geometry();
   return rig;
 }
 

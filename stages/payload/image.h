@@ -24,6 +24,13 @@ struct StereoRig {
   double baseline_m = 0; ///< distance between the optical centres
   cv::Mat Q;             ///< 4x4 disparity-to-depth matrix (cv::stereoRectify)
 
+  /// Fills Q from the other fields: disparity d at (x, y) -> (x - cx, y - cy, f, d / b) in
+  /// homogeneous coordinates, the matrix cv::stereoRectify gives for a rectified pair whose
+  /// principal points agree.
+  void set_q_from_geometry() {
+    Q = (cv::Mat_<double>(4, 4) << 1, 0, 0, -cx, 0, 1, 0, -cy, 0, 0, 0, focal_px, 0, 0, 1.0 / baseline_m, 0);
+  }
+
   /// Where a point of the left camera's frame (metres) appears in the left image.
   cv::Point2f project(const cv::Vec3d& p) const {
     return {static_cast<float>(focal_px * p[0] / p[2] + cx), static_cast<float>(focal_px * p[1] / p[2] + cy)};

@@ -414,9 +414,9 @@ TEST_F(CliTest, EvalScoresEveryVisibleCornerOfTheTestSplitOnce) {
   const std::string data = (dir_ / "data").string();
   ASSERT_EQ(graspflow("synth --out " + data + " --towels 2 --trials 2 --views 3 --width 480 --height 360 --seed 2")
                 .status, 0);
-  const std::string json = (dir_ / "eval.json").string();
+  const std::string json = (dir_ / "eval.json").string(), detections = (dir_ / "detections.json").string();
   Output o = graspflow("eval --graph " + kGraphs + "towel_corners.yaml --dataset " + data + " --json " + json +
-                       " --train-fraction 0.5");
+                       " --detections " + detections + " --train-fraction 0.5");
   ASSERT_EQ(o.status, 0) << o.text;
   for (const char* method : {"BC+RANSAC", "RANSAC", "BC+Harris", "Harris"}) EXPECT_NE(o.text.find(method), std::string::npos);
   // Towel 0 trains the Harris baselines; towel 1 is the test split: its visible corners are the
@@ -436,9 +436,31 @@ TEST_F(CliTest, EvalScoresEveryVisibleCornerOfTheTestSplitOnce) {
     EXPECT_GE(p, 0.0);
     EXPECT_LE(p, 1.0);
   }
+  // Border classification against the hem maps synth wrote: every classified outline point is
+  // on a hem or a fold or neither, and no more are in B_t than were counted.
+  const nlohmann::json& outline = j["outline"];
+  ASSERT_TRUE(outline.is_object()) << "the hem maps were not scored";
+  EXPECT_GT(outline["hem_points"].get<int>(), 0);
+  EXPECT_LE(outline["hem_in_border"].get<int>(), outline["hem_points"].get<int>());
+  EXPECT_LE(outline["fold_in_border"].get<int>(), outline["fold_points"].get<int>());
+  // Every frame of every sequence, each with its truth, in --detections.
+  const nlohmann::json d = read_json(detections);
+  ASSERT_EQ(d["frames"].size(), 12u);
+  int visible_listed = 0;
+  for (const auto& f : d["frames"]) {
+    EXPECT_EQ(f["truth"].size(), 4u);
+    if (f["sequence"].get<std::string>().rfind("towel_001", 0) == 0)
+      for (const auto& c : f["truth"]) visible_listed += c["visible"].get<bool>();
+  }
+  EXPECT_EQ(visible_listed, visible);
+
   Output missing = graspflow("eval --graph " + kGraphs + "towel_corners.yaml --dataset " + (dir_ / "nothing").string());
   EXPECT_EQ(missing.status, 2);
   EXPECT_NE(missing.text.find("dataset.yml"), std::string::npos) << missing.text;
+  Output bad_set = graspflow("eval --graph " + kGraphs + "towel_corners.yaml --dataset " + data +
+                             " --set border.no_such_param=1");
+  EXPECT_EQ(bad_set.status, 2);
+  EXPECT_NE(bad_set.text.find("no_such_param"), std::string::npos) << bad_set.text;
 }
 
 }  // namespace

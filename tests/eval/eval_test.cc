@@ -1,8 +1,10 @@
 // Section V's scoring on hand-made cases with known answers.
 #include <gtest/gtest.h>
 
+#include "eval/dataset.h"
 #include "eval/harris.h"
 #include "eval/matching.h"
+#include "eval/outline.h"
 
 namespace graspflow::eval {
 namespace {
@@ -54,6 +56,49 @@ TEST(Harris, FindsTheCornerOfAnLShapedEdge) {
   ASSERT_FALSE(peaks.empty());
   EXPECT_LT(cv::norm(peaks[0].position - cv::Point2f(800, 400)), 40.0) << peaks[0].position;
   for (size_t i = 1; i < peaks.size(); ++i) EXPECT_LE(peaks[i].response, peaks[0].response);
+}
+
+TEST(HemMap, SurvivesThePngRoundTripToTheMillimetre) {
+  cv::Mat hem(4, 4, CV_32F, cv::Scalar(-1));
+  hem.at<float>(1, 1) = 0.0f;
+  hem.at<float>(1, 2) = 0.0123f;
+  hem.at<float>(2, 2) = 0.25f;
+  const cv::Mat back = hem_from_png(hem_to_png(hem));
+  EXPECT_EQ(back.at<float>(0, 0), -1.0f);
+  EXPECT_EQ(back.at<float>(1, 1), 0.0f);
+  EXPECT_NEAR(back.at<float>(1, 2), 0.012f, 1e-6);
+  EXPECT_NEAR(back.at<float>(2, 2), 0.25f, 1e-6);
+}
+
+TEST(Outline, LabelsHemsFoldsAndWhatIsNeither) {
+  // Left half: cloth whose hem distance grows from 0 at column 0; right half: no towel.
+  cv::Mat hem(20, 40, CV_32F, cv::Scalar(-1));
+  for (int y = 0; y < 20; ++y)
+    for (int x = 0; x < 20; ++x) hem.at<float>(y, x) = 0.002f * x;
+  const auto labels = label_outline({{0, 10}, {5, 10}, {19, 10}, {30, 10}, {12, 10}}, hem);
+  EXPECT_EQ(labels[0], Outline::Hem);      // 0 mm
+  EXPECT_EQ(labels[1], Outline::Hem);      // 6 mm at its nearest neighbour (x = 3)
+  EXPECT_EQ(labels[2], Outline::Fold);     // 34 mm or more all around
+  EXPECT_EQ(labels[3], Outline::Unknown);  // no towel
+  EXPECT_EQ(labels[4], Outline::Unknown);  // 20 mm: between the two
+}
+
+TEST(Outline, CountsTheSeparationOfScores) {
+  OutlineCounts c;
+  c.add(Outline::Hem, 5.0f, true);
+  c.add(Outline::Hem, 1.2f, false);
+  c.add(Outline::Fold, 2.2f, true);
+  c.add(Outline::Fold, 0.5f, false);
+  c.add(Outline::Unknown, 9.0f, true);  // left out
+  EXPECT_EQ(c.hem, 2u);
+  EXPECT_EQ(c.fold, 2u);
+  EXPECT_DOUBLE_EQ(c.precision(), 0.5);
+  EXPECT_DOUBLE_EQ(c.recall(), 0.5);
+  EXPECT_EQ(c.hem_above[0], 2u);   // above 1
+  EXPECT_EQ(c.fold_above[0], 1u);
+  EXPECT_EQ(c.hem_above[2], 1u);   // above 2
+  EXPECT_EQ(c.fold_above[2], 1u);
+  EXPECT_EQ(c.fold_above[3], 0u);  // above 2.5
 }
 
 }  // namespace

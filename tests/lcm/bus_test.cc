@@ -26,6 +26,7 @@
 #include "stages/grasp/filter.h"
 #include "stages/lcm_codec.h"
 #include "tests/engine/run_graph.h"
+#include "tests/lcm/eventually.h"
 
 namespace graspflow {
 namespace {
@@ -70,16 +71,7 @@ graspflow_msgs::arm_command_t a_command() {
   return c;
 }
 
-/// Waits up to `limit` for `done`.
-template <class F>
-bool eventually(F done, std::chrono::milliseconds limit = 3000ms) {
-  const auto end = std::chrono::steady_clock::now() + limit;
-  while (std::chrono::steady_clock::now() < end) {
-    if (done()) return true;
-    std::this_thread::sleep_for(5ms);
-  }
-  return done();
-}
+using graspflow::testing::eventually;
 
 // --- signing ----------------------------------------------------------------------------------
 

@@ -30,6 +30,7 @@
 #include "graspflow_msgs/image_t.hpp"
 #include "graspflow_msgs/pipeline_stats_t.hpp"
 #include "graspflow_msgs/rejection_t.hpp"
+#include "tests/lcm/eventually.h"
 
 namespace graspflow {
 namespace {
@@ -88,15 +89,7 @@ class Process {
   pid_t pid_ = -1;
 };
 
-template <class F>
-bool eventually(F done, std::chrono::milliseconds limit) {
-  const auto end = Clock::now() + limit;
-  while (Clock::now() < end) {
-    if (done()) return true;
-    std::this_thread::sleep_for(5ms);
-  }
-  return done();
-}
+using graspflow::testing::eventually;
 
 /// The latest message seen on a channel, and how many came.
 template <class Msg>

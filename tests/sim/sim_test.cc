@@ -65,6 +65,40 @@ TEST(Scene, TruthAgreesWithTheCamerasAndTheDepthMap) {
   EXPECT_TRUE(view.truth.corners[0].held) << "the default grip holds corner 0";
 }
 
+TEST(Scene, HemMapIsZeroAtTheCornersAndGrowsInward) {
+  Scene scene(small_scene(3));
+  scene.settle();
+  const View view = scene.render_view(scene.pose(), 0);
+  const cv::Mat& hem = view.truth.hem_m;
+  ASSERT_EQ(hem.size(), view.left.size());
+  ASSERT_EQ(hem.type(), CV_32F);
+  const double half_width = scene.spec().towel.width_m / 2;
+  int checked = 0;
+  for (const CornerTruth& c : view.truth.corners) {
+    if (!c.against_background) continue;
+    // The cloth seen next to a visible corner is the corner itself: on the hem.
+    const int x = static_cast<int>(std::lround(c.left.x)), y = static_cast<int>(std::lround(c.left.y));
+    float nearest = 1e9f;
+    for (int dy = -2; dy <= 2; ++dy)
+      for (int dx = -2; dx <= 2; ++dx) {
+        const float h = hem.at<float>(std::clamp(y + dy, 0, hem.rows - 1), std::clamp(x + dx, 0, hem.cols - 1));
+        if (h >= 0) nearest = std::min(nearest, h);
+      }
+    EXPECT_LT(nearest, 0.01);
+    ++checked;
+  }
+  EXPECT_GT(checked, 0);
+  double most = 0;
+  for (int y = 0; y < hem.rows; ++y)
+    for (int x = 0; x < hem.cols; ++x) {
+      const float h = hem.at<float>(y, x);
+      if (view.truth.depth.at<float>(y, x) == 0) EXPECT_EQ(h, -1.0f) << "background at " << x << "," << y;
+      most = std::max(most, static_cast<double>(h));
+    }
+  EXPECT_GT(most, half_width * 0.5) << "the middle of the towel is far from every hem";
+  EXPECT_LE(most, half_width + 1e-6) << "no point is farther from a hem than half the width";
+}
+
 // A flat square 0.2 m wide at z = 1 m, seen straight on.
 struct Square {
   std::vector<cv::Vec3d> positions{{-0.1, -0.1, 1}, {0.1, -0.1, 1}, {0.1, 0.1, 1}, {-0.1, 0.1, 1}};
