@@ -30,7 +30,7 @@ find_package(Threads REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video calib3d ximgproc)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video calib3d ximgproc optflow)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
 # Bullet's single-precision build (bullet.pc); its CMake config file names no imported targets.
@@ -105,6 +105,7 @@ add_library(graspflow_stages OBJECT
   stages/flow/two_way.cc
   stages/flow/dis.cc
   stages/flow/farneback.cc
+  stages/flow/deep.cc
   stages/border/score.cc
   stages/corners/ransac.cc
   stages/stereo/sgbm.cc

@@ -82,6 +82,7 @@ class Collect : public Stage {
     vision::CornerSearch s = search_;
     const double scale = vision::paper_scale(r.size);
     s.d_inlier_px *= scale, s.l_gap_px *= scale, s.l_min_px *= scale;
+    s.image = r.size;
     for (const auto& c : vision::fit_corners(fg.edges, s, 0x5eed + frame.seq())) r.ransac.push_back(c.tip);
     // B_t is a subsequence of E_t (border.score keeps the edges' order): walk both at once.
     size_t b = 0;

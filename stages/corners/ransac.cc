@@ -109,6 +109,11 @@ Corners2D fit_corners(const std::vector<EdgePoint>& pts, const CornerSearch& s, 
   std::mt19937_64 rng(seed);
   const float cos_min = std::cos(static_cast<float>(s.angle_max_deg * CV_PI / 180));
   const float cos_max = std::cos(static_cast<float>(s.angle_min_deg * CV_PI / 180));
+  // A tip outside the image is extrapolated from sides that run out of the picture: the corner
+  // itself is not seen, so it is no candidate (and the stereo check could not look at it).
+  const auto seen = [&](cv::Point2f tip) {
+    return s.image.empty() || (tip.x >= 0 && tip.y >= 0 && tip.x < s.image.width && tip.y < s.image.height);
+  };
   while (static_cast<int>(found.size()) < s.max_corners) {
     std::vector<int> free;
     for (int i = 0; i < static_cast<int>(pts.size()); ++i)
@@ -132,12 +137,12 @@ Corners2D fit_corners(const std::vector<EdgePoint>& pts, const CornerSearch& s, 
       const float cos_angle = a.dot(b);
       if (cos_angle < cos_min || cos_angle > cos_max) continue;
       Candidate c = measure(pts, taken, tip, a, b, s);
-      if (c.corner.size >= s.l_min_px && c.corner.size > best.corner.size) best = std::move(c);
+      if (c.corner.size >= s.l_min_px && c.corner.size > best.corner.size && seen(c.corner.tip)) best = std::move(c);
     }
     if (best.corner.size < s.l_min_px) break;
     best = refine(pts, taken, best, s);
     for (int i : best.inliers) taken[i] = 1;
-    found.push_back(best.corner);
+    if (seen(best.corner.tip)) found.push_back(best.corner);
   }
   std::sort(found.begin(), found.end(), [](const Corner2D& x, const Corner2D& y) { return x.size > y.size; });
   return found;
@@ -187,6 +192,7 @@ Status RansacCorners::process(FrameContext& frame) {
   s.d_inlier_px *= scale;
   s.l_gap_px *= scale;
   s.l_min_px *= scale;
+  s.image = size;
   // The frame number joins the seed: parallel frames stay independent and every run repeats.
   Corners2D corners = fit_corners(border.points, s, seed_ * 0x9e3779b97f4a7c15ull + frame.seq());
   // Where the gripper holds the cloth, the outline's kinks are the cloth draped over the fingers

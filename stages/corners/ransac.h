@@ -9,7 +9,8 @@
 // projected onto the ray add up to l_gap_px; the corner's size is the shorter side. The largest
 // corner of size at least l_min_px wins, its sides are refitted to their inliers by least
 // squares, its inliers are removed, and the search repeats for up to `max_corners` corners with
-// disjoint inlier sets. Seeded, so a run repeats exactly.
+// disjoint inlier sets. A corner whose tip lies outside the image is not one: its sides run out
+// of the picture and the tip is only extrapolated. Seeded, so a run repeats exactly.
 //
 // Lengths in px are at 3312x4416 and scale with the image (stages/paper_scale.h). The output
 // carries nothing when no corner is found, so the stereo stages after it are skipped for the
@@ -34,6 +35,7 @@ struct CornerSearch {
   double angle_min_deg = 45, angle_max_deg = 110;
   int iterations = 2000;
   int max_corners = 4;
+  cv::Size image;  ///< tips outside it are not corners; empty: no bound
 };
 
 /// The corners of section III-C among `points`, largest first; `seed` fixes the sampling.

@@ -89,6 +89,19 @@ TEST(FitCorners, ShortSidesAreNotCorners) {
   EXPECT_TRUE(fit_corners(ChromaKeySegment::boundary(mask, 3.0, 24), search_at_1632(), 1).empty());
 }
 
+TEST(FitCorners, ATipOutsideTheImageIsNotACorner) {
+  // The sector's tip at (700, 690); an image that ends at row 650 leaves the tip outside it
+  // although the sides' points (the part of the shape inside) would still meet there.
+  const auto all = ChromaKeySegment::boundary(sector({700.3f, 690.7f}, 225, 90), 3.0, 24);
+  std::vector<EdgePoint> above;
+  for (const EdgePoint& e : all)
+    if (e.position.y < 650) above.push_back(e);
+  CornerSearch s = search_at_1632();
+  ASSERT_FALSE(fit_corners(above, s, 5).empty()) << "unbounded, the extrapolated tip is found";
+  s.image = cv::Size(1400, 650);
+  for (const Corner2D& c : fit_corners(above, s, 5)) EXPECT_LT(c.tip.y, 650.0f) << "tip " << c.tip;
+}
+
 /// The stage's corners for one frame of `border`, with `grips` as the frame's info (if any).
 Corners2D stage_corners(const BorderMap& border, double grip_radius_px, const std::vector<cv::Point2f>* grips) {
   const StageType* type = StageRegistry::global().find("corners.ransac");

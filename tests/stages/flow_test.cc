@@ -1,4 +1,4 @@
-// flow.dis and flow.farneback against known answers: a pure translation, and Middlebury
+// flow.dis, flow.farneback and flow.deepflow against known answers: a pure translation, and Middlebury
 // RubberWhale with its ground truth.
 #include <gtest/gtest.h>
 
@@ -45,7 +45,7 @@ TEST(TwoWayFlow, PureTranslationIsRecoveredWithConfidenceNearOne) {
   const cv::Mat move = (cv::Mat_<double>(2, 3) << 1, 0, shift.x, 0, 1, shift.y);
   cv::Mat current;
   cv::warpAffine(previous, current, move, previous.size(), cv::INTER_CUBIC, cv::BORDER_REFLECT);
-  for (const char* type : {"flow.dis", "flow.farneback"}) {
+  for (const char* type : {"flow.dis", "flow.farneback", "flow.deepflow"}) {
     const auto flow = open_flow(type);
     const FlowField f = flow->compute(current, previous, cv::Rect(0, 0, 640, 480));
     const cv::Rect inside(60, 60, 520, 360);
@@ -108,7 +108,7 @@ TEST_P(RubberWhale, EndPointErrorWithinTenPercentOfOpenCvsOwnFigure) {
 
 INSTANTIATE_TEST_SUITE_P(Presets, RubberWhale,
                          ::testing::Values(Reference{"flow.dis", "fast", 0.45}, Reference{"flow.dis", "medium", 0.22},
-                                           Reference{"flow.farneback", "", 0.43}));
+                                           Reference{"flow.farneback", "", 0.43}, Reference{"flow.deepflow", "", 0.12}));
 
 }  // namespace
 }  // namespace graspflow::vision
