@@ -309,9 +309,9 @@ nlohmann::json points_json(const std::vector<cv::Point2f>& points) {
   return j;
 }
 
-/// --detections: per frame, what each method found (Harris at its strongest settings' peaks is
-/// left out: its threshold is only known after the grid search) and the ground truth, so that
-/// a miss or a false positive can be looked up and drawn.
+/// --detections: per frame, what BC+RANSAC and RANSAC found and the ground truth, so that a
+/// miss or a false positive can be looked up and drawn. (Harris is left out: which of its
+/// peaks count depends on the setting and threshold the grid search picks.)
 Status write_detections(const std::string& path, const std::vector<eval::SequenceEntry>& sequences,
                         const std::vector<std::map<uint64_t, FrameResult>>& results,
                         const std::vector<std::vector<eval::FrameTruth>>& truths) {

@@ -105,6 +105,7 @@ int synth(const SynthCommand& command) {
       job.spec.rig.size = cv::Size(command.width, command.height);
       job.spec.rig.focal_px = 1400.0 * command.width / 1632.0;
       job.spec.seed = towel_seed * 31 + static_cast<uint64_t>(trial);
+      job.spec.hem_map = true;
       const sim::GripKind kind = trial % 2 == 0 ? sim::GripKind::Point : sim::GripKind::Corner;
       job.spec.grip = sim::random_grip(kind, spec, job.spec.seed);
       job.spec.grip.position = cv::Vec3d(0, -0.42, 1.1);

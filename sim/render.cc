@@ -46,12 +46,12 @@ bool owns_edge(double dx, double dy) { return dy > 0 || (dy == 0 && dx < 0); }
 }  // namespace
 
 Rendering render(const std::vector<Surface>& surfaces, const Camera& camera, const Lighting& light,
-                 cv::Vec3b background) {
+                 cv::Vec3b background, bool with_uv) {
   Rendering out;
   out.bgr = cv::Mat(camera.size, CV_8UC3, cv::Scalar(background[0], background[1], background[2]));
   out.depth = cv::Mat(camera.size, CV_32F, cv::Scalar(0));
   out.surface = cv::Mat(camera.size, CV_8U, cv::Scalar(0));
-  out.uv = cv::Mat(camera.size, CV_32FC2, cv::Scalar::all(std::nan("")));
+  if (with_uv) out.uv = cv::Mat(camera.size, CV_32FC2, cv::Scalar::all(std::nan("")));
   const cv::Vec3d to_light = normalised(light.towards_light);
   const cv::Vec3d eye(camera.eye_x, 0, 0);
 
@@ -89,7 +89,7 @@ Rendering render(const std::vector<Surface>& surfaces, const Camera& camera, con
         auto* bgr = out.bgr.ptr<cv::Vec3b>(y);
         auto* depth = out.depth.ptr<float>(y);
         auto* id = out.surface.ptr<uchar>(y);
-        auto* seen_uv = out.uv.ptr<cv::Vec2f>(y);
+        auto* seen_uv = with_uv ? out.uv.ptr<cv::Vec2f>(y) : nullptr;
         for (int x = x_lo; x <= x_hi; ++x) {
           double w[3];
           bool inside = true;
@@ -110,10 +110,10 @@ Rendering render(const std::vector<Surface>& surfaces, const Camera& camera, con
           if (n.dot(point - eye) > 0) n = -n;  // the side facing the camera
           const double shade = light.ambient + light.diffuse * std::max(0.0, n.dot(to_light));
           cv::Vec3d colour(s.colour[0], s.colour[1], s.colour[2]);
-          seen_uv[x] = cv::Vec2f(std::nanf(""), std::nanf(""));
+          if (seen_uv) seen_uv[x] = cv::Vec2f(std::nanf(""), std::nanf(""));
           if (s.uv) {
             const cv::Vec2d uv = (uv_z[0] * l0 + uv_z[1] * l1 + uv_z[2] * l2) * z;
-            seen_uv[x] = cv::Vec2f(static_cast<float>(uv[0]), static_cast<float>(uv[1]));
+            if (seen_uv) seen_uv[x] = cv::Vec2f(static_cast<float>(uv[0]), static_cast<float>(uv[1]));
             if (s.texture) colour = sample(*s.texture, uv[0] * s.texels_per_m, uv[1] * s.texels_per_m);
           }
           for (int ch = 0; ch < 3; ++ch) bgr[x][ch] = cv::saturate_cast<uchar>(colour[ch] * shade);

@@ -48,11 +48,12 @@ struct Rendering {
   cv::Mat bgr;      ///< CV_8UC3
   cv::Mat depth;    ///< CV_32F: z of the nearest surface, metres; 0 where only background
   cv::Mat surface;  ///< CV_8U: 1 + the index of the surface seen, 0 for the background
-  cv::Mat uv;       ///< CV_32FC2: the texture coordinates (m) seen; NaN where the surface has none
+  cv::Mat uv;       ///< CV_32FC2: the texture coordinates (m) seen, NaN where the surface has none; only on request
 };
 
+/// `with_uv`: also fill Rendering::uv (an extra 16 MB at 2 Mpx, only the ground truth needs it).
 Rendering render(const std::vector<Surface>& surfaces, const Camera& camera, const Lighting& light,
-                 cv::Vec3b background);
+                 cv::Vec3b background, bool with_uv = false);
 
 /// Triangles of a box (a gripper's fingers, an arm's wrist): centre, half sizes along x, y, z,
 /// turned by `yaw_deg` about the vertical axis through the centre. Appends to the arrays.

@@ -132,7 +132,7 @@ View Scene::render_view(const Pose& pose, int index) const {
   std::vector<cv::Vec3i> gripper_triangles;
   const std::vector<Surface> scene = surfaces(pose, gripper_positions, gripper_triangles);
   const Lighting light;
-  const Rendering left = render(scene, left_, light, kBackground);
+  const Rendering left = render(scene, left_, light, kBackground, spec_.hem_map);
   const Rendering right = render(scene, right_, light, kBackground);
   View view;
   const uint64_t base = spec_.seed * 1000003ull + static_cast<uint64_t>(index) * 2;
@@ -140,8 +140,8 @@ View Scene::render_view(const Pose& pose, int index) const {
   view.right = finish(right.bgr, base + 1);
   view.truth.rotation_deg = pose.rotation_deg;
   view.truth.depth = left.depth;
-  view.truth.hem_m = cv::Mat(left.uv.size(), CV_32F, cv::Scalar(-1));
-  for (int y = 0; y < left.uv.rows; ++y) {
+  if (spec_.hem_map) view.truth.hem_m = cv::Mat(left.uv.size(), CV_32F, cv::Scalar(-1));
+  for (int y = 0; y < view.truth.hem_m.rows; ++y) {  // none without hem_map
     const auto* uv = left.uv.ptr<cv::Vec2f>(y);
     const uchar* id = left.surface.ptr<uchar>(y);
     float* hem = view.truth.hem_m.ptr<float>(y);

@@ -38,6 +38,7 @@ struct SceneSpec {
   double noise = 3;         ///< grey levels, standard deviation
   double blur_px = 0.7;     ///< optics, Gaussian sigma
   bool gripper = true;      ///< draw the fingers and wrist that hold the towel
+  bool hem_map = false;     ///< also compute ViewTruth::hem_m (graspflow synth writes it)
   uint64_t seed = 1;
 };
 
@@ -56,7 +57,8 @@ struct ViewTruth {
   /// CV_32F: for each pixel of the left image that shows the towel, how far the cloth point
   /// seen there lies from the towel's nearest hem, metres (along the cloth); -1 elsewhere. An
   /// outline pixel near 0 is a real border, one far from it a fold: the truth that border
-  /// classification (source 000, section III-B) is scored against.
+  /// classification (source 000, section III-B) is scored against. Empty unless
+  /// SceneSpec::hem_map.
   cv::Mat hem_m;
 };
 

@@ -66,7 +66,9 @@ TEST(Scene, TruthAgreesWithTheCamerasAndTheDepthMap) {
 }
 
 TEST(Scene, HemMapIsZeroAtTheCornersAndGrowsInward) {
-  Scene scene(small_scene(3));
+  SceneSpec spec = small_scene(3);
+  spec.hem_map = true;
+  Scene scene(spec);
   scene.settle();
   const View view = scene.render_view(scene.pose(), 0);
   const cv::Mat& hem = view.truth.hem_m;
@@ -97,6 +99,9 @@ TEST(Scene, HemMapIsZeroAtTheCornersAndGrowsInward) {
     }
   EXPECT_GT(most, half_width * 0.5) << "the middle of the towel is far from every hem";
   EXPECT_LE(most, half_width + 1e-6) << "no point is farther from a hem than half the width";
+  Scene without(small_scene(3));
+  without.settle();
+  EXPECT_TRUE(without.render_view(without.pose(), 0).truth.hem_m.empty()) << "only on request";
 }
 
 // A flat square 0.2 m wide at z = 1 m, seen straight on.
