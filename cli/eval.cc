@@ -84,16 +84,9 @@ class Collect : public Stage {
     s.d_inlier_px *= scale, s.l_gap_px *= scale, s.l_min_px *= scale;
     s.image = r.size;
     for (const auto& c : vision::fit_corners(fg.edges, s, 0x5eed + frame.seq())) r.ransac.push_back(c.tip);
-    // B_t is a subsequence of E_t (border.score keeps the edges' order): walk both at once.
-    size_t b = 0;
-    for (size_t k = 0; k < fg.edges.size(); ++k) {
-      const cv::Point2f p = fg.edges[k].position;
-      const bool in_border = b < border.points.size() && border.points[b].position == p;
-      b += in_border;
-      r.edges.push_back(p);
-      r.edge_score.push_back(k < border.edge_score.size() ? border.edge_score[k] : std::nanf(""));
-      r.edge_border.push_back(in_border);
-    }
+    for (const auto& e : border.edges) r.edges.push_back(e.position);
+    r.edge_score = border.edge_score;
+    r.edge_border = border.edge_border;
     std::vector<cv::Point2f> border_points;
     for (const auto& e : border.points) border_points.push_back(e.position);
     const cv::Mat maps[2] = {eval::point_map(r.edges, r.size, kDownscale),

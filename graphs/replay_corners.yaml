@@ -14,13 +14,16 @@ stages:
     in:
       image: { from: capture.image, window: 2 }
       foreground: { from: segment.foreground, window: 2 }
-  # As graphs/towel_corners.yaml (tuned for the simulated rig; docs/evaluation.md).
+    params: { preset: medium }
+  # As graphs/towel_corners.yaml (tuned for the simulated rig; docs/evaluation.md), less the
+  # grip radius: a recording does not say where the gripper holds the cloth. A test keeps the
+  # two the same (tests/stages/towel_corners_test.cc).
   border:
     type: border.score
     in: { foreground: segment.foreground, flow: flow.flow }
-    params: { threshold: 2.1, steep_deg: 50 }
+    params: { threshold: 3.25, steep_deg: 50 }
   corners:
     type: corners.ransac
     in: { border: border.border, image: capture.image }
-    params: { l_min_px: 250, angle_max_deg: 100 }
+    params: { l_min_px: 100, angle_max_deg: 100 }
   publish:  { type: publish.lcm, in: { in: corners.corners }, params: { channel: GRASPFLOW_CORNERS2D_REPLAY } }

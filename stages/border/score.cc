@@ -67,8 +67,11 @@ BorderMap BorderScore::step(const Foreground& fg, const FlowField* flow, uint64_
   const int r = static_cast<int>(std::ceil(delta));
   const float r2 = static_cast<float>(delta * delta);
   const double steep = std::sin(steep_deg_ * CV_PI / 180.0);
+  out.edges = fg.edges;
   out.edge_score.reserve(fg.edges.size());
-  for (const EdgePoint& e : fg.edges) {
+  out.edge_border.assign(fg.edges.size(), 0);
+  for (size_t k = 0; k < fg.edges.size(); ++k) {
+    const EdgePoint& e = fg.edges[k];
     const int cx = static_cast<int>(std::lround(e.position.x)), cy = static_cast<int>(std::lround(e.position.y));
     double sum = 0;
     int count = 0;
@@ -86,7 +89,10 @@ BorderMap BorderScore::step(const Foreground& fg, const FlowField* flow, uint64_
     if (count == 0) continue;
     // |sin| of the edge's angle to the horizontal: above sin(steep_deg) the edge is steep.
     const bool is_steep = std::abs(e.direction.y) > steep;
-    if (sum / count > (is_steep ? threshold_ : threshold_horizontal_)) out.points.push_back(e);
+    if (sum / count > (is_steep ? threshold_ : threshold_horizontal_)) {
+      out.points.push_back(e);
+      out.edge_border[k] = 1;
+    }
   }
   previous_score_ = out.score;
   previous_seq_ = seq;

@@ -3,6 +3,9 @@
 // shipped, on the simulated cloth towel.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <map>
+
 #include "engine/registry.h"
 #include "engine/scheduler.h"
 #include "stages/paper_scale.h"
@@ -130,6 +133,36 @@ TEST(TowelCorners, AsShippedOnTheSimulatedClothMostDetectionsAreVisibleCorners) 
     }
   EXPECT_GE(detections, 4) << "the default towel shows corners in several views";
   EXPECT_GE(on_visible * 3, detections * 2) << on_visible << " of " << detections << " detections on a visible corner";
+}
+
+// The other graphs that run the detector (towel_grasp on the same scene, replay_corners on
+// recorded images) say they run the one in towel_corners.yaml, tuned in docs/evaluation.md:
+// they do, parameter for parameter, so that a retuning cannot leave one behind.
+TEST(TowelCorners, EveryGraphWithTheDetectorRunsItsSettings) {
+  const auto detector = [](const std::string& path) {
+    Diagnostics diags;
+    const GraphFile file = read_graph_file(path, diags);
+    EXPECT_TRUE(diags.empty()) << diags.str();
+    std::map<std::string, std::map<std::string, std::string>> settings;  // type -> param -> text
+    for (const StageSpec& s : file.stages)
+      if (s.type.text.rfind("flow.", 0) == 0 || s.type.text == "border.score" || s.type.text == "corners.ransac")
+        for (const auto& [name, value] : s.params)
+          if (name != "grip_radius_px")  // needs the gripper's position, which a recording lacks
+            settings[s.type.text][name] = value.text;
+    return settings;
+  };
+  const std::string dir = std::string(GRASPFLOW_SOURCE_DIR) + "/graphs/";
+  const auto reference = detector(dir + "towel_corners.yaml");
+  ASSERT_EQ(reference.size(), 3u) << "flow, border and corners";
+  int others = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() != ".yaml" || entry.path().filename() == "towel_corners.yaml") continue;
+    const auto settings = detector(entry.path().string());
+    if (!settings.count("border.score")) continue;
+    ++others;
+    EXPECT_EQ(settings, reference) << entry.path().filename();
+  }
+  EXPECT_GE(others, 2) << "towel_grasp.yaml and replay_corners.yaml";
 }
 
 }  // namespace
