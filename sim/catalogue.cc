@@ -35,6 +35,7 @@ TowelSpec random_towel(uint64_t seed) {
   const size_t b = (a + 1 + static_cast<size_t>(unit(rng) * (colours.size() - 1))) % colours.size();
   t.colour_a = colours[a].bgr;
   t.colour_b = colours[b].bgr;
+  t.hem = 0.6 + 0.4 * unit(rng);  // drawn last: the other draws stay as they were
   return t;
 }
 

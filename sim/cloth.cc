@@ -199,6 +199,21 @@ void ClothSim::drop() {
   btSoftBody::Material* bend = cloth.appendMaterial();
   bend->m_kLST = btScalar(towel_.bending);
   cloth.generateBendingConstraints(2, bend);
+  if (towel_.hem > 0) {
+    // The hems: links along each side between nodes 2, 3 and 4 apart, of their own material,
+    // so that a side bends over no fewer than four cells.
+    btSoftBody::Material* hem = cloth.appendMaterial();
+    hem->m_kLST = btScalar(towel_.hem);
+    const auto along_side = [&](int first, int step, int count) {
+      for (int k = 0; k < count; ++k)
+        for (int apart = 2; apart <= 4 && k + apart < count; ++apart)
+          cloth.appendLink(first + k * step, first + (k + apart) * step, hem);
+    };
+    along_side(0, 1, w.nx);                       // v = 0
+    along_side((w.ny - 1) * w.nx, 1, w.nx);       // v = length
+    along_side(0, w.nx, w.ny);                    // u = 0
+    along_side(w.nx - 1, w.nx, w.ny);             // u = width
+  }
   cloth.m_cfg.kDP = btScalar(settings_.air_damping);
   cloth.m_cfg.piterations = 8;
   cloth.setTotalMass(btScalar(towel_.mass_kg));

@@ -1,11 +1,11 @@
 // A towel simulated as cloth with Bullet's soft bodies, held by a gripper.
 //
 // The cloth is a patch of nodes joined by stretch links and bending links (Bullet's
-// generateBendingConstraints), and self-collision (nodes far apart on the cloth are kept a
-// thickness apart in space) so that the cloth folds over itself instead of passing through, as
-// a real towel does. The gripper holds
-// the nodes within GripSpec::radius_m of the grip: they have no mass and move only as the
-// gripper moves them.
+// generateBendingConstraints), stiffer bending links along its sewn hems, and self-collision
+// (nodes far apart on the cloth are kept a thickness apart in space) so that the cloth folds
+// over itself instead of passing through, as a real towel does. The gripper holds the nodes
+// within GripSpec::radius_m of the grip: they have no mass and move only as the gripper moves
+// them.
 //
 // A scene is made in steps a caller drives: drop() lets the towel fall from a random flat pose
 // and settle under the grip; turn() rotates the grip about the vertical axis through it, slowly,

@@ -27,6 +27,10 @@ struct TowelSpec {
   /// own number: a thick terry towel bends less than a tea towel.
   double stretch = 0.9;
   double bending = 0.3;
+  /// Bending stiffness of the hems, as Bullet's kLST; 0: no hem. A towel's edges are sewn (a
+  /// strip folded over and stitched), much stiffer than the cloth: they stay straight where
+  /// the cloth between them folds.
+  double hem = 0.8;
   Pattern pattern = Pattern::Stripes;
   cv::Vec3b colour_a{40, 60, 200};   ///< BGR
   cv::Vec3b colour_b{200, 180, 240};

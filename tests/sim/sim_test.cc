@@ -2,7 +2,9 @@
 // on hand-built scenes, self-collision.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "sim/cloth.h"
 #include "sim/scene.h"
@@ -94,7 +96,9 @@ TEST(Scene, HemMapIsZeroAtTheCornersAndGrowsInward) {
   for (int y = 0; y < hem.rows; ++y)
     for (int x = 0; x < hem.cols; ++x) {
       const float h = hem.at<float>(y, x);
-      if (view.truth.depth.at<float>(y, x) == 0) EXPECT_EQ(h, -1.0f) << "background at " << x << "," << y;
+      if (view.truth.depth.at<float>(y, x) == 0) {
+        EXPECT_EQ(h, -1.0f) << "background at " << x << "," << y;
+      }
       most = std::max(most, static_cast<double>(h));
     }
   EXPECT_GT(most, half_width * 0.5) << "the middle of the towel is far from every hem";
@@ -214,6 +218,47 @@ TEST(ClothSim, TurningTheGripTurnsTheTowel) {
   for (const auto& p : after.positions) centre += p;
   centre /= static_cast<double>(after.positions.size());
   EXPECT_GT(centre[1], grip.position[1]) << "below the grip";
+}
+
+/// Mean angle (degrees) between consecutive segments along the towel's four sides: 0 for
+/// straight edges.
+double edge_bending_deg(const ClothMesh& m) {
+  const int nx = m.corner_nodes[1] + 1, ny = static_cast<int>(m.positions.size()) / nx;
+  double sum = 0;
+  int count = 0;
+  const auto side = [&](int first, int step, int n) {
+    for (int k = 1; k + 1 < n; ++k) {
+      const cv::Vec3d a = m.positions[first + k * step] - m.positions[first + (k - 1) * step];
+      const cv::Vec3d b = m.positions[first + (k + 1) * step] - m.positions[first + k * step];
+      sum += std::acos(std::clamp(a.dot(b) / (cv::norm(a) * cv::norm(b)), -1.0, 1.0)) * 180 / 3.14159265358979;
+      ++count;
+    }
+  };
+  side(0, 1, nx);
+  side((ny - 1) * nx, 1, nx);
+  side(0, nx, ny);
+  side(nx - 1, nx, ny);
+  return sum / count;
+}
+
+TEST(ClothSim, SewnHemsKeepTheEdgesStraighterThanTheCloth) {
+  GripSpec grip;
+  grip.kind = GripKind::Point;
+  grip.point_uv = {0.15, 0.2};
+  SimSettings s;
+  s.drop_s = 2.0;
+  double bending[2];
+  for (int hem = 0; hem < 2; ++hem) {
+    TowelSpec towel;
+    towel.resolution = 24;
+    towel.bending = 0.1;
+    towel.hem = hem ? 0.9 : 0.0;
+    ClothSim sim(towel, grip, s, 4);
+    sim.drop();
+    bending[hem] = edge_bending_deg(sim.mesh());
+  }
+  std::printf("edge bending: %.2f deg without hems, %.2f with\n", bending[0], bending[1]);
+  EXPECT_LT(bending[1], 0.8 * bending[0]);
 }
 
 }  // namespace
