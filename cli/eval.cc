@@ -84,8 +84,8 @@ class Collect : public Stage {
     s.d_inlier_px *= scale, s.l_gap_px *= scale, s.l_min_px *= scale;
     s.image = r.size;
     for (const auto& c : vision::fit_corners(fg.edges, s, 0x5eed + frame.seq())) r.ransac.push_back(c.tip);
-    for (const auto& e : border.edges) r.edges.push_back(e.position);
-    r.edge_score = border.edge_score;
+    for (const auto& e : fg.edges) r.edges.push_back(e.position);
+    r.edge_score = border.edge_score;  // both per point of E_t, in its order
     r.edge_border = border.edge_border;
     std::vector<cv::Point2f> border_points;
     for (const auto& e : border.points) border_points.push_back(e.position);

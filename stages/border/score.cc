@@ -67,7 +67,6 @@ BorderMap BorderScore::step(const Foreground& fg, const FlowField* flow, uint64_
   const int r = static_cast<int>(std::ceil(delta));
   const float r2 = static_cast<float>(delta * delta);
   const double steep = std::sin(steep_deg_ * CV_PI / 180.0);
-  out.edges = fg.edges;
   out.edge_score.reserve(fg.edges.size());
   out.edge_border.assign(fg.edges.size(), 0);
   for (size_t k = 0; k < fg.edges.size(); ++k) {

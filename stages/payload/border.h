@@ -14,9 +14,8 @@ namespace graspflow::vision {
 struct BorderMap {
   cv::Mat score;                   ///< CV_32F S_t: 0 outside E'_t
   std::vector<EdgePoint> points;   ///< B_t: the edge points classified as border
-  std::vector<EdgePoint> edges;    ///< E_t: the foreground's edges, in their order
-  /// Per point of E_t: the disk average of S that was compared with the threshold; NaN where
-  /// the disk held no foreground.
+  /// Per point of E_t (the foreground's edges, in their order): the disk average of S that
+  /// was compared with the threshold; NaN where the disk held no foreground.
   std::vector<float> edge_score;
   /// Per point of E_t: 1 where it is in B_t.
   std::vector<uint8_t> edge_border;

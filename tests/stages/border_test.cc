@@ -64,15 +64,14 @@ TEST(BorderScore, KeepsTheBorderAndRejectsTheFold) {
   EXPECT_LT(border_share(fg, last, kRight), 0.1) << "the fold";
   // Eq. 1 on the border: S_0 = 0, then five tracked frames of confidence 1 give S_5 = 5.
   EXPECT_NEAR(last.score.at<float>(240, static_cast<int>(left) + 5), 5.0f, 1e-4);
-  // E_t comes with the map, each point marked as B_t has it.
-  ASSERT_EQ(last.edges.size(), fg.edges.size());
+  // Each point of E_t is marked as B_t has it.
   ASSERT_EQ(last.edge_border.size(), fg.edges.size());
   ASSERT_EQ(last.edge_score.size(), fg.edges.size());
   size_t b = 0;
-  for (size_t k = 0; k < last.edges.size(); ++k) {
+  for (size_t k = 0; k < fg.edges.size(); ++k) {
     if (!last.edge_border[k]) continue;
     ASSERT_LT(b, last.points.size());
-    EXPECT_EQ(last.points[b++].position, last.edges[k].position) << "edge point " << k;
+    EXPECT_EQ(last.points[b++].position, fg.edges[k].position) << "edge point " << k;
   }
   EXPECT_EQ(b, last.points.size()) << "every border point is marked among the edges";
 }
