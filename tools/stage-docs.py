@@ -19,7 +19,7 @@ for part in re.split(r"(?=^### `)", md, flags=re.M):
 
 template = (root / "docs" / "stages.template.md").read_text()
 pictures = {
-    "segment.chroma_key": ("stages/segment_mask.png", "the mask (frame 10 of graphs/towel_corners.yaml)"),
+    "segment.chroma_key": ("stages/segment_mask.png", "the mask (frame 8 of graphs/towel_corners.yaml)"),
     "flow.dis": ("stages/flow_confidence.png", "the round-trip confidence C(u) on the foreground box (bright: 1)"),
     "border.score": ("stages/border_border.png", "the score S_t as a heat map, border points B_t dotted"),
     "corners.ransac": ("stages/corners_corners.png", "the corners drawn over the image: sides in red, tips circled"),
