@@ -204,15 +204,10 @@ void ClothSim::drop() {
     // so that a side bends over no fewer than four cells.
     btSoftBody::Material* hem = cloth.appendMaterial();
     hem->m_kLST = btScalar(towel_.hem);
-    const auto along_side = [&](int first, int step, int count) {
-      for (int k = 0; k < count; ++k)
-        for (int apart = 2; apart <= 4 && k + apart < count; ++apart)
-          cloth.appendLink(first + k * step, first + (k + apart) * step, hem);
-    };
-    along_side(0, 1, w.nx);                       // v = 0
-    along_side((w.ny - 1) * w.nx, 1, w.nx);       // v = length
-    along_side(0, w.nx, w.ny);                    // u = 0
-    along_side(w.nx - 1, w.nx, w.ny);             // u = width
+    for (const GridSide& side : grid_sides(w.nx, w.ny))
+      for (int k = 0; k < side.count; ++k)
+        for (int apart = 2; apart <= 4 && k + apart < side.count; ++apart)
+          cloth.appendLink(side.first + k * side.step, side.first + (k + apart) * side.step, hem);
   }
   cloth.m_cfg.kDP = btScalar(settings_.air_damping);
   cloth.m_cfg.piterations = 8;

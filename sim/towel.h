@@ -64,6 +64,16 @@ struct ClothMesh {
   std::vector<int> held_nodes;        ///< nodes the gripper holds
 };
 
+/// One side of the towel's node grid: nodes first, first + step, ..., count of them. The grid
+/// has nx x ny nodes numbered row by row from corner 0, u along the rows.
+struct GridSide {
+  int first, step, count;
+};
+/// The four sides of that grid: v = 0, v = length, u = 0, u = width.
+inline std::array<GridSide, 4> grid_sides(int nx, int ny) {
+  return {GridSide{0, 1, nx}, GridSide{(ny - 1) * nx, 1, nx}, GridSide{0, nx, ny}, GridSide{nx - 1, nx, ny}};
+}
+
 /// The towel corners the gripper holds, which are not grasp points (the fingers cover them).
 std::vector<int> held_corners(const GripSpec& grip);
 

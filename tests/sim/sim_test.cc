@@ -226,18 +226,13 @@ double edge_bending_deg(const ClothMesh& m) {
   const int nx = m.corner_nodes[1] + 1, ny = static_cast<int>(m.positions.size()) / nx;
   double sum = 0;
   int count = 0;
-  const auto side = [&](int first, int step, int n) {
-    for (int k = 1; k + 1 < n; ++k) {
-      const cv::Vec3d a = m.positions[first + k * step] - m.positions[first + (k - 1) * step];
-      const cv::Vec3d b = m.positions[first + (k + 1) * step] - m.positions[first + k * step];
-      sum += std::acos(std::clamp(a.dot(b) / (cv::norm(a) * cv::norm(b)), -1.0, 1.0)) * 180 / 3.14159265358979;
+  for (const GridSide& side : grid_sides(nx, ny))
+    for (int k = 1; k + 1 < side.count; ++k) {
+      const auto at = [&](int i) { return m.positions[static_cast<size_t>(side.first + i * side.step)]; };
+      const cv::Vec3d a = at(k) - at(k - 1), b = at(k + 1) - at(k);
+      sum += std::acos(std::clamp(a.dot(b) / (cv::norm(a) * cv::norm(b)), -1.0, 1.0)) * 180 / CV_PI;
       ++count;
     }
-  };
-  side(0, 1, nx);
-  side((ny - 1) * nx, 1, nx);
-  side(0, nx, ny);
-  side(nx - 1, nx, ny);
   return sum / count;
 }
 
