@@ -20,6 +20,10 @@ Status DebugImages::open(const Params& params) {
   std::error_code ec;
   std::filesystem::create_directories(dir_, ec);
   if (ec) return Status::error("cannot create debug_dir '" + dir_ + "': " + ec.message());
+  // OpenCV fills its table of image codecs on first use, unguarded: two workers' first
+  // imwrite raced on it (ThreadSanitizer, as in graspflow synth). open() runs before the
+  // workers start, so fill it here.
+  if (!cv::haveImageWriter(".png")) return Status::error("this OpenCV cannot write .png files for debug_dir");
   return Status::ok();
 }
 
