@@ -69,7 +69,7 @@ add_library(graspflow_sim STATIC
 )
 target_include_directories(graspflow_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(graspflow_sim SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(graspflow_sim PUBLIC ${OpenCV_LIBS} PkgConfig::BULLET)
+target_link_libraries(graspflow_sim PUBLIC ${OpenCV_LIBS} PkgConfig::BULLET Eigen3::Eigen)
 
 # Scoring a detector against ground truth (source 000, section V), and the data sets it reads.
 add_library(graspflow_eval STATIC

@@ -77,7 +77,7 @@ Status write_sequence(const fs::path& dir, const Job& job, const SynthCommand& c
   cv::FileStorage towel((dir / "scene.yml").string(), cv::FileStorage::WRITE);
   const sim::TowelSpec& t = job.spec.towel;
   towel << "towel_width_m" << t.width_m << "towel_length_m" << t.length_m << "mass_kg" << t.mass_kg << "stretch"
-        << t.stretch << "bending" << t.bending << "hem" << t.hem << "pattern" << sim::to_string(t.pattern) << "colour_a"
+        << t.stretch << "bending_length_m" << t.bending_length_m << "hem" << t.hem << "pattern" << sim::to_string(t.pattern) << "colour_a"
         << cv::Vec3i(t.colour_a) << "colour_b" << cv::Vec3i(t.colour_b) << "grip" << sim::to_string(job.spec.grip.kind)
         << "corner" << job.spec.grip.corner << "grip_uv" << cv::Vec2d(job.spec.grip.point_uv) << "seed"
         << static_cast<int>(job.spec.seed);

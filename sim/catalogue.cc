@@ -27,7 +27,7 @@ TowelSpec random_towel(uint64_t seed) {
   t.length_m = std::max(t.width_m, 0.32 + 0.46 * unit(rng));
   t.mass_kg = 0.9 * t.width_m * t.length_m + 0.05;  // terry cloth, about 900 g/m^2 with hems
   t.stretch = 0.8 + 0.2 * unit(rng);
-  t.bending = 0.1 + 0.5 * unit(rng);
+  t.bending_length_m = 0.02 + 0.02 * unit(rng);  // Peirce: medium to heavy woven cloth
   const int pattern = static_cast<int>(unit(rng) * 3);
   t.pattern = pattern == 0 ? Pattern::Plain : pattern == 1 ? Pattern::Stripes : Pattern::Checks;
   const auto& colours = towel_colours();

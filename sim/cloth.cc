@@ -5,6 +5,9 @@
 #include <random>
 #include <unordered_map>
 
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+
 #include <BulletSoftBody/btSoftBodyHelpers.h>
 #include <BulletSoftBody/btSoftBodyRigidBodyCollisionConfiguration.h>
 #include <BulletSoftBody/btSoftRigidDynamicsWorld.h>
@@ -14,6 +17,9 @@ namespace graspflow::sim {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
+constexpr double kGravity = 9.81;
+
+double node_spacing(const TowelSpec& t) { return std::max(t.width_m, t.length_m) / (t.resolution - 1); }
 
 cv::Vec2d corner_uv(const TowelSpec& t, int k) {
   switch (((k % 4) + 4) % 4) {
@@ -119,16 +125,149 @@ struct ClothSim::World {
               const double wa = a.m_im, wb = b.m_im;
               if (wa + wb == 0) continue;
               const btVector3 push = d * btScalar((thickness - dist) / dist / (wa + wb));
-              // Moved with their previous positions too: Bullet takes a node's velocity from how
-              // far it moved in the step, and a contact that gave the cloth speed each step would
-              // keep two layers pressed together trembling for ever.
               a.m_x -= push * btScalar(wa);
-              a.m_q -= push * btScalar(wa);
               b.m_x += push * btScalar(wb);
-              b.m_q += push * btScalar(wb);
+              // An inelastic contact: the speed at which the two close on each other goes.
+              // The positions' push adds none (Bullet's next step moves each node on from where
+              // it is now by its velocity), so a resting contact does not tremble.
+              const btVector3 normal = d / btScalar(dist);
+              const double closing = (b.m_v - a.m_v).dot(normal);
+              if (closing < 0) {
+                const btVector3 impulse = normal * btScalar(closing / (wa + wb));
+                a.m_v += impulse * btScalar(wa);
+                b.m_v -= impulse * btScalar(wb);
+              }
               ++self_contacts;
             }
           }
+  }
+
+  // The towel's cloth, flat, its towel coordinates (0,0), (width,0), (0,length) and
+  // (width,length) at c00, c10, c01 and c11; nothing held yet.
+  void make(const TowelSpec& towel, const cv::Vec3d& c00, const cv::Vec3d& c10, const cv::Vec3d& c01,
+            const cv::Vec3d& c11, double air_damping) {
+    const double spacing = node_spacing(towel);
+    nx = std::max(2, static_cast<int>(std::lround(towel.width_m / spacing)) + 1);
+    ny = std::max(2, static_cast<int>(std::lround(towel.length_m / spacing)) + 1);
+    btSoftBodyWorldInfo& info = world.getWorldInfo();
+    info.m_gravity = btVector3(0, btScalar(kGravity), 0);  // y points down
+    info.air_density = 1.2f;
+    info.m_sparsesdf.Initialize();
+    world.setGravity(info.m_gravity);
+    cloth = btSoftBodyHelpers::CreatePatch(info, bt(c00), bt(c10), bt(c01), bt(c11), nx, ny, 0, true);
+    cloth->getCollisionShape()->setMargin(btScalar(spacing * 0.25));
+    cloth->m_materials[0]->m_kLST = btScalar(towel.stretch);
+    if (towel.hem > 0) {
+      // The hems: links along each side between nodes 2, 3 and 4 apart, of their own material,
+      // so that a side bends over no fewer than four cells.
+      btSoftBody::Material* hem = cloth->appendMaterial();
+      hem->m_kLST = btScalar(towel.hem);
+      for (const GridSide& side : grid_sides(nx, ny))
+        for (int k = 0; k < side.count; ++k)
+          for (int apart = 2; apart <= 4 && k + apart < side.count; ++apart)
+            cloth->appendLink(side.first + k * side.step, side.first + (k + apart) * side.step, hem);
+    }
+    cloth->m_cfg.kDP = btScalar(air_damping);
+    cloth->m_cfg.piterations = 8;
+    cloth->setTotalMass(btScalar(towel.mass_kg));
+    // CreatePatch numbers its nodes row by row from corner 0, u along the rows.
+    uv.resize(static_cast<size_t>(nx * ny));
+    for (int iy = 0; iy < ny; ++iy)
+      for (int ix = 0; ix < nx; ++ix)
+        uv[static_cast<size_t>(iy * nx + ix)] =
+            cv::Vec2d(ix * towel.width_m / (nx - 1), iy * towel.length_m / (ny - 1));
+  }
+
+  // Node i is held from now on, at its offset from `grip`.
+  void hold(int i, const cv::Vec3d& grip) {
+    cloth->setMass(i, 0);
+    held.push_back(i);
+    const btVector3& x = cloth->m_nodes[i].m_x;
+    held_offset.emplace_back(x.x() - grip[0], x.y() - grip[1], x.z() - grip[2]);
+  }
+
+  // Puts the cloth in the world, bent as a plate from each step on; ClothSim::step keeps its
+  // thickness.
+  void start(const TowelSpec& towel, double thickness_m, double time_step_s) {
+    // Bending rigidity per unit width, B = w c^3 (Peirce's bending length c, weight w per area).
+    const double weight = towel.mass_kg * kGravity / (towel.width_m * towel.length_m);
+    const double rigidity = weight * std::pow(towel.bending_length_m, 3);
+    build_bending(rigidity, time_step_s, towel.width_m / (nx - 1), towel.length_m / (ny - 1));
+    world.addSoftBody(cloth);
+    thickness = thickness_m;
+    // btSoftRigidDynamicsWorld calls its "pre-tick" callback before the nodes' predicted motion:
+    // the bending changes the velocities the motion is predicted from.
+    world.setInternalTickCallback(
+        [](btDynamicsWorld* dw, btScalar) { static_cast<World*>(dw->getWorldUserInfo())->bend(); }, this, true);
+  }
+
+  // Bending (Bergou et al., "A quadratic bending model for inextensible surfaces", 2006, on
+  // the grid's rows and columns): E = 1/2 sum k |x_a - 2 x_b + x_c|^2 over every three nodes in
+  // a row or column. The force -K x is linear with a constant K, so it is integrated implicitly
+  // (backward Euler, the held nodes fixed) with one factorisation for the whole run: explicit
+  // forces this stiff would need a step several times shorter than the simulation's at the
+  // finest node spacing. Bullet's own bending links (generateBendingConstraints) are position
+  // constraints whose stiffness is set by the node spacing far more than by their kLST, which
+  // made a small towel limper than a large one of the same cloth.
+  Eigen::SparseMatrix<double> bending;                          // K, n x n (the same for x, y and z)
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> implicit;  // M_FF + h^2 K_FF
+  std::vector<int> free_index;                                  // node -> row of the free block, -1 held
+  double step_s = 0;
+
+  void build_bending(double rigidity, double h, double su, double sv) {
+    const int n = cloth->m_nodes.size();
+    std::vector<Eigen::Triplet<double>> terms;
+    // A row's three nodes stand for a strip sv wide and su long per node: with the curvature
+    // |d| / su^2, E = 1/2 B |d|^2 sv / su^3; a column's the same with su and sv swapped.
+    const double k_row = rigidity * sv / (su * su * su), k_column = rigidity * su / (sv * sv * sv);
+    const auto add_triple = [&](double k, int a, int b, int c) {
+      const int id[3] = {a, b, c};
+      const double d[3] = {1, -2, 1};
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) terms.emplace_back(id[i], id[j], k * d[i] * d[j]);
+    };
+    for (int iy = 0; iy < ny; ++iy)
+      for (int ix = 1; ix + 1 < nx; ++ix) add_triple(k_row, iy * nx + ix - 1, iy * nx + ix, iy * nx + ix + 1);
+    for (int ix = 0; ix < nx; ++ix)
+      for (int iy = 1; iy + 1 < ny; ++iy) add_triple(k_column, (iy - 1) * nx + ix, iy * nx + ix, (iy + 1) * nx + ix);
+    bending.resize(n, n);
+    bending.setFromTriplets(terms.begin(), terms.end());
+    free_index.assign(static_cast<size_t>(n), -1);
+    int free = 0;
+    for (int i = 0; i < n; ++i)
+      if (cloth->m_nodes[i].m_im > 0) free_index[static_cast<size_t>(i)] = free++;
+    std::vector<Eigen::Triplet<double>> a;
+    for (int col = 0; col < n; ++col)
+      for (Eigen::SparseMatrix<double>::InnerIterator it(bending, col); it; ++it) {
+        const int fi = free_index[static_cast<size_t>(it.row())], fj = free_index[static_cast<size_t>(col)];
+        if (fi >= 0 && fj >= 0) a.emplace_back(fi, fj, h * h * it.value());
+      }
+    for (int i = 0; i < n; ++i)
+      if (const int f = free_index[static_cast<size_t>(i)]; f >= 0) a.emplace_back(f, f, 1.0 / cloth->m_nodes[i].m_im);
+    Eigen::SparseMatrix<double> system(free, free);
+    system.setFromTriplets(a.begin(), a.end());
+    implicit.compute(system);
+    step_s = h;
+  }
+
+  // One backward-Euler step of the bending force alone, as a change of the free nodes'
+  // velocities before Bullet moves them: (M + h^2 K) dv = -h K (x + h v).
+  void bend() {
+    if (step_s <= 0) return;
+    btSoftBody::tNodeArray& nodes = cloth->m_nodes;
+    const int n = nodes.size();
+    const double h = step_s;
+    Eigen::MatrixXd x(n, 3), v(n, 3);
+    for (int i = 0; i < n; ++i)
+      for (int c = 0; c < 3; ++c) x(i, c) = nodes[i].m_x[c], v(i, c) = nodes[i].m_v[c];
+    const Eigen::MatrixXd force = -(bending * (x + h * v));
+    Eigen::MatrixXd rhs(implicit.rows(), 3);
+    for (int i = 0; i < n; ++i)
+      if (const int f = free_index[static_cast<size_t>(i)]; f >= 0) rhs.row(f) = h * force.row(i);
+    const Eigen::MatrixXd dv = implicit.solve(rhs);
+    for (int i = 0; i < n; ++i)
+      if (const int f = free_index[static_cast<size_t>(i)]; f >= 0)
+        nodes[i].m_v += btVector3(btScalar(dv(f, 0)), btScalar(dv(f, 1)), btScalar(dv(f, 2)));
   }
 
   ~World() {
@@ -148,9 +287,7 @@ void ClothSim::drop() {
   World& w = *world_;
   std::mt19937_64 rng(seed_);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  const double spacing = std::max(towel_.width_m, towel_.length_m) / (towel_.resolution - 1);
-  w.nx = std::max(2, static_cast<int>(std::lround(towel_.width_m / spacing)) + 1);
-  w.ny = std::max(2, static_cast<int>(std::lround(towel_.length_m / spacing)) + 1);
+  const double spacing = node_spacing(towel_);
 
   // Where the flat towel starts: an affine map from towel coordinates to the camera frame that
   // puts the grip's point of the cloth at the grip. Held by a point or one corner, the towel
@@ -184,40 +321,9 @@ void ClothSim::drop() {
   }
   const auto place = [&](cv::Vec2d uv) { return g + du * (uv[0] - grip_uv[0]) + dv * (uv[1] - grip_uv[1]); };
 
-  btSoftBodyWorldInfo& info = w.world.getWorldInfo();
-  info.m_gravity = btVector3(0, 9.81f, 0);  // y points down
-  info.air_density = 1.2f;
-  info.m_sparsesdf.Initialize();
-  w.world.setGravity(info.m_gravity);
-  w.cloth = btSoftBodyHelpers::CreatePatch(info, bt(place({0, 0})), bt(place({towel_.width_m, 0})),
-                                           bt(place({0, towel_.length_m})),
-                                           bt(place({towel_.width_m, towel_.length_m})), w.nx, w.ny, 0, true);
+  w.make(towel_, place({0, 0}), place({towel_.width_m, 0}), place({0, towel_.length_m}),
+         place({towel_.width_m, towel_.length_m}), settings_.air_damping);
   btSoftBody& cloth = *w.cloth;
-  cloth.getCollisionShape()->setMargin(btScalar(spacing * 0.25));
-  btSoftBody::Material* stretch = cloth.m_materials[0];
-  stretch->m_kLST = btScalar(towel_.stretch);
-  btSoftBody::Material* bend = cloth.appendMaterial();
-  bend->m_kLST = btScalar(towel_.bending);
-  cloth.generateBendingConstraints(2, bend);
-  if (towel_.hem > 0) {
-    // The hems: links along each side between nodes 2, 3 and 4 apart, of their own material,
-    // so that a side bends over no fewer than four cells.
-    btSoftBody::Material* hem = cloth.appendMaterial();
-    hem->m_kLST = btScalar(towel_.hem);
-    for (const GridSide& side : grid_sides(w.nx, w.ny))
-      for (int k = 0; k < side.count; ++k)
-        for (int apart = 2; apart <= 4 && k + apart < side.count; ++apart)
-          cloth.appendLink(side.first + k * side.step, side.first + (k + apart) * side.step, hem);
-  }
-  cloth.m_cfg.kDP = btScalar(settings_.air_damping);
-  cloth.m_cfg.piterations = 8;
-  cloth.setTotalMass(btScalar(towel_.mass_kg));
-  // CreatePatch numbers its nodes row by row from corner 00, u along the rows.
-  w.uv.resize(static_cast<size_t>(w.nx * w.ny));
-  for (int iy = 0; iy < w.ny; ++iy)
-    for (int ix = 0; ix < w.nx; ++ix)
-      w.uv[static_cast<size_t>(iy * w.nx + ix)] =
-          cv::Vec2d(ix * towel_.width_m / (w.nx - 1), iy * towel_.length_m / (w.ny - 1));
 
   // The fingers hold the cloth within their radius, at least the nearest few nodes.
   const double radius = std::max(grip_.radius_m, spacing * 1.5);
@@ -227,25 +333,14 @@ void ClothSim::drop() {
   for (int i = 0; i < cloth.m_nodes.size(); ++i)
     for (const cv::Vec2d& h : held_uv)
       if (cv::norm(w.uv[static_cast<size_t>(i)] - h) <= radius) {
-        cloth.setMass(i, 0);
-        w.held.push_back(i);
-        const btVector3& x = cloth.m_nodes[i].m_x;
-        w.held_offset.emplace_back(x.x() - g[0], x.y() - g[1], x.z() - g[2]);
+        w.hold(i, g);
         break;
       }
   // A random push, as the shake before each attempt in source 000 gives.
   std::normal_distribution<double> push(0.0, 0.3);
   for (int i = 0; i < cloth.m_nodes.size(); ++i)
     if (cloth.m_nodes[i].m_im > 0) cloth.m_nodes[i].m_v = btVector3(btScalar(push(rng)), 0, btScalar(push(rng)));
-  w.world.addSoftBody(w.cloth);
-  // Bullet's soft bodies collide with other bodies but not with themselves (its cluster
-  // self-collision, CL_SELF, found no contact in these scenes), so the cloth keeps its
-  // thickness here. btSoftRigidDynamicsWorld calls its "post-tick" callback after the nodes'
-  // predicted motion and before the links are solved (the pre-tick one comes before both).
-  w.thickness = settings_.thickness * spacing;
-  w.world.setInternalTickCallback(
-      [](btDynamicsWorld* world, btScalar) { static_cast<World*>(world->getWorldUserInfo())->keep_thickness(); }, &w,
-      false);
+  w.start(towel_, settings_.thickness * spacing, settings_.time_step_s);
   step(static_cast<int>(std::lround(settings_.drop_s / settings_.time_step_s)), 0);
 }
 
@@ -272,8 +367,43 @@ void ClothSim::step(int steps, double turn_rate_deg_per_s) {
       n.m_v = (bt(target) - n.m_x) / btScalar(dt);
     }
     w.world.stepSimulation(btScalar(dt), 1, btScalar(dt));
+    // Bullet's soft bodies collide with other bodies but not with themselves (its cluster
+    // self-collision, CL_SELF, found no contact in these scenes), so the cloth keeps its
+    // thickness here, on the positions the step leaves after its links are solved. Kept before
+    // them (in the world's post-tick callback) the links pulled the layers back together each
+    // step and the cloth trembled by 3 to 4 mm a view.
+    w.keep_thickness();
     simulated_s_ += dt;
   }
+}
+
+double ClothSim::cantilever_bending_length(const TowelSpec& towel, double overhang_m, const SimSettings& settings,
+                                           double settle_s) {
+  // The strip: the towel's cloth at its node spacing and weight per area, lying along +z (y
+  // down), its first two rows of nodes held: the clamp, its edge at z = 0.
+  const double spacing = node_spacing(towel);
+  TowelSpec strip = towel;
+  strip.hem = 0;
+  const int cells = std::max(2, static_cast<int>(std::lround(overhang_m / spacing))) + 1;
+  strip.width_m = 2 * spacing;
+  strip.length_m = cells * spacing;
+  strip.resolution = cells + 1;
+  strip.mass_kg = towel.mass_kg / (towel.width_m * towel.length_m) * strip.width_m * strip.length_m;
+  World w;
+  w.make(strip, {0, 0, -spacing}, {strip.width_m, 0, -spacing}, {0, 0, strip.length_m - spacing},
+         {strip.width_m, 0, strip.length_m - spacing}, settings.air_damping);
+  for (int i = 0; i < 2 * w.nx; ++i) w.hold(i, {0, 0, 0});
+  w.start(strip, 0, settings.time_step_s);
+  const int steps = static_cast<int>(std::lround(settle_s / settings.time_step_s));
+  for (int s = 0; s < steps; ++s)
+    w.world.stepSimulation(btScalar(settings.time_step_s), 1, btScalar(settings.time_step_s));
+  double y = 0, z = 0;  // the free end, summed over its nodes (the angle needs no mean)
+  for (int i = (w.ny - 1) * w.nx; i < w.ny * w.nx; ++i) {
+    y += w.cloth->m_nodes[i].m_x.y();
+    z += w.cloth->m_nodes[i].m_x.z();
+  }
+  const double theta = std::atan2(y, z), overhang = strip.length_m - spacing;
+  return overhang * std::cbrt(std::cos(theta / 2) / (8 * std::tan(theta)));
 }
 
 uint64_t ClothSim::self_contacts() const { return world_->self_contacts; }

@@ -1,7 +1,7 @@
 // A towel simulated as cloth with Bullet's soft bodies, held by a gripper.
 //
-// The cloth is a patch of nodes joined by stretch links and bending links (Bullet's
-// generateBendingConstraints), stiffer bending links along its sewn hems, and self-collision
+// The cloth is a patch of nodes joined by stretch links, bent as a thin plate of the towel's
+// bending length (integrated implicitly), with stiffer links along its sewn hems, and self-collision
 // (nodes far apart on the cloth are kept a thickness apart in space) so that the cloth folds
 // over itself instead of passing through, as a real towel does. The gripper holds the nodes
 // within GripSpec::radius_m of the grip: they have no mass and move only as the gripper moves
@@ -53,6 +53,14 @@ class ClothSim {
   uint64_t self_contacts() const;
 
   ClothMesh mesh() const;
+
+  /// Peirce's cantilever test (ASTM D1388) on a strip of the towel's cloth as this simulation
+  /// bends it: a strip two node spacings wide, held flat at one end, `overhang_m` of it sticking
+  /// out, sags under its weight for `settle_s`; from the angle theta below horizontal of the
+  /// chord from the clamp to the free end, the bending length l (cos(theta/2) / (8 tan theta))^(1/3)
+  /// (l the overhang). What TowelSpec::bending_length_m asks for, measured.
+  static double cantilever_bending_length(const TowelSpec& towel, double overhang_m,
+                                          const SimSettings& settings = {}, double settle_s = 4.0);
 
  private:
   void step(int steps, double turn_rate_deg_per_s);

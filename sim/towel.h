@@ -23,10 +23,13 @@ struct TowelSpec {
   double width_m = 0.40;
   double length_m = 0.60;
   double mass_kg = 0.25;
-  /// Stretch stiffness of the cloth's links, (0, 1] as Bullet's kLST; bending stiffness is its
-  /// own number: a thick terry towel bends less than a tea towel.
+  /// Stretch stiffness of the cloth's links, (0, 1] as Bullet's kLST.
   double stretch = 0.9;
-  double bending = 0.3;
+  /// How stiffly the cloth bends, as the bending length of Peirce's cantilever test (the
+  /// textile standard, e.g. ASTM D1388): the cube root of its bending rigidity over its weight
+  /// per area. A thick terry towel bends less than a tea towel;
+  /// ClothSim::cantilever_bending_length measures what the simulation makes of it.
+  double bending_length_m = 0.03;
   /// Bending stiffness of the hems, as Bullet's kLST; 0: no hem. A towel's edges are sewn (a
   /// strip folded over and stitched), much stiffer than the cloth: they stay straight where
   /// the cloth between them folds.

@@ -30,7 +30,8 @@ Contract SyntheticTowelSource::contract() {
   c.param_double("towel_length_m", 0.60, "m", "the towel's length (source 000: 0.32 to 0.78)").range(0.05, 3);
   c.param_double("mass_kg", 0.25, "kg", "the towel's mass").range(0.001, 20);
   c.param_double("stretch", 0.9, "", "stretch stiffness of the cloth, Bullet's kLST").range(0.01, 1);
-  c.param_double("bending", 0.3, "", "bending stiffness of the cloth").range(0.0, 1);
+  c.param_double("bending_length_m", 0.03, "m", "how stiffly the cloth bends: its bending length in Peirce's "
+                 "cantilever test (2 to 4 cm for medium to heavy woven cloth)").range(0.001, 0.5);
   c.param_double("hem", 0.8, "", "bending stiffness of the sewn hems along the edges; 0: no hem").range(0.0, 1);
   c.param_string("pattern", "stripes", "", "the towel's pattern").one_of({"plain", "stripes", "checks"});
   c.param_string("colour_a", "red", "", "its first colour (see docs/stages.md for the names)");
@@ -64,7 +65,7 @@ Status SyntheticTowelSource::scene_spec(const Params& p, sim::SceneSpec& spec) {
   t.length_m = p.get_double("towel_length_m");
   t.mass_kg = p.get_double("mass_kg");
   t.stretch = p.get_double("stretch");
-  t.bending = p.get_double("bending");
+  t.bending_length_m = p.get_double("bending_length_m");
   t.hem = p.get_double("hem");
   t.resolution = static_cast<int>(p.get_int("resolution"));
   sim::parse_pattern(p.get_string("pattern"), t.pattern);

@@ -194,6 +194,30 @@ TEST(ClothSim, SelfCollisionKeepsLayersApart) {
   EXPECT_GT(closest_far_pair(m, nx), 0.5 * on.thickness * spacing);
 }
 
+// Two layers of the cloth resting on each other stay still: the self-collision's push neither
+// adds speed nor fights the links (it did when it ran before them: 3 to 4 mm of trembling a view).
+TEST(ClothSim, LayersInContactComeToRest) {
+  TowelSpec towel;
+  towel.resolution = 30;
+  GripSpec grip;
+  grip.kind = GripKind::Point;
+  grip.point_uv = {0.2, 0.3};
+  SimSettings s;
+  ClothSim sim(towel, grip, s, 9);
+  sim.drop();
+  const uint64_t contacts = sim.self_contacts();
+  const ClothMesh before = sim.mesh();
+  sim.turn(0);  // a view's settling time, the grip still
+  const ClothMesh after = sim.mesh();
+  double moved = 0;
+  for (size_t i = 0; i < before.positions.size(); ++i) moved += cv::norm(after.positions[i] - before.positions[i]);
+  moved /= static_cast<double>(before.positions.size());
+  std::printf("mean node motion over a view: %.3f mm; contacts in it: %llu\n", 1000 * moved,
+              static_cast<unsigned long long>(sim.self_contacts() - contacts));
+  EXPECT_GT(sim.self_contacts(), contacts) << "the layers are in contact";
+  EXPECT_LT(moved, 0.5e-3);
+}
+
 TEST(ClothSim, TurningTheGripTurnsTheTowel) {
   TowelSpec towel;
   towel.resolution = 12;
@@ -246,7 +270,7 @@ TEST(ClothSim, SewnHemsKeepTheEdgesStraighterThanTheCloth) {
   for (int hem = 0; hem < 2; ++hem) {
     TowelSpec towel;
     towel.resolution = 24;
-    towel.bending = 0.1;
+    towel.bending_length_m = 0.015;  // limp cloth: the hems have the more to do
     towel.hem = hem ? 0.9 : 0.0;
     ClothSim sim(towel, grip, s, 4);
     sim.drop();
@@ -254,6 +278,23 @@ TEST(ClothSim, SewnHemsKeepTheEdgesStraighterThanTheCloth) {
   }
   std::printf("edge bending: %.2f deg without hems, %.2f with\n", bending[0], bending[1]);
   EXPECT_LT(bending[1], 0.8 * bending[0]);
+}
+
+// The cloth bends as stiffly as its bending length says, whatever the node spacing: Peirce's
+// cantilever test run on the simulation gives back the bending length asked for (Bullet's own
+// bending links did not: their stiffness came from the spacing, 1.2 cm at 8 mm to 3 cm at 2 cm).
+TEST(ClothSim, CantileverGivesBackTheBendingLength) {
+  for (double spacing : {0.008, 0.016})
+    for (double length : {0.02, 0.03, 0.04}) {
+      TowelSpec towel;
+      towel.width_m = 0.4;
+      towel.length_m = 0.6;
+      towel.resolution = static_cast<int>(std::lround(towel.length_m / spacing)) + 1;
+      towel.bending_length_m = length;
+      const double measured = ClothSim::cantilever_bending_length(towel, 2.5 * length);
+      std::printf("spacing %.3f m: bending length %.3f m asked, %.4f measured\n", spacing, length, measured);
+      EXPECT_NEAR(measured, length, 0.15 * length) << "spacing " << spacing;
+    }
 }
 
 }  // namespace
