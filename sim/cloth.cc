@@ -233,9 +233,9 @@ struct ClothSim::World {
     bending.resize(n, n);
     bending.setFromTriplets(terms.begin(), terms.end());
     free_index.assign(static_cast<size_t>(n), -1);
-    int free = 0;
+    int free_count = 0;
     for (int i = 0; i < n; ++i)
-      if (cloth->m_nodes[i].m_im > 0) free_index[static_cast<size_t>(i)] = free++;
+      if (cloth->m_nodes[i].m_im > 0) free_index[static_cast<size_t>(i)] = free_count++;
     std::vector<Eigen::Triplet<double>> a;
     for (int col = 0; col < n; ++col)
       for (Eigen::SparseMatrix<double>::InnerIterator it(bending, col); it; ++it) {
@@ -244,7 +244,7 @@ struct ClothSim::World {
       }
     for (int i = 0; i < n; ++i)
       if (const int f = free_index[static_cast<size_t>(i)]; f >= 0) a.emplace_back(f, f, 1.0 / cloth->m_nodes[i].m_im);
-    Eigen::SparseMatrix<double> system(free, free);
+    Eigen::SparseMatrix<double> system(free_count, free_count);
     system.setFromTriplets(a.begin(), a.end());
     implicit.compute(system);
     step_s = h;
