@@ -21,7 +21,7 @@ stages:
   border:
     type: border.score
     in: { foreground: segment.foreground, flow: flow.flow }
-    params: { threshold: 2.5, steep_deg: 50 }
+    params: { threshold: 2.25, delta_px: 70, steep_deg: 50 }
   corners:
     type: corners.ransac
     in: { border: border.border, image: capture.image }

@@ -20,12 +20,12 @@ stages:
       foreground: { from: segment.foreground, window: 2 }
     params: { preset: medium }   # its round trips on the outline are tighter than fast's: higher S on hems
   # Tuned for the simulated rig on a development set, precision first (docs/evaluation.md):
-  # the paper's values are threshold 1.7, steep_deg 35, l_min_px 300, angle_max_deg 110; it has
+  # the paper's values are delta_px 40, threshold 1.7, steep_deg 35, l_min_px 300, angle_max_deg 110; it has
   # no grip radius (corners where the gripper holds the towel, known from the arm, are dropped).
   border:
     type: border.score
     in: { foreground: segment.foreground, flow: flow.flow }
-    params: { threshold: 2.5, steep_deg: 50 }
+    params: { threshold: 2.25, delta_px: 70, steep_deg: 50 }
   corners:
     type: corners.ransac
     in: { border: border.border, image: capture.left, info: capture.info }
