@@ -77,6 +77,7 @@ add_library(graspflow_eval STATIC
   eval/harris.cc
   eval/dataset.cc
   eval/outline.cc
+  eval/flow_error.cc
 )
 target_link_libraries(graspflow_eval PUBLIC graspflow_engine ${OpenCV_LIBS})
 target_include_directories(graspflow_eval SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
@@ -106,6 +107,7 @@ add_library(graspflow_stages OBJECT
   stages/flow/dis.cc
   stages/flow/farneback.cc
   stages/flow/deep.cc
+  stages/flow/truth.cc
   stages/border/score.cc
   stages/corners/ransac.cc
   stages/stereo/sgbm.cc

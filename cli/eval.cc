@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/optflow.hpp>
 
 #include "cli/progress.h"
 #include "cli/synth.h"
@@ -18,6 +19,7 @@
 #include "engine/registry.h"
 #include "engine/scheduler.h"
 #include "eval/dataset.h"
+#include "eval/flow_error.h"
 #include "eval/harris.h"
 #include "eval/matching.h"
 #include "eval/outline.h"
@@ -25,6 +27,7 @@
 #include "stages/paper_scale.h"
 #include "stages/payload/border.h"
 #include "stages/payload/corners.h"
+#include "stages/payload/flow.h"
 #include "stages/payload/foreground.h"
 #include "stages/payload/image.h"
 
@@ -55,20 +58,30 @@ struct FrameResult {
   std::vector<uint8_t> edge_border;
   std::vector<eval::Peak> harris[2][kSettings];
   cv::Size size;
+  // The graph's flow against the true flow, where the data set has it: on the towel, and on
+  // the band E'_t that border classification carries its score across.
+  eval::FlowError flow_towel, flow_band;
 };
 
 // eval.collect: the stage eval adds to the graph; it sees each frame's corners, foreground and
-// border map and computes the baselines on them, in the engine's workers.
+// border map and computes the baselines on them, in the engine's workers. Given the folder of
+// the true flow, it scores the graph's flow against it too.
 class Collect : public Stage {
  public:
-  Collect(std::map<uint64_t, FrameResult>* out, std::mutex* mutex, vision::CornerSearch search, double grip_radius_px)
-      : out_(out), mutex_(mutex), search_(search), grip_radius_px_(grip_radius_px) {}
+  Collect(std::map<uint64_t, FrameResult>* out, std::mutex* mutex, vision::CornerSearch search, double grip_radius_px,
+          fs::path flow_truth_dir)
+      : out_(out),
+        mutex_(mutex),
+        search_(search),
+        grip_radius_px_(grip_radius_px),
+        flow_truth_dir_(std::move(flow_truth_dir)) {}
   static Contract contract() {
     Contract c("eval.collect", "graspflow eval's recorder (added by eval, not for graph files)");
     c.optional_input<vision::Corners2D>("corners", "the detector's corners");
     c.input<vision::Foreground>("foreground", "the foreground and its edge map");
     c.input<vision::BorderMap>("border", "the border points");
     c.optional_input<vision::FrameInfo>("info", "where the gripper holds the cloth");
+    c.optional_input<vision::FlowField>("flow", "the flow border classification ran on");
     return c;
   }
   Status process(FrameContext& frame) override {
@@ -102,6 +115,18 @@ class Collect : public Stage {
       for (auto& per_map : r.harris)
         for (auto& peaks : per_map) std::erase_if(peaks, [&](const eval::Peak& p) { return at_grip(p.position); });
     }
+    const auto* flow = frame.in_optional<vision::FlowField>("flow");
+    const auto* info = frame.in_optional<vision::FrameInfo>("info");
+    if (flow && info && !flow_truth_dir_.empty()) {
+      char name[32];
+      std::snprintf(name, sizeof name, "%06d.flo", info->index);
+      const fs::path path = flow_truth_dir_ / name;
+      const cv::Mat truth = cv::readOpticalFlow(path.string());
+      if (truth.empty() || truth.size() != r.size)
+        return Status::error(path.string() + ": missing, or not a flow of the frame's size");
+      r.flow_towel.add(flow->to_previous, truth, fg.mask);
+      r.flow_band.add(flow->to_previous, truth, border.score > 0);
+    }
     std::lock_guard lock(*mutex_);
     (*out_)[frame.seq()] = std::move(r);
     return Status::ok();
@@ -112,6 +137,7 @@ class Collect : public Stage {
   std::mutex* mutex_;
   vision::CornerSearch search_;
   double grip_radius_px_;
+  fs::path flow_truth_dir_;
 };
 
 const StageSpec* find_stage(const GraphFile& g, const std::string& type_prefix) {
@@ -120,10 +146,22 @@ const StageSpec* find_stage(const GraphFile& g, const std::string& type_prefix) 
   return nullptr;
 }
 
+/// The type of the stage whose flow the border stage reads; empty if it reads none.
+std::string border_flow_type(const GraphFile& g) {
+  const StageSpec* border = find_stage(g, "border.");
+  if (!border) return "";
+  for (const InputSpec& in : border->inputs)
+    if (in.port == "flow")
+      for (const StageSpec& s : g.stages)
+        if (s.name == in.from_stage) return s.type.text;
+  return "";
+}
+
 /// The graph file, with its source swapped for capture.stereo_dir on `dir`, the collector
 /// added, and the stages the collector does not need left out (stereo, the plane fit and the
-/// grasp are the filtering section V leaves out).
-Status eval_graph(const GraphFile& original, const std::string& dir, GraphFile& out) {
+/// grasp are the filtering section V leaves out). With `score_flow`, the collector also gets
+/// the flow the border stage runs on.
+Status eval_graph(const GraphFile& original, const std::string& dir, bool score_flow, GraphFile& out) {
   out = original;
   const StageSpec* corners = find_stage(out, "corners.");
   const StageSpec* border = find_stage(out, "border.");
@@ -153,6 +191,13 @@ Status eval_graph(const GraphFile& original, const std::string& dir, GraphFile& 
   link("foreground", segment, "foreground");
   link("border", border, "border");
   link("info", source, "info");  // capture.stereo_dir's: frames.yml's grips
+  if (score_flow)
+    for (const InputSpec& in : border->inputs)
+      if (in.port == "flow") {
+        InputSpec flow = in;
+        flow.window.reset();
+        collect.inputs.push_back(flow);
+      }
   out.stages.push_back(collect);
   // Keep the collector's ancestors only.
   std::set<std::string> needed{"eval_collect"};
@@ -296,6 +341,22 @@ nlohmann::json outline_json(const eval::OutlineCounts& o) {
   return j;
 }
 
+void print_flow(const eval::FlowError& towel, const eval::FlowError& band) {
+  std::printf("\nThe graph's flow against the true flow (test split; end-point error, px)\n");
+  std::printf("  %-30s %10s %8s %8s %8s %8s %8s %8s\n", "", "pixels", "missing", "median", "mean", "p90", "> 1 px",
+              "> 3 px");
+  for (const auto& [name, e] : {std::pair{"towel", &towel}, std::pair{"band E'_t (next to the outline)", &band}})
+    std::printf("  %-30s %10llu %8.3f %8.2f %8.2f %8.2f %8.3f %8.3f\n", name, static_cast<unsigned long long>(e->pixels()),
+                e->pixels() + e->missing() ? static_cast<double>(e->missing()) / (e->pixels() + e->missing()) : 0.0,
+                e->quantile_px(0.5), e->mean_px(), e->quantile_px(0.9), e->share_above(1), e->share_above(3));
+}
+
+nlohmann::json flow_json(const eval::FlowError& e) {
+  return {{"pixels", e.pixels()},         {"missing", e.missing()},           {"median_px", e.quantile_px(0.5)},
+          {"mean_px", e.mean_px()},       {"p90_px", e.quantile_px(0.9)},     {"above_1px", e.share_above(1)},
+          {"above_3px", e.share_above(3)}};
+}
+
 nlohmann::json points_json(const std::vector<cv::Point2f>& points) {
   nlohmann::json j = nlohmann::json::array();
   for (const auto& p : points) j.push_back({p.x, p.y});
@@ -378,15 +439,19 @@ int evaluate(const EvalCommand& command) {
       log_note(s.message());
       return 1;
     }
+    // The graph's flow is scored where the data set has the true flow, unless it is that flow.
+    const fs::path flow_truth_dir =
+        fs::is_directory(fs::path(dir) / "flow") && border_flow_type(file) != "flow.truth" ? fs::path(dir) / "flow"
+                                                                                            : fs::path();
     GraphFile g;
-    if (Status s = eval_graph(file, dir, g); !s.is_ok()) {
+    if (Status s = eval_graph(file, dir, !flow_truth_dir.empty(), g); !s.is_ok()) {
       log_note(s.message());
       return 2;
     }
     StageRegistry registry = StageRegistry::global();
     auto* sink = &results[i];
-    registry.add(Collect::contract(), [sink, &mutex, search, grip_radius_px] {
-      return std::make_unique<Collect>(sink, &mutex, search, grip_radius_px);
+    registry.add(Collect::contract(), [sink, &mutex, search, grip_radius_px, flow_truth_dir] {
+      return std::make_unique<Collect>(sink, &mutex, search, grip_radius_px, flow_truth_dir);
     });
     auto graph = build_graph(g, registry, diags);
     if (!graph) {
@@ -444,6 +509,12 @@ int evaluate(const EvalCommand& command) {
       for (size_t e = 0; e < labels.size(); ++e) outline.add(labels[e], r.edge_score[e], r.edge_border[e] != 0);
     }
   }
+  // The flow against the truth, where it was scored (test split, as the outline).
+  eval::FlowError flow_towel, flow_band;
+  for (size_t i = 0; i < sequences.size(); ++i)
+    if (!in_training_split(sequences[i]))
+      for (const auto& [seq, r] : results[i]) flow_towel.add(r.flow_towel), flow_band.add(r.flow_band);
+  const bool have_flow = flow_towel.pixels() > 0;
   const auto first = evaluate_case(items, false);
   const auto second = evaluate_case(items, true);
   std::printf("%s on %s: %zu sequences, %zu images\n", command.graph.c_str(), command.dataset.c_str(),
@@ -451,6 +522,7 @@ int evaluate(const EvalCommand& command) {
   print_table("First corner (any corner counts)", test_first, first);
   print_table("Second corner (bottommost excluded, towels held by a corner)", test_second, second);
   if (have_hems) print_outline(outline);
+  if (have_flow) print_flow(flow_towel, flow_band);
   if (!command.detections.empty()) {
     if (Status s = write_detections(command.detections, sequences, results, truths); !s.is_ok()) {
       log_note(s.message());
@@ -467,6 +539,7 @@ int evaluate(const EvalCommand& command) {
     j["first_corner"] = to_json(test_first, first);
     j["second_corner"] = to_json(test_second, second);
     if (have_hems) j["outline"] = outline_json(outline);
+    if (have_flow) j["flow_error"] = {{"towel", flow_json(flow_towel)}, {"band", flow_json(flow_band)}};
     std::ofstream out(command.json);
     out << j.dump(2) << "\n";
     if (!out) {

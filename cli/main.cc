@@ -67,6 +67,9 @@ int main(int argc, char** argv) {
   synth_cmd->add_option("--height", synth.height, "Image height, px")->capture_default_str()->check(CLI::Range(64, 8192));
   synth_cmd->add_option("--format", synth.format, "Image files: jpg (quality 95) or png")->capture_default_str();
   synth_cmd->add_option("--jobs", synth.jobs, "Sequences simulated at once (default: one per core)");
+  synth_cmd->add_flag("--flow-truth", synth.flow_truth,
+                      "Also write flow/NNNNNN.flo: each left view's true flow to the previous one (16 MB a view at "
+                      "1632x1224), which the flow.truth stage reads");
 
   graspflow::cli::EvalCommand eval;
   auto* eval_cmd = app.add_subcommand("eval", "Score a graph's corner detector and the Harris baselines on a data set");

@@ -8,6 +8,7 @@
 
 #include <opencv2/core/persistence.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/optflow.hpp>
 
 #include "cli/progress.h"
 #include "engine/log.h"
@@ -29,6 +30,7 @@ struct Job {
 Status write_sequence(const fs::path& dir, const Job& job, const SynthCommand& command, CountProgress& progress) {
   std::error_code ec;
   for (const char* sub : {"left", "right", "depth", "hem"}) fs::create_directories(dir / sub, ec);
+  if (command.flow_truth) fs::create_directories(dir / "flow", ec);
   if (ec) return Status::error((dir / "left").string() + ": cannot be made: " + ec.message());
   sim::Scene scene(job.spec);
   scene.settle();
@@ -36,9 +38,12 @@ Status write_sequence(const fs::path& dir, const Job& job, const SynthCommand& c
   cv::FileStorage frames((dir / "frames.yml").string(), cv::FileStorage::WRITE);
   frames << "frames" << "[";
   const std::vector<int> jpeg{cv::IMWRITE_JPEG_QUALITY, 95};
+  sim::Pose previous_pose;
+  sim::ViewTruth previous_truth;
   for (int k = 0; k < command.views; ++k) {
     if (k > 0) scene.turn(command.step_deg);
-    const sim::View view = scene.render_view(scene.pose(), k);
+    const sim::Pose pose = scene.pose();
+    const sim::View view = scene.render_view(pose, k);
     char name[32];
     std::snprintf(name, sizeof name, "%06d", k);
     const std::string ext = "." + command.format;
@@ -50,6 +55,12 @@ Status write_sequence(const fs::path& dir, const Job& job, const SynthCommand& c
     view.truth.depth.convertTo(depth_mm, CV_16U, 1000.0);
     cv::imwrite((dir / "depth" / (std::string(name) + ".png")).string(), depth_mm);
     cv::imwrite((dir / "hem" / (std::string(name) + ".png")).string(), eval::hem_to_png(view.truth.hem_m));
+    if (command.flow_truth && k > 0) {
+      const cv::Mat flow = scene.flow_truth(pose, view.truth, previous_pose, previous_truth);
+      const fs::path path = dir / "flow" / (std::string(name) + ".flo");
+      if (!cv::writeOpticalFlow(path.string(), flow)) return Status::error(path.string() + ": cannot be written");
+    }
+    if (command.flow_truth) previous_pose = pose, previous_truth = view.truth;
     std::vector<float> grips;  // x, y of each held place in the left image: the robot's knowledge
     for (const cv::Point2d& g : view.grips_left) grips.insert(grips.end(), {static_cast<float>(g.x), static_cast<float>(g.y)});
     frames << "{" << "index" << k << "rotation_deg" << view.truth.rotation_deg << "grips" << grips << "}";
@@ -105,7 +116,7 @@ int synth(const SynthCommand& command) {
       job.spec.rig.size = cv::Size(command.width, command.height);
       job.spec.rig.focal_px = 1400.0 * command.width / 1632.0;
       job.spec.seed = towel_seed * 31 + static_cast<uint64_t>(trial);
-      job.spec.hem_map = true;
+      job.spec.truth_maps = true;
       const sim::GripKind kind = trial % 2 == 0 ? sim::GripKind::Point : sim::GripKind::Corner;
       job.spec.grip = sim::random_grip(kind, spec, job.spec.seed);
       job.spec.grip.position = cv::Vec3d(0, -0.42, 1.1);

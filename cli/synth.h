@@ -18,6 +18,7 @@ struct SynthCommand {
   int width = 1632, height = 1224;
   std::string format = "jpg";
   int jobs = 0;  ///< 0: one per core
+  bool flow_truth = false;  ///< also write flow/NNNNNN.flo, the true flow to the previous view
 };
 int synth(const SynthCommand& command);
 

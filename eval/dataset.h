@@ -10,6 +10,8 @@
 //   DIR/SEQ/depth/000000.png         16-bit depth of the left image, millimetres, 0 = background
 //   DIR/SEQ/hem/000000.png           16-bit distance along the cloth to the nearest hem, mm;
 //                                    65535 where the left image shows no towel
+//   DIR/SEQ/flow/000001.flo ...      with --flow-truth: the left image's true flow to the
+//                                    previous view (Middlebury .flo), NaN where not seen then
 #pragma once
 
 #include <cstdint>

@@ -132,7 +132,7 @@ View Scene::render_view(const Pose& pose, int index) const {
   std::vector<cv::Vec3i> gripper_triangles;
   const std::vector<Surface> scene = surfaces(pose, gripper_positions, gripper_triangles);
   const Lighting light;
-  const Rendering left = render(scene, left_, light, kBackground, spec_.hem_map);
+  const Rendering left = render(scene, left_, light, kBackground, spec_.truth_maps);
   const Rendering right = render(scene, right_, light, kBackground);
   View view;
   const uint64_t base = spec_.seed * 1000003ull + static_cast<uint64_t>(index) * 2;
@@ -140,15 +140,21 @@ View Scene::render_view(const Pose& pose, int index) const {
   view.right = finish(right.bgr, base + 1);
   view.truth.rotation_deg = pose.rotation_deg;
   view.truth.depth = left.depth;
-  if (spec_.hem_map) view.truth.hem_m = cv::Mat(left.uv.size(), CV_32F, cv::Scalar(-1));
-  for (int y = 0; y < view.truth.hem_m.rows; ++y) {  // none without hem_map
+  if (spec_.truth_maps) {
+    view.truth.hem_m = cv::Mat(left.uv.size(), CV_32F, cv::Scalar(-1));
+    view.truth.cloth_uv = cv::Mat(left.uv.size(), CV_32FC2, cv::Scalar::all(std::nanf("")));
+  }
+  for (int y = 0; y < view.truth.hem_m.rows; ++y) {  // none without truth_maps
     const auto* uv = left.uv.ptr<cv::Vec2f>(y);
     const uchar* id = left.surface.ptr<uchar>(y);
     float* hem = view.truth.hem_m.ptr<float>(y);
-    for (int x = 0; x < left.uv.cols; ++x)
-      if (id[x] == 1 && std::isfinite(uv[x][0]))  // surface 0 is the towel
-        hem[x] = std::max(0.0f, std::min({uv[x][0], static_cast<float>(spec_.towel.width_m) - uv[x][0], uv[x][1],
-                                          static_cast<float>(spec_.towel.length_m) - uv[x][1]}));
+    auto* cloth = view.truth.cloth_uv.ptr<cv::Vec2f>(y);
+    for (int x = 0; x < left.uv.cols; ++x) {
+      if (id[x] != 1 || !std::isfinite(uv[x][0])) continue;  // surface 0 is the towel
+      cloth[x] = uv[x];
+      hem[x] = std::max(0.0f, std::min({uv[x][0], static_cast<float>(spec_.towel.width_m) - uv[x][0], uv[x][1],
+                                        static_cast<float>(spec_.towel.length_m) - uv[x][1]}));
+    }
   }
   const std::vector<int> held = held_corners(spec_.grip);
   for (int k = 0; k < 4; ++k) {
@@ -162,6 +168,54 @@ View Scene::render_view(const Pose& pose, int index) const {
   }
   for (const cv::Vec3d& g : grip_points(pose)) view.grips_left.push_back(left_.project(g));
   return view;
+}
+
+cv::Mat Scene::flow_truth(const Pose& current, const ViewTruth& current_truth, const Pose& previous,
+                          const ViewTruth& previous_truth) const {
+  // The renderer interpolates a per-node attribute perspective-correctly, which is exact for
+  // anything linear over a triangle: render the current pose carrying each node's previous
+  // position (x, y in one pass, z in another) and every pixel gets its cloth point's position
+  // in the previous view.
+  std::vector<cv::Vec3d> gripper_positions;
+  std::vector<cv::Vec3i> gripper_triangles;
+  std::vector<Surface> scene = surfaces(current, gripper_positions, gripper_triangles);
+  const size_t nodes = previous.mesh.positions.size();
+  std::vector<cv::Vec2d> xy(nodes), z(nodes);
+  for (size_t i = 0; i < nodes; ++i) {
+    const cv::Vec3d& p = previous.mesh.positions[i];
+    xy[i] = {p[0], p[1]};
+    z[i] = {p[2], 0};
+  }
+  scene[0].texture = nullptr;
+  scene[0].uv = &xy;
+  const Rendering seen_xy = render(scene, left_, Lighting{}, kBackground, true);
+  scene[0].uv = &z;
+  const Rendering seen_z = render(scene, left_, Lighting{}, kBackground, true);
+
+  // A cloth point was seen in the previous view where the previous view shows that same point:
+  // its towel coordinates there agree within a few pixels' footprint on the cloth (z / f a
+  // pixel, seen square on). A point hidden behind another layer shows another place.
+  constexpr double kSameClothPixels = 4;
+  const cv::Mat& before = previous_truth.cloth_uv;
+  cv::Mat flow(left_.size, CV_32FC2, cv::Scalar::all(std::nanf("")));
+  for (int y = 0; y < flow.rows; ++y) {
+    const auto* p = seen_xy.uv.ptr<cv::Vec2f>(y);
+    const auto* pz = seen_z.uv.ptr<cv::Vec2f>(y);
+    const uchar* id = seen_xy.surface.ptr<uchar>(y);
+    const auto* uv = current_truth.cloth_uv.ptr<cv::Vec2f>(y);
+    auto* f = flow.ptr<cv::Vec2f>(y);
+    for (int x = 0; x < flow.cols; ++x) {
+      if (id[x] != 1 || !std::isfinite(p[x][0]) || !(pz[x][0] > 0)) continue;
+      const cv::Point2d q = left_.project(cv::Vec3d(p[x][0], p[x][1], pz[x][0]));
+      const int qx = static_cast<int>(std::lround(q.x)), qy = static_cast<int>(std::lround(q.y));
+      if (qx < 0 || qy < 0 || qx >= before.cols || qy >= before.rows) continue;
+      const cv::Vec2f there = before.at<cv::Vec2f>(qy, qx);
+      const double footprint_m = pz[x][0] / left_.focal_px;
+      if (!(cv::norm(there - uv[x]) <= kSameClothPixels * footprint_m)) continue;  // NaN there: not the towel
+      f[x] = cv::Vec2f(static_cast<float>(q.x - x), static_cast<float>(q.y - y));
+    }
+  }
+  return flow;
 }
 
 }  // namespace graspflow::sim

@@ -38,7 +38,7 @@ struct SceneSpec {
   double noise = 3;         ///< grey levels, standard deviation
   double blur_px = 0.7;     ///< optics, Gaussian sigma
   bool gripper = true;      ///< draw the fingers and wrist that hold the towel
-  bool hem_map = false;     ///< also compute ViewTruth::hem_m (graspflow synth writes it)
+  bool truth_maps = false;  ///< also compute ViewTruth::cloth_uv and hem_m (graspflow synth writes them)
   uint64_t seed = 1;
 };
 
@@ -58,8 +58,11 @@ struct ViewTruth {
   /// seen there lies from the towel's nearest hem, metres (along the cloth); -1 elsewhere. An
   /// outline pixel near 0 is a real border, one far from it a fold: the truth that border
   /// classification (source 000, section III-B) is scored against. Empty unless
-  /// SceneSpec::hem_map.
+  /// SceneSpec::truth_maps.
   cv::Mat hem_m;
+  /// CV_32FC2: the towel coordinates (metres, u across, v down the towel as laid flat) of the
+  /// cloth point each left pixel shows; NaN off the towel. Empty unless SceneSpec::truth_maps.
+  cv::Mat cloth_uv;
 };
 
 struct View {
@@ -98,6 +101,12 @@ class Scene {
   Pose pose() const;
   /// Renders a pose; `index` picks the sensor noise, so each view has its own. Thread-safe.
   View render_view(const Pose& pose, int index) const;
+  /// The true optical flow from the left image of `current` to that of `previous`, as
+  /// flow.dis estimates it (CV_32FC2, px): where the cloth point each pixel shows was seen in
+  /// the previous view. NaN where no towel is seen, and where the point was not seen then
+  /// (hidden behind cloth or the gripper, or outside the image). Both truths need truth_maps.
+  cv::Mat flow_truth(const Pose& current, const ViewTruth& current_truth, const Pose& previous,
+                     const ViewTruth& previous_truth) const;
   /// The points the gripper holds, left camera frame: the grip, or the two held corners.
   std::vector<cv::Vec3d> grip_points(const Pose& pose) const;
 

@@ -463,4 +463,34 @@ TEST_F(CliTest, EvalScoresEveryVisibleCornerOfTheTestSplitOnce) {
   EXPECT_NE(bad_set.text.find("no_such_param"), std::string::npos) << bad_set.text;
 }
 
+TEST_F(CliTest, SynthWritesTheTrueFlowAndEvalRunsOnIt) {
+  const std::string data = (dir_ / "data").string();
+  ASSERT_EQ(graspflow("synth --out " + data + " --towels 1 --trials 1 --views 4 --width 480 --height 360 --seed 3"
+                      " --flow-truth").status, 0);
+  const std::string seq = data + "/towel_000_trial_0/flow/";
+  EXPECT_FALSE(fs::exists(seq + "000000.flo")) << "view 0 has no previous view";
+  for (const char* name : {"000001.flo", "000002.flo", "000003.flo"}) EXPECT_TRUE(fs::exists(seq + name)) << name;
+  // On the true flow, eval scores the detector; on DIS, it also scores DIS against the truth.
+  Output o = graspflow("eval --graph " + kGraphs + "towel_corners_flow_truth.yaml --dataset " + data +
+                       " --train-fraction 0");
+  EXPECT_EQ(o.status, 0) << o.text;
+  EXPECT_NE(o.text.find("Border classification against the hem truth"), std::string::npos) << o.text;
+  EXPECT_EQ(o.text.find("against the true flow"), std::string::npos) << "the truth is not scored against itself";
+  const std::string json = (dir_ / "dis.json").string();
+  o = graspflow("eval --graph " + kGraphs + "towel_corners.yaml --dataset " + data + " --train-fraction 0 --json " + json);
+  EXPECT_EQ(o.status, 0) << o.text;
+  EXPECT_NE(o.text.find("The graph's flow against the true flow"), std::string::npos) << o.text;
+  const nlohmann::json flow = read_json(json)["flow_error"];
+  ASSERT_TRUE(flow.is_object());
+  EXPECT_GT(flow["band"]["pixels"].get<int>(), 0);
+  EXPECT_LT(flow["band"]["pixels"].get<int>(), flow["towel"]["pixels"].get<int>()) << "the band is part of the towel";
+  EXPECT_GT(flow["towel"]["median_px"].get<double>(), 0.0) << "DIS is not exact";
+  EXPECT_LT(flow["towel"]["median_px"].get<double>(), 5.0) << "but it tracks the cloth";
+  // A missing flow file fails the run and names it.
+  fs::remove(seq + "000002.flo");
+  Output missing = graspflow("eval --graph " + kGraphs + "towel_corners_flow_truth.yaml --dataset " + data);
+  EXPECT_EQ(missing.status, 1) << missing.text;
+  EXPECT_NE(missing.text.find("000002.flo: no such file"), std::string::npos) << missing.text;
+}
+
 }  // namespace

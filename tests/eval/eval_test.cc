@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "eval/dataset.h"
+#include "eval/flow_error.h"
 #include "eval/harris.h"
 #include "eval/matching.h"
 #include "eval/outline.h"
@@ -102,4 +103,25 @@ TEST(Outline, CountsTheSeparationOfScores) {
 }
 
 }  // namespace
+TEST(FlowError, CountsEndPointErrorsWhereTheTruthIsDefinedAndMissingEstimatesApart) {
+  cv::Mat truth(4, 10, CV_32FC2, cv::Scalar(1, 2)), estimate = truth.clone();
+  estimate(cv::Rect(0, 0, 5, 4)) += cv::Scalar(3, 4);                       // 20 pixels 5 px off
+  estimate.at<cv::Vec2f>(3, 9) = cv::Vec2f(std::nanf(""), std::nanf(""));  // one not estimated
+  truth.at<cv::Vec2f>(3, 8) = cv::Vec2f(std::nanf(""), std::nanf(""));     // one the truth lacks
+  cv::Mat where(4, 10, CV_8U, cv::Scalar(1));
+  where.at<uchar>(0, 9) = 0;  // and one left out
+  FlowError e;
+  e.add(estimate, truth, where);
+  EXPECT_EQ(e.pixels(), 37u);
+  EXPECT_EQ(e.missing(), 1u);
+  EXPECT_NEAR(e.mean_px(), 20 * 5.0 / 37, 1e-6);
+  EXPECT_NEAR(e.share_above(3), 20.0 / 37, 1e-9);
+  EXPECT_NEAR(e.quantile_px(0.4), FlowError::kBinPx, 1e-9) << "17 of 37 exact: the first bin";
+  EXPECT_NEAR(e.quantile_px(0.9), 5.0 + FlowError::kBinPx, 1e-6) << "the 5 px bin's upper edge";
+  FlowError twice = e;
+  twice.add(e);
+  EXPECT_EQ(twice.pixels(), 74u);
+  EXPECT_NEAR(twice.mean_px(), e.mean_px(), 1e-9);
+}
+
 }  // namespace graspflow::eval

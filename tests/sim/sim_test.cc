@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include <opencv2/imgproc.hpp>
+
 #include "sim/cloth.h"
 #include "sim/scene.h"
 
@@ -67,9 +69,84 @@ TEST(Scene, TruthAgreesWithTheCamerasAndTheDepthMap) {
   EXPECT_TRUE(view.truth.corners[0].held) << "the default grip holds corner 0";
 }
 
+// The share of towel pixels whose true flow is defined, and the largest |flow| among them.
+struct FlowTally {
+  double defined = 0, largest_px = 0;
+};
+FlowTally tally(const cv::Mat& flow, const ViewTruth& truth) {
+  int towel = 0, defined = 0;
+  FlowTally out;
+  for (int y = 0; y < flow.rows; ++y)
+    for (int x = 0; x < flow.cols; ++x) {
+      if (!std::isfinite(truth.cloth_uv.at<cv::Vec2f>(y, x)[0])) {
+        EXPECT_FALSE(std::isfinite(flow.at<cv::Vec2f>(y, x)[0])) << "flow off the towel at " << x << "," << y;
+        continue;
+      }
+      ++towel;
+      const cv::Vec2f f = flow.at<cv::Vec2f>(y, x);
+      if (!std::isfinite(f[0])) continue;
+      ++defined;
+      out.largest_px = std::max(out.largest_px, cv::norm(f));
+    }
+  out.defined = towel ? static_cast<double>(defined) / towel : 0;
+  return out;
+}
+
+TEST(Scene, FlowTruthIsZeroWhereNothingMoved) {
+  SceneSpec spec = small_scene(4);
+  spec.truth_maps = true;
+  Scene scene(spec);
+  scene.settle();
+  const Pose pose = scene.pose();
+  const View view = scene.render_view(pose, 0);
+  const FlowTally t = tally(scene.flow_truth(pose, view.truth, pose, view.truth), view.truth);
+  EXPECT_GT(t.defined, 0.98) << "every point the view shows was seen in the same view";
+  EXPECT_LT(t.largest_px, 0.6) << "at most half a pixel: the nearest pixel's centre";
+}
+
+TEST(Scene, FlowTruthLeadsToWhereThePreviousViewShowsTheSameCloth) {
+  SceneSpec spec = small_scene(4);
+  spec.truth_maps = true;
+  Scene scene(spec);
+  scene.settle();
+  const Pose before = scene.pose();
+  const View first = scene.render_view(before, 0);
+  scene.turn(12);
+  const Pose after = scene.pose();
+  const View second = scene.render_view(after, 1);
+  const cv::Mat flow = scene.flow_truth(after, second.truth, before, first.truth);
+  const FlowTally t = tally(flow, second.truth);
+  EXPECT_GT(t.defined, 0.7) << "most of the cloth stays in view over 12 degrees";
+  EXPECT_LT(t.defined, 1.0) << "a turn hides some cloth and shows some";
+  EXPECT_GT(t.largest_px, 2.0) << "the towel moved";
+  // The flow comes from the cloth's previous 3-D positions, not from matching: check it
+  // against the previous view's towel coordinates, searched within 4 px of where it leads.
+  const cv::Mat& seen = first.truth.cloth_uv;
+  int defined = 0, near = 0;
+  for (int y = 0; y < flow.rows; ++y)
+    for (int x = 0; x < flow.cols; ++x) {
+      const cv::Vec2f f = flow.at<cv::Vec2f>(y, x);
+      if (!std::isfinite(f[0])) continue;
+      const cv::Vec2f uv = second.truth.cloth_uv.at<cv::Vec2f>(y, x);
+      const float tx = x + f[0], ty = y + f[1];
+      double best = 1e9;
+      cv::Point2f at;
+      for (int qy = static_cast<int>(ty) - 4; qy <= static_cast<int>(ty) + 4; ++qy)
+        for (int qx = static_cast<int>(tx) - 4; qx <= static_cast<int>(tx) + 4; ++qx) {
+          if (qx < 0 || qy < 0 || qx >= seen.cols || qy >= seen.rows) continue;
+          const double d = cv::norm(seen.at<cv::Vec2f>(qy, qx) - uv);
+          if (d < best) best = d, at = cv::Point2f(qx, qy);
+        }
+      ++defined;
+      if (std::hypot(at.x - tx, at.y - ty) <= 1.5) ++near;
+    }
+  ASSERT_GT(defined, 0);
+  EXPECT_GT(static_cast<double>(near) / defined, 0.95) << "the same cloth is seen within 1.5 px of the flow's end";
+}
+
 TEST(Scene, HemMapIsZeroAtTheCornersAndGrowsInward) {
   SceneSpec spec = small_scene(3);
-  spec.hem_map = true;
+  spec.truth_maps = true;
   Scene scene(spec);
   scene.settle();
   const View view = scene.render_view(scene.pose(), 0);

@@ -1,13 +1,19 @@
 // flow.dis, flow.farneback and flow.deepflow against known answers: a pure translation, and Middlebury
-// RubberWhale with its ground truth.
+// RubberWhale with its ground truth. flow.truth: reads what it is given, and names what is missing.
 #include <gtest/gtest.h>
+
+#include <filesystem>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/optflow.hpp>
 #include <opencv2/video/tracking.hpp>
 
 #include "engine/registry.h"
 #include "stages/flow/dis.h"
+#include "stages/payload/flow.h"
+#include "tests/engine/run_graph.h"
+#include "tests/engine/test_stages.h"
 #include "tests/stages/shared_data.h"
 
 namespace graspflow::vision {
@@ -109,6 +115,77 @@ TEST_P(RubberWhale, EndPointErrorWithinTenPercentOfOpenCvsOwnFigure) {
 INSTANTIATE_TEST_SUITE_P(Presets, RubberWhale,
                          ::testing::Values(Reference{"flow.dis", "fast", 0.45}, Reference{"flow.dis", "medium", 0.22},
                                            Reference{"flow.farneback", "", 0.43}, Reference{"flow.deepflow", "", 0.12}));
+
+// A three-frame sequence as `graspflow synth --flow-truth` lays it out, with a known flow in
+// flow/000001.flo and flow/000002.flo: a shift, NaN in the left half of the second.
+class TrueFlowFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("graspflow_flow_truth_" + std::to_string(getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    for (const char* sub : {"left", "right", "flow"}) std::filesystem::create_directories(dir_ / sub);
+    const cv::Mat image(60, 80, CV_8UC3, cv::Scalar(40, 200, 40));
+    for (const char* name : {"000000", "000001", "000002"})
+      for (const char* side : {"left", "right"}) cv::imwrite((dir_ / side / (std::string(name) + ".png")).string(), image);
+    cv::FileStorage out((dir_ / "calibration.yml").string(), cv::FileStorage::WRITE);
+    out << "image_width" << 80 << "image_height" << 60;
+    out << "P1" << (cv::Mat_<double>(3, 4) << 100, 0, 40, 0, 0, 100, 30, 0, 0, 0, 1, 0);
+    out << "P2" << (cv::Mat_<double>(3, 4) << 100, 0, 40, -10, 0, 100, 30, 0, 0, 0, 1, 0);
+    out.release();
+    shift_ = cv::Mat(60, 80, CV_32FC2, cv::Scalar(1.5f, -2.0f));
+    half_ = shift_.clone();
+    half_(cv::Rect(0, 0, 40, 60)).setTo(cv::Scalar::all(std::nanf("")));
+    cv::writeOpticalFlow((dir_ / "flow" / "000001.flo").string(), shift_);
+    cv::writeOpticalFlow((dir_ / "flow" / "000002.flo").string(), half_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  RunResult run() {
+    testing::PacketLog::get().clear();
+    return testing::run_text("graph: t\nstages:\n"
+                             "  capture: { type: capture.stereo_dir, params: { dir: " + dir_.string() + " } }\n"
+                             "  flow: { type: flow.truth, in: { image: { from: capture.left, window: 2 } } }\n"
+                             "  keep: { type: test.keep, in: { in: flow.flow }, params: { log: flow } }\n");
+  }
+
+  std::filesystem::path dir_;
+  cv::Mat shift_, half_;
+};
+
+TEST_F(TrueFlowFiles, GivesTheFilesFlowWithConfidenceOneWhereItIsDefined) {
+  const RunResult result = run();
+  ASSERT_TRUE(result.status.is_ok()) << result.status.message();
+  const auto packets = testing::PacketLog::get().packets("flow");
+  ASSERT_EQ(packets.size(), 2u) << "frame 0 has no previous frame";
+  for (const Packet& p : packets) {
+    const FlowField& f = p.get<FlowField>();
+    EXPECT_EQ(f.previous_seq, p.seq() - 1);
+    const cv::Mat& expected = p.seq() == 1 ? shift_ : half_;
+    for (int y = 0; y < expected.rows; ++y)
+      for (int x = 0; x < expected.cols; ++x) {
+        const cv::Vec2f e = expected.at<cv::Vec2f>(y, x), got = f.to_previous.at<cv::Vec2f>(y, x);
+        if (std::isfinite(e[0])) {
+          ASSERT_EQ(got, e) << "frame " << p.seq() << " at " << x << "," << y;
+          ASSERT_EQ(f.confidence.at<float>(y, x), 1.0f);
+        } else {
+          ASSERT_FALSE(std::isfinite(got[0]));
+          ASSERT_EQ(f.confidence.at<float>(y, x), 0.0f) << "not seen in the previous view";
+        }
+      }
+  }
+}
+
+TEST_F(TrueFlowFiles, AMissingOrMisshapenFileFailsTheFrameNamingIt) {
+  std::filesystem::remove(dir_ / "flow" / "000002.flo");
+  RunResult result = run();
+  EXPECT_FALSE(result.status.is_ok());
+  EXPECT_NE(result.status.message().find("000002.flo: no such file"), std::string::npos) << result.status.message();
+  cv::writeOpticalFlow((dir_ / "flow" / "000002.flo").string(), cv::Mat(30, 40, CV_32FC2, cv::Scalar::all(0)));
+  result = run();
+  EXPECT_NE(result.status.message().find("000002.flo: 40x30, not the image's 80x60"), std::string::npos)
+      << result.status.message();
+}
 
 }  // namespace
 }  // namespace graspflow::vision

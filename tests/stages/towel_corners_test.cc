@@ -145,10 +145,12 @@ TEST(TowelCorners, EveryGraphWithTheDetectorRunsItsSettings) {
     EXPECT_TRUE(diags.empty()) << diags.str();
     std::map<std::string, std::map<std::string, std::string>> settings;  // type -> param -> text
     for (const StageSpec& s : file.stages)
-      if (s.type.text.rfind("flow.", 0) == 0 || s.type.text == "border.score" || s.type.text == "corners.ransac")
+      if (s.type.text.rfind("flow.", 0) == 0 || s.type.text == "border.score" || s.type.text == "corners.ransac") {
+        settings[s.type.text];
         for (const auto& [name, value] : s.params)
           if (name != "grip_radius_px")  // needs the gripper's position, which a recording lacks
             settings[s.type.text][name] = value.text;
+      }
     return settings;
   };
   const std::string dir = std::string(GRASPFLOW_SOURCE_DIR) + "/graphs/";
@@ -157,12 +159,18 @@ TEST(TowelCorners, EveryGraphWithTheDetectorRunsItsSettings) {
   int others = 0;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     if (entry.path().extension() != ".yaml" || entry.path().filename() == "towel_corners.yaml") continue;
-    const auto settings = detector(entry.path().string());
+    auto settings = detector(entry.path().string());
     if (!settings.count("border.score")) continue;
     ++others;
-    EXPECT_EQ(settings, reference) << entry.path().filename();
+    auto expected = reference;
+    if (settings.count("flow.truth")) {  // the ablation: the true flow for DIS, all else the same
+      EXPECT_TRUE(settings["flow.truth"].empty());
+      settings.erase("flow.truth");
+      expected.erase("flow.dis");
+    }
+    EXPECT_EQ(settings, expected) << entry.path().filename();
   }
-  EXPECT_GE(others, 2) << "towel_grasp.yaml and replay_corners.yaml";
+  EXPECT_GE(others, 3) << "towel_grasp.yaml, replay_corners.yaml and towel_corners_flow_truth.yaml";
 }
 
 }  // namespace
