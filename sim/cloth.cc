@@ -251,23 +251,27 @@ struct ClothSim::World {
   }
 
   // One backward-Euler step of the bending force alone, as a change of the free nodes'
-  // velocities before Bullet moves them: (M + h^2 K) dv = -h K (x + h v).
+  // velocities before Bullet moves them: (M + h^2 K) dv = -h K (x + h v). Runs every step, so
+  // its matrices are kept between steps rather than allocated anew.
+  Eigen::MatrixXd bend_x, bend_v, bend_force, bend_rhs, bend_dv;
   void bend() {
     if (step_s <= 0) return;
     btSoftBody::tNodeArray& nodes = cloth->m_nodes;
     const int n = nodes.size();
     const double h = step_s;
-    Eigen::MatrixXd x(n, 3), v(n, 3);
+    bend_x.resize(n, 3);
+    bend_v.resize(n, 3);
     for (int i = 0; i < n; ++i)
-      for (int c = 0; c < 3; ++c) x(i, c) = nodes[i].m_x[c], v(i, c) = nodes[i].m_v[c];
-    const Eigen::MatrixXd force = -(bending * (x + h * v));
-    Eigen::MatrixXd rhs(implicit.rows(), 3);
+      for (int c = 0; c < 3; ++c) bend_x(i, c) = nodes[i].m_x[c], bend_v(i, c) = nodes[i].m_v[c];
+    bend_x += h * bend_v;
+    bend_force.noalias() = -(bending * bend_x);
+    bend_rhs.resize(implicit.rows(), 3);
     for (int i = 0; i < n; ++i)
-      if (const int f = free_index[static_cast<size_t>(i)]; f >= 0) rhs.row(f) = h * force.row(i);
-    const Eigen::MatrixXd dv = implicit.solve(rhs);
+      if (const int f = free_index[static_cast<size_t>(i)]; f >= 0) bend_rhs.row(f) = h * bend_force.row(i);
+    bend_dv = implicit.solve(bend_rhs);
     for (int i = 0; i < n; ++i)
       if (const int f = free_index[static_cast<size_t>(i)]; f >= 0)
-        nodes[i].m_v += btVector3(btScalar(dv(f, 0)), btScalar(dv(f, 1)), btScalar(dv(f, 2)));
+        nodes[i].m_v += btVector3(btScalar(bend_dv(f, 0)), btScalar(bend_dv(f, 1)), btScalar(bend_dv(f, 2)));
   }
 
   ~World() {

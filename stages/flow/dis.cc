@@ -9,6 +9,8 @@ Contract DisFlow::contract() {
   c.implements("source 000, section IV and footnote 6");
   declare(c);
   c.param_string("preset", "fast", "", "OpenCV's DIS preset").one_of({"ultrafast", "fast", "medium"});
+  c.param_int("finest_scale", -1, "", "pyramid level refined down to, 0 the full resolution; -1: the preset's")
+      .range(-1, 6);
   return c;
 }
 
@@ -17,12 +19,14 @@ Status DisFlow::open(const Params& p) {
   preset_ = preset == "ultrafast" ? cv::DISOpticalFlow::PRESET_ULTRAFAST
             : preset == "medium"  ? cv::DISOpticalFlow::PRESET_MEDIUM
                                   : cv::DISOpticalFlow::PRESET_FAST;
+  finest_scale_ = static_cast<int>(p.get_int("finest_scale"));
   return TwoWayFlow::open(p);
 }
 
 cv::Mat DisFlow::flow(const cv::Mat& from, const cv::Mat& to) const {
   // One instance per call: DISOpticalFlow keeps per-call buffers, and this stage is parallel.
   cv::Ptr<cv::DISOpticalFlow> dis = cv::DISOpticalFlow::create(preset_);
+  if (finest_scale_ >= 0) dis->setFinestScale(finest_scale_);
   cv::Mat out;
   dis->calc(from, to, out);
   return out;

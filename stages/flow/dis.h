@@ -2,7 +2,9 @@
 // round-trip confidence of source 000, footnote 6. Ports and shared parameters: two_way.h.
 //
 // Parameters beyond two_way.h:
-//   preset  string, ultrafast | fast | medium: OpenCV's DISOpticalFlow presets (default fast)
+//   preset        string, ultrafast | fast | medium: OpenCV's DISOpticalFlow presets (default fast)
+//   finest_scale  int, the pyramid level the flow is refined down to (0: full resolution);
+//                 -1 keeps the preset's (fast and medium stop at 2 and 1 levels above)
 #pragma once
 
 #include <opencv2/video/tracking.hpp>
@@ -21,6 +23,7 @@ class DisFlow : public TwoWayFlow {
 
  private:
   int preset_ = cv::DISOpticalFlow::PRESET_FAST;
+  int finest_scale_ = -1;
 };
 
 }  // namespace graspflow::vision

@@ -19,10 +19,12 @@
 namespace graspflow::vision {
 namespace {
 
-std::unique_ptr<TwoWayFlow> open_flow(const std::string& type, const std::string& preset = "") {
+std::unique_ptr<TwoWayFlow> open_flow(const std::string& type, const std::string& preset = "",
+                                      const std::vector<std::pair<std::string, ParamValue>>& params = {}) {
   const StageType* t = StageRegistry::global().find(type);
   Params p = Params::defaults(t->contract.params);
   if (!preset.empty()) p.set("preset", preset);
+  for (const auto& [name, value] : params) p.set(name, value);
   std::unique_ptr<Stage> stage = t->create();
   EXPECT_TRUE(stage->open(p).is_ok());
   return std::unique_ptr<TwoWayFlow>(static_cast<TwoWayFlow*>(stage.release()));
@@ -93,7 +95,8 @@ TEST(TwoWayFlow, RescalingToTheMegapixelCapKeepsTheFlowInFullResolutionPixels) {
 struct Reference {
   const char* type;
   const char* preset;
-  double opencv_epe;  // ../shared/data/README.md, RubberWhale
+  double opencv_epe;  // ../shared/data/README.md, RubberWhale; for finest_scale 0, OpenCV's own DIS run so
+  int finest_scale = -1;
 };
 
 class RubberWhale : public ::testing::TestWithParam<Reference> {};
@@ -105,15 +108,18 @@ TEST_P(RubberWhale, EndPointErrorWithinTenPercentOfOpenCvsOwnFigure) {
   const cv::Mat truth = cv::readOpticalFlow(testing::shared_data("middlebury-flow/RubberWhale/flow10.flo"));
   ASSERT_FALSE(frame10.empty() || frame11.empty() || truth.empty());
   // The ground truth leads from frame 10 to frame 11: frame 10 is the stage's "current".
-  const auto flow = open_flow(r.type, r.preset);
+  std::vector<std::pair<std::string, ParamValue>> params;
+  if (r.finest_scale >= 0) params.emplace_back("finest_scale", int64_t{r.finest_scale});
+  const auto flow = open_flow(r.type, r.preset, params);
   const FlowField f = flow->compute(frame10, frame11, cv::Rect(0, 0, frame10.cols, frame10.rows));
   const double epe = average_endpoint_error(f.to_previous, truth);
   RecordProperty("epe", std::to_string(epe));
-  EXPECT_LE(epe, r.opencv_epe * 1.10) << r.type << " " << r.preset << ": EPE " << epe;
+  EXPECT_LE(epe, r.opencv_epe * 1.10) << r.type << " " << r.preset << " " << r.finest_scale << ": EPE " << epe;
 }
 
 INSTANTIATE_TEST_SUITE_P(Presets, RubberWhale,
                          ::testing::Values(Reference{"flow.dis", "fast", 0.45}, Reference{"flow.dis", "medium", 0.22},
+                                           Reference{"flow.dis", "medium", 0.114, 0},
                                            Reference{"flow.farneback", "", 0.43}, Reference{"flow.deepflow", "", 0.12}));
 
 // A three-frame sequence as `graspflow synth --flow-truth` lays it out, with a known flow in
