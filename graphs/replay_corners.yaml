@@ -14,7 +14,7 @@ stages:
     in:
       image: { from: capture.image, window: 2 }
       foreground: { from: segment.foreground, window: 2 }
-    params: { preset: medium, finest_scale: 0 }
+    params: { preset: medium }
   # As graphs/towel_corners.yaml (tuned for the simulated rig; docs/evaluation.md), less the
   # grip radius: a recording does not say where the gripper holds the cloth. A test keeps the
   # two the same (tests/stages/towel_corners_test.cc).

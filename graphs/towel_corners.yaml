@@ -19,7 +19,7 @@ stages:
     in:
       image: { from: capture.left, window: 2 }
       foreground: { from: segment.foreground, window: 2 }
-    params: { preset: medium, finest_scale: 0 }   # refined to full resolution: half the error on the outline band
+    params: { preset: medium }   # its round trips on the outline are tighter than fast's: higher S on hems
   # Tuned for the simulated rig on a development set, precision first (docs/evaluation.md):
   # the paper's values are delta_px 40, threshold 1.7, steep_deg 35, l_min_px 300, angle_max_deg 110; it has
   # no grip radius (corners where the gripper holds the towel, known from the arm, are dropped).
