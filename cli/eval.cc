@@ -108,7 +108,8 @@ class Collect : public Stage {
       for (int i = 0; i < kSettings; ++i) r.harris[m][i] = eval::harris_peaks(maps[m], r.size, kDownscale, setting(i));
     // The detector drops corners where the gripper holds the cloth (grip_radius_px); the
     // baselines get the same knowledge, so that only the method differs.
-    if (const auto* info = frame.in_optional<vision::FrameInfo>("info"); info && grip_radius_px_ > 0) {
+    const auto* info = frame.in_optional<vision::FrameInfo>("info");
+    if (info && grip_radius_px_ > 0) {
       const double radius = grip_radius_px_ * scale;
       const auto at_grip = [&](const cv::Point2f& p) { return info->near_grip(p, radius); };
       std::erase_if(r.ransac, at_grip);
@@ -116,7 +117,6 @@ class Collect : public Stage {
         for (auto& peaks : per_map) std::erase_if(peaks, [&](const eval::Peak& p) { return at_grip(p.position); });
     }
     const auto* flow = frame.in_optional<vision::FlowField>("flow");
-    const auto* info = frame.in_optional<vision::FrameInfo>("info");
     if (flow && info && !flow_truth_dir_.empty()) {
       char name[32];
       std::snprintf(name, sizeof name, "%06d.flo", info->index);

@@ -60,7 +60,10 @@ Status write_sequence(const fs::path& dir, const Job& job, const SynthCommand& c
       const fs::path path = dir / "flow" / (std::string(name) + ".flo");
       if (!cv::writeOpticalFlow(path.string(), flow)) return Status::error(path.string() + ": cannot be written");
     }
-    if (command.flow_truth) previous_pose = pose, previous_truth = view.truth;
+    if (command.flow_truth) {
+      previous_pose = pose;
+      previous_truth = view.truth;
+    }
     std::vector<float> grips;  // x, y of each held place in the left image: the robot's knowledge
     for (const cv::Point2d& g : view.grips_left) grips.insert(grips.end(), {static_cast<float>(g.x), static_cast<float>(g.y)});
     frames << "{" << "index" << k << "rotation_deg" << view.truth.rotation_deg << "grips" << grips << "}";
