@@ -6,8 +6,6 @@
 #include <cmath>
 #include <cstdio>
 
-#include <opencv2/imgproc.hpp>
-
 #include "sim/cloth.h"
 #include "sim/scene.h"
 
