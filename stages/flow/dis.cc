@@ -11,6 +11,8 @@ Contract DisFlow::contract() {
   c.param_string("preset", "fast", "", "OpenCV's DIS preset").one_of({"ultrafast", "fast", "medium"});
   c.param_int("finest_scale", -1, "", "pyramid level refined down to, 0 the full resolution; -1: the preset's")
       .range(-1, 6);
+  c.param_int("refinement_iterations", -1, "", "variational refinement iterations at each level; -1: the preset's")
+      .range(-1, 1000);
   return c;
 }
 
@@ -20,6 +22,7 @@ Status DisFlow::open(const Params& p) {
             : preset == "medium"  ? cv::DISOpticalFlow::PRESET_MEDIUM
                                   : cv::DISOpticalFlow::PRESET_FAST;
   finest_scale_ = static_cast<int>(p.get_int("finest_scale"));
+  refinement_iterations_ = static_cast<int>(p.get_int("refinement_iterations"));
   return TwoWayFlow::open(p);
 }
 
@@ -27,6 +30,7 @@ cv::Mat DisFlow::flow(const cv::Mat& from, const cv::Mat& to) const {
   // One instance per call: DISOpticalFlow keeps per-call buffers, and this stage is parallel.
   cv::Ptr<cv::DISOpticalFlow> dis = cv::DISOpticalFlow::create(preset_);
   if (finest_scale_ >= 0) dis->setFinestScale(finest_scale_);
+  if (refinement_iterations_ >= 0) dis->setVariationalRefinementIterations(refinement_iterations_);
   cv::Mat out;
   dis->calc(from, to, out);
   return out;

@@ -5,6 +5,8 @@
 //   preset        string, ultrafast | fast | medium: OpenCV's DISOpticalFlow presets (default fast)
 //   finest_scale  int, the pyramid level the flow is refined down to (0: full resolution);
 //                 -1 keeps the preset's (fast and medium stop at 2 and 1 levels above)
+//   refinement_iterations  int, the variational refinement's iterations at each level (0: none);
+//                 -1 keeps the preset's (5 for fast and medium, 0 for ultrafast)
 #pragma once
 
 #include <opencv2/video/tracking.hpp>
@@ -24,6 +26,7 @@ class DisFlow : public TwoWayFlow {
  private:
   int preset_ = cv::DISOpticalFlow::PRESET_FAST;
   int finest_scale_ = -1;
+  int refinement_iterations_ = -1;
 };
 
 }  // namespace graspflow::vision

@@ -97,6 +97,7 @@ struct Reference {
   const char* preset;
   double opencv_epe;  // ../shared/data/README.md, RubberWhale; for finest_scale 0, OpenCV's own DIS run so
   int finest_scale = -1;
+  int refinement_iterations = -1;
 };
 
 class RubberWhale : public ::testing::TestWithParam<Reference> {};
@@ -110,6 +111,7 @@ TEST_P(RubberWhale, EndPointErrorWithinTenPercentOfOpenCvsOwnFigure) {
   // The ground truth leads from frame 10 to frame 11: frame 10 is the stage's "current".
   std::vector<std::pair<std::string, ParamValue>> params;
   if (r.finest_scale >= 0) params.emplace_back("finest_scale", int64_t{r.finest_scale});
+  if (r.refinement_iterations >= 0) params.emplace_back("refinement_iterations", int64_t{r.refinement_iterations});
   const auto flow = open_flow(r.type, r.preset, params);
   const FlowField f = flow->compute(frame10, frame11, cv::Rect(0, 0, frame10.cols, frame10.rows));
   const double epe = average_endpoint_error(f.to_previous, truth);
@@ -117,9 +119,26 @@ TEST_P(RubberWhale, EndPointErrorWithinTenPercentOfOpenCvsOwnFigure) {
   EXPECT_LE(epe, r.opencv_epe * 1.10) << r.type << " " << r.preset << " " << r.finest_scale << ": EPE " << epe;
 }
 
+// The refinement is DIS's last step at each level: without it the full-resolution flow on
+// RubberWhale is a quarter less accurate (OpenCV's own runs: 0.143 against 0.115), so the
+// parameter must reach DIS.
+TEST(DisFlow, RefinementIterationsReachDis) {
+  const cv::Mat frame10 = cv::imread(testing::shared_data("middlebury-flow/RubberWhale/frame10.png"), cv::IMREAD_GRAYSCALE);
+  const cv::Mat frame11 = cv::imread(testing::shared_data("middlebury-flow/RubberWhale/frame11.png"), cv::IMREAD_GRAYSCALE);
+  const cv::Mat truth = cv::readOpticalFlow(testing::shared_data("middlebury-flow/RubberWhale/flow10.flo"));
+  ASSERT_FALSE(frame10.empty() || frame11.empty() || truth.empty());
+  const cv::Rect all(0, 0, frame10.cols, frame10.rows);
+  const auto refined = open_flow("flow.dis", "fast", {{"finest_scale", int64_t{0}}});
+  const auto unrefined = open_flow("flow.dis", "fast", {{"finest_scale", int64_t{0}}, {"refinement_iterations", int64_t{0}}});
+  const double with = average_endpoint_error(refined->compute(frame10, frame11, all).to_previous, truth);
+  const double without = average_endpoint_error(unrefined->compute(frame10, frame11, all).to_previous, truth);
+  EXPECT_GT(without, with * 1.15) << "with refinement " << with << ", without " << without;
+}
+
 INSTANTIATE_TEST_SUITE_P(Presets, RubberWhale,
                          ::testing::Values(Reference{"flow.dis", "fast", 0.45}, Reference{"flow.dis", "medium", 0.22},
                                            Reference{"flow.dis", "medium", 0.114, 0},
+                                           Reference{"flow.dis", "fast", 0.143, 0, 0},
                                            Reference{"flow.farneback", "", 0.43}, Reference{"flow.deepflow", "", 0.12}));
 
 // A three-frame sequence as `graspflow synth --flow-truth` lays it out, with a known flow in
