@@ -24,6 +24,7 @@
 #include "eval/matching.h"
 #include "eval/outline.h"
 #include "stages/corners/ransac.h"
+#include "stages/flow/truth.h"
 #include "stages/paper_scale.h"
 #include "stages/payload/border.h"
 #include "stages/payload/corners.h"
@@ -64,17 +65,17 @@ struct FrameResult {
 };
 
 // eval.collect: the stage eval adds to the graph; it sees each frame's corners, foreground and
-// border map and computes the baselines on them, in the engine's workers. Given the folder of
-// the true flow, it scores the graph's flow against it too.
+// border map and computes the baselines on them, in the engine's workers. With `score_flow`, it
+// scores the graph's flow against the true flow beside each image too.
 class Collect : public Stage {
  public:
   Collect(std::map<uint64_t, FrameResult>* out, std::mutex* mutex, vision::CornerSearch search, double grip_radius_px,
-          fs::path flow_truth_dir)
+          bool score_flow)
       : out_(out),
         mutex_(mutex),
         search_(search),
         grip_radius_px_(grip_radius_px),
-        flow_truth_dir_(std::move(flow_truth_dir)) {}
+        score_flow_(score_flow) {}
   static Contract contract() {
     Contract c("eval.collect", "graspflow eval's recorder (added by eval, not for graph files)");
     c.optional_input<vision::Corners2D>("corners", "the detector's corners");
@@ -82,6 +83,7 @@ class Collect : public Stage {
     c.input<vision::BorderMap>("border", "the border points");
     c.optional_input<vision::FrameInfo>("info", "where the gripper holds the cloth");
     c.optional_input<vision::FlowField>("flow", "the flow border classification ran on");
+    c.optional_input<vision::Image>("image", "the left image, whose file names its true flow's");
     return c;
   }
   Status process(FrameContext& frame) override {
@@ -117,10 +119,9 @@ class Collect : public Stage {
         for (auto& peaks : per_map) std::erase_if(peaks, [&](const eval::Peak& p) { return at_grip(p.position); });
     }
     const auto* flow = frame.in_optional<vision::FlowField>("flow");
-    if (flow && info && !flow_truth_dir_.empty()) {
-      char name[32];
-      std::snprintf(name, sizeof name, "%06d.flo", info->index);
-      const fs::path path = flow_truth_dir_ / name;
+    const auto* image = frame.in_optional<vision::Image>("image");
+    if (score_flow_ && flow && image) {
+      const fs::path path = vision::true_flow_path(image->source);
       const cv::Mat truth = cv::readOpticalFlow(path.string());
       if (truth.empty() || truth.size() != r.size)
         return Status::error(path.string() + ": missing, or not a flow of the frame's size");
@@ -137,7 +138,7 @@ class Collect : public Stage {
   std::mutex* mutex_;
   vision::CornerSearch search_;
   double grip_radius_px_;
-  fs::path flow_truth_dir_;
+  bool score_flow_;
 };
 
 const StageSpec* find_stage(const GraphFile& g, const std::string& type_prefix) {
@@ -160,7 +161,7 @@ std::string border_flow_type(const GraphFile& g) {
 /// The graph file, with its source swapped for capture.stereo_dir on `dir`, the collector
 /// added, and the stages the collector does not need left out (stereo, the plane fit and the
 /// grasp are the filtering section V leaves out). With `score_flow`, the collector also gets
-/// the flow the border stage runs on.
+/// the flow the border stage runs on, and the left image for the name of its true flow.
 Status eval_graph(const GraphFile& original, const std::string& dir, bool score_flow, GraphFile& out) {
   out = original;
   const StageSpec* corners = find_stage(out, "corners.");
@@ -191,13 +192,15 @@ Status eval_graph(const GraphFile& original, const std::string& dir, bool score_
   link("foreground", segment, "foreground");
   link("border", border, "border");
   link("info", source, "info");  // capture.stereo_dir's: frames.yml's grips
-  if (score_flow)
+  if (score_flow) {
+    link("image", source, "left");
     for (const InputSpec& in : border->inputs)
       if (in.port == "flow") {
         InputSpec flow = in;
         flow.window.reset();
         collect.inputs.push_back(flow);
       }
+  }
   out.stages.push_back(collect);
   // Keep the collector's ancestors only.
   std::set<std::string> needed{"eval_collect"};
@@ -440,18 +443,16 @@ int evaluate(const EvalCommand& command) {
       return 1;
     }
     // The graph's flow is scored where the data set has the true flow, unless it is that flow.
-    const fs::path flow_truth_dir =
-        fs::is_directory(fs::path(dir) / "flow") && border_flow_type(file) != "flow.truth" ? fs::path(dir) / "flow"
-                                                                                            : fs::path();
+    const bool score_flow = fs::is_directory(fs::path(dir) / "flow") && border_flow_type(file) != "flow.truth";
     GraphFile g;
-    if (Status s = eval_graph(file, dir, !flow_truth_dir.empty(), g); !s.is_ok()) {
+    if (Status s = eval_graph(file, dir, score_flow, g); !s.is_ok()) {
       log_note(s.message());
       return 2;
     }
     StageRegistry registry = StageRegistry::global();
     auto* sink = &results[i];
-    registry.add(Collect::contract(), [sink, &mutex, search, grip_radius_px, flow_truth_dir] {
-      return std::make_unique<Collect>(sink, &mutex, search, grip_radius_px, flow_truth_dir);
+    registry.add(Collect::contract(), [sink, &mutex, search, grip_radius_px, score_flow] {
+      return std::make_unique<Collect>(sink, &mutex, search, grip_radius_px, score_flow);
     });
     auto graph = build_graph(g, registry, diags);
     if (!graph) {

@@ -15,6 +15,7 @@
 #include "eval/dataset.h"
 #include "sim/catalogue.h"
 #include "sim/scene.h"
+#include "stages/flow/truth.h"
 
 namespace graspflow::cli {
 
@@ -48,16 +49,17 @@ Status write_sequence(const fs::path& dir, const Job& job, const SynthCommand& c
     std::snprintf(name, sizeof name, "%06d", k);
     const std::string ext = "." + command.format;
     const auto& params = command.format == "jpg" ? jpeg : std::vector<int>{};
-    if (!cv::imwrite((dir / "left" / (name + ext)).string(), view.left, params) ||
+    const fs::path left = dir / "left" / (name + ext);
+    if (!cv::imwrite(left.string(), view.left, params) ||
         !cv::imwrite((dir / "right" / (name + ext)).string(), view.right, params))
-      return Status::error((dir / "left" / (name + ext)).string() + ": cannot be written");
+      return Status::error(left.string() + ": cannot be written");
     cv::Mat depth_mm;
     view.truth.depth.convertTo(depth_mm, CV_16U, 1000.0);
     cv::imwrite((dir / "depth" / (std::string(name) + ".png")).string(), depth_mm);
     cv::imwrite((dir / "hem" / (std::string(name) + ".png")).string(), eval::hem_to_png(view.truth.hem_m));
     if (command.flow_truth && k > 0) {
       const cv::Mat flow = scene.flow_truth(pose, view.truth, previous_pose, previous_truth);
-      const fs::path path = dir / "flow" / (std::string(name) + ".flo");
+      const fs::path path = vision::true_flow_path(left);
       if (!cv::writeOpticalFlow(path.string(), flow)) return Status::error(path.string() + ": cannot be written");
     }
     if (command.flow_truth) {

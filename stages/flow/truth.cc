@@ -13,6 +13,10 @@ namespace graspflow::vision {
 
 namespace fs = std::filesystem;
 
+fs::path true_flow_path(const fs::path& left_image) {
+  return left_image.parent_path().parent_path() / "flow" / (left_image.stem().string() + ".flo");
+}
+
 Contract TrueFlow::contract() {
   Contract c("flow.truth", "The true flow to the previous frame, read from a simulated data set's flow files");
   c.implements("source 000, section III-B (an ablation: Eq. 1 with exact tracking)");
@@ -26,8 +30,7 @@ Status TrueFlow::process(FrameContext& frame) {
   if (images.size() < 2) return Status::ok();  // the first frame: nothing to flow to
   const Image& cur = images.back().get<Image>();
   if (cur.source.empty()) return Status::error("flow.truth needs images read from files (capture.stereo_dir)");
-  const fs::path image(cur.source);
-  const fs::path path = image.parent_path().parent_path() / "flow" / (image.stem().string() + ".flo");
+  const fs::path path = true_flow_path(cur.source);
   std::error_code ec;
   if (!fs::is_regular_file(path, ec))
     return Status::error(path.string() + ": no such file (write the data set with graspflow synth --flow-truth)");

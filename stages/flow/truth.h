@@ -13,9 +13,15 @@
 // one of another size than the image, fails the frame naming the file.
 #pragma once
 
+#include <filesystem>
+
 #include "engine/stage.h"
 
 namespace graspflow::vision {
+
+/// Where a data set keeps the true flow of the view whose left image is `left_image`:
+/// SEQ/left/NNNNNN.jpg -> SEQ/flow/NNNNNN.flo. synth writes there, and this stage and eval read.
+std::filesystem::path true_flow_path(const std::filesystem::path& left_image);
 
 class TrueFlow : public Stage {
  public:
