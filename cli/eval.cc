@@ -65,17 +65,13 @@ struct FrameResult {
 };
 
 // eval.collect: the stage eval adds to the graph; it sees each frame's corners, foreground and
-// border map and computes the baselines on them, in the engine's workers. With `score_flow`, it
-// scores the graph's flow against the true flow beside each image too.
+// border map and computes the baselines on them, in the engine's workers. Given the graph's
+// flow and the image (eval_graph links both where the data set has the true flow), it scores
+// that flow against the true flow beside the image too.
 class Collect : public Stage {
  public:
-  Collect(std::map<uint64_t, FrameResult>* out, std::mutex* mutex, vision::CornerSearch search, double grip_radius_px,
-          bool score_flow)
-      : out_(out),
-        mutex_(mutex),
-        search_(search),
-        grip_radius_px_(grip_radius_px),
-        score_flow_(score_flow) {}
+  Collect(std::map<uint64_t, FrameResult>* out, std::mutex* mutex, vision::CornerSearch search, double grip_radius_px)
+      : out_(out), mutex_(mutex), search_(search), grip_radius_px_(grip_radius_px) {}
   static Contract contract() {
     Contract c("eval.collect", "graspflow eval's recorder (added by eval, not for graph files)");
     c.optional_input<vision::Corners2D>("corners", "the detector's corners");
@@ -120,7 +116,7 @@ class Collect : public Stage {
     }
     const auto* flow = frame.in_optional<vision::FlowField>("flow");
     const auto* image = frame.in_optional<vision::Image>("image");
-    if (score_flow_ && flow && image) {
+    if (flow && image) {
       const fs::path path = vision::true_flow_path(image->source);
       const cv::Mat truth = cv::readOpticalFlow(path.string());
       if (truth.empty() || truth.size() != r.size)
@@ -138,7 +134,6 @@ class Collect : public Stage {
   std::mutex* mutex_;
   vision::CornerSearch search_;
   double grip_radius_px_;
-  bool score_flow_;
 };
 
 const StageSpec* find_stage(const GraphFile& g, const std::string& type_prefix) {
@@ -451,8 +446,8 @@ int evaluate(const EvalCommand& command) {
     }
     StageRegistry registry = StageRegistry::global();
     auto* sink = &results[i];
-    registry.add(Collect::contract(), [sink, &mutex, search, grip_radius_px, score_flow] {
-      return std::make_unique<Collect>(sink, &mutex, search, grip_radius_px, score_flow);
+    registry.add(Collect::contract(), [sink, &mutex, search, grip_radius_px] {
+      return std::make_unique<Collect>(sink, &mutex, search, grip_radius_px);
     });
     auto graph = build_graph(g, registry, diags);
     if (!graph) {
