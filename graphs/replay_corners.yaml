@@ -14,7 +14,7 @@ stages:
     in:
       image: { from: capture.image, window: 2 }
       foreground: { from: segment.foreground, window: 2 }
-    params: { preset: medium }
+    params: { preset: fast, finest_scale: 0, refinement_iterations: 0 }
   # As graphs/towel_corners.yaml (tuned for the simulated rig; docs/evaluation.md), less the
   # grip radius: a recording does not say where the gripper holds the cloth. A test keeps the
   # two the same (tests/stages/towel_corners_test.cc).
@@ -25,5 +25,5 @@ stages:
   corners:
     type: corners.ransac
     in: { border: border.border, image: capture.image }
-    params: { l_min_px: 100, angle_max_deg: 100 }
+    params: { l_min_px: 80, angle_max_deg: 100 }
   publish:  { type: publish.lcm, in: { in: corners.corners }, params: { channel: GRASPFLOW_CORNERS2D_REPLAY } }

@@ -19,7 +19,7 @@ stages:
     in:
       image: { from: capture.left, window: 2 }
       foreground: { from: segment.foreground, window: 2 }
-    params: { preset: medium }   # its round trips on the outline are tighter than fast's: higher S on hems
+    params: { preset: fast, finest_scale: 0, refinement_iterations: 0 }   # full resolution; unrefined, it costs what medium did
   # Tuned for the simulated rig on a development set, precision first (docs/evaluation.md):
   # the paper's values are delta_px 40, threshold 1.7, steep_deg 35, l_min_px 300, angle_max_deg 110; it has
   # no grip radius (corners where the gripper holds the towel, known from the arm, are dropped).
@@ -30,7 +30,7 @@ stages:
   corners:
     type: corners.ransac
     in: { border: border.border, image: capture.left, info: capture.info }
-    params: { l_min_px: 100, angle_max_deg: 100, grip_radius_px: 500 }
+    params: { l_min_px: 80, angle_max_deg: 100, grip_radius_px: 500 }
   stereo:
     type: stereo.sgbm
     in: { left: capture.left, right: capture.right, rig: capture.rig, corners: corners.corners }

@@ -23,7 +23,7 @@ stages:
   corners:
     type: corners.ransac
     in: { border: border.border, image: capture.left, info: capture.info }
-    params: { l_min_px: 100, angle_max_deg: 100, grip_radius_px: 500 }
+    params: { l_min_px: 80, angle_max_deg: 100, grip_radius_px: 500 }
   stereo:
     type: stereo.sgbm
     in: { left: capture.left, right: capture.right, rig: capture.rig, corners: corners.corners }
