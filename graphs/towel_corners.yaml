@@ -19,8 +19,8 @@ stages:
     in:
       image: { from: capture.left, window: 2 }
       foreground: { from: segment.foreground, window: 2 }
-    params: { preset: fast, finest_scale: 0, refinement_iterations: 0 }   # full resolution; unrefined, it costs what medium did
-  # Tuned for the simulated rig on a development set, precision first (docs/evaluation.md):
+    params: { preset: fast, finest_scale: 0, refinement_iterations: 0 }   # full resolution, unrefined
+  # Tuned for the simulated rig on development sets, precision first (docs/evaluation.md):
   # the paper's values are delta_px 40, threshold 1.7, steep_deg 35, l_min_px 300, angle_max_deg 110; it has
   # no grip radius (corners where the gripper holds the towel, known from the arm, are dropped).
   border:

@@ -13,7 +13,7 @@ stages:
   capture:  { type: capture.stereo_dir, params: { dir: data/towel_000_trial_0 } }   # eval sets the dir
   segment:  { type: segment.chroma_key, in: { image: capture.left } }
   flow:     { type: flow.truth, in: { image: { from: capture.left, window: 2 } } }
-  # Tuned for the simulated rig on a development set, precision first (docs/evaluation.md):
+  # Tuned for the simulated rig on development sets, precision first (docs/evaluation.md):
   # the paper's values are delta_px 40, threshold 1.7, steep_deg 35, l_min_px 300, angle_max_deg 110; it has
   # no grip radius (corners where the gripper holds the towel, known from the arm, are dropped).
   border:
