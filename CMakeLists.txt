@@ -87,6 +87,7 @@ add_library(graspflow_bus STATIC
   bus/bus.cc
   bus/signing.cc
   bus/stats_publisher.cc
+  bus/lcm_section.cc
 )
 target_link_libraries(graspflow_bus PUBLIC graspflow_engine graspflow_msgs PkgConfig::LCM OpenSSL::Crypto)
 

@@ -79,14 +79,14 @@ int main(int argc, char** argv) {
   std::filesystem::create_directories(dir);
   const std::string key_path = (dir / "key").string();
   std::ofstream(key_path) << bus::CommandKey::generate_file_text();
-  std::string error;
-  const auto key = bus::CommandKey::load(key_path, error);
+  const auto key = bus::CommandKey::load(key_path);
   const std::string url = "udpm://239.255.76.67:" + std::to_string(20000 + getpid() % 30000) + "?ttl=0";
-  auto lcm = bus::LcmBus::open(url, error);
-  if (!lcm || !key) {
-    std::fprintf(stderr, "lcm_bench: %s\n", error.c_str());
+  auto opened = bus::LcmBus::open(url);
+  if (!opened || !key) {
+    std::fprintf(stderr, "lcm_bench: %s\n", (key ? opened.message() : key.message()).c_str());
     return 1;
   }
+  const std::shared_ptr<bus::LcmBus> lcm = *opened;
 
   // --- 1. command to status --------------------------------------------------------------
   std::mutex mutex;
@@ -177,8 +177,7 @@ int main(int argc, char** argv) {
   const pid_t gripper = spawn({GRASPFLOW_GRIPPER_DRIVER, "--lcm-url", url, "--key-file", key_path});
   std::this_thread::sleep_for(std::chrono::seconds(1));
   Overrides o;
-  o.lcm_url = url;
-  o.sets = {"act.key_file=" + key_path};
+  o.sets = {"lcm.url=" + url, "act.key_file=" + key_path};
   const Graph g = bench::load_or_exit(std::string(GRASPFLOW_SOURCE_DIR) + "/graphs/towel_grasp.yaml", o, false);
   std::vector<double> publish_ms, publish_p99, frame_ms;
   for (int r = 0; r < repeats; ++r) {

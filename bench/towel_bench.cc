@@ -45,8 +45,7 @@ int main(int argc, char** argv) {
   char line[512];
   for (int depth : {1, 2, 3, 4, 6, 8}) {
     Overrides o;
-    o.depth = std::to_string(depth);
-    o.sets = {"capture.views=" + std::to_string(views)};
+    o.sets = {"pipeline.depth=" + std::to_string(depth), "capture.views=" + std::to_string(views)};
     const Graph g = bench::load_or_exit(graph_path, o, false);
     std::vector<double> fps, busy_ms, fraction;
     for (int r = 0; r < repeats; ++r) {
@@ -89,10 +88,8 @@ int main(int argc, char** argv) {
     Diagnostics d;
     GraphFile f = read_graph_file(graph_path, d);
     Overrides o;
-    o.depth = "1";
-    o.sets = {"capture.views=" + std::to_string(views)};
+    o.sets = {"pipeline.depth=1", "pipeline.prefetch=0", "capture.views=" + std::to_string(views)};
     apply_overrides(f, o, d);
-    f.pipeline.prefetch = Written{"0", {"towel_bench", 0, 0}};
     auto g = build_graph(f, StageRegistry::global(), d);
     if (!g) {
       std::fprintf(stderr, "%s", d.str().c_str());
@@ -127,9 +124,8 @@ int main(int argc, char** argv) {
   // it), and rates above the offline throughput show the drops.
   for (double rate : {3.0, 4.0, 6.0, 8.0, 10.0, 12.0, 16.0}) {
     Overrides o;
-    o.depth = "4";
-    o.mode = "realtime";
-    o.sets = {"capture.views=" + std::to_string(views), "capture.rate=" + std::to_string(rate)};
+    o.sets = {"pipeline.depth=4", "pipeline.mode=realtime", "capture.views=" + std::to_string(views),
+              "capture.rate=" + std::to_string(rate)};
     const Graph g = bench::load_or_exit(graph_path, o, false);
     Scheduler s(g, {});
     RunResult result = s.run();

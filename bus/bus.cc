@@ -15,16 +15,15 @@ std::mutex g_buses_mutex;
 std::map<std::string, std::weak_ptr<LcmBus>> g_buses;  // by URL
 }  // namespace
 
-std::shared_ptr<LcmBus> LcmBus::open(const std::string& url_in, std::string& error) {
+Result<std::shared_ptr<LcmBus>> LcmBus::open(const std::string& url_in) {
   const std::string url = url_in.empty() ? kDefaultUrl : url_in;
   std::lock_guard lock(g_buses_mutex);
   if (auto existing = g_buses[url].lock()) return existing;
   std::shared_ptr<LcmBus> bus(new LcmBus(url));
   if (!bus->lcm_.good()) {
-    error = "LCM cannot start on '" + url +
-            "' (for udpm on a machine whose only interface is lo: ip link set lo multicast on; "
-            "ip route add 224.0.0.0/4 dev lo)";
-    return nullptr;
+    return Status::error("LCM cannot start on '" + url +
+                         "' (for udpm on a machine whose only interface is lo: ip link set lo multicast on; "
+                         "ip route add 224.0.0.0/4 dev lo)");
   }
   g_buses[url] = bus;
   return bus;

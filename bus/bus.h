@@ -6,7 +6,8 @@
 // handler runs on it: a handler must be quick and must take its own lock for what it shares
 // with other threads (a stage's process(), say).
 //
-//   auto bus = LcmBus::open(url, error);          // nullptr and `error` when LCM cannot start
+//   auto opened = LcmBus::open(url);              // an error when LCM cannot start
+//   std::shared_ptr<LcmBus> bus = *opened;
 //   bus->publish("GRASPFLOW_ARM_COMMAND", command);
 //   auto sub = bus->subscribe<graspflow_msgs::arm_status_t>("GRASPFLOW_ARM_STATUS",
 //       [&](const graspflow_msgs::arm_status_t& status, const LcmBus::Received& r) { ... });
@@ -23,6 +24,8 @@
 #include <vector>
 
 #include <lcm/lcm-cpp.hpp>
+
+#include "engine/diagnostics.h"
 
 namespace graspflow::bus {
 
@@ -57,9 +60,9 @@ class LcmBus : public std::enable_shared_from_this<LcmBus> {
     lcm::Subscription* sub_ = nullptr;
   };
 
-  /// The shared connection for `url` (kDefaultUrl when empty); nullptr with `error` set when
-  /// LCM cannot start on it (a URL it does not understand, no multicast route, ...).
-  static std::shared_ptr<LcmBus> open(const std::string& url, std::string& error);
+  /// The shared connection for `url` (kDefaultUrl when empty), or why LCM cannot start on it
+  /// (a URL it does not understand, no multicast route, ...).
+  static Result<std::shared_ptr<LcmBus>> open(const std::string& url);
 
   ~LcmBus();
   LcmBus(const LcmBus&) = delete;

@@ -19,32 +19,28 @@ int hex_digit(char c) {
 }
 }  // namespace
 
-std::optional<CommandKey> CommandKey::load(const std::string& path, std::string& error) {
+Result<CommandKey> CommandKey::load(const std::string& path) {
   std::ifstream in(path);
   if (!in) {
-    error = path + ": cannot read the key file (graspflow keygen FILE writes one)";
-    return std::nullopt;
+    return Status::error(path + ": cannot read the key file (graspflow keygen FILE writes one)");
   }
   std::string line;
   std::getline(in, line);
   while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
   if (line.size() % 2 != 0) {
-    error = path + ":1: the key must be an even number of hexadecimal digits";
-    return std::nullopt;
+    return Status::error(path + ":1: the key must be an even number of hexadecimal digits");
   }
   std::vector<uint8_t> bytes;
   for (size_t i = 0; i < line.size(); i += 2) {
     const int hi = hex_digit(line[i]), lo = hex_digit(line[i + 1]);
     if (hi < 0 || lo < 0) {
-      error = path + ":1:" + std::to_string(i + 1) + ": not a hexadecimal digit";
-      return std::nullopt;
+      return Status::error(path + ":1:" + std::to_string(i + 1) + ": not a hexadecimal digit");
     }
     bytes.push_back(static_cast<uint8_t>(hi * 16 + lo));
   }
   if (bytes.size() < 32) {
-    error = path + ":1: the key has " + std::to_string(bytes.size()) +
-            " bytes; at least 32 are needed (graspflow keygen FILE writes one)";
-    return std::nullopt;
+    return Status::error(path + ":1: the key has " + std::to_string(bytes.size()) +
+            " bytes; at least 32 are needed (graspflow keygen FILE writes one)");
   }
   return CommandKey(std::move(bytes));
 }

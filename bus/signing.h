@@ -15,14 +15,16 @@
 #include <string>
 #include <vector>
 
+#include "engine/diagnostics.h"
+
 namespace graspflow::bus {
 
 using Mac = std::array<uint8_t, 32>;
 
 class CommandKey {
  public:
-  /// The key in `path`, or nullopt with `error` naming the file and what is wrong with it.
-  static std::optional<CommandKey> load(const std::string& path, std::string& error);
+  /// The key in `path`, or an error naming the file and what is wrong with it.
+  static Result<CommandKey> load(const std::string& path);
   /// A fresh random key as the key file holds it (64 hexadecimal digits and a newline).
   static std::string generate_file_text();
   explicit CommandKey(std::vector<uint8_t> bytes) : bytes_(std::move(bytes)) {}

@@ -9,6 +9,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "bus/lcm_section.h"
 #include "bus/stats_publisher.h"
 #include "cli/progress.h"
 #include "engine/graph.h"
@@ -141,20 +142,21 @@ int run(const RunCommand& command) {
   options.cpu_time = command.cpu_time;
   options.on_failure = [](const std::string& message) { log_note(message); };
   Scheduler scheduler(*graph, options);
+  const bus::LcmSection lcm = bus::LcmSection::of(*graph);
   std::shared_ptr<bus::LcmBus> stats_bus;
-  if (!graph->lcm.stats_channel.empty()) {
-    std::string error;
-    stats_bus = bus::LcmBus::open(graph->lcm.url, error);
-    if (!stats_bus) {
-      log_note(command.graph + ": lcm.stats_channel: " + error);
+  if (!lcm.stats_channel.empty()) {
+    auto opened = bus::LcmBus::open(lcm.url);
+    if (!opened) {
+      log_note(command.graph + ": lcm.stats_channel: " + opened.message());
       return 1;
     }
+    stats_bus = *opened;
   }
   RunResult result;
   {
     SignalWatcher signals(scheduler);
     std::optional<bus::StatsPublisher> stats;
-    if (stats_bus) stats.emplace(scheduler, *graph, stats_bus, graph->lcm.stats_channel, graph->lcm.stats_hz);
+    if (stats_bus) stats.emplace(scheduler, *graph, stats_bus, lcm.stats_channel, lcm.stats_hz);
     std::optional<ProgressLine> progress;
     if (!command.quiet && isatty(STDERR_FILENO)) progress.emplace(scheduler);
     result = scheduler.run();
@@ -203,14 +205,14 @@ int list_stages(const std::string& only_type, bool markdown) {
       if (markdown) {
         o << "\n" << title << ":\n\n| port | type | | description |\n|---|---|---|---|\n";
         for (const auto& p : ports)
-          o << "| `" << p.name << "` | `" << p.type.name << "` | " << (p.optional ? "optional" : "") << " | "
+          o << "| `" << p.name << "` | `" << p.type.name << "` | " << (p.gates ? "optional, gates" : p.optional ? "optional" : "") << " | "
             << p.description << " |\n";
       } else {
         o << "  " << title << ":\n";
         for (const auto& p : ports) {
           char line[256];
           std::snprintf(line, sizeof line, "    %-14s %-14s %-9s %s\n", p.name.c_str(), p.type.name.c_str(),
-                        p.optional ? "optional" : "", p.description.c_str());
+                        p.gates ? "gates" : p.optional ? "optional" : "", p.description.c_str());
           o << line;
         }
       }

@@ -70,8 +70,9 @@ struct FrameResult {
 // that flow against the true flow beside the image too.
 class Collect : public Stage {
  public:
-  Collect(std::map<uint64_t, FrameResult>* out, std::mutex* mutex, vision::CornerSearch search, double grip_radius_px)
-      : out_(out), mutex_(mutex), search_(search), grip_radius_px_(grip_radius_px) {}
+  /// `corners`: the settings of the graph's corners.ransac, which the RANSAC baseline runs with.
+  Collect(std::map<uint64_t, FrameResult>* out, std::mutex* mutex, vision::RansacCorners::Settings corners)
+      : out_(out), mutex_(mutex), corners_(std::move(corners)) {}
   static Contract contract() {
     Contract c("eval.collect", "graspflow eval's recorder (added by eval, not for graph files)");
     c.optional_input<vision::Corners2D>("corners", "the detector's corners");
@@ -89,12 +90,10 @@ class Collect : public Stage {
     r.size = fg.mask.size();
     if (const auto* corners = frame.in_optional<vision::Corners2D>("corners"))
       for (const auto& c : *corners) r.bc_ransac.push_back(c.tip);
-    // RANSAC on the raw edge map: every edge point is a border point.
-    vision::CornerSearch s = search_;
-    const double scale = vision::paper_scale(r.size);
-    s.d_inlier_px *= scale, s.l_gap_px *= scale, s.l_min_px *= scale;
-    s.image = r.size;
-    for (const auto& c : vision::fit_corners(fg.edges, s, 0x5eed + frame.seq())) r.ransac.push_back(c.tip);
+    // RANSAC on the raw edge map: every edge point is a border point; the detector's own
+    // search, scaling and seed.
+    for (const auto& c : vision::fit_corners(fg.edges, corners_.search_at(r.size), corners_.sample_seed(frame.seq())))
+      r.ransac.push_back(c.tip);
     for (const auto& e : fg.edges) r.edges.push_back(e.position);
     r.edge_score = border.edge_score;  // both per point of E_t, in its order
     r.edge_border = border.edge_border;
@@ -107,8 +106,8 @@ class Collect : public Stage {
     // The detector drops corners where the gripper holds the cloth (grip_radius_px); the
     // baselines get the same knowledge, so that only the method differs.
     const auto* info = frame.in_optional<vision::FrameInfo>("info");
-    if (info && grip_radius_px_ > 0) {
-      const double radius = grip_radius_px_ * scale;
+    if (info && corners_.grip_radius_px > 0) {
+      const double radius = corners_.grip_radius_at(r.size);
       const auto at_grip = [&](const cv::Point2f& p) { return info->near_grip(p, radius); };
       std::erase_if(r.ransac, at_grip);
       for (auto& per_map : r.harris)
@@ -132,24 +131,37 @@ class Collect : public Stage {
  private:
   std::map<uint64_t, FrameResult>* out_;
   std::mutex* mutex_;
-  vision::CornerSearch search_;
-  double grip_radius_px_;
+  vision::RansacCorners::Settings corners_;
 };
 
-const StageSpec* find_stage(const GraphFile& g, const std::string& type_prefix) {
+/// The first stage of `g` whose type gives a T (a Corners2D, a BorderMap, ...), and the name
+/// of that output: eval finds the detector's parts by what they produce, through the registry.
+template <class T>
+std::pair<const StageSpec*, std::string> producer_of(const GraphFile& g) {
   for (const auto& s : g.stages)
-    if (s.type.text.rfind(type_prefix, 0) == 0) return &s;
+    if (const StageType* t = StageRegistry::global().find(s.type.text))
+      for (const auto& out : t->contract.outputs)
+        if (out.type.index == PortType::of<T>().index) return {&s, out.name};
+  return {nullptr, ""};
+}
+
+/// The input of stage `s` that reads a T, or nullptr.
+template <class T>
+const InputSpec* input_of(const StageSpec& s) {
+  const StageType* t = StageRegistry::global().find(s.type.text);
+  if (!t) return nullptr;
+  for (const InputSpec& in : s.inputs)
+    if (const PortSpec* p = t->contract.find_input(in.port); p && p->type.index == PortType::of<T>().index) return &in;
   return nullptr;
 }
 
-/// The type of the stage whose flow the border stage reads; empty if it reads none.
+/// The type of the stage whose flow border classification reads; empty if it reads none.
 std::string border_flow_type(const GraphFile& g) {
-  const StageSpec* border = find_stage(g, "border.");
-  if (!border) return "";
-  for (const InputSpec& in : border->inputs)
-    if (in.port == "flow")
-      for (const StageSpec& s : g.stages)
-        if (s.name == in.from_stage) return s.type.text;
+  const StageSpec* border = producer_of<vision::BorderMap>(g).first;
+  const InputSpec* flow = border ? input_of<vision::FlowField>(*border) : nullptr;
+  if (!flow) return "";
+  for (const StageSpec& s : g.stages)
+    if (s.name == flow->from_stage) return s.type.text;
   return "";
 }
 
@@ -159,18 +171,18 @@ std::string border_flow_type(const GraphFile& g) {
 /// the flow the border stage runs on, and the left image for the name of its true flow.
 Status eval_graph(const GraphFile& original, const std::string& dir, bool score_flow, GraphFile& out) {
   out = original;
-  const StageSpec* corners = find_stage(out, "corners.");
-  const StageSpec* border = find_stage(out, "border.");
-  const StageSpec* segment = find_stage(out, "segment.");
+  const auto [corners, corners_port] = producer_of<vision::Corners2D>(out);
+  const auto [border, border_port] = producer_of<vision::BorderMap>(out);
+  const auto [segment, foreground_port] = producer_of<vision::Foreground>(out);
   if (!corners || !border || !segment)
-    return Status::error(original.file + ": eval needs a segment.*, a border.* and a corners.* stage");
+    return Status::error(original.file + ": eval needs stages that give a foreground, a border map and corners");
   StageSpec* source = nullptr;
   for (auto& s : out.stages)
     if (s.inputs.empty()) source = &s;
   if (!source) return Status::error(original.file + ": no source stage");
   source->type.text = "capture.stereo_dir";
-  source->params = {{"dir", Written{dir, source->where}}};
-  source->param_where = {source->where};
+  source->params.clear();
+  source->set_param("dir", Written{dir, source->where});
   StageSpec collect;
   collect.name = "eval_collect";
   collect.where = source->where;
@@ -183,18 +195,18 @@ Status eval_graph(const GraphFile& original, const std::string& dir, bool score_
     in.where = in.from_where = from->where;
     collect.inputs.push_back(in);
   };
-  link("corners", corners, "corners");
-  link("foreground", segment, "foreground");
-  link("border", border, "border");
+  link("corners", corners, corners_port);
+  link("foreground", segment, foreground_port);
+  link("border", border, border_port);
   link("info", source, "info");  // capture.stereo_dir's: frames.yml's grips
   if (score_flow) {
     link("image", source, "left");
-    for (const InputSpec& in : border->inputs)
-      if (in.port == "flow") {
-        InputSpec flow = in;
-        flow.window.reset();
-        collect.inputs.push_back(flow);
-      }
+    if (const InputSpec* in = input_of<vision::FlowField>(*border)) {
+      InputSpec flow = *in;
+      flow.port = "flow";
+      flow.queue.clear();
+      collect.inputs.push_back(flow);
+    }
   }
   out.stages.push_back(collect);
   // Keep the collector's ancestors only.
@@ -406,9 +418,9 @@ int evaluate(const EvalCommand& command) {
     std::cerr << diags.str();
     return 2;
   }
-  // The detector's own corner settings, for the RANSAC baseline on the raw edge map.
-  vision::CornerSearch search;
-  double grip_radius_px = 0;
+  // The detector's own corner settings, read by the stage's own declaration, for the RANSAC
+  // baseline on the raw edge map.
+  vision::RansacCorners::Settings corners;
   {
     auto graph = build_graph(file, StageRegistry::global(), diags);
     if (!graph) {
@@ -416,16 +428,8 @@ int evaluate(const EvalCommand& command) {
       return 2;
     }
     for (const auto& s : graph->stages)
-      if (s.type->contract.type == "corners.ransac") {
-        search.d_inlier_px = s.params.get_double("d_inlier_px");
-        search.l_gap_px = s.params.get_double("l_gap_px");
-        search.l_min_px = s.params.get_double("l_min_px");
-        search.angle_min_deg = s.params.get_double("angle_min_deg");
-        search.angle_max_deg = s.params.get_double("angle_max_deg");
-        search.iterations = static_cast<int>(s.params.get_int("iterations"));
-        search.max_corners = static_cast<int>(s.params.get_int("max_corners"));
-        grip_radius_px = s.params.get_double("grip_radius_px");
-      }
+      if (s.type->contract.type == vision::RansacCorners::kType)
+        corners = read_settings<vision::RansacCorners::Settings>(s.params);
   }
   std::vector<std::map<uint64_t, FrameResult>> results(sequences.size());
   std::vector<std::vector<eval::FrameTruth>> truths(sequences.size());
@@ -446,9 +450,7 @@ int evaluate(const EvalCommand& command) {
     }
     StageRegistry registry = StageRegistry::global();
     auto* sink = &results[i];
-    registry.add(Collect::contract(), [sink, &mutex, search, grip_radius_px] {
-      return std::make_unique<Collect>(sink, &mutex, search, grip_radius_px);
-    });
+    registry.add(Collect::contract(), [sink, &mutex, corners] { return std::make_unique<Collect>(sink, &mutex, corners); });
     auto graph = build_graph(g, registry, diags);
     if (!graph) {
       std::cerr << diags.str();

@@ -8,11 +8,19 @@
 namespace {
 
 void add_overrides(CLI::App* app, graspflow::Overrides& o) {
-  app->add_option("--set", o.sets, "Override a stage parameter: STAGE.PARAM=VALUE (repeatable)");
-  app->add_option("--depth", o.depth, "Frames in flight at most, 1 to 64 (overrides pipeline.depth)");
-  app->add_option("--workers", o.workers, "Worker threads, 1 to 64 (overrides pipeline.workers)");
-  app->add_option("--mode", o.mode, "offline or realtime (overrides pipeline.mode)");
-  app->add_option("--lcm-url", o.lcm_url, "LCM URL of the graph's LCM stages and statistics (overrides lcm.url)");
+  app->add_option("--set", o.sets,
+                  "Override a stage parameter or a section's setting: STAGE.PARAM=VALUE or SECTION.KEY=VALUE "
+                  "(repeatable)");
+  // Each of these is a section's key under a flag of its own, checked like the file's.
+  const auto section_flag = [&](const char* flag, const char* section, const char* key, const char* help) {
+    app->add_option_function<std::string>(
+        flag, [&o, flag, section, key](const std::string& v) { o.section_sets.push_back({section, key, v, std::string(flag) + " " + v}); },
+        help);
+  };
+  section_flag("--depth", "pipeline", "depth", "Frames in flight at most, 1 to 64 (overrides pipeline.depth)");
+  section_flag("--workers", "pipeline", "workers", "Worker threads, 1 to 64 (overrides pipeline.workers)");
+  section_flag("--mode", "pipeline", "mode", "offline or realtime (overrides pipeline.mode)");
+  section_flag("--lcm-url", "lcm", "url", "LCM URL of the graph's LCM stages and statistics (overrides lcm.url)");
 }
 
 }  // namespace

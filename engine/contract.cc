@@ -15,26 +15,10 @@ int index_of(const std::vector<Spec>& list, const std::string& name) {
 
 }  // namespace
 
-ParamSpec& Contract::add_param(std::string name, ParamType type, ParamValue def, std::string unit,
-                               std::string description) {
-  params.push_back({std::move(name), type, std::move(def), {}, {}, {}, std::move(unit), std::move(description)});
-  return params.back();
-}
-
-ParamSpec& Contract::param_int(std::string name, int64_t def, std::string unit, std::string description) {
-  return add_param(std::move(name), ParamType::Int, def, std::move(unit), std::move(description));
-}
-
-ParamSpec& Contract::param_double(std::string name, double def, std::string unit, std::string description) {
-  return add_param(std::move(name), ParamType::Double, def, std::move(unit), std::move(description));
-}
-
-ParamSpec& Contract::param_bool(std::string name, bool def, std::string unit, std::string description) {
-  return add_param(std::move(name), ParamType::Bool, def, std::move(unit), std::move(description));
-}
-
-ParamSpec& Contract::param_string(std::string name, std::string def, std::string unit, std::string description) {
-  return add_param(std::move(name), ParamType::String, std::move(def), std::move(unit), std::move(description));
+Status Contract::check(const Params& p) const {
+  for (const auto& c : checks_)
+    if (Status s = c(p); !s.is_ok()) return s;
+  return Status::ok();
 }
 
 int Contract::input_index(const std::string& name) const { return index_of(inputs, name); }

@@ -4,22 +4,31 @@
 // parameter names, types and ranges, required inputs) so that a bad file fails before any
 // frame runs; `graspflow stages` prints them; docs/stages.md is written from the same facts.
 //
+//   struct BusySettings {
+//     double ms = 1.0;
+//     bool serial = false;
+//     static void declare(SettingList<BusySettings>& s) {
+//       s.add(&BusySettings::ms, "ms", "ms", "how long each frame holds the worker").range(0, 60000);
+//       s.add(&BusySettings::serial, "serial", "", "run one frame at a time, in frame order");
+//     }
+//   };
 //   static Contract contract() {
 //     Contract c("debug.busy", "Holds a worker for a set time, then passes its input on");
 //     c.input<Tick>("in", "the frame to pass on");
 //     c.output<Tick>("out", "the same tick");
-//     c.param_double("ms", 1.0, "ms", "how long each frame holds the worker").range(0, 60000);
-//     c.param_bool("serial", false, "", "run one frame at a time, in frame order");
+//     c.settings<BusySettings>();  // the parameters, each declared once (engine/settings.h)
 //     c.serial_when("serial");
 //     return c;
 //   }
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
 #include "engine/packet.h"
 #include "engine/params.h"
+#include "engine/settings.h"
 
 namespace graspflow {
 
@@ -33,6 +42,12 @@ struct PortSpec {
   PortType type;
   bool optional = false;  ///< inputs only: the stage runs without it
   std::string description;
+  /// Inputs only, optional ones: when connected, a frame on which it carries nothing is
+  /// skipped as for a required input; unconnected, the stage runs on every frame.
+  bool gates = false;
+
+  /// Whether a frame on which this input carries nothing is skipped.
+  bool skips_when_empty() const { return !optional || gates; }
 };
 
 class Contract {
@@ -49,6 +64,13 @@ class Contract {
     inputs.push_back({std::move(name), PortType::of<T>(), true, std::move(description)});
     return *this;
   }
+  /// An optional input that, once connected, gates the stage: frames on which it carries
+  /// nothing are skipped (stereo.sgbm's corners: only frames with a corner are matched).
+  template <class T>
+  Contract& gating_input(std::string name, std::string description) {
+    inputs.push_back({std::move(name), PortType::of<T>(), true, std::move(description), true});
+    return *this;
+  }
   /// An input that accepts a packet of any type (recorders, order checkers, publishers).
   Contract& input_any(std::string name, std::string description) {
     inputs.push_back({std::move(name), PortType::any(), false, std::move(description)});
@@ -60,11 +82,16 @@ class Contract {
     return *this;
   }
 
-  ParamSpec& param_int(std::string name, int64_t def, std::string unit, std::string description);
-  ParamSpec& param_double(std::string name, double def, std::string unit, std::string description);
-  ParamSpec& param_bool(std::string name, bool def, std::string unit, std::string description);
-  ParamSpec& param_string(std::string name, std::string def, std::string unit,
-                          std::string description);
+  /// The stage's parameters: every setting of the settings struct T (engine/settings.h),
+  /// with T's rules across fields checked when a graph loads.
+  template <class T>
+  Contract& settings() {
+    for (const auto& spec : settings_of<T>().specs()) params.push_back(spec);
+    checks_.push_back([](const Params& p) { return settings_of<T>().check(read_settings<T>(p)); });
+    return *this;
+  }
+  /// Every settings rule's verdict on a stage's parameters: the first that fails, or ok.
+  Status check(const Params& params) const;
 
   Contract& serial() {
     concurrency = Concurrency::Serial;
@@ -99,8 +126,7 @@ class Contract {
   std::string serial_param;
 
  private:
-  ParamSpec& add_param(std::string name, ParamType type, ParamValue def, std::string unit,
-                       std::string description);
+  std::vector<std::function<Status(const Params&)>> checks_;
 };
 
 }  // namespace graspflow

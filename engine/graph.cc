@@ -23,49 +23,33 @@ int Graph::stage_index(const std::string& name) const {
   return -1;
 }
 
-const std::vector<ParamSpec>& pipeline_settings_specs() {
-  static const std::vector<ParamSpec> specs = [] {
-    std::vector<ParamSpec> s(5);
-    s[0] = {"depth", ParamType::Int, int64_t{4}, 1, 64, {}, "frames",
-            "frames past the source at once"};
-    s[1] = {"workers", ParamType::Int, int64_t{2}, 1, 64, {}, "threads",
-            "worker threads for the stages after the source"};
-    s[2] = {"mode", ParamType::String, std::string("offline"), {}, {}, {"offline", "realtime"}, "",
-            "offline: the source waits for a free slot; realtime: it drops at admission"};
-    s[3] = {"on_error", ParamType::String, std::string("stop"), {}, {}, {"stop", "drop_frame"}, "",
-            "what a stage's failure on a frame does"};
-    s[4] = {"prefetch", ParamType::Int, int64_t{4}, 0, 64, {}, "frames",
-            "offline: frames the source may make ahead of admission"};
-    return s;
-  }();
-  return specs;
+const Params& Graph::section(const std::string& name) const {
+  if (sections)
+    if (auto it = sections->find(name); it != sections->end()) return it->second;
+  throw std::logic_error("no graph-file section '" + name + "' is registered");
 }
 
-const std::vector<ParamSpec>& lcm_settings_specs() {
-  static const std::vector<ParamSpec> specs = [] {
-    std::vector<ParamSpec> s(3);
-    s[0] = {"url", ParamType::String, std::string(LcmSettings{}.url), {}, {}, {}, "",
-            "the LCM URL of every LCM stage that names none (ttl=0: this machine only)"};
-    s[1] = {"stats_channel", ParamType::String, std::string(), {}, {}, {}, "",
-            "publish the run's metrics on this channel (pipeline_stats_t); empty: not at all"};
-    s[2] = {"stats_hz", ParamType::Double, 2.0, 0.1, 100.0, {}, "Hz", "how often the metrics are published"};
-    return s;
-  }();
-  return specs;
+void PipelineSettings::declare(SettingList<PipelineSettings>& s) {
+  s.add(&PipelineSettings::depth, "depth", "frames", "frames past the source at once").range(1, 64);
+  s.add(&PipelineSettings::workers, "workers", "threads", "worker threads for the stages after the source")
+      .range(1, 64);
+  s.add_choice(&PipelineSettings::mode, "mode",
+               "offline: the source waits for a free slot; realtime: it drops at admission",
+               {{"offline", RunMode::Offline}, {"realtime", RunMode::Realtime}});
+  s.add_choice(&PipelineSettings::on_error, "on_error", "what a stage's failure on a frame does",
+               {{"stop", ErrorPolicy::Stop}, {"drop_frame", ErrorPolicy::DropFrame}});
+  s.add(&PipelineSettings::prefetch, "prefetch", "frames", "offline: frames the source may make ahead of admission")
+      .range(0, 64);
 }
 
-const std::vector<ParamSpec>& edge_settings_specs() {
-  static const std::vector<ParamSpec> specs = [] {
-    std::vector<ParamSpec> s(3);
-    s[0] = {"window", ParamType::Int, int64_t{1}, 1, 64, {}, "packets",
-            "the consumer reads the last N packets of the stream"};
-    s[1] = {"capacity", ParamType::Int, int64_t{0}, 1, 1024, {}, "packets",
-            "packets the edge's queue holds at most (default: the pipeline depth)"};
-    s[2] = {"policy", ParamType::String, std::string("block"), {}, {},
-            {"block", "drop_oldest", "drop_newest"}, "", "what a full queue does"};
-    return s;
-  }();
-  return specs;
+void EdgeSettings::declare(SettingList<EdgeSettings>& s) {
+  s.add(&EdgeSettings::window, "window", "packets", "the consumer reads the last N packets of the stream").range(1, 64);
+  s.add(&EdgeSettings::capacity, "capacity", "packets",
+        "packets the edge's queue holds at most (default: the pipeline depth)")
+      .range(1, 1024);
+  s.add_choice(&EdgeSettings::policy, "policy", "what a full queue does",
+               {{"block", QueuePolicy::Block}, {"drop_oldest", QueuePolicy::DropOldest},
+                {"drop_newest", QueuePolicy::DropNewest}});
 }
 
 namespace {
@@ -101,57 +85,69 @@ std::string names_of(const std::vector<PortSpec>& ports) {
   return out.empty() ? "none" : out;
 }
 
-/// Reads one setting through the shared parser; the default when not written.
-template <class T>
-T setting(const std::optional<Written>& written, const ParamSpec& spec, const std::string& what,
-          Diagnostics& diags) {
-  if (!written) return std::get<T>(spec.default_value);
-  std::string error;
-  auto v = parse_param(spec, written->text, error);
-  if (!v) {
-    diags.error(written->where, what + ": " + error);
-    return std::get<T>(spec.default_value);
+std::vector<std::string> names_of(const std::vector<ParamSpec>& specs) {
+  std::vector<std::string> out;
+  for (const auto& p : specs) out.push_back(p.name);
+  return out;
+}
+
+/// `written` checked against `specs` through the one parser: every declared setting, at its
+/// default where not written. `what` names the owner in messages ("stage 'flow'"), `kind`
+/// what its keys are ("flow.dis has no parameter").
+Params read_written(const std::vector<ParamSpec>& specs, const WrittenSettings& written, const std::string& what,
+                    const std::string& kind, Diagnostics& diags) {
+  Params params = Params::defaults(specs);
+  for (const WrittenSetting& w : written) {
+    const auto spec = std::find_if(specs.begin(), specs.end(), [&](const ParamSpec& p) { return p.name == w.name; });
+    if (spec == specs.end()) {
+      diags.error(w.name_where, what + ": " + kind + " '" + w.name + "'" + suggestion(w.name, names_of(specs)));
+      continue;
+    }
+    if (auto v = parse_param(*spec, w.value.text))
+      params.set(w.name, *v);
+    else
+      diags.error(w.value.where, what + ": " + v.message());
   }
-  return std::get<T>(*v);
+  return params;
 }
 
-QueuePolicy policy_from(const std::string& s) {
-  if (s == "drop_oldest") return QueuePolicy::DropOldest;
-  if (s == "drop_newest") return QueuePolicy::DropNewest;
-  return QueuePolicy::Block;
+/// Step 1: the pipeline section and every registered one; a section nobody registered is an error.
+void read_sections(const GraphFile& file, const StageRegistry& registry, Graph& g, Diagnostics& diags) {
+  std::vector<std::string> known{"graph", "pipeline", "stages"};
+  for (const SectionType* t : registry.sections()) known.push_back(t->name);
+  auto sections = std::make_shared<std::map<std::string, Params>>();
+  for (const SectionType* t : registry.sections()) (*sections)[t->name] = Params::defaults(t->params);
+  Params pipeline = Params::defaults(settings_of<PipelineSettings>().specs());
+  for (const SectionSpec& spec : file.sections) {
+    if (spec.name == "pipeline") {
+      pipeline = read_written(settings_of<PipelineSettings>().specs(), spec.settings, "pipeline", "no setting", diags);
+      continue;
+    }
+    const SectionType* type = registry.find_section(spec.name);
+    if (!type) {
+      std::string list;
+      for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+      // A --set whose target is neither a stage nor a section lands here too.
+      const bool from_command_line = spec.where.line == 0;
+      diags.error(spec.where, (from_command_line ? "no stage '" + spec.name + "' in " + file.file + ", nor a section"
+                                                 : "unknown section '" + spec.name + "'") +
+                                  suggestion(spec.name, known) + " (a graph file has: " + list + ")");
+      continue;
+    }
+    Params p = read_written(type->params, spec.settings, spec.name, "no setting", diags);
+    if (Status st = type->check(p); !st.is_ok()) diags.error(spec.where, spec.name + ": " + st.message());
+    (*sections)[spec.name] = std::move(p);
+  }
+  g.pipeline = read_settings<PipelineSettings>(pipeline);
+  g.sections = std::move(sections);
 }
 
-}  // namespace
-
-std::optional<Graph> build_graph(const GraphFile& file, const StageRegistry& registry,
-                                 Diagnostics& diags) {
-  const size_t errors_before = diags.size();
-  Graph g;
-  g.file = file.file;
-  g.name = file.name;
-  const auto& ls = lcm_settings_specs();
-  g.lcm.url = setting<std::string>(file.lcm.url, ls[0], "lcm", diags);
-  g.lcm.stats_channel = setting<std::string>(file.lcm.stats_channel, ls[1], "lcm", diags);
-  g.lcm.stats_hz = setting<double>(file.lcm.stats_hz, ls[2], "lcm", diags);
-
-  const auto& ps = pipeline_settings_specs();
-  g.pipeline.depth = static_cast<int>(setting<int64_t>(file.pipeline.depth, ps[0], "pipeline", diags));
-  g.pipeline.workers = static_cast<int>(setting<int64_t>(file.pipeline.workers, ps[1], "pipeline", diags));
-  g.pipeline.prefetch = static_cast<int>(setting<int64_t>(file.pipeline.prefetch, ps[4], "pipeline", diags));
-  g.pipeline.mode = setting<std::string>(file.pipeline.mode, ps[2], "pipeline", diags) == "realtime"
-                        ? RunMode::Realtime
-                        : RunMode::Offline;
-  g.pipeline.on_error = setting<std::string>(file.pipeline.on_error, ps[3], "pipeline", diags) ==
-                                "drop_frame"
-                            ? ErrorPolicy::DropFrame
-                            : ErrorPolicy::Stop;
-
+/// Step 2: one node per stage, in file order, its parameters checked against its contract.
+std::vector<StageNode> make_stages(const GraphFile& file, const StageRegistry& registry, const Graph& g,
+                                   Diagnostics& diags) {
   std::vector<std::string> type_names;
   for (const auto* t : registry.all()) type_names.push_back(t->contract.type);
-
-  // Stages in file order first; reordered topologically once every edge is known.
   std::vector<StageNode> nodes;
-  std::map<std::string, int> index;
   for (const auto& spec : file.stages) {
     StageNode node;
     node.name = spec.name;
@@ -160,40 +156,29 @@ std::optional<Graph> build_graph(const GraphFile& file, const StageRegistry& reg
     const std::string what = "stage '" + spec.name + "'";
     if (!node.type) {
       diags.error(spec.type.where, what + ": unknown stage type '" + spec.type.text + "'" +
-                                       suggestion(spec.type.text, type_names) +
-                                       " (graspflow stages lists them)");
+                                       suggestion(spec.type.text, type_names) + " (graspflow stages lists them)");
     } else {
       const Contract& c = node.type->contract;
-      node.params = Params::defaults(c.params);
-      node.params.set_surroundings({file.name, spec.name, g.lcm.url});
-      std::vector<std::string> param_names;
-      for (const auto& p : c.params) param_names.push_back(p.name);
-      for (size_t i = 0; i < spec.params.size(); ++i) {
-        const auto& [name, value] = spec.params[i];
-        const ParamSpec* p = c.find_param(name);
-        if (!p) {
-          diags.error(spec.param_where[i], what + ": " + c.type + " has no parameter '" + name + "'" +
-                                               suggestion(name, param_names));
-          continue;
-        }
-        std::string error;
-        if (auto v = parse_param(*p, value.text, error))
-          node.params.set(name, *v);
-        else
-          diags.error(value.where, what + ": " + error);
-      }
+      const size_t errors_before = diags.size();
+      node.params = read_written(c.params, spec.params, what, c.type + " has no parameter", diags);
+      if (diags.size() == errors_before)
+        if (Status st = c.check(node.params); !st.is_ok()) diags.error(spec.where, what + ": " + st.message());
+      node.params.set_surroundings({file.name, spec.name, g.sections});
       node.concurrency = c.concurrency;
-      if (!c.serial_param.empty() && node.params.get_bool(c.serial_param))
+      if (!c.serial_param.empty() && std::get<bool>(*node.params.find(c.serial_param)))
         node.concurrency = Concurrency::Serial;
       node.input_edge.assign(c.inputs.size(), -1);
       node.output_edges.resize(c.outputs.size());
     }
-    index[spec.name] = static_cast<int>(nodes.size());
     nodes.push_back(std::move(node));
   }
+  return nodes;
+}
 
-  // Edges, in file order, with every port and type check.
-  const auto& es = edge_settings_specs();
+/// Step 3: the edges, in file order, with every port and type check.
+void connect(const GraphFile& file, std::vector<StageNode>& nodes, Graph& g, Diagnostics& diags) {
+  std::map<std::string, int> index;
+  for (size_t i = 0; i < file.stages.size(); ++i) index[file.stages[i].name] = static_cast<int>(i);
   for (size_t si = 0; si < file.stages.size(); ++si) {
     const StageSpec& spec = file.stages[si];
     StageNode& consumer = nodes[si];
@@ -204,8 +189,8 @@ std::optional<Graph> build_graph(const GraphFile& file, const StageRegistry& reg
       if (consumer.type) {
         to = consumer.type->contract.find_input(in.port);
         if (!to) {
-          diags.error(in.where, what + ": " + consumer.type->contract.type + " has no input '" +
-                                    in.port + "' (inputs: " + names_of(consumer.type->contract.inputs) + ")");
+          diags.error(in.where, what + ": " + consumer.type->contract.type + " has no input '" + in.port +
+                                    "' (inputs: " + names_of(consumer.type->contract.inputs) + ")");
         }
       }
       auto producer_it = index.find(in.from_stage);
@@ -218,21 +203,21 @@ std::optional<Graph> build_graph(const GraphFile& file, const StageRegistry& reg
       if (producer.type) {
         from = producer.type->contract.find_output(in.from_port);
         if (!from)
-          diags.error(in.from_where, port_what + ": stage '" + producer.name + "' (" +
-                                         producer.type->contract.type + ") has no output '" + in.from_port +
+          diags.error(in.from_where, port_what + ": stage '" + producer.name + "' (" + producer.type->contract.type +
+                                         ") has no output '" + in.from_port +
                                          "' (outputs: " + names_of(producer.type->contract.outputs) + ")");
       }
       if (to && from && !to->type.is_any() && to->type.index != from->type.index) {
-        diags.error(in.from_where, port_what + " takes " + to->type.name + " but " + in.from_stage +
-                                       "." + in.from_port + " gives " + from->type.name);
+        diags.error(in.from_where, port_what + " takes " + to->type.name + " but " + in.from_stage + "." +
+                                       in.from_port + " gives " + from->type.name);
       }
+      const auto queue = read_settings<EdgeSettings>(
+          read_written(settings_of<EdgeSettings>().specs(), in.queue, port_what, "no queue setting", diags));
       Edge e;
       e.name = in.from_stage + "." + in.from_port + "->" + spec.name + "." + in.port;
-      e.window = static_cast<int>(setting<int64_t>(in.window, es[0], port_what, diags));
-      e.capacity = in.capacity ? static_cast<int>(setting<int64_t>(in.capacity, es[1], port_what, diags))
-                               : g.pipeline.depth;
-      if (e.capacity < 1) e.capacity = g.pipeline.depth;
-      e.policy = policy_from(setting<std::string>(in.policy, es[2], port_what, diags));
+      e.window = queue.window;
+      e.capacity = queue.capacity < 1 ? g.pipeline.depth : queue.capacity;
+      e.policy = queue.policy;
       if (!to || !from) continue;
       e.from_stage = producer_it->second;
       e.from_port = producer.type->contract.output_index(in.from_port);
@@ -243,8 +228,7 @@ std::optional<Graph> build_graph(const GraphFile& file, const StageRegistry& reg
       g.edges.push_back(std::move(e));
     }
     if (consumer.type) {
-      for (size_t p = 0; p < consumer.input_edge.size(); ++p) {
-        const PortSpec& port = consumer.type->contract.inputs[p];
+      for (const PortSpec& port : consumer.type->contract.inputs) {
         bool written = std::any_of(spec.inputs.begin(), spec.inputs.end(),
                                    [&](const InputSpec& i) { return i.port == port.name; });
         if (!port.optional && !written)
@@ -253,14 +237,16 @@ std::optional<Graph> build_graph(const GraphFile& file, const StageRegistry& reg
       }
     }
   }
+}
 
-  // Exactly one source: the stage the engine admits frames from.
+/// Step 4: exactly one source, the stage the engine admits frames from; its index, or -1.
+int find_source(const GraphFile& file, const std::vector<StageNode>& nodes, bool other_errors, Diagnostics& diags) {
   std::vector<int> sources;
   for (size_t i = 0; i < nodes.size(); ++i)
     if (nodes[i].type && nodes[i].type->contract.is_source()) sources.push_back(static_cast<int>(i));
   if (file.stages.empty()) {
     diags.error({file.file, 1, 1}, "the graph has no stages");
-  } else if (sources.empty() && diags.size() == errors_before) {
+  } else if (sources.empty() && !other_errors) {
     diags.error({file.file, 1, 1}, "the graph has no source (a stage type without inputs)");
   } else if (sources.size() > 1) {
     for (size_t k = 1; k < sources.size(); ++k)
@@ -268,10 +254,11 @@ std::optional<Graph> build_graph(const GraphFile& file, const StageRegistry& reg
                                                "': a second source; a graph has exactly one (the first is '" +
                                                nodes[sources[0]].name + "')");
   }
+  return sources.empty() ? -1 : sources[0];
+}
 
-  if (diags.size() != errors_before) return std::nullopt;
-
-  // Topological order (Kahn); what is left over lies on a cycle.
+/// Step 5: the stages in topological order (Kahn), or an error naming a cycle.
+bool order_stages(std::vector<StageNode>& nodes, int source, Graph& g, Diagnostics& diags) {
   const size_t n = nodes.size();
   std::vector<int> indegree(n, 0);
   std::vector<std::vector<int>> next(n);
@@ -304,16 +291,13 @@ std::optional<Graph> build_graph(const GraphFile& file, const StageRegistry& reg
         std::string text;
         for (int c : cycle) text += nodes[c].name + " -> ";
         text += nodes[cycle.front()].name;
-        diags.error(nodes[cycle.front()].where, "stage '" + nodes[cycle.front()].name +
-                                                    "' is on a cycle: " + text);
-        break;
+        diags.error(nodes[cycle.front()].where, "stage '" + nodes[cycle.front()].name + "' is on a cycle: " + text);
+        return false;
       }
       seen_at[prev] = static_cast<int>(path.size());
       path.push_back(prev);
     }
-    return std::nullopt;
   }
-
   std::vector<int> position(n);
   for (size_t k = 0; k < n; ++k) position[order[k]] = static_cast<int>(k);
   for (auto& e : g.edges) {
@@ -321,7 +305,23 @@ std::optional<Graph> build_graph(const GraphFile& file, const StageRegistry& reg
     e.to_stage = position[e.to_stage];
   }
   for (int i : order) g.stages.push_back(std::move(nodes[i]));
-  g.source = position[sources[0]];
+  g.source = position[source];
+  return true;
+}
+
+}  // namespace
+
+std::optional<Graph> build_graph(const GraphFile& file, const StageRegistry& registry, Diagnostics& diags) {
+  const size_t errors_before = diags.size();
+  Graph g;
+  g.file = file.file;
+  g.name = file.name;
+  read_sections(file, registry, g, diags);
+  std::vector<StageNode> nodes = make_stages(file, registry, g, diags);
+  connect(file, nodes, g, diags);
+  const int source = find_source(file, nodes, diags.size() != errors_before, diags);
+  if (diags.size() != errors_before) return std::nullopt;
+  if (!order_stages(nodes, source, g, diags)) return std::nullopt;
   return g;
 }
 

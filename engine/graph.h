@@ -1,19 +1,24 @@
 // Graph: a graph file checked against the stage contracts, ready to run.
 //
 // build_graph() performs every check that can be made before a frame runs and reports each
-// failure with its place: unknown stage types, ports and parameters, parameters of the wrong
-// type or out of range, ports of different types connected, required inputs left unconnected,
-// duplicate names, cycles, and a graph without exactly one source.
+// failure with its place: unknown sections, stage types, ports and parameters, parameters of
+// the wrong type or out of range or against a rule of their stage, ports of different types
+// connected, required inputs left unconnected, duplicate names, cycles, and a graph without
+// exactly one source. Its steps, in order: the sections, the stages, the edges, the source,
+// the topological order.
 //
 // Stages are kept in topological order, so a stage's producers always come before it.
 #pragma once
 
+#include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "engine/graph_file.h"
 #include "engine/registry.h"
+#include "engine/settings.h"
 
 namespace graspflow {
 
@@ -54,41 +59,39 @@ struct StageNode {
   SourceLocation where;
 };
 
+/// The graph file's `pipeline:` section (docs/graph-files.md).
 struct PipelineSettings {
   int depth = 4;
   int workers = 2;
   int prefetch = 4;
   RunMode mode = RunMode::Offline;
   ErrorPolicy on_error = ErrorPolicy::Stop;
+  static void declare(SettingList<PipelineSettings>& s);
 };
 
-/// Where the graph's LCM stages publish and subscribe unless a stage names its own URL, and
-/// the channel the engine's statistics go to (none when empty). docs/lcm.md.
-struct LcmSettings {
-  std::string url = "udpm://239.255.76.67:7667?ttl=0";
-  std::string stats_channel;
-  double stats_hz = 2;
+/// An input's queue, written beside its `from:`.
+struct EdgeSettings {
+  int window = 1;
+  int capacity = 0;  ///< 0: the pipeline depth
+  QueuePolicy policy = QueuePolicy::Block;
+  static void declare(SettingList<EdgeSettings>& s);
 };
 
 struct Graph {
   std::string file;
   std::string name;
   PipelineSettings pipeline;
-  LcmSettings lcm;
+  /// Every registered section (StageRegistry::add_section), as the file wrote it or at its
+  /// defaults; what they mean is their registrant's business.
+  std::shared_ptr<const std::map<std::string, Params>> sections;
   std::vector<StageNode> stages;  ///< topological order; stages[source] has no inputs
   std::vector<Edge> edges;
   int source = -1;
 
   int stage_index(const std::string& name) const;
+  /// The registered section `name`; throws std::logic_error for one nobody registered.
+  const Params& section(const std::string& name) const;
 };
-
-/// The pipeline settings' own specs (name, type, default, range), shared by the checks, the
-/// command line and the docs.
-const std::vector<ParamSpec>& pipeline_settings_specs();
-/// The lcm section's specs: url, stats_channel, stats_hz.
-const std::vector<ParamSpec>& lcm_settings_specs();
-/// The edge settings' specs: window, capacity and policy.
-const std::vector<ParamSpec>& edge_settings_specs();
 
 std::optional<Graph> build_graph(const GraphFile& file, const StageRegistry& registry,
                                  Diagnostics& diags);

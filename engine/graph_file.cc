@@ -1,5 +1,6 @@
 #include "engine/graph_file.h"
 
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -48,6 +49,25 @@ class Reader {
     }
   }
 
+  /// Every `key: scalar` of `map` (a section, a stage's params, an edge's queue), in order;
+  /// `skip` is read by the caller. Which keys are known is checked against the declared
+  /// settings in graph.h, so that a key is spelt out in one place only.
+  WrittenSettings settings(const YAML::Node& map, const std::string& what, const char* skip = nullptr) {
+    WrittenSettings out;
+    std::set<std::string> seen;
+    for (const auto& kv : map) {
+      const std::string key = kv.first.Scalar();
+      if (skip && key == skip) continue;
+      if (!seen.insert(key).second) {
+        error(kv.first, "duplicate key '" + key + "' in " + what);
+        continue;
+      }
+      auto v = scalar(kv.second, what + " '" + key + "'");
+      if (v) out.push_back({key, at(kv.first), *v});
+    }
+    return out;
+  }
+
   void read_input(StageSpec& stage, const YAML::Node& key, const YAML::Node& value) {
     InputSpec in;
     in.port = key.Scalar();
@@ -56,15 +76,12 @@ class Reader {
     YAML::Node from;
     from.reset(value);  // reset, not =: a yaml-cpp Node's = writes through to what it refers to
     if (value.IsMap()) {
-      check_keys(value, {"from", "window", "capacity", "policy"}, what);
       from.reset(value["from"]);
       if (!from) {
         error(value, what + ": missing 'from: STAGE.PORT'");
         return;
       }
-      for (auto [name, slot] : {std::pair{"window", &in.window}, std::pair{"capacity", &in.capacity},
-                                std::pair{"policy", &in.policy}})
-        if (value[name]) *slot = scalar(value[name], what + " " + name);
+      in.queue = settings(value, what, "from");
     }
     auto text = scalar(from, what);
     if (!text) return;
@@ -94,14 +111,7 @@ class Reader {
     if (!type) return;
     s.type = *type;
     if (const auto params = value["params"]) {
-      if (is_map(params, what + " params")) {
-        for (const auto& kv : params) {
-          auto v = scalar(kv.second, what + " parameter '" + kv.first.Scalar() + "'");
-          if (!v) continue;
-          s.params.emplace_back(kv.first.Scalar(), *v);
-          s.param_where.push_back(at(kv.first));
-        }
-      }
+      if (is_map(params, what + " params")) s.params = settings(params, what + " parameter");
     }
     if (const auto in = value["in"]) {
       if (is_map(in, what + " in")) {
@@ -124,28 +134,18 @@ class Reader {
       return;
     }
     if (!is_map(root, "a graph file")) return;
-    check_keys(root, {"graph", "pipeline", "stages", "lcm"}, "the graph file");
+    // Every top-level key but `graph` and `stages` is a section; graph.h says which exist.
+    std::set<std::string> seen;
+    for (const auto& kv : root) {
+      const std::string key = kv.first.Scalar();
+      if (!seen.insert(key).second) {
+        error(kv.first, "duplicate key '" + key + "' in the graph file");
+      } else if (key != "graph" && key != "stages" && is_map(kv.second, key)) {
+        g.sections.push_back({key, at(kv.first), settings(kv.second, key)});
+      }
+    }
     if (root["graph"]) {
       if (auto name = scalar(root["graph"], "graph")) g.name = name->text;
-    }
-    if (const auto p = root["pipeline"]) {
-      if (is_map(p, "pipeline")) {
-        check_keys(p, {"depth", "workers", "mode", "on_error", "prefetch"}, "pipeline");
-        for (auto [name, slot] : {std::pair{"depth", &g.pipeline.depth},
-                                  std::pair{"workers", &g.pipeline.workers},
-                                  std::pair{"mode", &g.pipeline.mode},
-                                  std::pair{"on_error", &g.pipeline.on_error},
-                                  std::pair{"prefetch", &g.pipeline.prefetch}})
-          if (p[name]) *slot = scalar(p[name], std::string("pipeline ") + name);
-      }
-    }
-    if (const auto l = root["lcm"]) {
-      if (is_map(l, "lcm")) {
-        check_keys(l, {"url", "stats_channel", "stats_hz"}, "lcm");
-        for (auto [name, slot] : {std::pair{"url", &g.lcm.url}, std::pair{"stats_channel", &g.lcm.stats_channel},
-                                  std::pair{"stats_hz", &g.lcm.stats_hz}})
-          if (l[name]) *slot = scalar(l[name], std::string("lcm ") + name);
-      }
     }
     const auto stages = root["stages"];
     if (!stages) {
@@ -190,17 +190,53 @@ GraphFile parse_graph_text(const std::string& text, const std::string& file, Dia
 }
 
 GraphFile read_graph_file(const std::string& path, Diagnostics& diags) {
+  GraphFile failed;
+  failed.file = path;
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    diags.error({path, 0, 0}, "is a folder, not a graph file");
+    return failed;
+  }
   std::ifstream in(path);
   if (!in) {
     diags.error({path, 0, 0}, "cannot open the graph file");
-    GraphFile g;
-    g.file = path;
-    return g;
+    return failed;
   }
   std::stringstream text;
   text << in.rdbuf();
   return parse_graph_text(text.str(), path, diags);
 }
+
+void StageSpec::set_param(const std::string& name, Written value) {
+  for (auto& p : params)
+    if (p.name == name) {
+      p.name_where = value.where;
+      p.value = std::move(value);
+      return;
+    }
+  params.push_back({name, value.where, std::move(value)});
+}
+
+SectionSpec& GraphFile::section(const std::string& name, const SourceLocation& where) {
+  for (auto& s : sections)
+    if (s.name == name) return s;
+  sections.push_back({name, where, {}});
+  return sections.back();
+}
+
+namespace {
+
+void set_in_section(SectionSpec& section, const std::string& key, Written value) {
+  for (auto& s : section.settings)
+    if (s.name == key) {
+      s.name_where = value.where;
+      s.value = std::move(value);
+      return;
+    }
+  section.settings.push_back({key, value.where, std::move(value)});
+}
+
+}  // namespace
 
 void apply_overrides(GraphFile& g, const Overrides& o, Diagnostics& diags) {
   const auto cli = [](const std::string& arg) { return SourceLocation{"command line: " + arg, 0, 0}; };
@@ -212,32 +248,18 @@ void apply_overrides(GraphFile& g, const Overrides& o, Diagnostics& diags) {
       diags.error(cli(arg), "expected --set STAGE.PARAM=VALUE");
       continue;
     }
-    std::string stage = set.substr(0, dot), param = set.substr(dot + 1, eq - dot - 1);
-    std::string value = set.substr(eq + 1);
-    StageSpec* target = nullptr;
+    std::string target = set.substr(0, dot), key = set.substr(dot + 1, eq - dot - 1);
+    Written value{set.substr(eq + 1), cli(arg)};
+    StageSpec* stage = nullptr;
     for (auto& s : g.stages)
-      if (s.name == stage) target = &s;
-    if (!target) {
-      diags.error(cli(arg), "no stage '" + stage + "' in " + g.file);
-      continue;
-    }
-    bool replaced = false;
-    for (size_t i = 0; i < target->params.size(); ++i) {
-      if (target->params[i].first == param) {
-        target->params[i].second = {value, cli(arg)};
-        target->param_where[i] = cli(arg);
-        replaced = true;
-      }
-    }
-    if (!replaced) {
-      target->params.emplace_back(param, Written{value, cli(arg)});
-      target->param_where.push_back(cli(arg));
-    }
+      if (s.name == target) stage = &s;
+    // No stage of that name: a section's key (graph.h reports a section nobody registered).
+    if (stage)
+      stage->set_param(key, std::move(value));
+    else
+      set_in_section(g.section(target, cli(arg)), key, std::move(value));
   }
-  if (o.depth) g.pipeline.depth = Written{*o.depth, cli("--depth " + *o.depth)};
-  if (o.workers) g.pipeline.workers = Written{*o.workers, cli("--workers " + *o.workers)};
-  if (o.mode) g.pipeline.mode = Written{*o.mode, cli("--mode " + *o.mode)};
-  if (o.lcm_url) g.lcm.url = Written{*o.lcm_url, cli("--lcm-url " + *o.lcm_url)};
+  for (const auto& s : o.section_sets) set_in_section(g.section(s.section, cli(s.flag)), s.key, {s.value, cli(s.flag)});
 }
 
 }  // namespace graspflow

@@ -5,13 +5,13 @@
 //
 //   graph: busy_chain
 //   pipeline: { depth: 4, workers: 2, mode: offline, on_error: stop }
+//   lcm: { url: "udpm://239.255.76.67:7667?ttl=0" }     # a section the bus registered
 //   stages:
 //     source: { type: debug.counter, params: { frames: 200 } }
 //     work:   { type: debug.busy, in: { in: source.out }, params: { ms: 1 } }
 //     check:  { type: debug.check_order, in: { in: { from: work.out, capacity: 2, policy: block } } }
 #pragma once
 
-#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -28,48 +28,51 @@ struct Written {
   SourceLocation where;
 };
 
+/// One `key: value` of a stage's params, a section or an edge, as written; checked against
+/// the declared settings in graph.h.
+struct WrittenSetting {
+  std::string name;
+  SourceLocation name_where;
+  Written value;
+};
+using WrittenSettings = std::vector<WrittenSetting>;
+
 struct InputSpec {
   std::string port;
   SourceLocation where;  ///< the port's key
   std::string from_stage;
   std::string from_port;
   SourceLocation from_where;
-  std::optional<Written> window;
-  std::optional<Written> capacity;
-  std::optional<Written> policy;
+  WrittenSettings queue;  ///< every key beside `from`: the edge's window, capacity, policy
 };
 
 struct StageSpec {
   std::string name;
   SourceLocation where;  ///< the stage's key
   Written type;
-  std::vector<std::pair<std::string, Written>> params;  ///< name, value
-  std::vector<SourceLocation> param_where;              ///< each name's key, same order
+  WrittenSettings params;
   std::vector<InputSpec> inputs;
+
+  /// Sets (or replaces) the parameter `name`.
+  void set_param(const std::string& name, Written value);
 };
 
-/// The pipeline section; a value that was not written is nullopt and takes its default.
-struct PipelineSpec {
-  std::optional<Written> depth;
-  std::optional<Written> workers;
-  std::optional<Written> mode;
-  std::optional<Written> on_error;
-  std::optional<Written> prefetch;
-};
-
-/// The lcm section: where the graph's LCM stages talk, and the statistics channel.
-struct LcmSpec {
-  std::optional<Written> url;
-  std::optional<Written> stats_channel;
-  std::optional<Written> stats_hz;
+/// A top-level map other than `stages`: `pipeline`, the engine's own, or one that a library
+/// registered (StageRegistry::add_section); a section nobody registered fails in graph.h.
+struct SectionSpec {
+  std::string name;
+  SourceLocation where;  ///< its key
+  WrittenSettings settings;
 };
 
 struct GraphFile {
   std::string file;
   std::string name;
-  PipelineSpec pipeline;
-  LcmSpec lcm;
+  std::vector<SectionSpec> sections;  ///< in file order
   std::vector<StageSpec> stages;
+
+  /// The section `name`, added (empty, placed at `where`) when the file has none.
+  SectionSpec& section(const std::string& name, const SourceLocation& where);
 };
 
 /// Reads and parses a graph file. Syntax and shape errors go to `diags`.
@@ -79,11 +82,14 @@ GraphFile parse_graph_text(const std::string& text, const std::string& file, Dia
 
 /// Command-line changes to a graph file, checked like the file itself.
 struct Overrides {
-  std::vector<std::string> sets;  ///< "STAGE.PARAM=VALUE"
-  std::optional<std::string> depth;
-  std::optional<std::string> workers;
-  std::optional<std::string> mode;
-  std::optional<std::string> lcm_url;
+  /// "STAGE.PARAM=VALUE", or "SECTION.KEY=VALUE" where no stage has that name.
+  std::vector<std::string> sets;
+  /// A section's key set by a flag of its own (`--depth 2` is pipeline.depth).
+  struct SectionSet {
+    std::string section, key, value;
+    std::string flag;  ///< as typed, for messages: "--depth 2"
+  };
+  std::vector<SectionSet> section_sets;
 };
 
 void apply_overrides(GraphFile& file, const Overrides& overrides, Diagnostics& diags);

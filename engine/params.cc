@@ -59,8 +59,7 @@ std::string ParamSpec::range_str() const {
   return out;
 }
 
-std::optional<ParamValue> parse_param(const ParamSpec& spec, std::string_view text,
-                                      std::string& error) {
+Result<ParamValue> parse_param(const ParamSpec& spec, std::string_view text) {
   std::string quoted("'");
   quoted.append(text).append("'");
   std::string what("parameter '");
@@ -72,8 +71,7 @@ std::optional<ParamValue> parse_param(const ParamSpec& spec, std::string_view te
       int64_t v = 0;
       auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
       if (ec != std::errc() || end != text.data() + text.size() || text.empty()) {
-        error = what + " expects an int, got " + quoted;
-        return std::nullopt;
+        return Status::error(what + " expects an int, got " + quoted);
       }
       value = v;
       numeric = static_cast<double>(v);
@@ -85,8 +83,7 @@ std::optional<ParamValue> parse_param(const ParamSpec& spec, std::string_view te
       char* end = nullptr;
       double v = s.empty() ? 0 : std::strtod(s.c_str(), &end);
       if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(v)) {
-        error = what + " expects a finite number, got " + quoted;
-        return std::nullopt;
+        return Status::error(what + " expects a finite number, got " + quoted);
       }
       value = v;
       numeric = v;
@@ -98,8 +95,7 @@ std::optional<ParamValue> parse_param(const ParamSpec& spec, std::string_view te
       } else if (text == "false") {
         value = false;
       } else {
-        error = what + " expects true or false, got " + quoted;
-        return std::nullopt;
+        return Status::error(what + " expects true or false, got " + quoted);
       }
       return value;
     case ParamType::String:
@@ -107,31 +103,21 @@ std::optional<ParamValue> parse_param(const ParamSpec& spec, std::string_view te
         bool known = false;
         for (const auto& c : spec.choices) known = known || c == text;
         if (!known) {
-          error = what + " must be " + spec.range_str() + ", got " + quoted;
-          return std::nullopt;
+          return Status::error(what + " must be " + spec.range_str() + ", got " + quoted);
         }
       }
       return ParamValue(std::string(text));
   }
   if ((spec.min && numeric < *spec.min) || (spec.max && numeric > *spec.max)) {
-    error = what + " = " + std::string(text) + " is out of range " + spec.range_str();
-    return std::nullopt;
+    return Status::error(what + " = " + std::string(text) + " is out of range " + spec.range_str());
   }
   return value;
 }
 
-template <class T>
-const T& Params::get(const std::string& name) const {
-  auto it = values_.find(name);
-  if (it == values_.end()) throw std::logic_error("no parameter '" + name + "' in the contract");
-  const T* v = std::get_if<T>(&it->second);
-  if (!v) throw std::logic_error("parameter '" + name + "' read with the wrong type");
-  return *v;
+const Params* Params::section(const std::string& name) const {
+  if (!surroundings_.sections) return nullptr;
+  auto it = surroundings_.sections->find(name);
+  return it == surroundings_.sections->end() ? nullptr : &it->second;
 }
-
-template const int64_t& Params::get<int64_t>(const std::string&) const;
-template const double& Params::get<double>(const std::string&) const;
-template const bool& Params::get<bool>(const std::string&) const;
-template const std::string& Params::get<std::string>(const std::string&) const;
 
 }  // namespace graspflow

@@ -7,11 +7,14 @@
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <variant>
 #include <vector>
+
+#include "engine/diagnostics.h"
 
 namespace graspflow {
 
@@ -48,12 +51,13 @@ struct ParamSpec {
   std::string range_str() const;
 };
 
-/// Parses `text` as a value of `spec`'s type and checks its range. On failure returns
-/// nullopt and sets `error` to a message that names the parameter.
-std::optional<ParamValue> parse_param(const ParamSpec& spec, std::string_view text,
-                                      std::string& error);
+/// Parses `text` as a value of `spec`'s type and checks its range; the error names the
+/// parameter.
+Result<ParamValue> parse_param(const ParamSpec& spec, std::string_view text);
 
-/// The parameter values a stage is opened with: every declared parameter, defaults filled in.
+/// The parameter values a stage (or a graph file's section) is opened with: every declared
+/// parameter, defaults filled in. A stage reads them through its settings struct
+/// (engine/settings.h: read_settings<T>(params)), never by name.
 class Params {
  public:
   /// Every declared parameter at its default.
@@ -65,29 +69,27 @@ class Params {
 
   void set(const std::string& name, ParamValue value) { values_[name] = std::move(value); }
   bool has(const std::string& name) const { return values_.count(name) != 0; }
-
-  /// The value of a declared parameter; throws std::logic_error for a name the contract lacks
-  /// or the wrong C++ type (a bug in the stage, not in the graph file).
-  template <class T>
-  const T& get(const std::string& name) const;
-
-  int64_t get_int(const std::string& name) const { return get<int64_t>(name); }
-  double get_double(const std::string& name) const { return get<double>(name); }
-  bool get_bool(const std::string& name) const { return get<bool>(name); }
-  const std::string& get_string(const std::string& name) const { return get<std::string>(name); }
+  /// The value of `name`, or nullptr.
+  const ParamValue* find(const std::string& name) const {
+    auto it = values_.find(name);
+    return it == values_.end() ? nullptr : &it->second;
+  }
 
   const std::map<std::string, ParamValue>& values() const { return values_; }
 
   /// What the graph says around the stage's own parameters: its name and the graph's (for
-  /// the sender of the messages it publishes: "graspflow/GRAPH/STAGE"), and the graph's LCM URL
-  /// (for an LCM stage that names none).
+  /// the sender of the messages it publishes: "graspflow/GRAPH/STAGE"), and the graph file's
+  /// registered sections (the bus's `lcm:`, for an LCM stage that names no URL of its own).
   struct Surroundings {
     std::string graph;
     std::string stage;
-    std::string lcm_url;
+    std::shared_ptr<const std::map<std::string, Params>> sections;
   };
   void set_surroundings(Surroundings s) { surroundings_ = std::move(s); }
   const Surroundings& surroundings() const { return surroundings_; }
+  /// The graph's section `name` (every registered one is there, at its defaults when the file
+  /// leaves it out), or nullptr outside a graph.
+  const Params* section(const std::string& name) const;
 
  private:
   std::map<std::string, ParamValue> values_;

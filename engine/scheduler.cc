@@ -167,7 +167,7 @@ RunResult Scheduler::run() {
     stats_.open_seconds = std::chrono::duration<double>(source_started_ - started_).count();
   }
   if (!opened.is_ok()) {
-    close_stages();
+    (void)close_stages();  // the failure to open is what the run reports
     result.status = opened;
     result.stats = stats_;
     return result;
@@ -364,7 +364,9 @@ void Scheduler::worker_loop(int worker) {
     for (int c : task.chain) {
       const StepResult& before = steps.back();
       const Edge& link = graph_.edges[fused_edge_[before.stage]];
-      if (!before.ran || !before.status.is_ok() || before.outputs[link.from_port].empty()) {
+      if (!before.ran || !before.status.is_ok() ||
+          (before.outputs[link.from_port].empty() &&
+           graph_.stages[c].type->contract.inputs[link.to_port].skips_when_empty())) {
         StepResult not_run;
         not_run.stage = c;
         steps.push_back(std::move(not_run));
@@ -510,7 +512,7 @@ bool Scheduler::try_start(int s, FrameRecord& f, const EarlierFrames& earlier) {
       auto first = end - std::min<ptrdiff_t>(window - 1, end - q.history.begin());
       for (auto h = first; h != end; ++h) inputs[p].push_back(h->packet);
     }
-    if (current.empty() && !node.type->contract.inputs[p].optional) skip = true;
+    if (current.empty() && node.type->contract.inputs[p].skips_when_empty()) skip = true;
     inputs[p].push_back(std::move(current));
   }
 

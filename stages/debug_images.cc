@@ -9,13 +9,12 @@
 
 namespace graspflow::vision {
 
-void DebugImages::declare(Contract& contract) {
-  contract.param_string("debug_dir", "", "",
-                        "write what the stage produced into this folder, one file per frame; empty: off");
+void DebugImages::Settings::declare(SettingList<Settings>& s) {
+  s.add(&Settings::debug_dir, "debug_dir", "", "write what the stage produced into this folder, one file per frame; empty: off");
 }
 
 Status DebugImages::open(const Params& params) {
-  dir_ = params.get_string("debug_dir");
+  dir_ = read_settings<Settings>(params).debug_dir;
   if (dir_.empty()) return Status::ok();
   std::error_code ec;
   std::filesystem::create_directories(dir_, ec);

@@ -13,13 +13,18 @@
 #include "engine/contract.h"
 #include "engine/diagnostics.h"
 #include "engine/params.h"
+#include "engine/settings.h"
 
 namespace graspflow::vision {
 
 class DebugImages {
  public:
+  struct Settings {
+    std::string debug_dir;
+    static void declare(SettingList<Settings>& s);
+  };
   /// Declares `debug_dir` in a stage's contract.
-  static void declare(Contract& contract);
+  static void declare(Contract& contract) { contract.settings<Settings>(); }
   /// Reads `debug_dir`; creates the folder when it is set.
   Status open(const Params& params);
   bool enabled() const { return !dir_.empty(); }

@@ -134,36 +134,31 @@ Corners2D from_message(const graspflow_msgs::corners2d_t& m) {
   return out;
 }
 
-std::optional<Image> from_message(const graspflow_msgs::image_t& m, std::string& error) {
+Result<Image> from_message(const graspflow_msgs::image_t& m) {
   Image image;
   image.source = "lcm frame " + std::to_string(m.header.seq) + " from " + m.header.sender;
   if (m.width <= 0 || m.height <= 0) {
-    error = "image of " + std::to_string(m.width) + "x" + std::to_string(m.height) + " px";
-    return std::nullopt;
+    return Status::error("image of " + std::to_string(m.width) + "x" + std::to_string(m.height) + " px");
   }
   if (m.encoding == "bgr8") {
     const size_t need = static_cast<size_t>(m.width) * m.height * 3;
     if (m.data.size() != need) {
-      error = "bgr8 image of " + std::to_string(m.width) + "x" + std::to_string(m.height) + " carries " +
-              std::to_string(m.data.size()) + " bytes, not " + std::to_string(need);
-      return std::nullopt;
+      return Status::error("bgr8 image of " + std::to_string(m.width) + "x" + std::to_string(m.height) + " carries " +
+              std::to_string(m.data.size()) + " bytes, not " + std::to_string(need));
     }
     image.bgr = cv::Mat(m.height, m.width, CV_8UC3, const_cast<uint8_t*>(m.data.data())).clone();
   } else if (m.encoding == "png" || m.encoding == "jpeg") {
     image.bgr = cv::imdecode(m.data, cv::IMREAD_COLOR);
     if (image.bgr.empty()) {
-      error = "the " + m.encoding + " data does not decode";
-      return std::nullopt;
+      return Status::error("the " + m.encoding + " data does not decode");
     }
     if (image.bgr.cols != m.width || image.bgr.rows != m.height) {
-      error = "the " + m.encoding + " data is " + std::to_string(image.bgr.cols) + "x" +
+      return Status::error("the " + m.encoding + " data is " + std::to_string(image.bgr.cols) + "x" +
               std::to_string(image.bgr.rows) + " px, the message says " + std::to_string(m.width) + "x" +
-              std::to_string(m.height);
-      return std::nullopt;
+              std::to_string(m.height));
     }
   } else {
-    error = "unknown encoding '" + m.encoding + "' (bgr8, png or jpeg)";
-    return std::nullopt;
+    return Status::error("unknown encoding '" + m.encoding + "' (bgr8, png or jpeg)");
   }
   return image;
 }

@@ -9,6 +9,7 @@
 #include <typeindex>
 #include <vector>
 
+#include "engine/diagnostics.h"
 #include "engine/packet.h"
 #include "graspflow_msgs/corners2d_t.hpp"
 #include "graspflow_msgs/corners3d_t.hpp"
@@ -30,8 +31,8 @@ graspflow_msgs::image_t to_message(const Image& image, const graspflow_msgs::hea
                                    const std::string& encoding);
 
 Corners2D from_message(const graspflow_msgs::corners2d_t& m);
-/// The image, or nullopt with `error` saying what is wrong with the message.
-std::optional<Image> from_message(const graspflow_msgs::image_t& m, std::string& error);
+/// The image, or what is wrong with the message.
+Result<Image> from_message(const graspflow_msgs::image_t& m);
 
 /// How publish.lcm turns a packet into an encoded message: one entry per publishable port type.
 struct PortEncoder {

@@ -70,31 +70,24 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
 
-  std::vector<double> ws, wrist, home;
-  try {
-    ws = parse_list(o.workspace, 6, "--workspace");
-    wrist = parse_list(o.wrist_limits_deg, 3, "--wrist-limits-deg");
-    home = parse_list(o.home, 3, "--home");
-  } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "graspflow-arm-driver: %s\n", e.what());
-    return 2;
-  }
-  std::string error;
-  auto key = bus::CommandKey::load(o.key_file, error);
-  if (!key) {
-    std::fprintf(stderr, "graspflow-arm-driver: %s\n", error.c_str());
-    return 2;
-  }
-  auto lcm = bus::LcmBus::open(o.url, error);
-  if (!lcm) {
-    std::fprintf(stderr, "graspflow-arm-driver: %s\n", error.c_str());
-    return 1;
-  }
+  const std::string sender = "graspflow-arm-driver";
+  auto ws_list = parse_list(o.workspace, 6, "--workspace");
+  auto wrist_list = parse_list(o.wrist_limits_deg, 3, "--wrist-limits-deg");
+  auto home_list = parse_list(o.home, 3, "--home");
+  for (const auto* list : {&ws_list, &wrist_list, &home_list})
+    if (!*list) {
+      std::fprintf(stderr, "%s: %s\n", sender.c_str(), list->message().c_str());
+      return 2;
+    }
+  const std::vector<double>&ws = *ws_list, &wrist = *wrist_list, &home = *home_list;
+  int exit_code = 0;
+  auto connection = connect(sender, o.key_file, o.url, exit_code);
+  if (!connection) return exit_code;
+  const std::shared_ptr<bus::LcmBus> lcm = connection->bus;
   install_stop_signals();
 
-  const std::string sender = "graspflow-arm-driver";
   const std::string command_channel = o.prefix + "_COMMAND", status_channel = o.prefix + "_STATUS";
-  CommandGuard guard(sender, lcm, o.prefix + "_REJECTED", *key, {o.max_age_s, 0.05});
+  CommandGuard guard(sender, lcm, o.prefix + "_REJECTED", connection->key, {o.max_age_s, 0.05});
   HeartbeatWatch planner(lcm, o.planner_heartbeat, o.planner_timeout_s);
 
   std::mutex mutex;  // the arm and what the status says of the commands
@@ -125,22 +118,22 @@ int main(int argc, char** argv) {
     lcm->publish(status_channel, m);
   };
 
-  // The numbers, once the envelope has passed: the reason and the detail, or empty.
-  const auto check_numbers = [&](const graspflow_msgs::arm_command_t& c) -> std::pair<std::string, std::string> {
-    if (c.action != "move" && c.action != "hold") return {"unknown_action", "action '" + c.action + "'"};
-    if (c.action == "hold") return {};
-    if (!all_finite(c.position, c.rpy) || !std::isfinite(c.max_speed)) return {"not_finite", "a NaN or infinite value"};
+  // The numbers, once the envelope has passed: ok, or refused with the reason and the detail.
+  const auto check_numbers = [&](const graspflow_msgs::arm_command_t& c) -> Status {
+    if (c.action != "move" && c.action != "hold") return Status::refused("unknown_action", "action '" + c.action + "'");
+    if (c.action == "hold") return Status::ok();
+    if (!all_finite(c.position, c.rpy) || !std::isfinite(c.max_speed)) return Status::refused("not_finite", "a NaN or infinite value");
     for (int i = 0; i < 3; ++i)
       if (c.position[i] < ws[2 * i] || c.position[i] > ws[2 * i + 1])
-        return {"workspace", std::string(1, "xyz"[i]) + detail(" = %.3f m outside %.3f to %.3f", c.position[i],
-                                                               ws[2 * i], ws[2 * i + 1])};
+        return Status::refused("workspace", std::string(1, "xyz"[i]) + detail(" = %.3f m outside %.3f to %.3f", c.position[i],
+                                                               ws[2 * i], ws[2 * i + 1]));
     for (int i = 0; i < 3; ++i)
       if (std::abs(c.rpy[i]) > wrist[i] * M_PI / 180)
-        return {"joint_limit", std::string(i == 0 ? "roll" : i == 1 ? "pitch" : "yaw") +
-                                   detail(" %.1f deg beyond %.1f", c.rpy[i] * 180 / M_PI, wrist[i])};
+        return Status::refused("joint_limit", std::string(i == 0 ? "roll" : i == 1 ? "pitch" : "yaw") +
+                                   detail(" %.1f deg beyond %.1f", c.rpy[i] * 180 / M_PI, wrist[i]));
     if (!(c.max_speed > 0) || c.max_speed > o.dynamics.max_speed)
-      return {"speed", detail("max_speed %.3f m/s outside (0, %.3f]", c.max_speed, o.dynamics.max_speed)};
-    return {};
+      return Status::refused("speed", detail("max_speed %.3f m/s outside (0, %.3f]", c.max_speed, o.dynamics.max_speed));
+    return Status::ok();
   };
 
   auto sub = lcm->subscribe<graspflow_msgs::arm_command_t>(

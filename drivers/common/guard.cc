@@ -12,18 +12,18 @@ CommandGuard::CommandGuard(std::string driver, std::shared_ptr<bus::LcmBus> bus,
       key_(std::move(key)),
       limits_(limits) {}
 
-std::string CommandGuard::screen_envelope(const graspflow_msgs::header_t& header, int64_t command_seq,
-                                          bool planner_alive) const {
+Status CommandGuard::screen_envelope(const graspflow_msgs::header_t& header, int64_t command_seq,
+                                     bool planner_alive) const {
   const int64_t now = bus::now_utime();
-  if (now - header.utime > static_cast<int64_t>(limits_.max_age_s * 1e6)) return "stale";
-  if (header.utime - now > static_cast<int64_t>(limits_.max_future_s * 1e6)) return "future";
+  if (now - header.utime > static_cast<int64_t>(limits_.max_age_s * 1e6)) return Status::refused("stale", "");
+  if (header.utime - now > static_cast<int64_t>(limits_.max_future_s * 1e6)) return Status::refused("future", "");
   {
     std::lock_guard lock(mutex_);
     auto it = last_seq_.find(header.sender);
-    if (it != last_seq_.end() && command_seq <= it->second) return "replayed";
+    if (it != last_seq_.end() && command_seq <= it->second) return Status::refused("replayed", "");
   }
-  if (!planner_alive) return "planner_lost";
-  return "";
+  if (!planner_alive) return Status::refused("planner_lost", "");
+  return Status::ok();
 }
 
 int64_t CommandGuard::reject(const graspflow_msgs::header_t& header, int64_t command_seq, const std::string& channel,

@@ -19,10 +19,10 @@
 #include <mutex>
 #include <optional>
 #include <string>
-#include <tuple>
 
 #include "bus/bus.h"
 #include "bus/signing.h"
+#include "engine/diagnostics.h"
 #include "graspflow_msgs/header_t.hpp"
 #include "graspflow_msgs/rejection_t.hpp"
 
@@ -38,26 +38,27 @@ class CommandGuard {
   CommandGuard(std::string driver, std::shared_ptr<bus::LcmBus> bus, std::string rejection_channel,
                bus::CommandKey key, GuardLimits limits);
 
-  /// The envelope checks (authentication, freshness, order). Returns the rejection reason, or
-  /// empty. `planner_alive` comes from the driver's heartbeat watch.
+  /// The envelope checks (authentication, freshness, order): ok, or refused with the
+  /// rejection's reason. `planner_alive` comes from the driver's heartbeat watch.
   template <class Msg>
-  std::string screen(const Msg& cmd, bool planner_alive) const {
-    if (bus::unsigned_command(cmd)) return "unsigned";
-    if (!key_.verify(cmd)) return "forged";
+  Status screen(const Msg& cmd, bool planner_alive) const {
+    if (bus::unsigned_command(cmd)) return Status::refused("unsigned", "");
+    if (!key_.verify(cmd)) return Status::refused("forged", "");
     return screen_envelope(cmd.header, cmd.command_seq, planner_alive);
   }
 
-  /// screen(), then the driver's `check_numbers(cmd)` (a {reason, detail} pair, empty when the
-  /// numbers are fine). A command that fails either is rejected: counted, published and written
-  /// to stderr; false is returned. True: the caller carries it out and calls accept().
+  /// screen(), then the driver's `check_numbers(cmd)` (ok, or refused with a reason and a
+  /// detail). A command that fails either is rejected: counted, published and written to
+  /// stderr; false is returned. True: the caller carries it out and calls accept().
   template <class Msg, class Check>
   bool admit(const Msg& cmd, bool planner_alive, const std::string& channel, Check check_numbers) {
-    std::string reason = screen(cmd, planner_alive), detail;
-    if (reason.empty()) std::tie(reason, detail) = check_numbers(cmd);
-    if (reason.empty()) return true;
-    const int64_t n = reject(cmd.header, cmd.command_seq, channel, reason, detail);
+    Status verdict = screen(cmd, planner_alive);
+    if (verdict.is_ok()) verdict = check_numbers(cmd);
+    if (verdict.is_ok()) return true;
+    const std::string& detail = verdict.message();
+    const int64_t n = reject(cmd.header, cmd.command_seq, channel, verdict.reason(), detail);
     std::fprintf(stderr, "%s: rejected command %lld from '%s': %s%s%s (%lld so far)\n", driver_.c_str(),
-                 static_cast<long long>(cmd.command_seq), cmd.header.sender.c_str(), reason.c_str(),
+                 static_cast<long long>(cmd.command_seq), cmd.header.sender.c_str(), verdict.reason().c_str(),
                  detail.empty() ? "" : ": ", detail.c_str(), static_cast<long long>(n));
     return false;
   }
@@ -72,7 +73,7 @@ class CommandGuard {
   std::map<std::string, int64_t> rejected_by_reason() const;
 
  private:
-  std::string screen_envelope(const graspflow_msgs::header_t& header, int64_t command_seq, bool planner_alive) const;
+  Status screen_envelope(const graspflow_msgs::header_t& header, int64_t command_seq, bool planner_alive) const;
 
   std::string driver_;
   std::shared_ptr<bus::LcmBus> bus_;

@@ -1,6 +1,7 @@
 #include "drivers/common/runtime.h"
 
 #include <csignal>
+#include <cstdio>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -61,7 +62,7 @@ void run_loop(const std::shared_ptr<bus::LcmBus>& bus, const std::string& sender
   }
 }
 
-std::vector<double> parse_list(const std::string& text, size_t count, const std::string& what) {
+Result<std::vector<double>> parse_list(const std::string& text, size_t count, const std::string& what) {
   std::vector<double> out;
   std::stringstream in(text);
   std::string item;
@@ -73,12 +74,29 @@ std::vector<double> parse_list(const std::string& text, size_t count, const std:
     } catch (const std::exception&) {
       used = 0;
     }
-    if (used == 0 || used != item.size()) throw std::invalid_argument(what + ": '" + item + "' is not a number");
+    if (used == 0 || used != item.size()) return Status::error(what + ": '" + item + "' is not a number");
     out.push_back(v);
   }
   if (out.size() != count)
-    throw std::invalid_argument(what + ": " + std::to_string(count) + " numbers separated by commas, not '" + text + "'");
+    return Status::error(what + ": " + std::to_string(count) + " numbers separated by commas, not '" + text + "'");
   return out;
+}
+
+Result<Connection> connect(const std::string& driver, const std::string& key_file, const std::string& url,
+                           int& exit_code) {
+  auto key = bus::CommandKey::load(key_file);
+  if (!key) {
+    std::fprintf(stderr, "%s: %s\n", driver.c_str(), key.message().c_str());
+    exit_code = 2;
+    return key.status();
+  }
+  auto opened = bus::LcmBus::open(url);
+  if (!opened) {
+    std::fprintf(stderr, "%s: %s\n", driver.c_str(), opened.message().c_str());
+    exit_code = 1;
+    return opened.status();
+  }
+  return Connection{std::move(*key), *opened};
 }
 
 }  // namespace graspflow::drivers

@@ -12,6 +12,8 @@
 #include <vector>
 
 #include "bus/bus.h"
+#include "bus/signing.h"
+#include "engine/diagnostics.h"
 #include "graspflow_msgs/heartbeat_t.hpp"
 
 namespace graspflow::drivers {
@@ -56,7 +58,17 @@ class Every {
   std::chrono::steady_clock::time_point next_;
 };
 
-/// "a,b,c" as numbers; throws std::invalid_argument naming `what`.
-std::vector<double> parse_list(const std::string& text, size_t count, const std::string& what);
+/// "a,b,c" as `count` numbers, or an error naming `what`.
+Result<std::vector<double>> parse_list(const std::string& text, size_t count, const std::string& what);
+
+/// What a driver starts with: the key its commands must be signed with, and the bus.
+struct Connection {
+  bus::CommandKey key;
+  std::shared_ptr<bus::LcmBus> bus;
+};
+/// Loads the key and opens the bus; on failure prints "DRIVER: why" and says the exit code:
+/// 2 for a bad key file (a usage error), 1 when LCM cannot start.
+Result<Connection> connect(const std::string& driver, const std::string& key_file, const std::string& url,
+                           int& exit_code);
 
 }  // namespace graspflow::drivers

@@ -46,22 +46,15 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(CLI::NonNegativeNumber);
   CLI11_PARSE(app, argc, argv);
 
-  std::string error;
-  auto key = bus::CommandKey::load(key_file, error);
-  if (!key) {
-    std::fprintf(stderr, "graspflow-gripper-driver: %s\n", error.c_str());
-    return 2;
-  }
-  auto lcm = bus::LcmBus::open(url, error);
-  if (!lcm) {
-    std::fprintf(stderr, "graspflow-gripper-driver: %s\n", error.c_str());
-    return 1;
-  }
+  const std::string sender = "graspflow-gripper-driver";
+  int exit_code = 0;
+  auto connection = connect(sender, key_file, url, exit_code);
+  if (!connection) return exit_code;
+  const std::shared_ptr<bus::LcmBus> lcm = connection->bus;
   install_stop_signals();
 
-  const std::string sender = "graspflow-gripper-driver";
   const std::string command_channel = prefix + "_COMMAND", status_channel = prefix + "_STATUS";
-  CommandGuard guard(sender, lcm, prefix + "_REJECTED", *key, {max_age_s, 0.05});
+  CommandGuard guard(sender, lcm, prefix + "_REJECTED", connection->key, {max_age_s, 0.05});
   HeartbeatWatch planner(lcm, planner_heartbeat, planner_timeout_s);
 
   std::mutex mutex;
@@ -86,23 +79,23 @@ int main(int argc, char** argv) {
   };
 
   char buf[200];
-  const auto check_numbers = [&](const graspflow_msgs::gripper_command_t& c) -> std::pair<std::string, std::string> {
-    if (c.action != "open" && c.action != "close") return {"unknown_action", "action '" + c.action + "'"};
+  const auto check_numbers = [&](const graspflow_msgs::gripper_command_t& c) -> Status {
+    if (c.action != "open" && c.action != "close") return Status::refused("unknown_action", "action '" + c.action + "'");
     if (!std::isfinite(c.width_m) || !std::isfinite(c.force_n) || !std::isfinite(c.speed))
-      return {"not_finite", "a NaN or infinite value"};
+      return Status::refused("not_finite", "a NaN or infinite value");
     if (c.width_m < 0 || c.width_m > max_width) {
       std::snprintf(buf, sizeof buf, "width %.4f m outside 0 to %.4f", c.width_m, max_width);
-      return {"width", buf};
+      return Status::refused("width", buf);
     }
     if (c.force_n < 0 || c.force_n > max_force) {
       std::snprintf(buf, sizeof buf, "force %.1f N outside 0 to %.1f", c.force_n, max_force);
-      return {"force", buf};
+      return Status::refused("force", buf);
     }
     if (!(c.speed > 0) || c.speed > max_speed) {
       std::snprintf(buf, sizeof buf, "speed %.3f m/s outside (0, %.3f]", c.speed, max_speed);
-      return {"speed", buf};
+      return Status::refused("speed", buf);
     }
-    return {};
+    return Status::ok();
   };
 
   auto sub = lcm->subscribe<graspflow_msgs::gripper_command_t>(

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "engine/log.h"
+#include "bus/lcm_section.h"
 #include "engine/registry.h"
 #include "graspflow_msgs/arm_command_t.hpp"
 #include "graspflow_msgs/gripper_command_t.hpp"
@@ -15,23 +16,27 @@ Contract GraspActor::contract() {
              "followed through the drivers' status");
   c.implements("source 000, section IV (the grasp sequence); design.md, drivers");
   c.input<GraspCandidates>("grasps", "grasp.filter's output: checked, in the arm's base frame");
-  c.param_string("key_file", "", "", "the key shared with the drivers (required; graspflow keygen FILE)");
-  c.param_string("url", "", "", "LCM URL; empty: the graph's lcm.url");
-  c.param_string("arm_prefix", "GRASPFLOW_ARM", "", "the arm driver's channels: PREFIX_COMMAND, _STATUS, _REJECTED");
-  c.param_string("gripper_prefix", "GRASPFLOW_GRIPPER", "", "the gripper driver's channels");
-  c.param_string("heartbeat_channel", "GRASPFLOW_PLANNER_HEARTBEAT", "", "where the planner's heartbeat goes");
-  c.param_double("heartbeat_hz", 10, "Hz", "").range(0.5, 1000);
-  c.param_double("approach_m", 0.10, "m", "the pre-grasp point's distance back along the approach").range(0, 1);
-  c.param_double("lift_m", 0.15, "m", "how far the arm lifts the grasped cloth").range(0, 1);
-  c.param_double("speed", 0.25, "m/s", "arm speed to the pre-grasp point and when lifting").range(0.001, 10);
-  c.param_double("approach_speed", 0.10, "m/s", "arm speed from the pre-grasp point to the grasp").range(0.001, 10);
-  c.param_double("grip_force_n", 20, "N", "").range(0, 1000);
-  c.param_double("resend_s", 1.0, "s", "send a step again when no status has taken it up by then").range(0.01, 60);
-  c.param_double("step_timeout_s", 10, "s", "a step not done by then fails the sequence").range(0.1, 3600);
-  c.param_double("finish_timeout_s", 30, "s", "close() waits this long for a sequence under way").range(0, 3600);
-  c.param_int("max_grasps", 1, "", "sequences per run").range(0, 1000000);
+  c.settings<Settings>();
   c.serial();
   return c;
+}
+
+void GraspActor::Settings::declare(SettingList<Settings>& s) {
+  s.add(&Settings::key_file, "key_file", "", "the key shared with the drivers (required; graspflow keygen FILE)");
+  s.add(&Settings::url, "url", "", "LCM URL; empty: the graph's lcm.url");
+  s.add(&Settings::arm_prefix, "arm_prefix", "", "the arm driver's channels: PREFIX_COMMAND, _STATUS, _REJECTED");
+  s.add(&Settings::gripper_prefix, "gripper_prefix", "", "the gripper driver's channels");
+  s.add(&Settings::heartbeat_channel, "heartbeat_channel", "", "where the planner's heartbeat goes");
+  s.add(&Settings::heartbeat_hz, "heartbeat_hz", "Hz", "").range(0.5, 1000);
+  s.add(&Settings::approach_m, "approach_m", "m", "the pre-grasp point's distance back along the approach").range(0, 1);
+  s.add(&Settings::lift_m, "lift_m", "m", "how far the arm lifts the grasped cloth").range(0, 1);
+  s.add(&Settings::speed, "speed", "m/s", "arm speed to the pre-grasp point and when lifting").range(0.001, 10);
+  s.add(&Settings::approach_speed, "approach_speed", "m/s", "arm speed from the pre-grasp point to the grasp").range(0.001, 10);
+  s.add(&Settings::grip_force_n, "grip_force_n", "N", "").range(0, 1000);
+  s.add(&Settings::resend_s, "resend_s", "s", "send a step again when no status has taken it up by then").range(0.01, 60);
+  s.add(&Settings::step_timeout_s, "step_timeout_s", "s", "a step not done by then fails the sequence").range(0.1, 3600);
+  s.add(&Settings::finish_timeout_s, "finish_timeout_s", "s", "close() waits this long for a sequence under way").range(0, 3600);
+  s.add(&Settings::max_grasps, "max_grasps", "", "sequences per run").range(0, 1000000);
 }
 
 cv::Vec3d GraspActor::tool_rpy(const cv::Vec3d& approach, const cv::Vec3d& closing) {
@@ -44,28 +49,30 @@ cv::Vec3d GraspActor::tool_rpy(const cv::Vec3d& approach, const cv::Vec3d& closi
 }
 
 Status GraspActor::open(const Params& p) {
-  const std::string key_file = p.get_string("key_file");
+  const auto settings = read_settings<Settings>(p);
+  const std::string key_file = settings.key_file;
   if (key_file.empty()) return Status::error("act.grasp needs key_file: the key it signs commands with");
-  std::string error;
-  key_ = bus::CommandKey::load(key_file, error);
-  if (!key_) return Status::error(error);
-  bus_ = bus::LcmBus::open(p.get_string("url").empty() ? p.surroundings().lcm_url : p.get_string("url"), error);
-  if (!bus_) return Status::error(error);
+  auto key = bus::CommandKey::load(key_file);
+  if (!key) return key.status();
+  key_ = std::move(*key);
+  auto bus = bus::LcmBus::open(bus::stage_url(settings.url, p));
+  if (!bus) return bus.status();
+  bus_ = *bus;
   sender_ = "graspflow/" + p.surroundings().graph + "/" + p.surroundings().stage;
-  const std::string arm = p.get_string("arm_prefix"), gripper = p.get_string("gripper_prefix");
+  const std::string arm = settings.arm_prefix, gripper = settings.gripper_prefix;
   arm_command_ = arm + "_COMMAND";
   gripper_command_ = gripper + "_COMMAND";
-  heartbeat_channel_ = p.get_string("heartbeat_channel");
-  heartbeat_period_s_ = 1.0 / p.get_double("heartbeat_hz");
-  approach_m_ = p.get_double("approach_m");
-  lift_m_ = p.get_double("lift_m");
-  speed_ = p.get_double("speed");
-  approach_speed_ = p.get_double("approach_speed");
-  grip_force_n_ = p.get_double("grip_force_n");
-  resend_s_ = p.get_double("resend_s");
-  step_timeout_s_ = p.get_double("step_timeout_s");
-  finish_timeout_s_ = p.get_double("finish_timeout_s");
-  max_grasps_ = static_cast<int>(p.get_int("max_grasps"));
+  heartbeat_channel_ = settings.heartbeat_channel;
+  heartbeat_period_s_ = 1.0 / settings.heartbeat_hz;
+  approach_m_ = settings.approach_m;
+  lift_m_ = settings.lift_m;
+  speed_ = settings.speed;
+  approach_speed_ = settings.approach_speed;
+  grip_force_n_ = settings.grip_force_n;
+  resend_s_ = settings.resend_s;
+  step_timeout_s_ = settings.step_timeout_s;
+  finish_timeout_s_ = settings.finish_timeout_s;
+  max_grasps_ = static_cast<int>(settings.max_grasps);
   next_seq_ = bus::now_utime();
 
   subs_.push_back(bus_->subscribe<graspflow_msgs::arm_status_t>(

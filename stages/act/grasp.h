@@ -38,6 +38,24 @@ namespace graspflow::vision {
 
 class GraspActor : public Stage {
  public:
+  struct Settings {
+    std::string key_file;
+    std::string url;
+    std::string arm_prefix = "GRASPFLOW_ARM";
+    std::string gripper_prefix = "GRASPFLOW_GRIPPER";
+    std::string heartbeat_channel = "GRASPFLOW_PLANNER_HEARTBEAT";
+    double heartbeat_hz = 10;
+    double approach_m = 0.10;
+    double lift_m = 0.15;
+    double speed = 0.25;
+    double approach_speed = 0.10;
+    double grip_force_n = 20;
+    double resend_s = 1.0;
+    double step_timeout_s = 10;
+    double finish_timeout_s = 30;
+    int64_t max_grasps = 1;
+    static void declare(SettingList<Settings>& s);
+  };
   static Contract contract();
   Status open(const Params& params) override;
   Status process(FrameContext& frame) override;

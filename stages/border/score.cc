@@ -16,28 +16,29 @@ Contract BorderScore::contract() {
   c.input<Foreground>("foreground", "mask and boundary points E_t of this frame");
   c.optional_input<FlowField>("flow", "flow to the previous frame; without it S starts again from 0");
   c.output<BorderMap>("border", "the score S_t and the border points B_t");
-  c.param_double("delta_px", 40, "px at 3312x4416", "inward dilation of E_t and the averaging disk's radius")
-      .range(1, 1000);
-  c.param_double("threshold", 1.7, "", "average score a steep edge needs to be a border").range(0, 1000);
-  c.param_double("threshold_horizontal", 0, "", "the same for edges near horizontal").range(0, 1000);
-  c.param_double("steep_deg", 35, "deg", "edges more than this from horizontal are steep").range(0, 90);
+  c.settings<Settings>();
   c.serial();
   DebugImages::declare(c);
   return c;
 }
 
+void BorderScore::Settings::declare(SettingList<Settings>& s) {
+  s.add(&Settings::delta_px, "delta_px", "px at 3312x4416", "inward dilation of E_t and the averaging disk's radius")
+      .range(1, 1000);
+  s.add(&Settings::threshold, "threshold", "", "average score a steep edge needs to be a border").range(0, 1000);
+  s.add(&Settings::threshold_horizontal, "threshold_horizontal", "", "the same for edges near horizontal").range(0, 1000);
+  s.add(&Settings::steep_deg, "steep_deg", "deg", "edges more than this from horizontal are steep").range(0, 90);
+}
+
 Status BorderScore::open(const Params& p) {
+  settings_ = read_settings<Settings>(p);
   use_engine_threads_only();
-  delta_px_ = p.get_double("delta_px");
-  threshold_ = p.get_double("threshold");
-  threshold_horizontal_ = p.get_double("threshold_horizontal");
-  steep_deg_ = p.get_double("steep_deg");
   return debug_.open(p);
 }
 
 BorderMap BorderScore::step(const Foreground& fg, const FlowField* flow, uint64_t seq) {
   const cv::Size size = fg.mask.size();
-  const double delta = paper_pixels(delta_px_, size);
+  const double delta = paper_pixels(settings_.delta_px, size);
 
   // E'_t: foreground pixels within delta of the background.
   cv::Mat distance;
@@ -66,7 +67,7 @@ BorderMap BorderScore::step(const Foreground& fg, const FlowField* flow, uint64_
   // B_t: edge points whose foreground-only disk average of S exceeds their threshold.
   const int r = static_cast<int>(std::ceil(delta));
   const float r2 = static_cast<float>(delta * delta);
-  const double steep = std::sin(steep_deg_ * CV_PI / 180.0);
+  const double steep = std::sin(settings_.steep_deg * CV_PI / 180.0);
   out.edge_score.reserve(fg.edges.size());
   out.edge_border.assign(fg.edges.size(), 0);
   for (size_t k = 0; k < fg.edges.size(); ++k) {
@@ -88,7 +89,7 @@ BorderMap BorderScore::step(const Foreground& fg, const FlowField* flow, uint64_
     if (count == 0) continue;
     // |sin| of the edge's angle to the horizontal: above sin(steep_deg) the edge is steep.
     const bool is_steep = std::abs(e.direction.y) > steep;
-    if (sum / count > (is_steep ? threshold_ : threshold_horizontal_)) {
+    if (sum / count > (is_steep ? settings_.threshold : settings_.threshold_horizontal)) {
       out.points.push_back(e);
       out.edge_border[k] = 1;
     }

@@ -30,6 +30,13 @@ namespace graspflow::vision {
 
 class BorderScore : public Stage {
  public:
+  struct Settings {
+    double delta_px = 40;
+    double threshold = 1.7;
+    double threshold_horizontal = 0;
+    double steep_deg = 35;
+    static void declare(SettingList<Settings>& s);
+  };
   static Contract contract();
   Status open(const Params& params) override;
   Status process(FrameContext& frame) override;
@@ -38,7 +45,8 @@ class BorderScore : public Stage {
   BorderMap step(const Foreground& foreground, const FlowField* flow, uint64_t seq);
 
  private:
-  double delta_px_ = 40, threshold_ = 1.7, threshold_horizontal_ = 0, steep_deg_ = 35;
+  Settings settings_;
+  double delta_px_ = 40;
   cv::Mat previous_score_;
   std::optional<uint64_t> previous_seq_;
   DebugImages debug_;

@@ -23,43 +23,39 @@ Contract FlatTowelSource::contract() {
   c.output<StereoRig>("rig", "the rectified stereo geometry");
   c.output<FrameInfo>("info", "the view's index and rotation");
   c.output<TowelTruth>("truth", "the towel's corners in 3-D and in the left image");
-  c.param_int("views", 16, "frames", "views rendered").range(1, 100000);
-  c.param_double("start_deg", -36, "deg", "rotation of the first view").range(-360, 360);
-  c.param_double("step_deg", 4.8, "deg", "rotation between views").range(-90, 90);
-  c.param_int("width", 1632, "px", "image width").range(64, 8192);
-  c.param_int("height", 1224, "px", "image height").range(64, 8192);
-  c.param_double("focal_px", 1600, "px", "focal length at that width").range(1, 1e5);
-  c.param_double("baseline_m", 0.1, "m", "distance between the cameras").range(0.001, 10);
-  c.param_double("towel_width_m", 0.5, "m", "the towel's width").range(0.05, 5);
-  c.param_double("towel_height_m", 0.35, "m", "the towel's height").range(0.05, 5);
-  c.param_double("distance_m", 1.2, "m", "depth of the grip").range(0.1, 20);
-  c.param_double("grip_y_m", -0.3, "m", "height of the grip (y points down)").range(-10, 10);
-  c.param_double("noise", 3, "grey levels", "standard deviation of the sensor noise").range(0, 100);
-  c.param_int("seed", 1, "", "seed of the texture and the noise").at_least(0);
-  c.param_double("rate", 0, "frames/s", "pace of the views, as a camera's; 0 for as fast as admitted").range(0, 1000);
+  c.settings<Settings>();
   return c;
 }
 
+void FlatTowelSource::Settings::declare(SettingList<Settings>& s) {
+  s.add(&Settings::views, "views", "frames", "views rendered").range(1, 100000);
+  s.add(&Settings::start_deg, "start_deg", "deg", "rotation of the first view").range(-360, 360);
+  s.add(&Settings::step_deg, "step_deg", "deg", "rotation between views").range(-90, 90);
+  s.add(&Settings::width, "width", "px", "image width").range(64, 8192);
+  s.add(&Settings::height, "height", "px", "image height").range(64, 8192);
+  s.add(&Settings::focal_px, "focal_px", "px", "focal length at that width").range(1, 1e5);
+  s.add(&Settings::baseline_m, "baseline_m", "m", "distance between the cameras").range(0.001, 10);
+  s.add(&Settings::towel_width_m, "towel_width_m", "m", "the towel's width").range(0.05, 5);
+  s.add(&Settings::towel_height_m, "towel_height_m", "m", "the towel's height").range(0.05, 5);
+  s.add(&Settings::distance_m, "distance_m", "m", "depth of the grip").range(0.1, 20);
+  s.add(&Settings::grip_y_m, "grip_y_m", "m", "height of the grip (y points down)").range(-10, 10);
+  s.add(&Settings::noise, "noise", "grey levels", "standard deviation of the sensor noise").range(0, 100);
+  s.add(&Settings::seed, "seed", "", "seed of the texture and the noise").at_least(0);
+  s.add(&Settings::rate, "rate", "frames/s", "pace of the views, as a camera's; 0 for as fast as admitted").range(0, 1000);
+}
+
 Status FlatTowelSource::open(const Params& p) {
+  settings_ = read_settings<Settings>(p);
   use_engine_threads_only();
-  views_ = static_cast<int>(p.get_int("views"));
-  start_deg_ = p.get_double("start_deg");
-  step_deg_ = p.get_double("step_deg");
-  width_m_ = p.get_double("towel_width_m");
-  height_m_ = p.get_double("towel_height_m");
-  distance_m_ = p.get_double("distance_m");
-  grip_y_m_ = p.get_double("grip_y_m");
-  noise_ = p.get_double("noise");
-  seed_ = p.get_int("seed");
-  pacer_ = SourcePacer(p.get_double("rate"));
-  rig_.size = cv::Size(static_cast<int>(p.get_int("width")), static_cast<int>(p.get_int("height")));
-  rig_.focal_px = p.get_double("focal_px");
+  pacer_ = SourcePacer(settings_.rate);
+  rig_.size = cv::Size(static_cast<int>(settings_.width), static_cast<int>(settings_.height));
+  rig_.focal_px = settings_.focal_px;
   rig_.cx = rig_.size.width / 2.0;
   rig_.cy = rig_.size.height / 2.0;
-  rig_.baseline_m = p.get_double("baseline_m");
+  rig_.baseline_m = settings_.baseline_m;
   rig_.set_q_from_geometry();
   // Stripes of two colours far from green, with fine texture for the flow and the stereo.
-  std::mt19937_64 rng(static_cast<uint64_t>(seed_));
+  std::mt19937_64 rng(static_cast<uint64_t>(settings_.seed));
   texture_ = cv::Mat(512, 512, CV_8UC3);
   const cv::Vec3b a(40, 60, 200), b(200, 180, 240);  // BGR: red and pale pink
   std::uniform_int_distribution<int> jitter(-40, 40);
@@ -71,7 +67,7 @@ Status FlatTowelSource::open(const Params& p) {
                                                cv::saturate_cast<uchar>(base[2] + j));
     }
   cv::GaussianBlur(texture_, texture_, cv::Size(0, 0), 1.0);
-  sensor_noise_ = sim::SensorNoise(rig_.size, noise_, static_cast<uint64_t>(seed_) + 17);
+  sensor_noise_ = sim::SensorNoise(rig_.size, settings_.noise, static_cast<uint64_t>(settings_.seed) + 17);
   return Status::ok();
 }
 
@@ -101,7 +97,7 @@ cv::Mat FlatTowelSource::render(const cv::Vec3d corners[4], double eye_x, uint64
 }
 
 Status FlatTowelSource::process(FrameContext& frame) {
-  if (produced_ >= views_) {
+  if (produced_ >= settings_.views) {
     frame.end_of_stream();
     return Status::ok();
   }
@@ -110,11 +106,11 @@ Status FlatTowelSource::process(FrameContext& frame) {
     return Status::ok();
   }
   const int view = produced_++;
-  const double rotation = start_deg_ + view * step_deg_;
+  const double rotation = settings_.start_deg + view * settings_.step_deg;
   // The towel's corners in its own plane, the grip at the origin and one diagonal straight down:
   // the rectangle is turned in its plane by the diagonal's angle.
-  const double corner_xy[4][2] = {{0, 0}, {width_m_, 0}, {width_m_, height_m_}, {0, height_m_}};
-  const double diag = std::atan2(height_m_, width_m_);  // the diagonal's angle from the x axis
+  const double corner_xy[4][2] = {{0, 0}, {settings_.towel_width_m, 0}, {settings_.towel_width_m, settings_.towel_height_m}, {0, settings_.towel_height_m}};
+  const double diag = std::atan2(settings_.towel_height_m, settings_.towel_width_m);  // the diagonal's angle from the x axis
   const double turn = kPi / 2 - diag;                      // turns the diagonal to point down (+y)
   const double r = rotation * kPi / 180;
   cv::Vec3d corners[4];
@@ -124,14 +120,14 @@ Status FlatTowelSource::process(FrameContext& frame) {
     const double x0 = corner_xy[k][0], y0 = corner_xy[k][1];
     const double x = x0 * std::cos(turn) - y0 * std::sin(turn), y = x0 * std::sin(turn) + y0 * std::cos(turn);
     // Turn about the vertical (y) axis through the grip.
-    corners[k] = cv::Vec3d(x * std::cos(r), grip_y_m_ + y, distance_m_ + x * std::sin(r));
+    corners[k] = cv::Vec3d(x * std::cos(r), settings_.grip_y_m + y, settings_.distance_m + x * std::sin(r));
     truth.corners_3d.push_back(corners[k]);
     const cv::Point2f px(static_cast<float>(rig_.focal_px * corners[k][0] / corners[k][2] + rig_.cx),
                          static_cast<float>(rig_.focal_px * corners[k][1] / corners[k][2] + rig_.cy));
     truth.corners_left.push_back(px);
     truth.visible.push_back(px.x >= 0 && px.y >= 0 && px.x < rig_.size.width && px.y < rig_.size.height);
   }
-  const uint64_t base = static_cast<uint64_t>(seed_) * 1000003ull + static_cast<uint64_t>(view) * 2;
+  const uint64_t base = static_cast<uint64_t>(settings_.seed) * 1000003ull + static_cast<uint64_t>(view) * 2;
   frame.out("left", Image{render(corners, 0.0, base), ""});
   frame.out("right", Image{render(corners, rig_.baseline_m, base + 1), ""});
   frame.out("rig", rig_);

@@ -26,17 +26,35 @@ namespace graspflow::vision {
 
 class FlatTowelSource : public Stage {
  public:
+  struct Settings {
+    int64_t views = 16;
+    double start_deg = -36;
+    double step_deg = 4.8;
+    int64_t width = 1632;
+    int64_t height = 1224;
+    double focal_px = 1600;
+    double baseline_m = 0.1;
+    double towel_width_m = 0.5;
+    double towel_height_m = 0.35;
+    double distance_m = 1.2;
+    double grip_y_m = -0.3;
+    double noise = 3;
+    int64_t seed = 1;
+    double rate = 0;
+    static void declare(SettingList<Settings>& s);
+  };
   static Contract contract();
   Status open(const Params& params) override;
   Status process(FrameContext& frame) override;
 
  private:
+  Settings settings_;
   cv::Mat render(const cv::Vec3d corners[4], double eye_x, uint64_t noise_seed) const;
 
   StereoRig rig_;
   int views_ = 16;
-  double start_deg_ = 0, step_deg_ = 0;
-  double width_m_ = 0, height_m_ = 0, distance_m_ = 0, grip_y_m_ = 0, noise_ = 0;
+  double start_deg_ = 0;
+  double width_m_ = 0;
   int64_t seed_ = 0;
   cv::Mat texture_;
   sim::SensorNoise sensor_noise_;

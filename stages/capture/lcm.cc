@@ -2,6 +2,7 @@
 
 #include <thread>
 
+#include "bus/lcm_section.h"
 #include "engine/log.h"
 #include "engine/registry.h"
 #include "stages/lcm_codec.h"
@@ -12,35 +13,34 @@ Contract LcmCapture::contract() {
   Contract c("capture.lcm", "Camera images from an LCM channel, live or from an lcm-logger log");
   c.output<Image>("image", "the image, decoded");
   c.output<FrameInfo>("info", "index: the sender's sequence number (header.seq)");
-  c.param_string("channel", "GRASPFLOW_IMAGE_LEFT", "", "the channel of graspflow_msgs.image_t messages");
-  c.param_string("log", "", "", "an lcm-logger log to read instead of listening live");
-  c.param_string("url", "", "", "live: the LCM URL; empty: the graph's lcm.url");
-  c.param_int("frames", 0, "frames", "end after this many images; 0: when the log ends or the timeout passes")
-      .range(0, 1LL << 40);
-  c.param_double("timeout_s", 10, "s", "live: end when no image has come for this long; 0: wait forever")
-      .range(0, 1e9);
-  c.param_int("queue", 4, "images", "live: images kept while the pipeline is busy; beyond, the oldest "
-              "is dropped and counted").range(1, 1024);
-  c.param_bool("paced", false, "", "log: release images at the times they were recorded");
+  c.settings<Settings>();
   return c;
 }
 
+void LcmCapture::Settings::declare(SettingList<Settings>& s) {
+  s.add(&Settings::channel, "channel", "", "the channel of graspflow_msgs.image_t messages");
+  s.add(&Settings::log, "log", "", "an lcm-logger log to read instead of listening live");
+  s.add(&Settings::url, "url", "", "live: the LCM URL; empty: the graph's lcm.url");
+  s.add(&Settings::frames, "frames", "frames", "end after this many images; 0: when the log ends or the timeout passes")
+      .range(0, 1LL << 40);
+  s.add(&Settings::timeout_s, "timeout_s", "s", "live: end when no image has come for this long; 0: wait forever")
+      .range(0, 1e9);
+  s.add(&Settings::queue, "queue", "images", "live: images kept while the pipeline is busy; beyond, the oldest "
+              "is dropped and counted").range(1, 1024);
+  s.add(&Settings::paced, "paced", "", "log: release images at the times they were recorded");
+}
+
 Status LcmCapture::open(const Params& p) {
-  channel_ = p.get_string("channel");
-  frames_ = p.get_int("frames");
-  timeout_s_ = p.get_double("timeout_s");
-  queue_max_ = static_cast<size_t>(p.get_int("queue"));
-  paced_ = p.get_bool("paced");
-  log_path_ = p.get_string("log");
-  if (!log_path_.empty()) {
-    log_ = std::make_unique<lcm::LogFile>(log_path_, "r");
-    if (!log_->good()) return Status::error(log_path_ + ": cannot read the LCM log");
+  settings_ = read_settings<Settings>(p);
+  if (!settings_.log.empty()) {
+    log_ = std::make_unique<lcm::LogFile>(settings_.log, "r");
+    if (!log_->good()) return Status::error(settings_.log + ": cannot read the LCM log");
     return Status::ok();
   }
-  std::string error;
-  bus_ = bus::LcmBus::open(p.get_string("url").empty() ? p.surroundings().lcm_url : p.get_string("url"), error);
-  if (!bus_) return Status::error(error);
-  sub_ = bus_->subscribe_raw(channel_, [this](const lcm::ReceiveBuffer& rbuf, const std::string&) {
+  auto bus = bus::LcmBus::open(bus::stage_url(settings_.url, p));
+  if (!bus) return bus.status();
+  bus_ = *bus;
+  sub_ = bus_->subscribe_raw(settings_.channel, [this](const lcm::ReceiveBuffer& rbuf, const std::string&) {
     graspflow_msgs::image_t msg;
     const bool ok = msg.decode(rbuf.data, 0, rbuf.data_size) >= 0;
     std::lock_guard lock(mutex_);
@@ -48,7 +48,7 @@ Status LcmCapture::open(const Params& p) {
       ++dropped_;  // not an image_t: counted with the drops, reported at close
       return;
     }
-    if (queue_.size() >= queue_max_) {
+    if (queue_.size() >= static_cast<size_t>(settings_.queue)) {
       queue_.pop_front();
       ++dropped_;
     }
@@ -66,11 +66,11 @@ Status LcmCapture::next_from_log(graspflow_msgs::image_t& msg, bool& end) {
       return Status::ok();
     }
     ++event_;
-    if (ev->channel != channel_) continue;
+    if (ev->channel != settings_.channel) continue;
     if (msg.decode(ev->data, 0, ev->datalen) < 0)
-      return Status::error(log_path_ + ": event " + std::to_string(event_) + " on " + channel_ +
+      return Status::error(settings_.log + ": event " + std::to_string(event_) + " on " + settings_.channel +
                            " is not a graspflow_msgs.image_t");
-    if (paced_) {
+    if (settings_.paced) {
       const auto now = Clock::now();
       if (first_log_utime_ < 0) {
         first_log_utime_ = ev->timestamp;
@@ -92,8 +92,8 @@ Status LcmCapture::next_live(FrameContext& frame, graspflow_msgs::image_t& msg, 
       return Status::ok();
     }
     arrived_.wait_for(lock, std::chrono::milliseconds(50));
-    if (queue_.empty() && timeout_s_ > 0 &&
-        std::chrono::duration<double>(Clock::now() - last).count() > timeout_s_) {
+    if (queue_.empty() && settings_.timeout_s > 0 &&
+        std::chrono::duration<double>(Clock::now() - last).count() > settings_.timeout_s) {
       end = true;
       return Status::ok();
     }
@@ -104,7 +104,7 @@ Status LcmCapture::next_live(FrameContext& frame, graspflow_msgs::image_t& msg, 
 }
 
 Status LcmCapture::process(FrameContext& frame) {
-  if (frames_ > 0 && emitted_ >= frames_) {
+  if (settings_.frames > 0 && emitted_ >= settings_.frames) {
     frame.end_of_stream();
     return Status::ok();
   }
@@ -117,11 +117,10 @@ Status LcmCapture::process(FrameContext& frame) {
     return Status::ok();
   }
   frame.set_capture_time(Clock::now());
-  std::string error;
-  auto image = from_message(msg, error);
+  auto image = from_message(msg);
   if (!image)
-    return Status::error((log_ ? log_path_ + ": event " + std::to_string(event_) : "channel " + channel_) +
-                         ", image " + std::to_string(msg.header.seq) + ": " + error);
+    return Status::error((log_ ? settings_.log + ": event " + std::to_string(event_) : "channel " + settings_.channel) +
+                         ", image " + std::to_string(msg.header.seq) + ": " + image.message());
   FrameInfo info;
   info.index = static_cast<int>(msg.header.seq);
   frame.out("image", std::move(*image));
@@ -134,7 +133,7 @@ Status LcmCapture::close() {
   sub_.reset();
   std::lock_guard lock(mutex_);
   if (dropped_ > 0)
-    log_note("capture.lcm: " + std::to_string(dropped_) + " messages on " + channel_ +
+    log_note("capture.lcm: " + std::to_string(dropped_) + " messages on " + settings_.channel +
              " dropped before the pipeline (queue full or not an image_t)");
   return Status::ok();
 }

@@ -27,21 +27,30 @@ namespace graspflow::vision {
 
 class LcmCapture : public Stage {
  public:
+  struct Settings {
+    std::string channel = "GRASPFLOW_IMAGE_LEFT";
+    std::string log = "";
+    std::string url = "";
+    int64_t frames = 0;
+    double timeout_s = 10;
+    int64_t queue = 4;
+    bool paced = false;
+    static void declare(SettingList<Settings>& s);
+  };
   static Contract contract();
   Status open(const Params& params) override;
   Status process(FrameContext& frame) override;
   Status close() override;
 
  private:
+  Settings settings_;
   Status next_from_log(graspflow_msgs::image_t& msg, bool& end);
   Status next_live(FrameContext& frame, graspflow_msgs::image_t& msg, bool& end);
 
-  std::string channel_;
   int64_t frames_ = 0;
   int64_t emitted_ = 0;
   double timeout_s_ = 0;
   // from a log
-  std::string log_path_;
   std::unique_ptr<lcm::LogFile> log_;
   int64_t event_ = 0;
   bool paced_ = false;

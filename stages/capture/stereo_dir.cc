@@ -22,10 +22,14 @@ Contract StereoDirSource::contract() {
   c.output<Image>("right", "the right image, rectified");
   c.output<StereoRig>("rig", "the rectified stereo geometry");
   c.output<FrameInfo>("info", "the frame's index and recorded rotation");
-  c.param_string("dir", "", "", "the sequence's folder (required)");
-  c.param_string("calibration", "calibration.yml", "", "the calibration file, relative to dir");
-  c.param_int("frames", 0, "frames", "at most this many frames; 0 for all").at_least(0);
+  c.settings<Settings>();
   return c;
+}
+
+void StereoDirSource::Settings::declare(SettingList<Settings>& s) {
+  s.add(&Settings::dir, "dir", "", "the sequence's folder (required)");
+  s.add(&Settings::calibration, "calibration", "", "the calibration file, relative to dir");
+  s.add(&Settings::frames, "frames", "frames", "at most this many frames; 0 for all").at_least(0);
 }
 
 bool StereoDirSource::complete_image_file(const std::string& path, std::string& why) {
@@ -141,24 +145,24 @@ Status StereoDirSource::read_calibration(const std::string& path, StereoRig& rig
 }
 
 Status StereoDirSource::open(const Params& params) {
-  dir_ = params.get_string("dir");
-  if (dir_.empty()) return Status::error("parameter 'dir' is required: the sequence's folder");
+  settings_ = read_settings<Settings>(params);
+  if (settings_.dir.empty()) return Status::error("parameter 'dir' is required: the sequence's folder");
   std::vector<long> left_numbers, right_numbers;
-  if (Status s = list_images((fs::path(dir_) / "left").string(), left_, left_numbers); !s.is_ok()) return s;
-  if (Status s = list_images((fs::path(dir_) / "right").string(), right_, right_numbers); !s.is_ok()) return s;
+  if (Status s = list_images((fs::path(settings_.dir) / "left").string(), left_, left_numbers); !s.is_ok()) return s;
+  if (Status s = list_images((fs::path(settings_.dir) / "right").string(), right_, right_numbers); !s.is_ok()) return s;
   for (size_t i = 0; i < std::min(left_.size(), right_.size()); ++i)
     if (left_numbers[i] != right_numbers[i])
       return Status::error(left_[i] + ": has no right image of the same number (the next right one is " + right_[i] +
                            ")");
   if (left_.size() != right_.size())
-    return Status::error(dir_ + ": " + std::to_string(left_.size()) + " left images but " +
+    return Status::error(settings_.dir + ": " + std::to_string(left_.size()) + " left images but " +
                          std::to_string(right_.size()) + " right images");
-  const std::string calibration = (fs::path(dir_) / params.get_string("calibration")).string();
+  const std::string calibration = (fs::path(settings_.dir) / settings_.calibration).string();
   if (Status s = read_calibration(calibration, rig_, maps_); !s.is_ok()) return s;
 
   info_.assign(left_.size(), FrameInfo{});
   for (size_t i = 0; i < info_.size(); ++i) info_[i].index = static_cast<int>(i);
-  const std::string meta = (fs::path(dir_) / "frames.yml").string();
+  const std::string meta = (fs::path(settings_.dir) / "frames.yml").string();
   if (fs::exists(meta)) {
     cv::FileStorage in(meta, cv::FileStorage::READ);
     cv::FileNode frames = in["frames"];
@@ -181,7 +185,7 @@ Status StereoDirSource::open(const Params& params) {
       }
     }
   }
-  const auto limit = static_cast<size_t>(params.get_int("frames"));
+  const auto limit = static_cast<size_t>(settings_.frames);
   count_ = limit == 0 ? left_.size() : std::min(limit, left_.size());
   return Status::ok();
 }

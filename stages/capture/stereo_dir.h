@@ -31,6 +31,12 @@ namespace graspflow::vision {
 
 class StereoDirSource : public Stage {
  public:
+  struct Settings {
+    std::string dir = "";
+    std::string calibration = "calibration.yml";
+    int64_t frames = 0;
+    static void declare(SettingList<Settings>& s);
+  };
   static Contract contract();
   Status open(const Params& params) override;
   Status process(FrameContext& frame) override;
@@ -43,9 +49,9 @@ class StereoDirSource : public Stage {
   static bool complete_image_file(const std::string& path, std::string& why);
 
  private:
+  Settings settings_;
   Status read(const std::string& path, cv::Mat& out) const;
 
-  std::string dir_;
   std::vector<std::string> left_, right_;
   std::vector<FrameInfo> info_;
   StereoRig rig_;

@@ -20,84 +20,89 @@ Contract SyntheticTowelSource::contract() {
   c.output<StereoRig>("rig", "the rectified stereo geometry");
   c.output<FrameInfo>("info", "the view's index, rotation and where the gripper holds the towel");
   c.output<TowelTruth>("truth", "corners in 3-D and both images, held and visible labels, depth");
-  c.param_int("views", 16, "frames", "views taken").range(1, 1000);
-  c.param_double("step_deg", 12, "deg", "rotation of the grip between views").range(-90, 90);
-  c.param_int("width", 1632, "px", "image width").range(64, 8192);
-  c.param_int("height", 1224, "px", "image height").range(64, 8192);
-  c.param_double("focal_px", 1400, "px", "focal length at 1632 px width (scaled with width)").range(1, 1e5);
-  c.param_double("baseline_m", 0.1, "m", "distance between the cameras").range(0.001, 10);
-  c.param_double("towel_width_m", 0.40, "m", "the towel's width (source 000: 0.32 to 0.48)").range(0.05, 3);
-  c.param_double("towel_length_m", 0.60, "m", "the towel's length (source 000: 0.32 to 0.78)").range(0.05, 3);
-  c.param_double("mass_kg", 0.25, "kg", "the towel's mass").range(0.001, 20);
-  c.param_double("stretch", 0.9, "", "stretch stiffness of the cloth, Bullet's kLST").range(0.01, 1);
-  c.param_double("bending_length_m", 0.03, "m", "how stiffly the cloth bends: its bending length in Peirce's "
-                 "cantilever test (2 to 4 cm for medium to heavy woven cloth)").range(0.001, 0.5);
-  c.param_double("hem", 0.8, "", "bending stiffness of the sewn hems along the edges; 0: no hem").range(0.0, 1);
-  c.param_string("pattern", "stripes", "", "the towel's pattern").one_of({"plain", "stripes", "checks"});
-  c.param_string("colour_a", "red", "", "its first colour (see docs/stages.md for the names)");
-  c.param_string("colour_b", "pink", "", "its second colour");
-  c.param_string("grip", "corner", "", "how it is held: point (before the first corner grasp), corner "
-                 "(before the second), two_corners").one_of({"point", "corner", "two_corners"});
-  c.param_int("corner", 0, "", "the held corner (corner, two_corners: with the next one)").range(0, 3);
-  c.param_double("grip_u_m", -1, "m", "grip point across the towel (point); -1 for a random one").range(-1, 3);
-  c.param_double("grip_v_m", -1, "m", "grip point along the towel (point); -1 for a random one").range(-1, 3);
-  c.param_double("distance_m", 1.1, "m", "depth of the grip").range(0.2, 20);
-  c.param_double("grip_y_m", -0.42, "m", "height of the grip (y points down)").range(-10, 10);
-  c.param_int("resolution", 30, "nodes", "cloth nodes along the towel's longer side").range(4, 200);
-  c.param_double("drop_s", 3, "s", "simulated settling time after the drop").range(0, 60);
-  c.param_double("turn_s", 0.4, "s", "simulated time a turn takes").range(0.01, 60);
-  c.param_double("settle_s", 1.2, "s", "simulated settling time after each turn").range(0, 60);
-  c.param_double("thickness", 0.75, "node spacings", "self-collision distance; 0 lets the cloth pass through itself")
-      .range(0, 2);
-  c.param_double("noise", 3, "grey levels", "standard deviation of the sensor noise").range(0, 100);
-  c.param_bool("gripper", true, "", "draw the gripper's fingers and wrist");
-  c.param_int("seed", 1, "", "seed of the drop, the texture and the noise").at_least(0);
-  c.param_double("rate", 0, "frames/s", "pace of the views, as a camera's; 0 for as fast as admitted").range(0, 1000);
+  c.settings<Settings>();
   return c;
 }
 
-Status SyntheticTowelSource::scene_spec(const Params& p, sim::SceneSpec& spec) {
-  spec.rig.size = cv::Size(static_cast<int>(p.get_int("width")), static_cast<int>(p.get_int("height")));
-  spec.rig.focal_px = p.get_double("focal_px") * spec.rig.size.width / 1632.0;
-  spec.rig.baseline_m = p.get_double("baseline_m");
+void SyntheticTowelSource::Settings::declare(SettingList<Settings>& s) {
+  s.add(&Settings::views, "views", "frames", "views taken").range(1, 1000);
+  s.add(&Settings::step_deg, "step_deg", "deg", "rotation of the grip between views").range(-90, 90);
+  s.add(&Settings::width, "width", "px", "image width").range(64, 8192);
+  s.add(&Settings::height, "height", "px", "image height").range(64, 8192);
+  s.add(&Settings::focal_px, "focal_px", "px", "focal length at 1632 px width (scaled with width)").range(1, 1e5);
+  s.add(&Settings::baseline_m, "baseline_m", "m", "distance between the cameras").range(0.001, 10);
+  s.add(&Settings::towel_width_m, "towel_width_m", "m", "the towel's width (source 000: 0.32 to 0.48)").range(0.05, 3);
+  s.add(&Settings::towel_length_m, "towel_length_m", "m", "the towel's length (source 000: 0.32 to 0.78)").range(0.05, 3);
+  s.add(&Settings::mass_kg, "mass_kg", "kg", "the towel's mass").range(0.001, 20);
+  s.add(&Settings::stretch, "stretch", "", "stretch stiffness of the cloth, Bullet's kLST").range(0.01, 1);
+  s.add(&Settings::bending_length_m, "bending_length_m", "m", "how stiffly the cloth bends: its bending length in Peirce's "
+                 "cantilever test (2 to 4 cm for medium to heavy woven cloth)").range(0.001, 0.5);
+  s.add(&Settings::hem, "hem", "", "bending stiffness of the sewn hems along the edges; 0: no hem").range(0.0, 1);
+  s.add(&Settings::pattern, "pattern", "", "the towel's pattern").one_of({"plain", "stripes", "checks"});
+  s.add(&Settings::colour_a, "colour_a", "", "its first colour (see docs/stages.md for the names)");
+  s.add(&Settings::colour_b, "colour_b", "", "its second colour");
+  s.add(&Settings::grip, "grip", "", "how it is held: point (before the first corner grasp), corner "
+                 "(before the second), two_corners").one_of({"point", "corner", "two_corners"});
+  s.add(&Settings::corner, "corner", "", "the held corner (corner, two_corners: with the next one)").range(0, 3);
+  s.add(&Settings::grip_u_m, "grip_u_m", "m", "grip point across the towel (point); -1 for a random one").range(-1, 3);
+  s.add(&Settings::grip_v_m, "grip_v_m", "m", "grip point along the towel (point); -1 for a random one").range(-1, 3);
+  s.add(&Settings::distance_m, "distance_m", "m", "depth of the grip").range(0.2, 20);
+  s.add(&Settings::grip_y_m, "grip_y_m", "m", "height of the grip (y points down)").range(-10, 10);
+  s.add(&Settings::resolution, "resolution", "nodes", "cloth nodes along the towel's longer side").range(4, 200);
+  s.add(&Settings::drop_s, "drop_s", "s", "simulated settling time after the drop").range(0, 60);
+  s.add(&Settings::turn_s, "turn_s", "s", "simulated time a turn takes").range(0.01, 60);
+  s.add(&Settings::settle_s, "settle_s", "s", "simulated settling time after each turn").range(0, 60);
+  s.add(&Settings::thickness, "thickness", "node spacings", "self-collision distance; 0 lets the cloth pass through itself")
+      .range(0, 2);
+  s.add(&Settings::noise, "noise", "grey levels", "standard deviation of the sensor noise").range(0, 100);
+  s.add(&Settings::gripper, "gripper", "", "draw the gripper's fingers and wrist");
+  s.add(&Settings::seed, "seed", "", "seed of the drop, the texture and the noise").at_least(0);
+  s.add(&Settings::rate, "rate", "frames/s", "pace of the views, as a camera's; 0 for as fast as admitted").range(0, 1000);
+}
+
+Result<sim::SceneSpec> SyntheticTowelSource::scene_spec(const Settings& settings) {
+  sim::SceneSpec spec;
+  spec.rig.size = cv::Size(static_cast<int>(settings.width), static_cast<int>(settings.height));
+  spec.rig.focal_px = settings.focal_px * spec.rig.size.width / 1632.0;
+  spec.rig.baseline_m = settings.baseline_m;
   sim::TowelSpec& t = spec.towel;
-  t.width_m = p.get_double("towel_width_m");
-  t.length_m = p.get_double("towel_length_m");
-  t.mass_kg = p.get_double("mass_kg");
-  t.stretch = p.get_double("stretch");
-  t.bending_length_m = p.get_double("bending_length_m");
-  t.hem = p.get_double("hem");
-  t.resolution = static_cast<int>(p.get_int("resolution"));
-  sim::parse_pattern(p.get_string("pattern"), t.pattern);
-  for (const char* key : {"colour_a", "colour_b"}) {
-    cv::Vec3b& colour = std::string(key) == "colour_a" ? t.colour_a : t.colour_b;
-    if (!sim::find_colour(p.get_string(key), colour)) {
+  t.width_m = settings.towel_width_m;
+  t.length_m = settings.towel_length_m;
+  t.mass_kg = settings.mass_kg;
+  t.stretch = settings.stretch;
+  t.bending_length_m = settings.bending_length_m;
+  t.hem = settings.hem;
+  t.resolution = static_cast<int>(settings.resolution);
+  sim::parse_pattern(settings.pattern, t.pattern);
+  for (auto [key, name, colour] : {std::tuple{"colour_a", &settings.colour_a, &t.colour_a},
+                                    std::tuple{"colour_b", &settings.colour_b, &t.colour_b}}) {
+    if (!sim::find_colour(*name, *colour)) {
       std::string names;
       for (const auto& c : sim::towel_colours()) names += (names.empty() ? "" : ", ") + c.name;
-      return Status::error(std::string("parameter '") + key + "': unknown colour '" + p.get_string(key) +
-                           "' (one of: " + names + ")");
+      return Status::error(std::string("parameter '") + key + "': unknown colour '" + *name + "' (one of: " + names +
+                           ")");
     }
   }
-  spec.seed = static_cast<uint64_t>(p.get_int("seed"));
+  spec.seed = static_cast<uint64_t>(settings.seed);
   sim::GripKind kind;
-  sim::parse_grip(p.get_string("grip"), kind);
+  sim::parse_grip(settings.grip, kind);
   spec.grip = sim::random_grip(kind, t, spec.seed);
-  spec.grip.corner = static_cast<int>(p.get_int("corner"));
-  const double u = p.get_double("grip_u_m"), v = p.get_double("grip_v_m");
+  spec.grip.corner = static_cast<int>(settings.corner);
+  const double u = settings.grip_u_m, v = settings.grip_v_m;
   if (u >= 0) spec.grip.point_uv.x = u;
   if (v >= 0) spec.grip.point_uv.y = v;
   if (kind == sim::GripKind::Point &&
       (spec.grip.point_uv.x > t.width_m || spec.grip.point_uv.y > t.length_m))
     return Status::error("the grip point (" + std::to_string(spec.grip.point_uv.x) + ", " +
                          std::to_string(spec.grip.point_uv.y) + ") m is off the towel");
-  spec.grip.position = cv::Vec3d(0, p.get_double("grip_y_m"), p.get_double("distance_m"));
-  spec.sim.drop_s = p.get_double("drop_s");
-  spec.sim.turn_s = p.get_double("turn_s");
-  spec.sim.settle_s = p.get_double("settle_s");
-  spec.sim.thickness = p.get_double("thickness");
-  spec.noise = p.get_double("noise");
-  spec.gripper = p.get_bool("gripper");
-  return Status::ok();
+  spec.grip.position = cv::Vec3d(0, settings.grip_y_m, settings.distance_m);
+  spec.sim.drop_s = settings.drop_s;
+  spec.sim.turn_s = settings.turn_s;
+  spec.sim.settle_s = settings.settle_s;
+  spec.sim.thickness = settings.thickness;
+  spec.noise = settings.noise;
+  spec.gripper = settings.gripper;
+  return spec;
 }
 
 StereoRig rig_of(const sim::Scene& scene) {
@@ -131,7 +136,8 @@ namespace {
 /// The simulated sequences of this process, by every parameter that shapes them: a benchmark
 /// or a test that runs the same graph again renders the same poses without simulating the
 /// cloth again (the simulation is deterministic, so this changes no pixel). A few at most.
-std::shared_ptr<const std::vector<sim::Pose>> simulated_poses(const Params& p, sim::Scene& scene) {
+std::shared_ptr<const std::vector<sim::Pose>> simulated_poses(const Params& p, const SyntheticTowelSource::Settings& settings,
+                                                              sim::Scene& scene) {
   static std::mutex mutex;
   static std::map<std::string, std::shared_ptr<const std::vector<sim::Pose>>> cache;
   std::string key;
@@ -141,8 +147,8 @@ std::shared_ptr<const std::vector<sim::Pose>> simulated_poses(const Params& p, s
     std::lock_guard lock(mutex);
     if (auto it = cache.find(key); it != cache.end()) return it->second;
   }
-  const int views = static_cast<int>(p.get_int("views"));
-  const double step = p.get_double("step_deg");
+  const int views = static_cast<int>(settings.views);
+  const double step = settings.step_deg;
   auto poses = std::make_shared<std::vector<sim::Pose>>();
   scene.settle();
   for (int k = 0; k < views; ++k) {
@@ -158,13 +164,14 @@ std::shared_ptr<const std::vector<sim::Pose>> simulated_poses(const Params& p, s
 }  // namespace
 
 Status SyntheticTowelSource::open(const Params& p) {
+  const auto settings = read_settings<Settings>(p);
   use_engine_threads_only();
-  sim::SceneSpec spec;
-  if (Status s = scene_spec(p, spec); !s.is_ok()) return s;
-  pacer_ = SourcePacer(p.get_double("rate"));
-  scene_ = std::make_unique<sim::Scene>(spec);
+  auto spec = scene_spec(settings);
+  if (!spec) return spec.status();
+  pacer_ = SourcePacer(settings.rate);
+  scene_ = std::make_unique<sim::Scene>(*spec);
   rig_ = rig_of(*scene_);
-  poses_ = simulated_poses(p, *scene_);
+  poses_ = simulated_poses(p, settings, *scene_);
   produced_ = 0;
   return Status::ok();
 }

@@ -26,12 +26,47 @@ namespace graspflow::vision {
 
 class SyntheticTowelSource : public Stage {
  public:
+  struct Settings {
+    int64_t views = 16;
+    double step_deg = 12;
+    int64_t width = 1632;
+    int64_t height = 1224;
+    double focal_px = 1400;
+    double baseline_m = 0.1;
+    double towel_width_m = 0.40;
+    double towel_length_m = 0.60;
+    double mass_kg = 0.25;
+    double stretch = 0.9;
+    double bending_length_m = 0.03;
+    double hem = 0.8;
+    std::string pattern = "stripes";
+    std::string colour_a = "red";
+    std::string colour_b = "pink";
+    std::string grip = "corner";
+    int64_t corner = 0;
+    double grip_u_m = -1;
+    double grip_v_m = -1;
+    double distance_m = 1.1;
+    double grip_y_m = -0.42;
+    int64_t resolution = 30;
+    double drop_s = 3;
+    double turn_s = 0.4;
+    double settle_s = 1.2;
+    double thickness = 0.75;
+    double noise = 3;
+    bool gripper = true;
+    int64_t seed = 1;
+    double rate = 0;
+    static void declare(SettingList<Settings>& s);
+  };
   static Contract contract();
   Status open(const Params& params) override;
   Status process(FrameContext& frame) override;
 
   /// The scene the parameters describe (shared with `graspflow synth`'s checks and the tests).
-  static Status scene_spec(const Params& params, sim::SceneSpec& spec);
+  /// The simulated scene the settings describe, or why there is none (an unknown colour, a
+  /// grip point off the towel).
+  static Result<sim::SceneSpec> scene_spec(const Settings& settings);
 
  private:
   std::unique_ptr<sim::Scene> scene_;

@@ -16,29 +16,32 @@ Contract VideoSource::contract() {
   c.output<Image>("right", "carries nothing: one camera");
   c.output<StereoRig>("rig", "carries nothing: one camera");
   c.output<FrameInfo>("info", "the frame's index");
-  c.param_string("path", "", "", "the video file (required)");
-  c.param_int("frames", 0, "frames", "at most this many frames; 0 for all").at_least(0);
+  c.settings<Settings>();
   return c;
 }
 
+void VideoSource::Settings::declare(SettingList<Settings>& s) {
+  s.add(&Settings::path, "path", "", "the video file (required)");
+  s.add(&Settings::frames, "frames", "frames", "at most this many frames; 0 for all").at_least(0);
+}
+
 Status VideoSource::open(const Params& p) {
-  path_ = p.get_string("path");
-  limit_ = p.get_int("frames");
-  if (path_.empty()) return Status::error("parameter 'path' is required: the video file");
-  if (!std::filesystem::exists(path_)) return Status::error(path_ + ": no such file");
-  if (!video_.open(path_)) return Status::error(path_ + ": OpenCV cannot open it as a video");
-  log_note("capture.video: " + path_ + " is one camera; the stages that need the stereo pair are skipped on every frame");
+  settings_ = read_settings<Settings>(p);
+  if (settings_.path.empty()) return Status::error("parameter 'path' is required: the video file");
+  if (!std::filesystem::exists(settings_.path)) return Status::error(settings_.path + ": no such file");
+  if (!video_.open(settings_.path)) return Status::error(settings_.path + ": OpenCV cannot open it as a video");
+  log_note("capture.video: " + settings_.path + " is one camera; the stages that need the stereo pair are skipped on every frame");
   return Status::ok();
 }
 
 Status VideoSource::process(FrameContext& frame) {
   cv::Mat image;
-  if ((limit_ > 0 && produced_ >= limit_) || !video_.read(image) || image.empty()) {
+  if ((settings_.frames > 0 && produced_ >= settings_.frames) || !video_.read(image) || image.empty()) {
     frame.end_of_stream();
     return Status::ok();
   }
   if (image.channels() == 1) cv::cvtColor(image, image, cv::COLOR_GRAY2BGR);
-  frame.out("left", Image{image, path_ + "#" + std::to_string(produced_)});
+  frame.out("left", Image{image, settings_.path + "#" + std::to_string(produced_)});
   FrameInfo info;
   info.index = static_cast<int>(produced_++);
   frame.out("info", info);

@@ -17,14 +17,19 @@ namespace graspflow::vision {
 
 class VideoSource : public Stage {
  public:
+  struct Settings {
+    std::string path = "";
+    int64_t frames = 0;
+    static void declare(SettingList<Settings>& s);
+  };
   static Contract contract();
   Status open(const Params& params) override;
   Status process(FrameContext& frame) override;
   Status close() override;
 
  private:
+  Settings settings_;
   cv::VideoCapture video_;
-  std::string path_;
   int64_t limit_ = 0, produced_ = 0;
 };
 

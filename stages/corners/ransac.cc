@@ -149,56 +149,63 @@ Corners2D fit_corners(const std::vector<EdgePoint>& pts, const CornerSearch& s, 
 }
 
 Contract RansacCorners::contract() {
-  Contract c("corners.ransac", "Corners fitted to the border points by RANSAC");
+  Contract c(kType, "Corners fitted to the border points by RANSAC");
   c.implements("source 000, section III-C and footnote 7");
   c.input<BorderMap>("border", "the border points B_t with their directions");
   c.optional_input<Image>("image", "the image, only to draw the corners on for debug_dir");
   c.optional_input<FrameInfo>("info", "where the gripper holds the cloth, for grip_radius_px");
   c.output<Corners2D>("corners", "the corners found, largest first; nothing when there is none");
-  c.param_double("d_inlier_px", 25, "px at 3312x4416", "inlier distance from a ray").range(0.5, 1000);
-  c.param_double("l_gap_px", 45, "px at 3312x4416", "summed gaps that end a side").range(1, 5000);
-  c.param_double("l_min_px", 300, "px at 3312x4416", "smallest corner size kept").range(1, 20000);
-  c.param_double("angle_min_deg", 45, "deg", "smallest corner angle").range(1, 179);
-  c.param_double("angle_max_deg", 110, "deg", "largest corner angle").range(1, 179);
-  c.param_int("iterations", 2000, "", "RANSAC samples per corner").range(1, 1000000);
-  c.param_int("max_corners", 4, "", "corners at most, with disjoint inliers").range(1, 64);
-  c.param_int("seed", 1, "", "seed of the sampling; with the frame number, fixes every run").at_least(0);
-  c.param_double("grip_radius_px", 0, "px at 3312x4416", "drop corners whose tip is this close to where the "
-                 "gripper holds the cloth (the `info` input); 0: keep them").range(0, 20000);
+  c.settings<Settings>();
   DebugImages::declare(c);
   return c;
 }
 
+void CornerSearch::declare(SettingList<CornerSearch>& s) {
+  s.add(&CornerSearch::d_inlier_px, "d_inlier_px", "px at 3312x4416", "inlier distance from a ray").range(0.5, 1000);
+  s.add(&CornerSearch::l_gap_px, "l_gap_px", "px at 3312x4416", "summed gaps that end a side").range(1, 5000);
+  s.add(&CornerSearch::l_min_px, "l_min_px", "px at 3312x4416", "smallest corner size kept").range(1, 20000);
+  s.add(&CornerSearch::angle_min_deg, "angle_min_deg", "deg", "smallest corner angle").range(1, 179);
+  s.add(&CornerSearch::angle_max_deg, "angle_max_deg", "deg", "largest corner angle").range(1, 179);
+  s.add(&CornerSearch::iterations, "iterations", "", "RANSAC samples per corner").range(1, 1000000);
+  s.add(&CornerSearch::max_corners, "max_corners", "", "corners at most, with disjoint inliers").range(1, 64);
+  s.rule([](const CornerSearch& c) {
+    return c.angle_min_deg < c.angle_max_deg ? Status::ok() : Status::error("angle_min_deg must be below angle_max_deg");
+  });
+}
+
+void RansacCorners::Settings::declare(SettingList<Settings>& s) {
+  s.include(&Settings::search);
+  s.add(&Settings::seed, "seed", "", "seed of the sampling; with the frame number, fixes every run").at_least(0);
+  s.add(&Settings::grip_radius_px, "grip_radius_px", "px at 3312x4416",
+        "drop corners whose tip is this close to where the gripper holds the cloth (the `info` input); 0: keep them")
+      .range(0, 20000);
+}
+
+CornerSearch RansacCorners::Settings::search_at(cv::Size image) const {
+  CornerSearch s = search;
+  const double scale = paper_scale(image);
+  s.d_inlier_px *= scale;
+  s.l_gap_px *= scale;
+  s.l_min_px *= scale;
+  s.image = image;
+  return s;
+}
+
+double RansacCorners::Settings::grip_radius_at(cv::Size image) const { return paper_pixels(grip_radius_px, image); }
+
 Status RansacCorners::open(const Params& p) {
-  at_paper_size_.d_inlier_px = p.get_double("d_inlier_px");
-  at_paper_size_.l_gap_px = p.get_double("l_gap_px");
-  at_paper_size_.l_min_px = p.get_double("l_min_px");
-  at_paper_size_.angle_min_deg = p.get_double("angle_min_deg");
-  at_paper_size_.angle_max_deg = p.get_double("angle_max_deg");
-  at_paper_size_.iterations = static_cast<int>(p.get_int("iterations"));
-  at_paper_size_.max_corners = static_cast<int>(p.get_int("max_corners"));
-  seed_ = static_cast<uint64_t>(p.get_int("seed"));
-  grip_radius_px_ = p.get_double("grip_radius_px");
-  if (at_paper_size_.angle_min_deg >= at_paper_size_.angle_max_deg)
-    return Status::error("angle_min_deg must be below angle_max_deg");
+  settings_ = read_settings<Settings>(p);
   return debug_.open(p);
 }
 
 Status RansacCorners::process(FrameContext& frame) {
   const BorderMap& border = frame.in<BorderMap>("border");
   const cv::Size size = border.score.size();
-  CornerSearch s = at_paper_size_;
-  const double scale = paper_scale(size);
-  s.d_inlier_px *= scale;
-  s.l_gap_px *= scale;
-  s.l_min_px *= scale;
-  s.image = size;
-  // The frame number joins the seed: parallel frames stay independent and every run repeats.
-  Corners2D corners = fit_corners(border.points, s, seed_ * 0x9e3779b97f4a7c15ull + frame.seq());
+  Corners2D corners = fit_corners(border.points, settings_.search_at(size), settings_.sample_seed(frame.seq()));
   // Where the gripper holds the cloth, the outline's kinks are the cloth draped over the fingers
   // (or the fingers themselves), and a corner there could not be grasped anyway.
-  if (const FrameInfo* info = frame.in_optional<FrameInfo>("info"); info && grip_radius_px_ > 0) {
-    const double r = grip_radius_px_ * scale;
+  if (const FrameInfo* info = frame.in_optional<FrameInfo>("info"); info && settings_.grip_radius_px > 0) {
+    const double r = settings_.grip_radius_at(size);
     std::erase_if(corners, [&](const Corner2D& c) { return info->near_grip(c.tip, r); });
   }
   if (debug_.enabled()) {

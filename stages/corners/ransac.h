@@ -36,6 +36,7 @@ struct CornerSearch {
   int iterations = 2000;
   int max_corners = 4;
   cv::Size image;  ///< tips outside it are not corners; empty: no bound
+  static void declare(SettingList<CornerSearch>& s);
 };
 
 /// The corners of section III-C among `points`, largest first; `seed` fixes the sampling.
@@ -43,14 +44,28 @@ Corners2D fit_corners(const std::vector<EdgePoint>& points, const CornerSearch& 
 
 class RansacCorners : public Stage {
  public:
+  static constexpr const char* kType = "corners.ransac";
+  /// The parameters; lengths in px at 3312x4416 (paper_scale.h).
+  struct Settings {
+    CornerSearch search;  ///< `image` unset
+    int64_t seed = 1;
+    double grip_radius_px = 0;
+    static void declare(SettingList<Settings>& s);
+    /// The search at `image`'s resolution, bounded by it (what process() and graspflow eval run).
+    CornerSearch search_at(cv::Size image) const;
+    /// The grip radius at `image`'s resolution.
+    double grip_radius_at(cv::Size image) const;
+    /// The sampling's seed for a frame: parallel frames stay independent, every run repeats.
+    uint64_t sample_seed(uint64_t frame_seq) const {
+      return static_cast<uint64_t>(seed) * 0x9e3779b97f4a7c15ull + frame_seq;
+    }
+  };
   static Contract contract();
   Status open(const Params& params) override;
   Status process(FrameContext& frame) override;
 
  private:
-  CornerSearch at_paper_size_;
-  double grip_radius_px_ = 0;
-  uint64_t seed_ = 1;
+  Settings settings_;
   DebugImages debug_;
 };
 

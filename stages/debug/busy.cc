@@ -23,29 +23,31 @@ Contract BusyStage::contract() {
   Contract c("debug.busy", "Holds a worker for a set time per frame, then passes its tick on");
   c.input<Tick>("in", "the tick to pass on");
   c.output<Tick>("out", "the same tick");
-  c.param_double("ms", 1.0, "ms", "base time each frame holds the worker").range(0, 60000);
-  c.param_double("jitter_ms", 0.0, "ms", "extra time, uniform in [0, jitter_ms], fixed per frame")
-      .range(0, 60000);
-  c.param_string("mode", "spin", "", "spin burns the CPU; sleep only holds the worker")
-      .one_of({"spin", "sleep"});
-  c.param_bool("serial", false, "", "run one frame at a time, in frame order");
+  c.settings<Settings>();
   c.serial_when("serial");
   return c;
 }
 
+void BusyStage::Settings::declare(SettingList<Settings>& s) {
+  s.add(&Settings::ms, "ms", "ms", "base time each frame holds the worker").range(0, 60000);
+  s.add(&Settings::jitter_ms, "jitter_ms", "ms", "extra time, uniform in [0, jitter_ms], fixed per frame")
+      .range(0, 60000);
+  s.add_choice(&Settings::mode, "mode", "spin burns the CPU; sleep only holds the worker",
+               {{"spin", Hold::Spin}, {"sleep", Hold::Sleep}});
+  s.add(&Settings::serial, "serial", "", "run one frame at a time, in frame order");
+}
+
 Status BusyStage::open(const Params& params) {
-  ms_ = params.get_double("ms");
-  jitter_ms_ = params.get_double("jitter_ms");
-  spin_ = params.get_string("mode") == "spin";
+  settings_ = read_settings<Settings>(params);
   return Status::ok();
 }
 
 Status BusyStage::process(FrameContext& frame) {
   const double unit = static_cast<double>(mix(frame.seq()) >> 11) / static_cast<double>(1ull << 53);
   const auto hold = std::chrono::duration_cast<Clock::duration>(
-      std::chrono::duration<double, std::milli>(ms_ + jitter_ms_ * unit));
+      std::chrono::duration<double, std::milli>(settings_.ms + settings_.jitter_ms * unit));
   const auto until = Clock::now() + hold;
-  if (spin_) {
+  if (settings_.mode == Hold::Spin) {
     while (Clock::now() < until) {
     }
   } else {

@@ -17,14 +17,20 @@ namespace graspflow::debug {
 
 class BusyStage : public Stage {
  public:
+  enum class Hold { Spin, Sleep };
+  struct Settings {
+    double ms = 1.0;
+    double jitter_ms = 0.0;
+    Hold mode = Hold::Spin;
+    bool serial = false;
+    static void declare(SettingList<Settings>& s);
+  };
   static Contract contract();
   Status open(const Params& params) override;
   Status process(FrameContext& frame) override;
 
  private:
-  double ms_ = 0;
-  double jitter_ms_ = 0;
-  bool spin_ = true;
+  Settings settings_;
 };
 
 }  // namespace graspflow::debug

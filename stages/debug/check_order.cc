@@ -7,13 +7,17 @@ namespace graspflow::debug {
 Contract CheckOrderSink::contract() {
   Contract c("debug.check_order", "A sink that fails a frame that arrives out of order");
   c.input_any("in", "any packet");
-  c.param_bool("consecutive", false, "", "also fail when a sequence number is skipped");
+  c.settings<Settings>();
   c.serial();
   return c;
 }
 
+void CheckOrderSink::Settings::declare(SettingList<Settings>& s) {
+  s.add(&Settings::consecutive, "consecutive", "", "also fail when a sequence number is skipped");
+}
+
 Status CheckOrderSink::open(const Params& params) {
-  consecutive_ = params.get_bool("consecutive");
+  settings_ = read_settings<Settings>(params);
   return Status::ok();
 }
 
@@ -24,7 +28,7 @@ Status CheckOrderSink::process(FrameContext& frame) {
                          " delivered with frame " + std::to_string(seq));
   if (last_ && seq <= *last_)
     return Status::error("frame " + std::to_string(seq) + " arrived after frame " + std::to_string(*last_));
-  if (consecutive_ && last_ && seq != *last_ + 1)
+  if (settings_.consecutive && last_ && seq != *last_ + 1)
     return Status::error("frame " + std::to_string(seq) + " follows frame " + std::to_string(*last_) +
                          ": frames in between are missing");
   last_ = seq;

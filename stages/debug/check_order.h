@@ -21,8 +21,13 @@ class CheckOrderSink : public Stage {
   Status open(const Params& params) override;
   Status process(FrameContext& frame) override;
 
+  struct Settings {
+    bool consecutive = false;
+    static void declare(SettingList<Settings>& s);
+  };
+
  private:
-  bool consecutive_ = false;
+  Settings settings_;
   std::optional<uint64_t> last_;
 };
 

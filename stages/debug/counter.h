@@ -20,10 +20,16 @@ class CounterSource : public Stage {
   Status open(const Params& params) override;
   Status process(FrameContext& frame) override;
 
+  struct Settings {
+    int64_t frames = 100;
+    double rate = 0;
+    int64_t start = 0;
+    static void declare(SettingList<Settings>& s);
+  };
+
  private:
-  int64_t frames_ = 0;
+  Settings settings_;
   SourcePacer pacer_;
-  int64_t start_ = 0;
   int64_t produced_ = 0;
 };
 

@@ -11,14 +11,20 @@ Contract FailOnStage::contract() {
   Contract c("debug.fail_on", "Passes its tick on, but fails on chosen frames");
   c.input<Tick>("in", "the tick to pass on");
   c.output<Tick>("out", "the same tick, on frames that do not fail");
-  c.param_string("frames", "", "", "comma-separated sequence numbers to fail on, e.g. \"3,7\"");
-  c.param_int("every", 0, "frames", "also fail on multiples of this sequence number; 0 for none")
-      .at_least(0);
+  c.settings<Settings>();
   return c;
 }
 
-Status FailOnStage::open(const Params& params) {
-  const std::string& list = params.get_string("frames");
+void FailOnStage::Settings::declare(SettingList<Settings>& s) {
+  s.add(&Settings::frames, "frames", "", "comma-separated sequence numbers to fail on, e.g. \"3,7\"");
+  s.add(&Settings::every, "every", "frames", "also fail on multiples of this sequence number; 0 for none")
+      .at_least(0);
+  s.rule([](const Settings& settings) { return settings.frame_set().status(); });
+}
+
+Result<std::set<uint64_t>> FailOnStage::Settings::frame_set() const {
+  std::set<uint64_t> out;
+  const std::string& list = frames;
   size_t at = 0;
   while (at < list.size()) {
     size_t comma = list.find(',', at);
@@ -28,10 +34,18 @@ Status FailOnStage::open(const Params& params) {
     auto [end, ec] = std::from_chars(item.data(), item.data() + item.size(), seq);
     if (ec != std::errc() || end != item.data() + item.size())
       return Status::error("parameter 'frames': '" + item + "' is not a sequence number");
-    frames_.insert(seq);
+    out.insert(seq);
     at = comma + 1;
   }
-  every_ = params.get_int("every");
+  return out;
+}
+
+Status FailOnStage::open(const Params& params) {
+  const auto settings = read_settings<Settings>(params);
+  auto frames = settings.frame_set();
+  if (!frames) return frames.status();
+  frames_ = std::move(*frames);
+  every_ = settings.every;
   return Status::ok();
 }
 

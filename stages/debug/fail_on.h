@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <set>
+#include <string>
 
 #include "engine/stage.h"
 
@@ -18,6 +19,14 @@ class FailOnStage : public Stage {
   static Contract contract();
   Status open(const Params& params) override;
   Status process(FrameContext& frame) override;
+
+  struct Settings {
+    std::string frames;
+    int64_t every = 0;
+    static void declare(SettingList<Settings>& s);
+    /// `frames` as sequence numbers, or why it is not a list of them.
+    Result<std::set<uint64_t>> frame_set() const;
+  };
 
  private:
   std::set<uint64_t> frames_;

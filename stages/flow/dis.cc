@@ -8,29 +8,32 @@ Contract DisFlow::contract() {
   Contract c("flow.dis", "Dense DIS optical flow to the previous frame and back, with round-trip confidence");
   c.implements("source 000, section IV and footnote 6");
   declare(c);
-  c.param_string("preset", "fast", "", "OpenCV's DIS preset").one_of({"ultrafast", "fast", "medium"});
-  c.param_int("finest_scale", -1, "", "pyramid level refined down to, 0 the full resolution; -1: the preset's")
-      .range(-1, 6);
-  c.param_int("refinement_iterations", -1, "", "variational refinement iterations at each level; -1: the preset's")
-      .range(-1, 1000);
+  c.settings<Settings>();
   return c;
 }
 
+void DisFlow::Settings::declare(SettingList<Settings>& s) {
+  s.add(&Settings::preset, "preset", "", "OpenCV's DIS preset").one_of({"ultrafast", "fast", "medium"});
+  s.add(&Settings::finest_scale, "finest_scale", "", "pyramid level refined down to, 0 the full resolution; -1: the preset's")
+      .range(-1, 6);
+  s.add(&Settings::refinement_iterations, "refinement_iterations", "", "variational refinement iterations at each level; -1: the preset's")
+      .range(-1, 1000);
+}
+
 Status DisFlow::open(const Params& p) {
-  const std::string& preset = p.get_string("preset");
+  settings_ = read_settings<Settings>(p);
+  const std::string& preset = settings_.preset;
   preset_ = preset == "ultrafast" ? cv::DISOpticalFlow::PRESET_ULTRAFAST
             : preset == "medium"  ? cv::DISOpticalFlow::PRESET_MEDIUM
                                   : cv::DISOpticalFlow::PRESET_FAST;
-  finest_scale_ = static_cast<int>(p.get_int("finest_scale"));
-  refinement_iterations_ = static_cast<int>(p.get_int("refinement_iterations"));
   return TwoWayFlow::open(p);
 }
 
 cv::Mat DisFlow::flow(const cv::Mat& from, const cv::Mat& to) const {
   // One instance per call: DISOpticalFlow keeps per-call buffers, and this stage is parallel.
   cv::Ptr<cv::DISOpticalFlow> dis = cv::DISOpticalFlow::create(preset_);
-  if (finest_scale_ >= 0) dis->setFinestScale(finest_scale_);
-  if (refinement_iterations_ >= 0) dis->setVariationalRefinementIterations(refinement_iterations_);
+  if (settings_.finest_scale >= 0) dis->setFinestScale(settings_.finest_scale);
+  if (settings_.refinement_iterations >= 0) dis->setVariationalRefinementIterations(settings_.refinement_iterations);
   cv::Mat out;
   dis->calc(from, to, out);
   return out;

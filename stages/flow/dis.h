@@ -17,6 +17,12 @@ namespace graspflow::vision {
 
 class DisFlow : public TwoWayFlow {
  public:
+  struct Settings {
+    std::string preset = "fast";
+    int64_t finest_scale = -1;
+    int64_t refinement_iterations = -1;
+    static void declare(SettingList<Settings>& s);
+  };
   static Contract contract();
   Status open(const Params& params) override;
 
@@ -24,6 +30,7 @@ class DisFlow : public TwoWayFlow {
   cv::Mat flow(const cv::Mat& from, const cv::Mat& to) const override;
 
  private:
+  Settings settings_;
   int preset_ = cv::DISOpticalFlow::PRESET_FAST;
   int finest_scale_ = -1;
   int refinement_iterations_ = -1;

@@ -10,28 +10,27 @@ Contract FarnebackFlow::contract() {
   Contract c("flow.farneback", "Dense Farneback optical flow to the previous frame and back, with round-trip confidence");
   c.implements("source 000, section IV and footnote 6 (an alternative flow method)");
   declare(c);
-  c.param_double("pyr_scale", 0.5, "", "scale between pyramid levels").range(0.1, 0.9);
-  c.param_int("levels", 5, "", "pyramid levels").range(1, 12);
-  c.param_int("winsize", 15, "px", "averaging window").range(3, 101);
-  c.param_int("iterations", 5, "", "iterations per level").range(1, 50);
-  c.param_int("poly_n", 7, "px", "neighbourhood of the polynomial expansion").range(5, 7);
-  c.param_double("poly_sigma", 1.5, "px", "Gaussian of the polynomial expansion").range(0.5, 3);
+  c.settings<Settings>();
   return c;
 }
 
+void FarnebackFlow::Settings::declare(SettingList<Settings>& s) {
+  s.add(&Settings::pyr_scale, "pyr_scale", "", "scale between pyramid levels").range(0.1, 0.9);
+  s.add(&Settings::levels, "levels", "", "pyramid levels").range(1, 12);
+  s.add(&Settings::winsize, "winsize", "px", "averaging window").range(3, 101);
+  s.add(&Settings::iterations, "iterations", "", "iterations per level").range(1, 50);
+  s.add(&Settings::poly_n, "poly_n", "px", "neighbourhood of the polynomial expansion").range(5, 7);
+  s.add(&Settings::poly_sigma, "poly_sigma", "px", "Gaussian of the polynomial expansion").range(0.5, 3);
+}
+
 Status FarnebackFlow::open(const Params& p) {
-  pyr_scale_ = p.get_double("pyr_scale");
-  levels_ = static_cast<int>(p.get_int("levels"));
-  winsize_ = static_cast<int>(p.get_int("winsize"));
-  iterations_ = static_cast<int>(p.get_int("iterations"));
-  poly_n_ = static_cast<int>(p.get_int("poly_n"));
-  poly_sigma_ = p.get_double("poly_sigma");
+  settings_ = read_settings<Settings>(p);
   return TwoWayFlow::open(p);
 }
 
 cv::Mat FarnebackFlow::flow(const cv::Mat& from, const cv::Mat& to) const {
   cv::Mat out;
-  cv::calcOpticalFlowFarneback(from, to, out, pyr_scale_, levels_, winsize_, iterations_, poly_n_, poly_sigma_, 0);
+  cv::calcOpticalFlowFarneback(from, to, out, settings_.pyr_scale, settings_.levels, settings_.winsize, settings_.iterations, settings_.poly_n, settings_.poly_sigma, 0);
   return out;
 }
 

@@ -12,6 +12,15 @@ namespace graspflow::vision {
 
 class FarnebackFlow : public TwoWayFlow {
  public:
+  struct Settings {
+    double pyr_scale = 0.5;
+    int64_t levels = 5;
+    int64_t winsize = 15;
+    int64_t iterations = 5;
+    int64_t poly_n = 7;
+    double poly_sigma = 1.5;
+    static void declare(SettingList<Settings>& s);
+  };
   static Contract contract();
   Status open(const Params& params) override;
 
@@ -19,8 +28,9 @@ class FarnebackFlow : public TwoWayFlow {
   cv::Mat flow(const cv::Mat& from, const cv::Mat& to) const override;
 
  private:
-  double pyr_scale_ = 0.5, poly_sigma_ = 1.5;
-  int levels_ = 5, winsize_ = 15, iterations_ = 5, poly_n_ = 7;
+  Settings settings_;
+  double pyr_scale_ = 0.5;
+  int levels_ = 5;
 };
 
 }  // namespace graspflow::vision

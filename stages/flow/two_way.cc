@@ -15,16 +15,19 @@ void TwoWayFlow::declare(Contract& c) {
   c.input<Image>("image", "the camera image, as a window of 2 frames");
   c.optional_input<Foreground>("foreground", "the foreground, as a window of 2 frames: flow only inside its box");
   c.output<FlowField>("flow", "flow to the previous frame and its round-trip confidence");
-  c.param_double("max_megapixels", 2.0, "Mpx", "rescale the box to at most this size before the flow")
-      .range(0.01, 100);
-  c.param_double("margin_px", 40, "px at 3312x4416", "widen the foreground's box by this much").range(0, 1000);
+  c.settings<Settings>();
   DebugImages::declare(c);
 }
 
+void TwoWayFlow::Settings::declare(SettingList<Settings>& s) {
+  s.add(&Settings::max_megapixels, "max_megapixels", "Mpx", "rescale the box to at most this size before the flow")
+      .range(0.01, 100);
+  s.add(&Settings::margin_px, "margin_px", "px at 3312x4416", "widen the foreground's box by this much").range(0, 1000);
+}
+
 Status TwoWayFlow::open(const Params& p) {
+  settings_ = read_settings<Settings>(p);
   use_engine_threads_only();
-  max_megapixels_ = p.get_double("max_megapixels");
-  margin_px_ = p.get_double("margin_px");
   return debug_.open(p);
 }
 
@@ -35,7 +38,7 @@ FlowField TwoWayFlow::compute(const cv::Mat& current, const cv::Mat& previous, c
   out.confidence = cv::Mat(current.size(), CV_32F, cv::Scalar(0));
   if (box.area() == 0) return out;
 
-  const double scale = std::min(1.0, std::sqrt(max_megapixels_ * 1e6 / box.area()));
+  const double scale = std::min(1.0, std::sqrt(settings_.max_megapixels * 1e6 / box.area()));
   cv::Mat cur, prev;  // continuous copies of the box: DIS insists on them
   if (scale < 1.0) {
     cv::resize(current(box), cur, cv::Size(), scale, scale, cv::INTER_AREA);
@@ -96,7 +99,7 @@ Status TwoWayFlow::process(FrameContext& frame) {
   if (!masks.empty() && !masks.back().empty()) {
     box = masks.back().get<Foreground>().box;
     if (masks.size() >= 2) box |= masks[masks.size() - 2].get<Foreground>().box;
-    const int margin = static_cast<int>(std::lround(paper_pixels(margin_px_, cur_grey.size())));
+    const int margin = static_cast<int>(std::lround(paper_pixels(settings_.margin_px, cur_grey.size())));
     box = cv::Rect(box.x - margin, box.y - margin, box.width + 2 * margin, box.height + 2 * margin);
   } else if (!masks.empty()) {
     return Status::ok();  // a foreground input that carries nothing: no object, no flow

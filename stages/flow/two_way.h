@@ -26,6 +26,11 @@ namespace graspflow::vision {
 
 class TwoWayFlow : public Stage {
  public:
+  struct Settings {
+    double max_megapixels = 2.0;
+    double margin_px = 40;
+    static void declare(SettingList<Settings>& s);
+  };
   /// The ports and parameters common to every two-way flow stage.
   static void declare(Contract& contract);
   Status open(const Params& params) override;
@@ -39,6 +44,7 @@ class TwoWayFlow : public Stage {
   virtual cv::Mat flow(const cv::Mat& from, const cv::Mat& to) const = 0;
 
  private:
+  Settings settings_;
   double max_megapixels_ = 2;
   double margin_px_ = 40;
   DebugImages debug_;

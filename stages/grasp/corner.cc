@@ -19,18 +19,21 @@ Contract CornerGrasp::contract() {
   c.optional_input<Image>("image", "the left image, only to draw the grasps on for debug_dir");
   c.optional_input<StereoRig>("rig", "the rectified geometry, only to draw the grasps");
   c.output<GraspCandidates>("grasps", "ranked candidates; nothing when no corner is accepted");
-  c.param_double("offset_m", 0.05, "m", "distance from the tip along the bisector").range(0, 1);
-  c.param_string("mode", "first", "", "first: any corner; second: reject the bottommost").one_of({"first", "second"});
-  c.param_double("bottom_margin_px", 150, "px at 3312x4416", "second mode: a tip this close to the lowest "
-                 "foreground row is the bottommost corner").range(0, 10000);
+  c.settings<Settings>();
   DebugImages::declare(c);
   return c;
 }
 
+void CornerGrasp::Settings::declare(SettingList<Settings>& s) {
+  s.add(&Settings::offset_m, "offset_m", "m", "distance from the tip along the bisector").range(0, 1);
+  s.add(&Settings::mode, "mode", "", "first: any corner; second: reject the bottommost").one_of({"first", "second"});
+  s.add(&Settings::bottom_margin_px, "bottom_margin_px", "px at 3312x4416", "second mode: a tip this close to the lowest "
+                 "foreground row is the bottommost corner").range(0, 10000);
+}
+
 Status CornerGrasp::open(const Params& p) {
-  offset_m_ = p.get_double("offset_m");
-  second_ = p.get_string("mode") == "second";
-  bottom_margin_px_ = p.get_double("bottom_margin_px");
+  settings_ = read_settings<Settings>(p);
+  second_ = settings_.mode == "second";
   return debug_.open(p);
 }
 
@@ -43,7 +46,7 @@ Status CornerGrasp::process(FrameContext& frame) {
   if (second_ && !usable.empty()) {
     if (fg && fg->box.area() > 0) {
       const double lowest = fg->box.y + fg->box.height - 1;
-      const double margin = paper_pixels(bottom_margin_px_, fg->mask.size());
+      const double margin = paper_pixels(settings_.bottom_margin_px, fg->mask.size());
       usable.erase(std::remove_if(usable.begin(), usable.end(),
                                   [&](int i) { return corners[i].image.tip.y >= lowest - margin; }),
                    usable.end());
@@ -58,7 +61,7 @@ Status CornerGrasp::process(FrameContext& frame) {
     const cv::Vec3d bisector = cv::normalize(c.ray_a + c.ray_b);
     GraspCandidate g;
     g.corner = i;
-    g.position = c.tip + offset_m_ * bisector;
+    g.position = c.tip + settings_.offset_m * bisector;
     g.approach = -c.normal;
     g.closing = cv::normalize(c.normal.cross(bisector));
     g.score = c.image.size;

@@ -20,11 +20,18 @@ namespace graspflow::vision {
 
 class CornerGrasp : public Stage {
  public:
+  struct Settings {
+    double offset_m = 0.05;
+    std::string mode = "first";
+    double bottom_margin_px = 150;
+    static void declare(SettingList<Settings>& s);
+  };
   static Contract contract();
   Status open(const Params& params) override;
   Status process(FrameContext& frame) override;
 
  private:
+  Settings settings_;
   double offset_m_ = 0.05;
   bool second_ = false;
   double bottom_margin_px_ = 150;

@@ -68,84 +68,83 @@ Contract GraspFilter::contract() {
   c.optional_input<StereoRig>("rig", "to look only at the image region around each grasp");
   c.optional_input<Foreground>("foreground", "only points on the cloth are obstacles");
   c.output<GraspCandidates>("grasps", "every candidate, checked and in the base frame; feasible first");
-  c.param_double("camera_x_m", -0.6, "m", "the camera body's position in the arm's base frame").range(-100, 100);
-  c.param_double("camera_y_m", 0.0, "m", "").range(-100, 100);
-  c.param_double("camera_z_m", 1.0, "m", "").range(-100, 100);
-  c.param_double("camera_roll_deg", 0, "deg", "the camera body's orientation (x forward, y left, z up)")
-      .range(-360, 360);
-  c.param_double("camera_pitch_deg", 0, "deg", "").range(-360, 360);
-  c.param_double("camera_yaw_deg", 0, "deg", "").range(-360, 360);
-  c.param_double("workspace_min_x_m", 0.1, "m", "the arm's workspace box in its base frame").range(-100, 100);
-  c.param_double("workspace_max_x_m", 1.0, "m", "").range(-100, 100);
-  c.param_double("workspace_min_y_m", -0.6, "m", "").range(-100, 100);
-  c.param_double("workspace_max_y_m", 0.6, "m", "").range(-100, 100);
-  c.param_double("workspace_min_z_m", 0.3, "m", "").range(-100, 100);
-  c.param_double("workspace_max_z_m", 1.6, "m", "").range(-100, 100);
-  c.param_double("table_z_m", 0.0, "m", "the table's top in the base frame").range(-100, 100);
-  c.param_double("opening_m", 0.06, "m", "finger opening before closing").range(0.005, 0.5);
-  c.param_double("finger_length_m", 0.05, "m", "").range(0.005, 0.5);
-  c.param_double("finger_width_m", 0.02, "m", "").range(0.001, 0.5);
-  c.param_double("finger_thickness_m", 0.01, "m", "").range(0.001, 0.5);
-  c.param_double("palm_depth_m", 0.03, "m", "the palm behind the fingers").range(0.001, 0.5);
-  c.param_double("approach_m", 0.10, "m", "the pre-grasp point's distance back along the approach").range(0, 1);
-  c.param_double("clearance_radius_m", 0.05, "m", "cloth within this of the grasp point is what is grasped, "
-                 "not an obstacle").range(0, 1);
-  c.param_double("voxel_m", 0.01, "m", "the cloth's occupancy cubes").range(0.001, 0.2);
-  c.param_int("min_points", 3, "points", "points that make a cube occupied").range(1, 100000);
-  c.param_double("min_confidence", 0.5, "", "stereo points less sure than this are not obstacles").range(0, 1);
-  c.param_int("max_iterations", 100, "", "GJK iterations at most per test").range(1, 10000);
-  c.param_string("arm", "right", "", "the arm the grasps are for");
+  c.settings<Settings>();
   return c;
 }
 
+void GraspFilter::Settings::declare(SettingList<Settings>& s) {
+  s.add(&Settings::camera_x_m, "camera_x_m", "m", "the camera body's position in the arm's base frame").range(-100, 100);
+  s.add(&Settings::camera_y_m, "camera_y_m", "m", "").range(-100, 100);
+  s.add(&Settings::camera_z_m, "camera_z_m", "m", "").range(-100, 100);
+  s.add(&Settings::camera_roll_deg, "camera_roll_deg", "deg", "the camera body's orientation (x forward, y left, z up)")
+      .range(-360, 360);
+  s.add(&Settings::camera_pitch_deg, "camera_pitch_deg", "deg", "").range(-360, 360);
+  s.add(&Settings::camera_yaw_deg, "camera_yaw_deg", "deg", "").range(-360, 360);
+  s.add(&Settings::workspace_min_x_m, "workspace_min_x_m", "m", "the arm's workspace box in its base frame").range(-100, 100);
+  s.add(&Settings::workspace_max_x_m, "workspace_max_x_m", "m", "").range(-100, 100);
+  s.add(&Settings::workspace_min_y_m, "workspace_min_y_m", "m", "").range(-100, 100);
+  s.add(&Settings::workspace_max_y_m, "workspace_max_y_m", "m", "").range(-100, 100);
+  s.add(&Settings::workspace_min_z_m, "workspace_min_z_m", "m", "").range(-100, 100);
+  s.add(&Settings::workspace_max_z_m, "workspace_max_z_m", "m", "").range(-100, 100);
+  s.add(&Settings::table_z_m, "table_z_m", "m", "the table's top in the base frame").range(-100, 100);
+  s.add(&Settings::opening_m, "opening_m", "m", "finger opening before closing").range(0.005, 0.5);
+  s.add(&Settings::finger_length_m, "finger_length_m", "m", "").range(0.005, 0.5);
+  s.add(&Settings::finger_width_m, "finger_width_m", "m", "").range(0.001, 0.5);
+  s.add(&Settings::finger_thickness_m, "finger_thickness_m", "m", "").range(0.001, 0.5);
+  s.add(&Settings::palm_depth_m, "palm_depth_m", "m", "the palm behind the fingers").range(0.001, 0.5);
+  s.add(&Settings::approach_m, "approach_m", "m", "the pre-grasp point's distance back along the approach").range(0, 1);
+  s.add(&Settings::clearance_radius_m, "clearance_radius_m", "m", "cloth within this of the grasp point is what is grasped, "
+                 "not an obstacle").range(0, 1);
+  s.add(&Settings::voxel_m, "voxel_m", "m", "the cloth's occupancy cubes").range(0.001, 0.2);
+  s.add(&Settings::min_points, "min_points", "points", "points that make a cube occupied").range(1, 100000);
+  s.add(&Settings::min_confidence, "min_confidence", "", "stereo points less sure than this are not obstacles").range(0, 1);
+  s.add(&Settings::max_iterations, "max_iterations", "", "GJK iterations at most per test").range(1, 10000);
+  s.add(&Settings::arm, "arm", "", "the arm the grasps are for");
+}
+
 Status GraspFilter::open(const Params& p) {
+  settings_ = read_settings<Settings>(p);
   constexpr double deg = M_PI / 180;
-  camera_ = CameraPose::from_body({p.get_double("camera_x_m"), p.get_double("camera_y_m"), p.get_double("camera_z_m")},
-                                  p.get_double("camera_roll_deg") * deg, p.get_double("camera_pitch_deg") * deg,
-                                  p.get_double("camera_yaw_deg") * deg);
-  workspace_min_ = {p.get_double("workspace_min_x_m"), p.get_double("workspace_min_y_m"),
-                    p.get_double("workspace_min_z_m")};
-  workspace_max_ = {p.get_double("workspace_max_x_m"), p.get_double("workspace_max_y_m"),
-                    p.get_double("workspace_max_z_m")};
+  camera_ = CameraPose::from_body({settings_.camera_x_m, settings_.camera_y_m, settings_.camera_z_m},
+                                  settings_.camera_roll_deg * deg, settings_.camera_pitch_deg * deg,
+                                  settings_.camera_yaw_deg * deg);
+  workspace_min_ = {settings_.workspace_min_x_m, settings_.workspace_min_y_m,
+                    settings_.workspace_min_z_m};
+  workspace_max_ = {settings_.workspace_max_x_m, settings_.workspace_max_y_m,
+                    settings_.workspace_max_z_m};
   for (int i = 0; i < 3; ++i)
     if (workspace_min_[i] >= workspace_max_[i])
       return Status::error(std::string("grasp.filter: workspace_min_") + "xyz"[i] + "_m must be below workspace_max_" +
                            "xyz"[i] + "_m");
-  table_z_m_ = p.get_double("table_z_m");
-  gripper_.opening_m = p.get_double("opening_m");
-  gripper_.finger_length_m = p.get_double("finger_length_m");
-  gripper_.finger_width_m = p.get_double("finger_width_m");
-  gripper_.finger_thickness_m = p.get_double("finger_thickness_m");
-  gripper_.palm_depth_m = p.get_double("palm_depth_m");
-  gripper_.approach_m = p.get_double("approach_m");
-  clearance_radius_m_ = p.get_double("clearance_radius_m");
-  voxel_m_ = p.get_double("voxel_m");
-  min_points_ = static_cast<int>(p.get_int("min_points"));
-  min_confidence_ = p.get_double("min_confidence");
-  max_iterations_ = static_cast<int>(p.get_int("max_iterations"));
-  arm_ = p.get_string("arm");
+  gripper_.opening_m = settings_.opening_m;
+  gripper_.finger_length_m = settings_.finger_length_m;
+  gripper_.finger_width_m = settings_.finger_width_m;
+  gripper_.finger_thickness_m = settings_.finger_thickness_m;
+  gripper_.palm_depth_m = settings_.palm_depth_m;
+  gripper_.approach_m = settings_.approach_m;
   return Status::ok();
 }
 
-std::string GraspFilter::check(const GraspCandidate& g, const PointCloud* cloud, const Foreground* fg,
-                               const StereoRig* rig) const {
+Status GraspFilter::check(const GraspCandidate& g, const PointCloud* cloud, const Foreground* fg,
+                          const StereoRig* rig) const {
   const cv::Vec3d pre = g.base_position - gripper_.approach_m * g.base_approach;
   for (const auto& [what, p] : {std::pair{"grasp", g.base_position}, std::pair{"pre-grasp", pre}})
     for (int i = 0; i < 3; ++i)
       if (!(p[i] >= workspace_min_[i] && p[i] <= workspace_max_[i]))
-        return std::string("workspace: the ") + what + " point's " + "xyz"[i] +
-               fmt(" = %.3f m is outside %.3f to %.3f", p[i], workspace_min_[i], workspace_max_[i]);
+        return Status::error(std::string("workspace: the ") + what + " point's " + "xyz"[i] +
+                             fmt(" = %.3f m is outside %.3f to %.3f", p[i], workspace_min_[i], workspace_max_[i]));
   Box table;
   table.half = {50, 50, 0.5};
-  table.center = {0, 0, table_z_m_ - 0.5};
+  table.center = {0, 0, settings_.table_z_m - 0.5};
   for (const Box& b : gripper_.boxes(g.base_position, g.base_approach, g.base_closing))
-    if (intersects(b, table, max_iterations_)) return fmt("table: the gripper reaches below the table's top (z = %.3f m)", table_z_m_);
+    if (intersects(b, table, settings_.max_iterations))
+      return Status::error(fmt("table: the gripper reaches below the table's top (z = %.3f m)", settings_.table_z_m));
   if (cloud) return check_cloth(g, *cloud, fg, rig);
-  return "";
+  return Status::ok();
 }
 
-std::string GraspFilter::check_cloth(const GraspCandidate& g, const PointCloud& cloud, const Foreground* fg,
-                                     const StereoRig* rig) const {
+Status GraspFilter::check_cloth(const GraspCandidate& g, const PointCloud& cloud, const Foreground* fg,
+                                const StereoRig* rig) const {
   // In the camera frame: the point cloud's own.
   const std::vector<Box> boxes = gripper_.boxes(g.position, g.approach, g.closing);
   double reach = 0;
@@ -170,25 +169,25 @@ std::string GraspFilter::check_cloth(const GraspCandidate& g, const PointCloud& 
     const uint8_t* cloth = fg && fg->mask.size() == cloud.xyz.size() ? fg->mask.ptr<uint8_t>(y) : nullptr;
     for (int x = roi.x; x < roi.x + roi.width; ++x) {
       const cv::Vec3d p = row[x];
-      if (!std::isfinite(p[2]) || (sure && sure[x] < min_confidence_) || (cloth && !cloth[x])) continue;
+      if (!std::isfinite(p[2]) || (sure && sure[x] < settings_.min_confidence) || (cloth && !cloth[x])) continue;
       const double d = cv::norm(p - g.position);
-      if (d > reach || d < clearance_radius_m_) continue;
-      ++counts[cv::Vec3i(static_cast<int>(std::floor(p[0] / voxel_m_)), static_cast<int>(std::floor(p[1] / voxel_m_)),
-                         static_cast<int>(std::floor(p[2] / voxel_m_)))];
+      if (d > reach || d < settings_.clearance_radius_m) continue;
+      ++counts[cv::Vec3i(static_cast<int>(std::floor(p[0] / settings_.voxel_m)), static_cast<int>(std::floor(p[1] / settings_.voxel_m)),
+                         static_cast<int>(std::floor(p[2] / settings_.voxel_m)))];
     }
   }
   for (const auto& [key, n] : counts) {
-    if (n < min_points_) continue;
+    if (n < settings_.min_points) continue;
     Box cube;
-    cube.half = {voxel_m_ / 2, voxel_m_ / 2, voxel_m_ / 2};
-    cube.center = (cv::Vec3d(key) + cv::Vec3d(0.5, 0.5, 0.5)) * voxel_m_;
+    cube.half = {settings_.voxel_m / 2, settings_.voxel_m / 2, settings_.voxel_m / 2};
+    cube.center = (cv::Vec3d(key) + cv::Vec3d(0.5, 0.5, 0.5)) * settings_.voxel_m;
     for (size_t b = 0; b < boxes.size(); ++b)
-      if (intersects(boxes[b], cube, max_iterations_))
-        return std::string("cloth: the ") + (b < 2 ? "finger" : "palm") +
-               fmt(" meets the cloth at (%.3f, %.3f, %.3f) m, camera frame", cube.center[0], cube.center[1],
-                   cube.center[2]);
+      if (intersects(boxes[b], cube, settings_.max_iterations))
+        return Status::error(std::string("cloth: the ") + (b < 2 ? "finger" : "palm") +
+                             fmt(" meets the cloth at (%.3f, %.3f, %.3f) m, camera frame", cube.center[0],
+                                 cube.center[1], cube.center[2]));
   }
-  return "";
+  return Status::ok();
 }
 
 Status GraspFilter::process(FrameContext& frame) {
@@ -198,13 +197,14 @@ Status GraspFilter::process(FrameContext& frame) {
   const Foreground* fg = frame.in_optional<Foreground>("foreground");
   for (GraspCandidate& g : grasps) {
     g.opening_m = gripper_.opening_m;
-    g.arm = arm_;
+    g.arm = settings_.arm;
     g.base_position = camera_.point(g.position);
     g.base_approach = camera_.direction(g.approach);
     g.base_closing = camera_.direction(g.closing);
-    g.rejected_because = check(g, cloud, fg, rig);
+    const Status verdict = check(g, cloud, fg, rig);
+    g.rejected_because = verdict.message();
     g.checked = true;
-    g.feasible = g.rejected_because.empty();
+    g.feasible = verdict.is_ok();
   }
   std::stable_sort(grasps.begin(), grasps.end(), [](const auto& a, const auto& b) {
     return a.feasible != b.feasible ? a.feasible : a.score > b.score;

@@ -53,18 +53,46 @@ struct GripperShape {
 
 class GraspFilter : public Stage {
  public:
+  struct Settings {
+    double camera_x_m = -0.6;
+    double camera_y_m = 0.0;
+    double camera_z_m = 1.0;
+    double camera_roll_deg = 0;
+    double camera_pitch_deg = 0;
+    double camera_yaw_deg = 0;
+    double workspace_min_x_m = 0.1;
+    double workspace_max_x_m = 1.0;
+    double workspace_min_y_m = -0.6;
+    double workspace_max_y_m = 0.6;
+    double workspace_min_z_m = 0.3;
+    double workspace_max_z_m = 1.6;
+    double table_z_m = 0.0;
+    double opening_m = 0.06;
+    double finger_length_m = 0.05;
+    double finger_width_m = 0.02;
+    double finger_thickness_m = 0.01;
+    double palm_depth_m = 0.03;
+    double approach_m = 0.10;
+    double clearance_radius_m = 0.05;
+    double voxel_m = 0.01;
+    int64_t min_points = 3;
+    double min_confidence = 0.5;
+    int64_t max_iterations = 100;
+    std::string arm = "right";
+    static void declare(SettingList<Settings>& s);
+  };
   static Contract contract();
   Status open(const Params& params) override;
   Status process(FrameContext& frame) override;
 
-  /// The reason a grasp (camera frame, base-frame fields filled in) is infeasible; empty if
-  /// it is feasible. `cloud` may be null (no cloth check).
-  std::string check(const GraspCandidate& g, const PointCloud* cloud, const Foreground* fg,
-                    const StereoRig* rig) const;
+  /// Ok when a grasp (camera frame, base-frame fields filled in) is feasible, else the reason
+  /// it is not ("workspace: ...", "table: ...", "cloth: ..."). `cloud` may be null (no cloth check).
+  Status check(const GraspCandidate& g, const PointCloud* cloud, const Foreground* fg, const StereoRig* rig) const;
 
  private:
-  std::string check_cloth(const GraspCandidate& g, const PointCloud& cloud, const Foreground* fg,
-                          const StereoRig* rig) const;
+  Settings settings_;
+  Status check_cloth(const GraspCandidate& g, const PointCloud& cloud, const Foreground* fg,
+                     const StereoRig* rig) const;
 
   CameraPose camera_;
   GripperShape gripper_;
@@ -75,7 +103,6 @@ class GraspFilter : public Stage {
   int min_points_ = 3;
   double min_confidence_ = 0.5;
   int max_iterations_ = 100;
-  std::string arm_;
 };
 
 }  // namespace graspflow::vision

@@ -108,25 +108,30 @@ Contract PlaneLocalize::contract() {
   c.input<StereoRig>("rig", "the rectified geometry");
   c.optional_input<Image>("image", "the left image, only to draw the result on for debug_dir");
   c.output<Corners3D>("corners", "every corner, accepted or with the reason it was rejected");
-  c.param_double("radius_px", 300, "px at 3312x4416", "points within this distance of the tip are used")
-      .range(1, 10000);
-  c.param_double("sigma_px", 150, "px at 3312x4416", "the Gaussian weight's width, centred on the tip")
-      .range(1, 10000);
-  c.param_double("min_confidence", 0.5, "", "stereo confidence a point needs").range(0, 1);
-  c.param_double("min_weight", 50, "", "total weight needed (about: full-weight points)").range(0, 1e9);
-  c.param_double("outlier_m", 0.004, "m", "a point further from the plane is an outlier").range(0, 1);
-  c.param_double("max_outlier_fraction", 0.10, "", "largest share of the weight on outliers").range(0, 1);
+  c.settings<Settings>();
   DebugImages::declare(c);
   return c;
 }
 
+void PlaneLocalize::Settings::declare(SettingList<Settings>& s) {
+  s.add(&Settings::radius_px, "radius_px", "px at 3312x4416", "points within this distance of the tip are used")
+      .range(1, 10000);
+  s.add(&Settings::sigma_px, "sigma_px", "px at 3312x4416", "the Gaussian weight's width, centred on the tip")
+      .range(1, 10000);
+  s.add(&Settings::min_confidence, "min_confidence", "", "stereo confidence a point needs").range(0, 1);
+  s.add(&Settings::min_weight, "min_weight", "", "total weight needed (about: full-weight points)").range(0, 1e9);
+  s.add(&Settings::outlier_m, "outlier_m", "m", "a point further from the plane is an outlier").range(0, 1);
+  s.add(&Settings::max_outlier_fraction, "max_outlier_fraction", "", "largest share of the weight on outliers").range(0, 1);
+}
+
 Status PlaneLocalize::open(const Params& p) {
-  at_paper_size_.radius_px = p.get_double("radius_px");
-  at_paper_size_.sigma_px = p.get_double("sigma_px");
-  at_paper_size_.min_confidence = p.get_double("min_confidence");
-  at_paper_size_.min_weight = p.get_double("min_weight");
-  at_paper_size_.outlier_m = p.get_double("outlier_m");
-  at_paper_size_.max_outlier_fraction = p.get_double("max_outlier_fraction");
+  settings_ = read_settings<Settings>(p);
+  at_paper_size_.radius_px = settings_.radius_px;
+  at_paper_size_.sigma_px = settings_.sigma_px;
+  at_paper_size_.min_confidence = settings_.min_confidence;
+  at_paper_size_.min_weight = settings_.min_weight;
+  at_paper_size_.outlier_m = settings_.outlier_m;
+  at_paper_size_.max_outlier_fraction = settings_.max_outlier_fraction;
   return debug_.open(p);
 }
 

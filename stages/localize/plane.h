@@ -34,11 +34,21 @@ Corner3D localize_corner(const Corner2D& corner, const PointCloud& points, const
 
 class PlaneLocalize : public Stage {
  public:
+  struct Settings {
+    double radius_px = 300;
+    double sigma_px = 150;
+    double min_confidence = 0.5;
+    double min_weight = 50;
+    double outlier_m = 0.004;
+    double max_outlier_fraction = 0.10;
+    static void declare(SettingList<Settings>& s);
+  };
   static Contract contract();
   Status open(const Params& params) override;
   Status process(FrameContext& frame) override;
 
  private:
+  Settings settings_;
   PlaneFitSettings at_paper_size_;
   DebugImages debug_;
 };

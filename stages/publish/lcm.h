@@ -19,14 +19,19 @@ namespace graspflow::vision {
 
 class LcmPublish : public Stage {
  public:
+  struct Settings {
+    std::string channel;
+    std::string url;
+    std::string encoding = "png";
+    static void declare(SettingList<Settings>& s);
+  };
   static Contract contract();
   Status open(const Params& params) override;
   Status process(FrameContext& frame) override;
 
  private:
+  Settings settings_;
   std::shared_ptr<bus::LcmBus> bus_;
-  std::string channel_;
-  std::string encoding_;
   std::string sender_;
 };
 

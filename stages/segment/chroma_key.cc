@@ -19,30 +19,31 @@ Contract ChromaKeySegment::contract() {
   c.implements("source 000, section III-B (E_t) and section IV (known background colour)");
   c.input<Image>("image", "the camera image");
   c.output<Foreground>("foreground", "mask, bounding box and boundary points; nothing when no foreground is found");
-  c.param_int("hue_min", 35, "", "background hue, low end (OpenCV hue, 0..180)").range(0, 180);
-  c.param_int("hue_max", 85, "", "background hue, high end").range(0, 180);
-  c.param_int("sat_min", 60, "", "background saturation at least").range(0, 255);
-  c.param_int("val_min", 40, "", "background value at least").range(0, 255);
-  c.param_double("morph_px", 12, "px at 3312x4416", "opening and closing size that cleans the mask").range(0, 500);
-  c.param_int("components", 1, "", "keep this many largest foreground components").range(1, 64);
-  c.param_double("smooth_px", 8, "px at 3312x4416", "Gaussian along the contour for sub-pixel edges").range(0.5, 200);
-  c.param_string("mask_dir", "", "", "read masks (same file names as the images) instead of keying");
+  c.settings<Settings>();
   DebugImages::declare(c);
   return c;
 }
 
+void ChromaKeySegment::Settings::declare(SettingList<Settings>& s) {
+  s.add(&Settings::hue_min, "hue_min", "", "background hue, low end (OpenCV hue, 0..180)").range(0, 180);
+  s.add(&Settings::hue_max, "hue_max", "", "background hue, high end").range(0, 180);
+  s.add(&Settings::sat_min, "sat_min", "", "background saturation at least").range(0, 255);
+  s.add(&Settings::val_min, "val_min", "", "background value at least").range(0, 255);
+  s.add(&Settings::morph_px, "morph_px", "px at 3312x4416", "opening and closing size that cleans the mask").range(0, 500);
+  s.add(&Settings::components, "components", "", "keep this many largest foreground components").range(1, 64);
+  s.add(&Settings::smooth_px, "smooth_px", "px at 3312x4416", "Gaussian along the contour for sub-pixel edges").range(0.5, 200);
+  s.add(&Settings::mask_dir, "mask_dir", "", "read masks (same file names as the images) instead of keying");
+}
+
 Status ChromaKeySegment::open(const Params& p) {
+  settings_ = read_settings<Settings>(p);
   use_engine_threads_only();
-  low_ = cv::Scalar(static_cast<double>(p.get_int("hue_min")), static_cast<double>(p.get_int("sat_min")),
-                    static_cast<double>(p.get_int("val_min")));
-  high_ = cv::Scalar(static_cast<double>(p.get_int("hue_max")), 255, 255);
-  if (p.get_int("hue_min") > p.get_int("hue_max")) return Status::error("hue_min must not exceed hue_max");
-  morph_px_ = p.get_double("morph_px");
-  smooth_px_ = p.get_double("smooth_px");
-  components_ = static_cast<int>(p.get_int("components"));
-  mask_dir_ = p.get_string("mask_dir");
-  if (!mask_dir_.empty() && !std::filesystem::is_directory(mask_dir_))
-    return Status::error("mask_dir '" + mask_dir_ + "': no such folder");
+  low_ = cv::Scalar(static_cast<double>(settings_.hue_min), static_cast<double>(settings_.sat_min),
+                    static_cast<double>(settings_.val_min));
+  high_ = cv::Scalar(static_cast<double>(settings_.hue_max), 255, 255);
+  if (settings_.hue_min > settings_.hue_max) return Status::error("hue_min must not exceed hue_max");
+  if (!settings_.mask_dir.empty() && !std::filesystem::is_directory(settings_.mask_dir))
+    return Status::error("mask_dir '" + settings_.mask_dir + "': no such folder");
   return debug_.open(p);
 }
 
@@ -90,8 +91,8 @@ Status ChromaKeySegment::process(FrameContext& frame) {
   const Image& image = frame.in<Image>("image");
   if (image.bgr.empty()) return Status::error("empty image");
   cv::Mat mask;
-  if (!mask_dir_.empty()) {
-    const auto path = std::filesystem::path(mask_dir_) / std::filesystem::path(image.source).filename();
+  if (!settings_.mask_dir.empty()) {
+    const auto path = std::filesystem::path(settings_.mask_dir) / std::filesystem::path(image.source).filename();
     mask = cv::imread(path.string(), cv::IMREAD_GRAYSCALE);
     if (mask.empty()) return Status::error(path.string() + ": cannot read the mask");
     if (mask.size() != image.bgr.size()) return Status::error(path.string() + ": the mask's size differs from the image's");
@@ -101,7 +102,7 @@ Status ChromaKeySegment::process(FrameContext& frame) {
     cv::cvtColor(image.bgr, hsv, cv::COLOR_BGR2HSV);
     cv::inRange(hsv, low_, high_, background);
     cv::bitwise_not(background, mask);
-    const int morph = static_cast<int>(std::lround(paper_pixels(morph_px_, mask.size())));
+    const int morph = static_cast<int>(std::lround(paper_pixels(settings_.morph_px, mask.size())));
     if (morph >= 1) {
       const cv::Mat k = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * morph + 1, 2 * morph + 1));
       cv::morphologyEx(mask, mask, cv::MORPH_OPEN, k);
@@ -118,7 +119,7 @@ Status ChromaKeySegment::process(FrameContext& frame) {
   });
   if (order.empty()) return Status::ok();  // no foreground: the output carries nothing
   std::vector<uchar> keep(n, 0);
-  for (int k = 0; k < std::min<int>(components_, static_cast<int>(order.size())); ++k) keep[order[k]] = 255;
+  for (int k = 0; k < std::min<int>(settings_.components, static_cast<int>(order.size())); ++k) keep[order[k]] = 255;
   Foreground fg;
   fg.mask = cv::Mat(mask.size(), CV_8U, cv::Scalar(0));
   for (int y = 0; y < mask.rows; ++y) {
@@ -127,7 +128,7 @@ Status ChromaKeySegment::process(FrameContext& frame) {
     for (int x = 0; x < mask.cols; ++x) m[x] = keep[l[x]];
   }
   fg.box = cv::boundingRect(fg.mask);
-  const double sigma = paper_pixels(smooth_px_, mask.size());
+  const double sigma = paper_pixels(settings_.smooth_px, mask.size());
   fg.edges = boundary(fg.mask, sigma, static_cast<int>(8 * sigma));
   debug_.png("mask", frame.seq(), fg.mask);
   frame.out("foreground", std::move(fg));

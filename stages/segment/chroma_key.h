@@ -22,6 +22,17 @@ namespace graspflow::vision {
 
 class ChromaKeySegment : public Stage {
  public:
+  struct Settings {
+    int64_t hue_min = 35;
+    int64_t hue_max = 85;
+    int64_t sat_min = 60;
+    int64_t val_min = 40;
+    double morph_px = 12;
+    int64_t components = 1;
+    double smooth_px = 8;
+    std::string mask_dir;
+    static void declare(SettingList<Settings>& s);
+  };
   static Contract contract();
   Status open(const Params& params) override;
   Status process(FrameContext& frame) override;
@@ -30,10 +41,10 @@ class ChromaKeySegment : public Stage {
   static std::vector<EdgePoint> boundary(const cv::Mat& mask, double sigma_px, int min_contour_points);
 
  private:
+  Settings settings_;
   cv::Scalar low_, high_;
-  double morph_px_ = 0, smooth_px_ = 0;
+  double morph_px_ = 0;
   int components_ = 1;
-  std::string mask_dir_;
   DebugImages debug_;
 };
 

@@ -61,40 +61,43 @@ Contract SgbmStereo::contract() {
   c.input<Image>("left", "the left rectified image");
   c.input<Image>("right", "the right rectified image");
   c.input<StereoRig>("rig", "the rectified geometry");
-  c.input<Corners2D>("corners", "the frame's corners: the stage runs only when there is one");
+  c.gating_input<Corners2D>("corners", "the frame's corners: connected, the stage runs only when there is one, "
+                              "and matches around their tips; unconnected, it matches the whole image");
   c.output<PointCloud>("points", "disparity, 3-D points in metres and their confidence");
-  c.param_int("num_disparities", 256, "px", "disparity search range (a multiple of 16)").range(16, 1024);
-  c.param_int("min_disparity", 0, "px", "smallest disparity searched").range(-1024, 1024);
-  c.param_int("block_size", 5, "px", "matched block size (odd)").range(1, 31);
-  c.param_int("p1", 8, "", "small-change penalty per channel and block pixel").range(0, 1000);
-  c.param_int("p2", 32, "", "large-change penalty per channel and block pixel").range(0, 4000);
-  c.param_int("uniqueness", 10, "%", "margin the best match must win by").range(0, 100);
-  c.param_double("lr_max_diff", 1.0, "px", "largest left-right disagreement kept").range(0, 64);
-  c.param_string("mode", "3way", "", "OpenCV's SGBM variant: 3way, sgbm (5 paths) or hh (8 paths)")
-      .one_of({"3way", "sgbm", "hh"});
-  c.param_double("around_px", 400, "px at 3312x4416", "match only this close to a corner's tip; 0: everywhere")
-      .range(0, 100000);
+  c.settings<Settings>();
   DebugImages::declare(c);
   return c;
 }
 
+void SgbmSettings::declare(SettingList<SgbmSettings>& s) {
+  s.add(&SgbmSettings::num_disparities, "num_disparities", "px", "disparity search range (a multiple of 16)")
+      .range(16, 1024);
+  s.add(&SgbmSettings::min_disparity, "min_disparity", "px", "smallest disparity searched").range(-1024, 1024);
+  s.add(&SgbmSettings::block_size, "block_size", "px", "matched block size (odd)").range(1, 31);
+  s.add(&SgbmSettings::p1, "p1", "", "small-change penalty per channel and block pixel").range(0, 1000);
+  s.add(&SgbmSettings::p2, "p2", "", "large-change penalty per channel and block pixel").range(0, 4000);
+  s.add(&SgbmSettings::uniqueness, "uniqueness", "%", "margin the best match must win by").range(0, 100);
+  s.add(&SgbmSettings::lr_max_diff, "lr_max_diff", "px", "largest left-right disagreement kept").range(0, 64);
+  s.add_choice(&SgbmSettings::mode, "mode", "OpenCV's SGBM variant: 3way, sgbm (5 paths) or hh (8 paths)",
+               {{"3way", int{cv::StereoSGBM::MODE_SGBM_3WAY}}, {"sgbm", int{cv::StereoSGBM::MODE_SGBM}},
+                {"hh", int{cv::StereoSGBM::MODE_HH}}});
+  s.rule([](const SgbmSettings& m) {
+    if (m.num_disparities % 16 != 0) return Status::error("num_disparities must be a multiple of 16");
+    if (m.block_size % 2 == 0) return Status::error("block_size must be odd");
+    if (m.p2 <= m.p1) return Status::error("p2 must exceed p1");
+    return Status::ok();
+  });
+}
+
+void SgbmStereo::Settings::declare(SettingList<Settings>& s) {
+  s.include(&Settings::matcher);
+  s.add(&Settings::around_px, "around_px", "px at 3312x4416", "match only this close to a corner's tip; 0: everywhere")
+      .range(0, 100000);
+}
+
 Status SgbmStereo::open(const Params& p) {
+  settings_ = read_settings<Settings>(p);
   use_engine_threads_only();
-  settings_.num_disparities = static_cast<int>(p.get_int("num_disparities"));
-  settings_.min_disparity = static_cast<int>(p.get_int("min_disparity"));
-  settings_.block_size = static_cast<int>(p.get_int("block_size"));
-  settings_.p1 = static_cast<int>(p.get_int("p1"));
-  settings_.p2 = static_cast<int>(p.get_int("p2"));
-  settings_.uniqueness = static_cast<int>(p.get_int("uniqueness"));
-  settings_.lr_max_diff = p.get_double("lr_max_diff");
-  around_px_ = p.get_double("around_px");
-  const std::string& mode = p.get_string("mode");
-  settings_.mode = mode == "sgbm" ? cv::StereoSGBM::MODE_SGBM
-                   : mode == "hh" ? cv::StereoSGBM::MODE_HH
-                                  : cv::StereoSGBM::MODE_SGBM_3WAY;
-  if (settings_.num_disparities % 16 != 0) return Status::error("num_disparities must be a multiple of 16");
-  if (settings_.block_size % 2 == 0) return Status::error("block_size must be odd");
-  if (settings_.p2 <= settings_.p1) return Status::error("p2 must exceed p1");
   return debug_.open(p);
 }
 
@@ -108,17 +111,18 @@ Status SgbmStereo::process(FrameContext& frame) {
   cloud.confidence = cv::Mat(left.bgr.size(), CV_32F, cv::Scalar(0));
   const cv::Rect image(0, 0, left.bgr.cols, left.bgr.rows);
   std::vector<cv::Rect> regions;
-  if (around_px_ > 0) {
+  const Corners2D* corners = frame.in_optional<Corners2D>("corners");
+  if (corners && settings_.around_px > 0) {
     // A square around each tip; the matcher also sees, to its left, every column a match in the
     // right image can come from.
-    const int around = static_cast<int>(std::ceil(paper_pixels(around_px_, left.bgr.size())));
-    for (const Corner2D& c : frame.in<Corners2D>("corners"))
+    const int around = static_cast<int>(std::ceil(paper_pixels(settings_.around_px, left.bgr.size())));
+    for (const Corner2D& c : *corners)
       regions.push_back(cv::Rect(static_cast<int>(c.tip.x) - around, static_cast<int>(c.tip.y) - around,
                                  2 * around + 1, 2 * around + 1) & image);
   } else {
     regions.push_back(image);
   }
-  const int reach = std::max(0, settings_.min_disparity + settings_.num_disparities);
+  const int reach = std::max(0, settings_.matcher.min_disparity + settings_.matcher.num_disparities);
   for (const cv::Rect& r : regions) {
     if (r.area() == 0) continue;
     // The columns a match can come from, on both sides (the right matcher looks the other
@@ -127,7 +131,7 @@ Status SgbmStereo::process(FrameContext& frame) {
     const cv::Rect searched = wanted & image;
     const bool clipped = searched.width < wanted.width;
     cv::Mat d, c;
-    consistent_disparity(left.bgr(searched), right.bgr(searched), settings_, d, c, clipped ? reach : 0);
+    consistent_disparity(left.bgr(searched), right.bgr(searched), settings_.matcher, d, c, clipped ? reach : 0);
     const cv::Rect inside(r.x - searched.x, 0, r.width, r.height);
     d(inside).copyTo(cloud.disparity(r));
     c(inside).copyTo(cloud.confidence(r));
@@ -146,7 +150,7 @@ Status SgbmStereo::process(FrameContext& frame) {
     zeroed.convertTo(d16, CV_16U, 16.0);  // disparity x 16, as the KITTI and Middlebury tools read it
     debug_.png("disparity16", frame.seq(), d16);
     debug_.png("disparity", frame.seq(),
-               DebugImages::heat_map(zeroed, static_cast<float>(settings_.min_disparity + settings_.num_disparities)));
+               DebugImages::heat_map(zeroed, static_cast<float>(settings_.matcher.min_disparity + settings_.matcher.num_disparities)));
   }
   frame.out("points", std::move(cloud));
   return Status::ok();

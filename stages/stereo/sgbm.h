@@ -2,14 +2,15 @@
 // PAMI 2008, as OpenCV's StereoSGBM), kept only where the left and right disparities agree,
 // then 3-D points (source 000, section III-D and footnote 4).
 //
-// Runs only for frames with at least one corner (footnote 4): `corners` is required and carries
-// nothing on frames without one, so the engine skips this stage there.
+// With `corners` connected it runs only for frames with at least one corner (footnote 4): the
+// input carries nothing on frames without one, so the engine skips this stage there. Without
+// it, the stage is plain stereo over the whole image.
 //
 // A left disparity d at x is kept when the right view's disparity at x - d is within
 // `lr_max_diff` of it; its confidence is exp(-|difference|). Points come from the rig's Q.
-// Only the square within `around_px` of each corner's tip is matched (0: the whole image): the
-// plane fit needs no more, and matching is by far the costliest step of the graph. Outside it
-// the disparity is NaN.
+// Only the square within `around_px` of each corner's tip is matched (0, or no `corners` input:
+// the whole image): the plane fit needs no more, and matching is by far the costliest step of
+// the graph. Outside it the disparity is NaN.
 //
 // Parameters:
 //   num_disparities int px (256), min_disparity int px (0), block_size int px (5),
@@ -36,6 +37,7 @@ struct SgbmSettings {
   int uniqueness = 10;
   double lr_max_diff = 1;
   int mode = 2;  ///< cv::StereoSGBM::MODE_SGBM_3WAY; MODE_SGBM = 0, MODE_HH = 1
+  static void declare(SettingList<SgbmSettings>& s);
 };
 
 /// Left-view disparity (CV_32F, NaN where unmatched or inconsistent) and its confidence.
@@ -46,13 +48,17 @@ void consistent_disparity(const cv::Mat& left_bgr, const cv::Mat& right_bgr, con
 
 class SgbmStereo : public Stage {
  public:
+  struct Settings {
+    SgbmSettings matcher;
+    double around_px = 400;
+    static void declare(SettingList<Settings>& s);
+  };
   static Contract contract();
   Status open(const Params& params) override;
   Status process(FrameContext& frame) override;
 
  private:
-  SgbmSettings settings_;
-  double around_px_ = 400;
+  Settings settings_;
   DebugImages debug_;
 };
 

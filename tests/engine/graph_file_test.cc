@@ -38,7 +38,7 @@ TEST(GraphFile, GoodFileLoadsInTopologicalOrderWithSettings) {
   EXPECT_EQ(g->pipeline.on_error, ErrorPolicy::DropFrame);
   ASSERT_EQ(g->stages.size(), 3u);
   EXPECT_EQ(g->stages[g->source].name, "src");
-  EXPECT_EQ(g->stages[1].params.get_double("ms"), 0.5);
+  EXPECT_EQ(std::get<double>(*g->stages[1].params.find("ms")), 0.5);
   EXPECT_EQ(g->stages[2].concurrency, Concurrency::Serial);
   ASSERT_EQ(g->edges.size(), 2u);
   EXPECT_EQ(g->edges[0].capacity, 3);  // default: the pipeline depth
@@ -188,12 +188,13 @@ TEST(GraphFileErrors, EveryErrorIsReportedAtOnce) {
 
 TEST(GraphFileOverrides, SetReplacesAParameterAndIsCheckedTheSameWay) {
   Overrides o;
-  o.sets = {"work.ms=2.5"};
-  o.depth = "7";
+  o.sets = {"work.ms=2.5", "pipeline.workers=3"};
+  o.section_sets = {{"pipeline", "depth", "7", "--depth 7"}};
   auto g = graph_from_text(kGood, o);
   ASSERT_TRUE(g);
-  EXPECT_EQ(g->stages[1].params.get_double("ms"), 2.5);
+  EXPECT_EQ(std::get<double>(*g->stages[1].params.find("ms")), 2.5);
   EXPECT_EQ(g->pipeline.depth, 7);
+  EXPECT_EQ(g->pipeline.workers, 3) << "--set SECTION.KEY where no stage has that name";
 
   o.sets = {"work.ms=fast"};
   Diagnostic d = only_error(kGood, o);
@@ -213,11 +214,10 @@ TEST(GraphFileOverrides, SetOnAnUnknownStageOrParameter) {
 
 TEST(GraphFileOverrides, DepthAndWorkersAreRangeChecked) {
   Overrides o;
-  o.depth = "0";
+  o.section_sets = {{"pipeline", "depth", "0", "--depth 0"}};
   EXPECT_EQ(only_error(kGood, o).str(),
             "command line: --depth 0: error: pipeline: parameter 'depth' = 0 is out of range [1, 64]");
-  o.depth.reset();
-  o.workers = "two";
+  o.section_sets = {{"pipeline", "workers", "two", "--workers two"}};
   EXPECT_EQ(only_error(kGood, o).str(),
             "command line: --workers two: error: pipeline: parameter 'workers' expects an int, got 'two'");
 }

@@ -300,12 +300,23 @@ TEST_F(SchedulerTest, StageThatFailsToOpenStopsTheRunBeforeAnyFrame) {
   RunResult r = run_text(R"(
 stages:
   src:  { type: debug.counter, params: { frames: 10 } }
-  fail: { type: debug.fail_on, in: { in: src.out }, params: { frames: "3,x" } }
+  fail: { type: test.fail_open, in: { in: src.out }, params: { message: "the camera is unplugged" } }
 )");
   ASSERT_FALSE(r.status.is_ok());
-  EXPECT_NE(r.status.message().find("stage 'fail' failed to open: parameter 'frames': 'x'"), std::string::npos)
+  EXPECT_NE(r.status.message().find("stage 'fail' failed to open: the camera is unplugged"), std::string::npos)
       << r.status.message();
   EXPECT_EQ(r.stats.frames_admitted, 0u);
+}
+
+TEST_F(SchedulerTest, ASettingsRuleFailsTheGraphAtLoadWithTheStagesPlace) {
+  const Diagnostics d = load_errors(R"(
+stages:
+  src:  { type: debug.counter, params: { frames: 10 } }
+  fail: { type: debug.fail_on, in: { in: src.out }, params: { frames: "3,x" } }
+)");
+  EXPECT_NE(d.str().find("test.yaml:4:3: error: stage 'fail': parameter 'frames': 'x' is not a sequence number"),
+            std::string::npos)
+      << d.str();
 }
 
 TEST_F(SchedulerTest, StopRequestDrainsEveryFrameInFlight) {

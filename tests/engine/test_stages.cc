@@ -90,15 +90,22 @@ namespace {
 /// test.gate: passes its tick on only when seq % every == 0; otherwise carries nothing.
 class Gate : public Stage {
  public:
+  struct Settings {
+    int64_t every = 2;
+    static void declare(SettingList<Settings>& s) {
+      s.add(&Settings::every, "every", "frames", "pass every N-th frame").at_least(1);
+    }
+  };
   static Contract contract() {
     Contract c("test.gate", "Passes a tick only on multiples of `every`");
     c.input<Tick>("in", "tick");
     c.output<Tick>("out", "the tick, or nothing");
-    c.param_int("every", 2, "frames", "pass every N-th frame").at_least(1);
+    c.settings<Settings>();
     return c;
   }
   Status open(const Params& p) override {
-    every_ = static_cast<uint64_t>(p.get_int("every"));
+    const auto settings = read_settings<Settings>(p);
+    every_ = static_cast<uint64_t>(settings.every);
     return Status::ok();
   }
   Status process(FrameContext& f) override {
@@ -114,17 +121,24 @@ class Gate : public Stage {
 /// Records {seq, c present}.
 class Join : public Stage {
  public:
+  struct Settings {
+    std::string log = "join";
+    static void declare(SettingList<Settings>& s) {
+      s.add(&Settings::log, "log", "", "probe log key");
+    }
+  };
   static Contract contract() {
     Contract c("test.join", "Checks that its inputs belong to one frame");
     c.input<Tick>("a", "tick");
     c.input<Tick>("b", "tick");
     c.optional_input<Tick>("c", "tick, optional");
     c.output<Tick>("out", "a's tick");
-    c.param_string("log", "join", "", "probe log key");
+    c.settings<Settings>();
     return c;
   }
   Status open(const Params& p) override {
-    log_ = p.get_string("log");
+    const auto settings = read_settings<Settings>(p);
+    log_ = settings.log;
     return Status::ok();
   }
   Status process(FrameContext& f) override {
@@ -147,14 +161,21 @@ class Join : public Stage {
 /// current entry as UINT64_MAX).
 class WindowProbe : public Stage {
  public:
+  struct Settings {
+    std::string log = "window";
+    static void declare(SettingList<Settings>& s) {
+      s.add(&Settings::log, "log", "", "probe log key");
+    }
+  };
   static Contract contract() {
     Contract c("test.window", "Records the sequence numbers of its window");
     c.input<Tick>("in", "tick");
-    c.param_string("log", "window", "", "probe log key");
+    c.settings<Settings>();
     return c;
   }
   Status open(const Params& p) override {
-    log_ = p.get_string("log");
+    const auto settings = read_settings<Settings>(p);
+    log_ = settings.log;
     return Status::ok();
   }
   Status process(FrameContext& f) override {
@@ -175,18 +196,27 @@ class WindowProbe : public Stage {
 /// `serial` makes it serial, `ms` holds it (sleeping) per frame.
 class Record : public Stage {
  public:
+  struct Settings {
+    std::string log = "record";
+    double ms = 0.0;
+    bool serial = false;
+    static void declare(SettingList<Settings>& s) {
+      s.add(&Settings::log, "log", "", "probe log key");
+      s.add(&Settings::ms, "ms", "ms", "time held per frame").at_least(0);
+      s.add(&Settings::serial, "serial", "", "serial");
+    }
+  };
   static Contract contract() {
     Contract c("test.record", "Records the frames it sees");
     c.input_any("in", "any packet");
-    c.param_string("log", "record", "", "probe log key");
-    c.param_double("ms", 0.0, "ms", "time held per frame").at_least(0);
-    c.param_bool("serial", false, "", "serial");
+    c.settings<Settings>();
     c.serial_when("serial");
     return c;
   }
   Status open(const Params& p) override {
-    log_ = p.get_string("log");
-    ms_ = p.get_double("ms");
+    const auto settings = read_settings<Settings>(p);
+    log_ = settings.log;
+    ms_ = settings.ms;
     return Status::ok();
   }
   Status process(FrameContext& f) override {
@@ -222,14 +252,21 @@ class TwoOutputs : public Stage {
 /// test.keep: a sink that keeps every packet it gets in PacketLog under its `log` key.
 class Keep : public Stage {
  public:
+  struct Settings {
+    std::string log = "keep";
+    static void declare(SettingList<Settings>& s) {
+      s.add(&Settings::log, "log", "", "packet log key");
+    }
+  };
   static Contract contract() {
     Contract c("test.keep", "Keeps the packets it gets");
     c.input_any("in", "any packet");
-    c.param_string("log", "keep", "", "packet log key");
+    c.settings<Settings>();
     return c;
   }
   Status open(const Params& p) override {
-    log_ = p.get_string("log");
+    const auto settings = read_settings<Settings>(p);
+    log_ = settings.log;
     return Status::ok();
   }
   Status process(FrameContext& f) override {
@@ -244,15 +281,22 @@ class Keep : public Stage {
 /// test.throw: throws on every frame whose sequence number is a multiple of `every`.
 class Throw : public Stage {
  public:
+  struct Settings {
+    int64_t every = 1;
+    static void declare(SettingList<Settings>& s) {
+      s.add(&Settings::every, "every", "frames", "throw on multiples of this").at_least(1);
+    }
+  };
   static Contract contract() {
     Contract c("test.throw", "Throws from process()");
     c.input<Tick>("in", "tick");
     c.output<Tick>("out", "tick");
-    c.param_int("every", 1, "frames", "throw on multiples of this").at_least(1);
+    c.settings<Settings>();
     return c;
   }
   Status open(const Params& p) override {
-    every_ = static_cast<uint64_t>(p.get_int("every"));
+    const auto settings = read_settings<Settings>(p);
+    every_ = static_cast<uint64_t>(settings.every);
     return Status::ok();
   }
   Status process(FrameContext& f) override {
@@ -268,15 +312,22 @@ class Throw : public Stage {
 /// test.slow_open: takes `ms` to open (as a simulated scene does), then passes ticks on.
 class SlowOpen : public Stage {
  public:
+  struct Settings {
+    double ms = 300;
+    static void declare(SettingList<Settings>& s) {
+      s.add(&Settings::ms, "ms", "ms", "how long open() takes").range(0, 60000);
+    }
+  };
   static Contract contract() {
     Contract c("test.slow_open", "Sleeps in open(), then passes its input on");
     c.input<Tick>("in", "tick");
     c.output<Tick>("out", "tick");
-    c.param_double("ms", 300, "ms", "how long open() takes").range(0, 60000);
+    c.settings<Settings>();
     return c;
   }
   Status open(const Params& p) override {
-    std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(p.get_double("ms")));
+    const auto settings = read_settings<Settings>(p);
+    std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(settings.ms));
     return Status::ok();
   }
   Status process(FrameContext& f) override {
@@ -285,17 +336,41 @@ class SlowOpen : public Stage {
   }
 };
 
+/// test.fail_open: refuses to open with `message`, as a stage whose camera is missing would.
+class FailOpen : public Stage {
+ public:
+  struct Settings {
+    std::string message = "refused";
+    static void declare(SettingList<Settings>& s) { s.add(&Settings::message, "message", "", "why open fails"); }
+  };
+  static Contract contract() {
+    Contract c("test.fail_open", "Fails to open");
+    c.input<Tick>("in", "tick");
+    c.settings<Settings>();
+    return c;
+  }
+  Status open(const Params& p) override { return Status::error(read_settings<Settings>(p).message); }
+  Status process(FrameContext&) override { return Status::ok(); }
+};
+
 /// test.text_source and test.text_sink: a second payload type, for type-mismatch checks.
 class TextSource : public Stage {
  public:
+  struct Settings {
+    int64_t frames = 3;
+    static void declare(SettingList<Settings>& s) {
+      s.add(&Settings::frames, "frames", "frames", "frames").at_least(0);
+    }
+  };
   static Contract contract() {
     Contract c("test.text_source", "A source of text");
     c.output<Text>("out", "text");
-    c.param_int("frames", 3, "frames", "frames").at_least(0);
+    c.settings<Settings>();
     return c;
   }
   Status open(const Params& p) override {
-    frames_ = p.get_int("frames");
+    const auto settings = read_settings<Settings>(p);
+    frames_ = settings.frames;
     return Status::ok();
   }
   Status process(FrameContext& f) override {
@@ -322,17 +397,25 @@ class TextSink : public Stage {
 /// `probe: leave`, to check the depth bound from outside the engine.
 class InFlightProbe : public Stage {
  public:
+  struct Settings {
+    std::string probe = "enter";
+    std::string log = "in_flight";
+    static void declare(SettingList<Settings>& s) {
+      s.add(&Settings::probe, "probe", "", "enter or leave").one_of({"enter", "leave"});
+      s.add(&Settings::log, "log", "", "probe log key");
+    }
+  };
   static Contract contract() {
     Contract c("test.in_flight", "Counts frames between an enter and a leave probe");
     c.input<Tick>("in", "tick");
     c.output<Tick>("out", "tick");
-    c.param_string("probe", "enter", "", "enter or leave").one_of({"enter", "leave"});
-    c.param_string("log", "in_flight", "", "probe log key");
+    c.settings<Settings>();
     return c;
   }
   Status open(const Params& p) override {
-    enter_ = p.get_string("probe") == "enter";
-    log_ = p.get_string("log");
+    const auto settings = read_settings<Settings>(p);
+    enter_ = settings.probe == "enter";
+    log_ = settings.log;
     return Status::ok();
   }
   Status process(FrameContext& f) override {
@@ -353,6 +436,7 @@ class InFlightProbe : public Stage {
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::Gate)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::Join)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::WindowProbe)
+GRASPFLOW_REGISTER_STAGE(graspflow::testing::FailOpen)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::Record)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::Throw)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::Keep)

@@ -14,6 +14,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "bus/bus.h"
+#include "bus/lcm_section.h"
 #include "bus/signing.h"
 #include "bus/stats_publisher.h"
 #include "drivers/arm/simulated_arm.h"
@@ -96,19 +97,21 @@ TEST(Signing, ASignedCommandVerifiesAndAnyChangedFieldDoesNot) {
 }
 
 TEST(Signing, KeyFilesAreCheckedWithTheFileAndPlace) {
-  std::string error;
-  EXPECT_FALSE(bus::CommandKey::load(temp_path("missing"), error));
-  EXPECT_NE(error.find("cannot read the key file"), std::string::npos) << error;
-  EXPECT_FALSE(bus::CommandKey::load(write_file("short", "abcd\n"), error));
-  EXPECT_NE(error.find(":1: the key has 2 bytes; at least 32"), std::string::npos) << error;
-  EXPECT_FALSE(bus::CommandKey::load(write_file("bad", std::string(30, 'a') + "zz" + std::string(32, 'a')), error));
-  EXPECT_NE(error.find(":1:31: not a hexadecimal digit"), std::string::npos) << error;
+  const auto missing = bus::CommandKey::load(temp_path("missing"));
+  ASSERT_FALSE(missing);
+  EXPECT_NE(missing.message().find("cannot read the key file"), std::string::npos) << missing.message();
+  const auto short_key = bus::CommandKey::load(write_file("short", "abcd\n"));
+  ASSERT_FALSE(short_key);
+  EXPECT_NE(short_key.message().find(":1: the key has 2 bytes; at least 32"), std::string::npos) << short_key.message();
+  const auto bad = bus::CommandKey::load(write_file("bad", std::string(30, 'a') + "zz" + std::string(32, 'a')));
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.message().find(":1:31: not a hexadecimal digit"), std::string::npos) << bad.message();
 
   const std::string text = bus::CommandKey::generate_file_text();
   EXPECT_EQ(text.size(), 65u);
   EXPECT_NE(text, bus::CommandKey::generate_file_text());
-  auto key = bus::CommandKey::load(write_file("good", text), error);
-  ASSERT_TRUE(key) << error;
+  auto key = bus::CommandKey::load(write_file("good", text));
+  ASSERT_TRUE(key) << key.message();
   auto c = a_command();
   key->sign(c);
   EXPECT_TRUE(key->verify(c));
@@ -123,19 +126,19 @@ TEST(Codec, ImagesComeBackPixelForPixelInPngAndBgr8) {
   for (const std::string enc : {"png", "bgr8"}) {
     const auto m = vision::to_message(image, vision::make_header(5, "t"), enc);
     EXPECT_EQ(m.size, static_cast<int>(m.data.size()));
-    std::string error;
-    auto back = vision::from_message(m, error);
-    ASSERT_TRUE(back) << enc << ": " << error;
+    auto back = vision::from_message(m);
+    ASSERT_TRUE(back) << enc << ": " << back.message();
     EXPECT_EQ(cv::norm(back->bgr, image.bgr, cv::NORM_INF), 0) << enc;
   }
   auto bad = vision::to_message(image, vision::make_header(5, "t"), "bgr8");
   bad.data.pop_back();
-  std::string error;
-  EXPECT_FALSE(vision::from_message(bad, error));
-  EXPECT_NE(error.find("carries 4370 bytes, not 4371"), std::string::npos) << error;
+  const auto short_data = vision::from_message(bad);
+  ASSERT_FALSE(short_data);
+  EXPECT_NE(short_data.message().find("carries 4370 bytes, not 4371"), std::string::npos) << short_data.message();
   bad.encoding = "yuv";
-  EXPECT_FALSE(vision::from_message(bad, error));
-  EXPECT_NE(error.find("unknown encoding 'yuv'"), std::string::npos) << error;
+  const auto unknown = vision::from_message(bad);
+  ASSERT_FALSE(unknown);
+  EXPECT_NE(unknown.message().find("unknown encoding 'yuv'"), std::string::npos) << unknown.message();
 }
 
 TEST(Codec, CornersAndGraspPlansKeepEveryField) {
@@ -170,9 +173,9 @@ TEST(Codec, CornersAndGraspPlansKeepEveryField) {
 
 TEST(PublishLcm, PublishesEachFrameInOrderWithItsSequenceNumberAndSender) {
   const std::string url = "memq://";
-  std::string error;
-  auto bus = bus::LcmBus::open(url, error);
-  ASSERT_TRUE(bus) << error;
+  auto opened = bus::LcmBus::open(url);
+  ASSERT_TRUE(opened) << opened.message();
+  const std::shared_ptr<bus::LcmBus> bus = *opened;
   std::mutex m;
   std::vector<graspflow_msgs::image_t> got;
   auto sub = bus->subscribe<graspflow_msgs::image_t>(
@@ -271,9 +274,9 @@ stages:
 }
 
 TEST(StatsChannel, CarriesTheEnginesFiguresPerStageAndEdge) {
-  std::string error;
-  auto bus = bus::LcmBus::open("memq://", error);
-  ASSERT_TRUE(bus) << error;
+  auto opened = bus::LcmBus::open("memq://");
+  ASSERT_TRUE(opened) << opened.message();
+  const std::shared_ptr<bus::LcmBus> bus = *opened;
   std::mutex m;
   std::vector<graspflow_msgs::pipeline_stats_t> got;
   auto sub = bus->subscribe<graspflow_msgs::pipeline_stats_t>(
@@ -289,10 +292,11 @@ stages:
   work:   { type: debug.busy, in: { in: source.out }, params: { ms: 10 } }
 )");
   ASSERT_TRUE(graph);
-  EXPECT_EQ(graph->lcm.stats_channel, "TEST_STATS");
+  const auto lcm = bus::LcmSection::of(*graph);
+  EXPECT_EQ(lcm.stats_channel, "TEST_STATS");
   Scheduler scheduler(*graph, {});
   {
-    bus::StatsPublisher publisher(scheduler, *graph, bus, graph->lcm.stats_channel, graph->lcm.stats_hz);
+    bus::StatsPublisher publisher(scheduler, *graph, bus, lcm.stats_channel, lcm.stats_hz);
     scheduler.run();
   }
   ASSERT_TRUE(eventually([&] {
@@ -320,16 +324,16 @@ stages:
 )");
   const std::string text = d.str();
   EXPECT_NE(text.find("test.yaml:2:"), std::string::npos) << text;
-  EXPECT_NE(text.find("unknown key 'stats_chanel' in lcm"), std::string::npos) << text;
+  EXPECT_NE(text.find("lcm: no setting 'stats_chanel'; did you mean 'stats_channel'?"), std::string::npos) << text;
   EXPECT_NE(text.find("stats_hz"), std::string::npos) << text;
 }
 
 // --- the command guard ------------------------------------------------------------------------
 
 TEST(CommandGuard, RejectsUnsignedForgedStaleFutureReplayedAndPlannerLostCommands) {
-  std::string error;
-  auto bus = bus::LcmBus::open("memq://", error);
-  ASSERT_TRUE(bus) << error;
+  auto opened = bus::LcmBus::open("memq://");
+  ASSERT_TRUE(opened) << opened.message();
+  const std::shared_ptr<bus::LcmBus> bus = *opened;
   std::mutex m;
   std::vector<graspflow_msgs::rejection_t> published;
   auto sub = bus->subscribe<graspflow_msgs::rejection_t>(
@@ -341,31 +345,31 @@ TEST(CommandGuard, RejectsUnsignedForgedStaleFutureReplayedAndPlannerLostCommand
   const auto key = test_key();
 
   auto c = a_command();
-  EXPECT_EQ(guard.screen(c, true), "unsigned");
+  EXPECT_EQ(guard.screen(c, true).reason(), "unsigned");
   test_key(9).sign(c);
-  EXPECT_EQ(guard.screen(c, true), "forged");
+  EXPECT_EQ(guard.screen(c, true).reason(), "forged");
   c.header.utime = bus::now_utime() - 2'000'000;
   key.sign(c);
-  EXPECT_EQ(guard.screen(c, true), "stale");
+  EXPECT_EQ(guard.screen(c, true).reason(), "stale");
   c.header.utime = bus::now_utime() + 2'000'000;
   key.sign(c);
-  EXPECT_EQ(guard.screen(c, true), "future");
+  EXPECT_EQ(guard.screen(c, true).reason(), "future");
   c.header.utime = bus::now_utime();
   key.sign(c);
-  EXPECT_EQ(guard.screen(c, false), "planner_lost");
-  EXPECT_EQ(guard.screen(c, true), "");
+  EXPECT_EQ(guard.screen(c, false).reason(), "planner_lost");
+  EXPECT_TRUE(guard.screen(c, true).is_ok());
   guard.accept(c.header, c.command_seq);
-  EXPECT_EQ(guard.screen(c, true), "replayed") << "the same command again";
+  EXPECT_EQ(guard.screen(c, true).reason(), "replayed") << "the same command again";
   c.command_seq -= 1;
   key.sign(c);
-  EXPECT_EQ(guard.screen(c, true), "replayed") << "an older one";
+  EXPECT_EQ(guard.screen(c, true).reason(), "replayed") << "an older one";
   c.command_seq += 2;
   key.sign(c);
-  EXPECT_EQ(guard.screen(c, true), "");
+  EXPECT_TRUE(guard.screen(c, true).is_ok());
   c.header.sender = "another planner";
   c.command_seq = 1;
   key.sign(c);
-  EXPECT_EQ(guard.screen(c, true), "") << "sequence numbers are per sender";
+  EXPECT_TRUE(guard.screen(c, true).is_ok()) << "sequence numbers are per sender";
 
   EXPECT_EQ(guard.reject(c.header, 5, "CH", "stale", "old"), 1);
   EXPECT_EQ(guard.reject(c.header, 6, "CH", "stale", "old"), 2);
@@ -428,7 +432,7 @@ TEST(GraspFilter, PutsTheCameraInTheBaseFrameAsREP103Does) {
 TEST(GraspFilter, AClearGraspOnFlatClothIsFeasible) {
   const auto f = make_filter();
   const auto cloud = flat_cloth(1.0);
-  EXPECT_EQ(f->check(straight_ahead(), &cloud, nullptr, nullptr), "");
+  EXPECT_TRUE(f->check(straight_ahead(), &cloud, nullptr, nullptr).is_ok());
 }
 
 TEST(GraspFilter, ClothBetweenTheGripperAndTheGraspIsACollision) {
@@ -439,24 +443,24 @@ TEST(GraspFilter, ClothBetweenTheGripperAndTheGraspIsACollision) {
   for (int y = fold.y; y < fold.br().y; ++y)
     for (int x = fold.x; x < fold.br().x; ++x)
       cloud.xyz.at<cv::Vec3f>(y, x) = cv::Vec3f((x - 100) * 0.002f, (y - 100) * 0.002f, 0.95f);
-  const std::string why = f->check(straight_ahead(), &cloud, nullptr, nullptr);
+  const std::string why = f->check(straight_ahead(), &cloud, nullptr, nullptr).message();
   EXPECT_EQ(why.rfind("cloth: the finger meets the cloth", 0), 0u) << why;
   // The same points only count when they are on the foreground and stereo is sure of them.
   vision::Foreground fg;
   fg.mask = cv::Mat(200, 200, CV_8U, cv::Scalar(255));
   fg.mask(fold).setTo(0);
-  EXPECT_EQ(f->check(straight_ahead(), &cloud, &fg, nullptr), "");
+  EXPECT_TRUE(f->check(straight_ahead(), &cloud, &fg, nullptr).is_ok());
   cloud.confidence = cv::Mat(200, 200, CV_32F, cv::Scalar(1.0f));
   cloud.confidence(fold).setTo(0.1f);
-  EXPECT_EQ(f->check(straight_ahead(), &cloud, nullptr, nullptr), "");
+  EXPECT_TRUE(f->check(straight_ahead(), &cloud, nullptr, nullptr).is_ok());
 }
 
 TEST(GraspFilter, OutsideTheWorkspaceOrBelowTheTableIsInfeasible) {
   const auto f = make_filter();
   auto far = straight_ahead();
   far.base_position[0] = 1.5;
-  EXPECT_EQ(f->check(far, nullptr, nullptr, nullptr).rfind("workspace: the grasp point's x = 1.500 m", 0), 0u)
-      << f->check(far, nullptr, nullptr, nullptr);
+  EXPECT_EQ(f->check(far, nullptr, nullptr, nullptr).message().rfind("workspace: the grasp point's x = 1.500 m", 0), 0u)
+      << f->check(far, nullptr, nullptr, nullptr).message();
   auto low = straight_ahead();
   low.base_position[2] = 0.31;  // inside the workspace, but the fingers reach below z = 0.3 ...
   const StageType* t = StageRegistry::global().find("grasp.filter");
@@ -465,10 +469,10 @@ TEST(GraspFilter, OutsideTheWorkspaceOrBelowTheTableIsInfeasible) {
   p.set("workspace_min_z_m", 0.0);
   vision::GraspFilter on_table;
   ASSERT_TRUE(on_table.open(p).is_ok());
-  EXPECT_EQ(on_table.check(low, nullptr, nullptr, nullptr).rfind("table:", 0), 0u)
-      << on_table.check(low, nullptr, nullptr, nullptr);
+  EXPECT_EQ(on_table.check(low, nullptr, nullptr, nullptr).message().rfind("table:", 0), 0u)
+      << on_table.check(low, nullptr, nullptr, nullptr).message();
   low.base_position[2] = 0.40;
-  EXPECT_EQ(on_table.check(low, nullptr, nullptr, nullptr), "");
+  EXPECT_TRUE(on_table.check(low, nullptr, nullptr, nullptr).is_ok());
 }
 
 TEST(Collision, BoxesMeetOnlyWhenTheyOverlap) {

@@ -160,11 +160,12 @@ class LcmIntegration : public ::testing::Test {
     url_ = "udpm://239.255.76.67:" + std::to_string(20000 + getpid() % 30000) + "?ttl=0";
     key_path_ = (dir_ / "grasp.key").string();
     std::ofstream(key_path_) << bus::CommandKey::generate_file_text();
-    std::string error;
-    key_ = bus::CommandKey::load(key_path_, error);
-    ASSERT_TRUE(key_) << error;
-    bus_ = bus::LcmBus::open(url_, error);
-    ASSERT_TRUE(bus_) << error << " (tools/lcm-loopback sets up multicast on lo)";
+    auto key = bus::CommandKey::load(key_path_);
+    ASSERT_TRUE(key) << key.message();
+    key_ = std::move(*key);
+    auto bus = bus::LcmBus::open(url_);
+    ASSERT_TRUE(bus) << bus.message() << " (tools/lcm-loopback sets up multicast on lo)";
+    bus_ = *bus;
   }
   void TearDown() override { fs::remove_all(dir_); }
 

@@ -27,16 +27,15 @@ Graph towel_graph(bool flat) {
     for (StageSpec& s : file.stages)
       if (s.name == "capture") {
         s.type.text = "capture.flat_towel";
-        s.params = {{"views", Written{"16", {}}}};
-        s.param_where = {SourceLocation{}};
+        s.params.clear();
+        s.set_param("views", Written{"16", {}});
       }
   for (const auto& [name, from] : {std::pair{"keep_truth", "capture.truth"}, std::pair{"keep_2d", "corners.corners"},
                                    std::pair{"keep_3d", "localize.corners"}, std::pair{"keep_grasps", "grasp.grasps"}}) {
     StageSpec keep;
     keep.name = name;
     keep.type.text = "test.keep";
-    keep.params.emplace_back("log", Written{name, {}});
-    keep.param_where.emplace_back();
+    keep.set_param("log", Written{name, {}});
     InputSpec in;
     in.port = "in";
     const std::string f = from;
@@ -147,9 +146,9 @@ TEST(TowelCorners, EveryGraphWithTheDetectorRunsItsSettings) {
     for (const StageSpec& s : file.stages)
       if (s.type.text.rfind("flow.", 0) == 0 || s.type.text == "border.score" || s.type.text == "corners.ransac") {
         settings[s.type.text];
-        for (const auto& [name, value] : s.params)
-          if (name != "grip_radius_px")  // needs the gripper's position, which a recording lacks
-            settings[s.type.text][name] = value.text;
+        for (const WrittenSetting& p : s.params)
+          if (p.name != "grip_radius_px")  // needs the gripper's position, which a recording lacks
+            settings[s.type.text][p.name] = p.value.text;
       }
     return settings;
   };
