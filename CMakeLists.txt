@@ -120,6 +120,8 @@ add_library(graspflow_stages OBJECT
   stages/publish/lcm.cc
   stages/capture/lcm.cc
   stages/act/grasp.cc
+  stages/report/results.cc
+  stages/report/describe.cc
 )
 target_link_libraries(graspflow_stages PUBLIC graspflow_engine graspflow_sim graspflow_bus ${OpenCV_LIBS}
                       Eigen3::Eigen PkgConfig::CCD)

@@ -21,6 +21,10 @@
 
 using namespace graspflow;
 
+// The main job draws its corners into out/towel_corners/ by default; a benchmark measures the
+// detector, not PNG writing.
+const std::string kNoPictures = "corners.debug_dir=";
+
 int main(int argc, char** argv) {
   keep_freed_memory();  // as graspflow itself does
   int repeats = 3, views = 48;
@@ -45,7 +49,7 @@ int main(int argc, char** argv) {
   char line[512];
   for (int depth : {1, 2, 3, 4, 6, 8}) {
     Overrides o;
-    o.sets = {"pipeline.depth=" + std::to_string(depth), "capture.views=" + std::to_string(views)};
+    o.sets = {"pipeline.depth=" + std::to_string(depth), kNoPictures, "capture.views=" + std::to_string(views)};
     const Graph g = bench::load_or_exit(graph_path, o, false);
     std::vector<double> fps, busy_ms, fraction;
     for (int r = 0; r < repeats; ++r) {
@@ -88,7 +92,7 @@ int main(int argc, char** argv) {
     Diagnostics d;
     GraphFile f = read_graph_file(graph_path, d);
     Overrides o;
-    o.sets = {"pipeline.depth=1", "pipeline.prefetch=0", "capture.views=" + std::to_string(views)};
+    o.sets = {"pipeline.depth=1", "pipeline.prefetch=0", kNoPictures, "capture.views=" + std::to_string(views)};
     apply_overrides(f, o, d);
     auto g = build_graph(f, StageRegistry::global(), d);
     if (!g) {
@@ -124,7 +128,7 @@ int main(int argc, char** argv) {
   // it), and rates above the offline throughput show the drops.
   for (double rate : {3.0, 4.0, 6.0, 8.0, 10.0, 12.0, 16.0}) {
     Overrides o;
-    o.sets = {"pipeline.depth=4", "pipeline.mode=realtime", "capture.views=" + std::to_string(views),
+    o.sets = {"pipeline.depth=4", "pipeline.mode=realtime", kNoPictures, "capture.views=" + std::to_string(views),
               "capture.rate=" + std::to_string(rate)};
     const Graph g = bench::load_or_exit(graph_path, o, false);
     Scheduler s(g, {});

@@ -123,6 +123,17 @@ void print_summary(const RunStats& s) {
                 static_cast<unsigned long long>(s.edges[i].drops));
 }
 
+/// What the stages had to say (Stage::report): report.results' findings, pictures written.
+void print_reports(const std::vector<std::pair<std::string, std::string>>& reports) {
+  if (reports.empty()) return;
+  std::printf("what the graph found:\n");
+  for (const auto& [stage, text] : reports) {
+    std::string indented = "  " + stage + ": ";
+    for (char c : text) indented += c == '\n' ? std::string("\n    ") : std::string(1, c);
+    std::printf("%s\n", indented.c_str());
+  }
+}
+
 /// A DOT quoted string. (Not named `quoted`: ADL would pick std::quoted for a non-const
 /// std::string, and that escapes the backslash of a DOT line break.)
 std::string dot_id(const std::string& s) { return "\"" + s + "\""; }
@@ -162,11 +173,16 @@ int run(const RunCommand& command) {
     result = scheduler.run();
   }
 
-  if (!command.quiet) print_summary(result.stats);
+  if (!command.quiet) {
+    print_summary(result.stats);
+    print_reports(result.reports);
+  }
   int status = 0;
   if (!command.stats_json.empty()) {
     std::ofstream out(command.stats_json);
-    out << result.stats.to_json().dump(2) << "\n";
+    nlohmann::json j = result.stats.to_json();
+    for (const auto& [stage, text] : result.reports) j["reports"][stage] = text;
+    out << j.dump(2) << "\n";
     if (!out) {
       log_note("cannot write " + command.stats_json);
       status = 1;
@@ -177,6 +193,7 @@ int run(const RunCommand& command) {
     status = 1;
   }
   if (!result.status.is_ok()) {
+    std::fflush(stdout);  // the figures before the failure, in a log too
     log_note("run failed: " + result.status.message());
     return 1;
   }

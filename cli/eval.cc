@@ -209,6 +209,9 @@ Status eval_graph(const GraphFile& original, const std::string& dir, bool score_
     }
   }
   out.stages.push_back(collect);
+  // Pictures the graph file asks for are the main job's; eval writes them only when --set asks.
+  for (StageSpec& s : out.stages)
+    std::erase_if(s.params, [](const WrittenSetting& p) { return p.name == "debug_dir" && p.value.where.line > 0; });
   // Keep the collector's ancestors only.
   std::set<std::string> needed{"eval_collect"};
   for (bool grew = true; grew;) {

@@ -1,6 +1,9 @@
 // graspflow: runs, checks, lists and draws stage graphs. docs/cli.md is the reference.
+#include <cstdio>
+
 #include <CLI/CLI.hpp>
 
+#include "bus/bus.h"
 #include "cli/commands.h"
 #include "cli/synth.h"
 #include "engine/allocator.h"
@@ -97,8 +100,18 @@ int main(int argc, char** argv) {
 
   std::string spy_url;
   auto* spy_cmd = app.add_subcommand("spy", "Start lcm-spy with every graspflow message type decoded");
-  spy_cmd->add_option("--lcm-url", spy_url, "LCM URL (default: udpm://239.255.76.67:7667?ttl=0)");
+  spy_cmd->add_option("--lcm-url", spy_url, std::string("LCM URL (default: ") + graspflow::bus::kDefaultUrl + ")");
 
+  // CLI11 would answer `graspflow tactile --help` with the main help and exit 0: a word that
+  // names no subcommand is a usage error before any flag is read.
+  if (argc > 1 && argv[1][0] != '-') {
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands({})) known = known || sub->get_name() == argv[1];
+    if (!known) {
+      std::fprintf(stderr, "graspflow: no command '%s' (graspflow --help lists them)\n", argv[1]);
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

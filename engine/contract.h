@@ -76,6 +76,11 @@ class Contract {
     inputs.push_back({std::move(name), PortType::any(), false, std::move(description)});
     return *this;
   }
+  /// The same, optional: the stage sees every frame, with or without a packet (a report).
+  Contract& optional_input_any(std::string name, std::string description) {
+    inputs.push_back({std::move(name), PortType::any(), true, std::move(description)});
+    return *this;
+  }
   template <class T>
   Contract& output(std::string name, std::string description) {
     outputs.push_back({std::move(name), PortType::of<T>(), false, std::move(description)});

@@ -185,6 +185,8 @@ RunResult Scheduler::run() {
   const auto finished = Clock::now();
 
   Status closed = close_stages();
+  for (size_t i = 0; i < stages_.size(); ++i)
+    if (std::string text = stages_[i]->report(); !text.empty()) result.reports.emplace_back(graph_.stages[i].name, text);
   std::lock_guard lock(mutex_);
   assert(alive_.empty() && ready_.empty());
   stats_.wall_seconds = std::chrono::duration<double>(finished - source_started_).count();

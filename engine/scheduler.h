@@ -81,6 +81,9 @@ struct RunResult {
                                  ///< a frame under on_error: stop
   RunStats stats;
   std::unique_ptr<TraceRecorder> trace;
+  /// What stages had to tell the person who ran the graph (Stage::report), in graph order:
+  /// the stage's name and its text.
+  std::vector<std::pair<std::string, std::string>> reports;
 };
 
 class Scheduler {

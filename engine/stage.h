@@ -10,6 +10,11 @@
 //                  then drops the frame or stops the run. An exception is caught and treated
 //                  the same way.
 //   close()        once, after the last frame has drained.
+//   report()       once, after close(): what the stage has to tell the person who ran the
+//                  graph (what it found, where it wrote files), printed after the run's
+//                  figures. Empty for most stages.
+//
+// A stage that fails to open is never processed, closed nor asked for its report.
 //
 // A stage knows nothing of threads, queues or other stages: it reads its inputs from the
 // FrameContext and writes its outputs there. An output left unwritten carries nothing for the
@@ -66,6 +71,11 @@ class FrameContext {
   }
   /// The packet itself, for stages that pass payloads on without knowing their type.
   const Packet& packet(std::string_view port) const { return newest(port); }
+  /// The same for an optional input: nullptr when it carries nothing or is unconnected.
+  const Packet* packet_optional(std::string_view port) const {
+    const auto& w = inputs_[input_slot(port)];
+    return w.empty() || w.back().empty() ? nullptr : &w.back();
+  }
 
   template <class T>
   void out(std::string_view port, T value) {
@@ -124,6 +134,8 @@ class Stage {
   virtual Status open(const Params& /*params*/) { return Status::ok(); }
   virtual Status process(FrameContext& frame) = 0;
   virtual Status close() { return Status::ok(); }
+  /// Lines for the person who ran the graph, after close(); empty: nothing to say.
+  virtual std::string report() const { return {}; }
 };
 
 }  // namespace graspflow

@@ -7,8 +7,8 @@
 # capture stage for:
 #   capture: { type: capture.stereo_dir, params: { dir: PATH/TO/SEQUENCE } }
 #
-#   graspflow run graphs/towel_corners.yaml
-#   graspflow run graphs/towel_corners.yaml --set corners.debug_dir=out/corners   # pictures
+#   graspflow run graphs/towel_corners.yaml     # the corners drawn over each view go to out/towel_corners/
+#   graspflow run graphs/towel_corners.yaml --set corners.debug_dir=    # no pictures
 graph: towel_corners
 pipeline: { depth: 4, workers: 2, mode: offline, on_error: stop }
 stages:
@@ -30,7 +30,7 @@ stages:
   corners:
     type: corners.ransac
     in: { border: border.border, image: capture.left, info: capture.info }
-    params: { l_min_px: 80, angle_max_deg: 100, grip_radius_px: 500 }
+    params: { l_min_px: 80, angle_max_deg: 100, grip_radius_px: 500, debug_dir: out/towel_corners }
   stereo:
     type: stereo.sgbm
     in: { left: capture.left, right: capture.right, rig: capture.rig, corners: corners.corners }
@@ -42,3 +42,6 @@ stages:
     type: grasp.corner
     in: { corners: localize.corners, foreground: segment.foreground, image: capture.left, rig: capture.rig }
     params: { mode: first }
+  # What the run found, said after its figures; a run that finds no corner at all fails.
+  found_corners:  { type: report.results, in: { in: corners.corners }, params: { require: true } }
+  planned_grasps: { type: report.results, in: { in: grasp.grasps } }

@@ -33,11 +33,16 @@ std::string DebugImages::path(const std::string& what, uint64_t seq, const char*
 }
 
 void DebugImages::png(const std::string& what, uint64_t seq, const cv::Mat& image) const {
-  if (enabled()) cv::imwrite(path(what, seq, "png"), image);
+  if (enabled() && cv::imwrite(path(what, seq, "png"), image)) ++written_;
 }
 
 void DebugImages::flo(const std::string& what, uint64_t seq, const cv::Mat& flow) const {
-  if (enabled()) cv::writeOpticalFlow(path(what, seq, "flo"), flow);
+  if (enabled() && cv::writeOpticalFlow(path(what, seq, "flo"), flow)) ++written_;
+}
+
+std::string DebugImages::report() const {
+  if (!enabled()) return {};
+  return "wrote " + std::to_string(written_.load()) + " files to " + dir_ + "/";
 }
 
 cv::Mat DebugImages::flow_colour(const cv::Mat& flow, float max_magnitude) {

@@ -5,6 +5,7 @@
 // image; and, for tools that check them, flow as Middlebury .flo and disparity as 16-bit PNG.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <string>
 
@@ -34,6 +35,9 @@ class DebugImages {
   /// DIR/WHAT_SEQ.flo (Middlebury format).
   void flo(const std::string& what, uint64_t seq, const cv::Mat& flow) const;
 
+  /// "wrote N files to DIR", for the stage's report(); empty when off.
+  std::string report() const;
+
   /// Colour pictures of fields, for png().
   static cv::Mat flow_colour(const cv::Mat& flow, float max_magnitude = 0);
   static cv::Mat heat_map(const cv::Mat& values, float max_value);
@@ -41,6 +45,7 @@ class DebugImages {
  private:
   std::string path(const std::string& what, uint64_t seq, const char* extension) const;
   std::string dir_;
+  mutable std::atomic<uint64_t> written_{0};  // parallel stages write from several workers
 };
 
 }  // namespace graspflow::vision

@@ -25,6 +25,7 @@ add_executable(stage_tests
   stages/segment_test.cc
   stages/localize_grasp_test.cc
   stages/video_test.cc
+  stages/report_test.cc
 )
 target_link_libraries(stage_tests PRIVATE graspflow_test_stages graspflow_stages graspflow_engine GTest::gtest_main)
 target_compile_definitions(stage_tests PRIVATE GRASPFLOW_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
@@ -46,9 +47,11 @@ target_compile_definitions(cli_tests PRIVATE
 add_dependencies(cli_tests graspflow)
 gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli TIMEOUT 300)
 
-# LCM inside one process (memq://): signing, codecs, publish/capture, statistics, the guard,
-# grasp.filter and the simulated backends.
-add_executable(bus_tests lcm/bus_test.cc ${PROJECT_SOURCE_DIR}/drivers/arm/simulated_arm.cc
+# LCM inside one process (memq://): signing and the guard, codecs, publish/capture and
+# statistics; with them grasp.filter and the simulated backends, which share its libraries.
+add_executable(bus_tests lcm/scratch.cc lcm/signing_test.cc lcm/codec_test.cc lcm/lcm_stages_test.cc
+               stages/grasp_filter_test.cc drivers/backends_test.cc
+               ${PROJECT_SOURCE_DIR}/drivers/arm/simulated_arm.cc
                ${PROJECT_SOURCE_DIR}/drivers/gripper/simulated_gripper.cc)
 target_link_libraries(bus_tests PRIVATE graspflow_test_stages graspflow_stages graspflow_driver_common
                       graspflow_engine GTest::gtest_main)

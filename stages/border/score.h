@@ -40,6 +40,7 @@ class BorderScore : public Stage {
   static Contract contract();
   Status open(const Params& params) override;
   Status process(FrameContext& frame) override;
+  std::string report() const override { return debug_.report(); }
 
   /// One step of Eq. 1 and the classification; `flow` null starts again from S = 0.
   BorderMap step(const Foreground& foreground, const FlowField* flow, uint64_t seq);

@@ -158,7 +158,14 @@ Status StereoDirSource::open(const Params& params) {
     return Status::error(settings_.dir + ": " + std::to_string(left_.size()) + " left images but " +
                          std::to_string(right_.size()) + " right images");
   const std::string calibration = (fs::path(settings_.dir) / settings_.calibration).string();
-  if (Status s = read_calibration(calibration, rig_, maps_); !s.is_ok()) return s;
+  // A cut-short or malformed matrix makes OpenCV's reader assert; say which file it was.
+  Status calibrated = Status::ok();
+  try {
+    calibrated = read_calibration(calibration, rig_, maps_);
+  } catch (const cv::Exception& e) {
+    calibrated = Status::error(calibration + ": a value OpenCV cannot read (a matrix cut short?): " + e.err);
+  }
+  if (!calibrated.is_ok()) return calibrated;
 
   info_.assign(left_.size(), FrameInfo{});
   for (size_t i = 0; i < info_.size(); ++i) info_[i].index = static_cast<int>(i);

@@ -63,6 +63,7 @@ class RansacCorners : public Stage {
   static Contract contract();
   Status open(const Params& params) override;
   Status process(FrameContext& frame) override;
+  std::string report() const override { return debug_.report(); }
 
  private:
   Settings settings_;

@@ -35,6 +35,7 @@ class TwoWayFlow : public Stage {
   static void declare(Contract& contract);
   Status open(const Params& params) override;
   Status process(FrameContext& frame) override;
+  std::string report() const override { return debug_.report(); }
 
   /// The flow field from `current` to `previous` (8-bit grey, same size) inside `box`.
   FlowField compute(const cv::Mat& current, const cv::Mat& previous, cv::Rect box) const;

@@ -29,6 +29,7 @@ class CornerGrasp : public Stage {
   static Contract contract();
   Status open(const Params& params) override;
   Status process(FrameContext& frame) override;
+  std::string report() const override { return debug_.report(); }
 
  private:
   Settings settings_;

@@ -36,6 +36,7 @@ class ChromaKeySegment : public Stage {
   static Contract contract();
   Status open(const Params& params) override;
   Status process(FrameContext& frame) override;
+  std::string report() const override { return debug_.report(); }
 
   /// The boundary points of a mask, smoothed by `sigma_px` along each contour.
   static std::vector<EdgePoint> boundary(const cv::Mat& mask, double sigma_px, int min_contour_points);

@@ -56,6 +56,7 @@ class SgbmStereo : public Stage {
   static Contract contract();
   Status open(const Params& params) override;
   Status process(FrameContext& frame) override;
+  std::string report() const override { return debug_.report(); }
 
  private:
   Settings settings_;

@@ -123,11 +123,26 @@ TEST_F(CliTest, TraceIsChromeTraceJsonWithASlicePerStagePerFrameAndATrackPerWork
 }
 
 TEST_F(CliTest, CheckAcceptsEveryShippedGraph) {
+  int checked = 0;
   for (const auto& entry : fs::directory_iterator(kGraphs)) {
     if (entry.path().extension() != ".yaml") continue;
     Output o = graspflow("check " + entry.path().string());
     EXPECT_EQ(o.status, 0) << entry.path() << "\n" << o.text;
+    ++checked;
   }
+  EXPECT_GE(checked, 5) << "graphs/ holds the shipped graphs: busy_chain, towel_corners, towel_grasp, ...";
+}
+
+TEST_F(CliTest, AFolderGivenAsTheGraphIsNamedAsOne) {
+  Output o = graspflow("check " + dir_.string());
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.text.find(dir_.string() + ": error: is a folder, not a graph file"), std::string::npos) << o.text;
+}
+
+TEST_F(CliTest, AnUnknownSubcommandIsAUsageError) {
+  Output o = graspflow("tactile --help");
+  EXPECT_EQ(o.status, 2) << o.text;
+  EXPECT_NE(o.text.find("tactile"), std::string::npos) << o.text;
 }
 
 TEST_F(CliTest, CheckReportsEveryErrorWithFileLineAndColumnAndExits2) {
@@ -323,9 +338,17 @@ TEST_F(CliTest, TowelGraphWritesItsPicturesAndFilesForTools) {
   ASSERT_NE(text.find(capture), std::string::npos) << "the shipped graph's capture line changed";
   text.replace(text.find(capture), capture.size(), "{ type: capture.flat_towel, params: { views: 16 } }");
   const std::string graph = write("flat.yaml", text);
-  Output o = graspflow("run " + graph + " --frames 5 --quiet --set flow.debug_dir=" + out +
-                       " --set stereo.debug_dir=" + out + " --set corners.debug_dir=" + out);
+  Output o = graspflow("run " + graph + " --frames 5 --set flow.debug_dir=" + out + " --set stereo.debug_dir=" + out +
+                       " --set corners.debug_dir=" + out);
   ASSERT_EQ(o.status, 0) << o.text;
+  // The summary ends with what the graph found: the views with a corner, the grasps, the pictures.
+  EXPECT_NE(o.text.find("what the graph found:\n"), std::string::npos) << o.text;
+  EXPECT_NE(o.text.find("corners: wrote 5 files to " + out + "/"), std::string::npos) << o.text;
+  // Border classification needs a history: the flat towel's corners come from the fourth view on.
+  EXPECT_NE(o.text.find("found_corners: on 2 of 5 frames\n    frame 3: 2 corners: tip ("), std::string::npos)
+      << o.text;
+  EXPECT_NE(o.text.find("planned_grasps: on "), std::string::npos) << o.text;
+  EXPECT_NE(o.text.find("in the camera frame"), std::string::npos) << o.text;
   EXPECT_TRUE(fs::exists(dir_ / "debug" / "corners_000004.png"));
   EXPECT_TRUE(fs::exists(dir_ / "debug" / "flow_000001.png"));
   // Middlebury .flo: the float 202021.25, then width and height.

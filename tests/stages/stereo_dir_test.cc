@@ -165,6 +165,14 @@ TEST_F(StereoDir, CalibrationWithAMissingKey) {
   EXPECT_EQ(first_error(), (dir_ / "calibration.yml").string() + ": missing 'K2'");
 }
 
+TEST_F(StereoDir, CalibrationWhoseMatrixIsCutShortNamesTheFile) {
+  std::ofstream((dir_ / "calibration.yml").string())
+      << "%YAML:1.0\n---\nimage_width: 160\nimage_height: 120\nP1: !!opencv-matrix\n   rows: 3\n   cols: 4\n"
+         "   dt: d\n   data: [ 200., 0., 80. ]\n";
+  const std::string error = first_error();
+  EXPECT_EQ(error.rfind((dir_ / "calibration.yml").string() + ": a value OpenCV cannot read", 0), 0u) << error;
+}
+
 TEST_F(StereoDir, CalibrationWithANegativeBaseline) {
   write_rectified_calibration(160, 120, -0.1);
   EXPECT_EQ(first_error(), (dir_ / "calibration.yml").string() +

@@ -30,6 +30,8 @@ Graph towel_graph(bool flat) {
         s.params.clear();
         s.set_param("views", Written{"16", {}});
       }
+  for (StageSpec& s : file.stages)
+    if (s.name == "corners") s.set_param("debug_dir", Written{"", {}});  // no pictures from the tests
   for (const auto& [name, from] : {std::pair{"keep_truth", "capture.truth"}, std::pair{"keep_2d", "corners.corners"},
                                    std::pair{"keep_3d", "localize.corners"}, std::pair{"keep_grasps", "grasp.grasps"}}) {
     StageSpec keep;
@@ -147,7 +149,8 @@ TEST(TowelCorners, EveryGraphWithTheDetectorRunsItsSettings) {
       if (s.type.text.rfind("flow.", 0) == 0 || s.type.text == "border.score" || s.type.text == "corners.ransac") {
         settings[s.type.text];
         for (const WrittenSetting& p : s.params)
-          if (p.name != "grip_radius_px")  // needs the gripper's position, which a recording lacks
+          // grip_radius_px needs the gripper's position, which a recording lacks; pictures are no setting
+          if (p.name != "grip_radius_px" && p.name != "debug_dir")
             settings[s.type.text][p.name] = p.value.text;
       }
     return settings;

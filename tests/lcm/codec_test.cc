@@ -1,0 +1,68 @@
+// The payloads as LCM messages and back.
+#include <gtest/gtest.h>
+
+#include <chrono>
+
+#include "stages/lcm_codec.h"
+#include "tests/lcm/lcm_test_support.h"
+
+namespace graspflow {
+namespace {
+
+using namespace graspflow::testing;
+using namespace std::chrono_literals;
+
+// --- codecs -----------------------------------------------------------------------------------
+
+TEST(Codec, ImagesComeBackPixelForPixelInPngAndBgr8) {
+  vision::Image image;
+  image.bgr = cv::Mat(31, 47, CV_8UC3);
+  cv::randu(image.bgr, 0, 255);
+  for (const std::string enc : {"png", "bgr8"}) {
+    const auto m = vision::to_message(image, vision::make_header(5, "t"), enc);
+    EXPECT_EQ(m.size, static_cast<int>(m.data.size()));
+    auto back = vision::from_message(m);
+    ASSERT_TRUE(back) << enc << ": " << back.message();
+    EXPECT_EQ(cv::norm(back->bgr, image.bgr, cv::NORM_INF), 0) << enc;
+  }
+  auto bad = vision::to_message(image, vision::make_header(5, "t"), "bgr8");
+  bad.data.pop_back();
+  const auto short_data = vision::from_message(bad);
+  ASSERT_FALSE(short_data);
+  EXPECT_NE(short_data.message().find("carries 4370 bytes, not 4371"), std::string::npos) << short_data.message();
+  bad.encoding = "yuv";
+  const auto unknown = vision::from_message(bad);
+  ASSERT_FALSE(unknown);
+  EXPECT_NE(unknown.message().find("unknown encoding 'yuv'"), std::string::npos) << unknown.message();
+}
+
+TEST(Codec, CornersAndGraspPlansKeepEveryField) {
+  vision::Corners2D corners(1);
+  corners[0].tip = {10, 20};
+  corners[0].ray_a = {1, 0};
+  corners[0].ray_b = {0, 1};
+  corners[0].size = 33;
+  corners[0].inliers = 44;
+  const auto m = vision::to_message(corners, vision::make_header(9, "me"));
+  EXPECT_EQ(m.header.seq, 9);
+  EXPECT_EQ(m.header.sender, "me");
+  EXPECT_NEAR(static_cast<double>(m.header.utime), static_cast<double>(bus::now_utime()), 5e6);
+  const auto back = vision::from_message(m);
+  ASSERT_EQ(back.size(), 1u);
+  EXPECT_EQ(back[0].tip, corners[0].tip);
+  EXPECT_EQ(back[0].inliers, 44);
+
+  vision::GraspCandidates grasps(2);
+  grasps[1].feasible = true;
+  grasps[1].checked = true;
+  grasps[0].rejected_because = "table: ...";
+  grasps[1].base_position = {1, 2, 3};
+  const auto plan = vision::to_message(grasps, vision::make_header(1, "me"));
+  ASSERT_EQ(plan.num_candidates, 2);
+  EXPECT_EQ(plan.candidates[0].rejected_because, "table: ...");
+  EXPECT_TRUE(plan.candidates[1].feasible);
+  EXPECT_EQ(plan.candidates[1].base_position[2], 3);
+}
+
+}  // namespace
+}  // namespace graspflow

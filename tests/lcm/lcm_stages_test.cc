@@ -1,0 +1,185 @@
+// publish.lcm, capture.lcm, the statistics channel and the lcm: section, over memq://.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <lcm/lcm-cpp.hpp>
+#include <mutex>
+#include <thread>
+
+#include "bus/lcm_section.h"
+#include "bus/stats_publisher.h"
+#include "engine/registry.h"
+#include "stages/lcm_codec.h"
+#include "graspflow_msgs/image_t.hpp"
+#include "graspflow_msgs/pipeline_stats_t.hpp"
+#include "tests/engine/run_graph.h"
+#include "tests/lcm/eventually.h"
+#include "tests/lcm/lcm_test_support.h"
+
+namespace graspflow {
+namespace {
+
+using namespace graspflow::testing;
+using namespace std::chrono_literals;
+
+// --- publish.lcm and capture.lcm ------------------------------------------------------------
+
+TEST(PublishLcm, PublishesEachFrameInOrderWithItsSequenceNumberAndSender) {
+  const std::string url = "memq://";
+  auto opened = bus::LcmBus::open(url);
+  ASSERT_TRUE(opened) << opened.message();
+  const std::shared_ptr<bus::LcmBus> bus = *opened;
+  std::mutex m;
+  std::vector<graspflow_msgs::image_t> got;
+  auto sub = bus->subscribe<graspflow_msgs::image_t>(
+      "TEST_IMAGES", [&](const graspflow_msgs::image_t& msg, const bus::LcmBus::Received&) {
+        std::lock_guard lock(m);
+        got.push_back(msg);
+      });
+  auto result = testing::run_text(R"(
+graph: pub
+lcm: { url: "memq://" }
+stages:
+  capture: { type: capture.flat_towel, params: { views: 5, width: 160, height: 120 } }
+  publish: { type: publish.lcm, in: { in: capture.left }, params: { channel: TEST_IMAGES, encoding: bgr8 } }
+)");
+  ASSERT_TRUE(result.status.is_ok()) << result.status.message();
+  ASSERT_TRUE(eventually([&] {
+    std::lock_guard lock(m);
+    return got.size() == 5;
+  }));
+  std::lock_guard lock(m);
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_EQ(got[i].header.seq, i);
+    EXPECT_EQ(got[i].header.sender, "graspflow/pub/publish");
+    EXPECT_EQ(got[i].width, 160);
+    EXPECT_EQ(got[i].encoding, "bgr8");
+  }
+}
+
+TEST(PublishLcm, APortTypeNoMessageCarriesFailsTheFrameNamingWhatIsPublishable) {
+  auto result = testing::run_text(R"(
+graph: pub
+lcm: { url: "memq://" }
+stages:
+  capture: { type: capture.flat_towel, params: { views: 2, width: 160, height: 120 } }
+  publish: { type: publish.lcm, in: { in: capture.rig }, params: { channel: X } }
+)");
+  EXPECT_FALSE(result.status.is_ok());
+  EXPECT_NE(result.status.message().find("no LCM message carries this port's type (publishable: image, corners2d"),
+            std::string::npos)
+      << result.status.message();
+  auto no_channel = testing::run_text(R"(
+stages:
+  capture: { type: capture.flat_towel, params: { views: 2, width: 160, height: 120 } }
+  publish: { type: publish.lcm, in: { in: capture.left } }
+)");
+  EXPECT_NE(no_channel.status.message().find("publish.lcm needs a channel"), std::string::npos)
+      << no_channel.status.message();
+}
+
+TEST(CaptureLcm, ReadsTheImagesOfALogInOrderAndNamesABadEvent) {
+  const std::string log_path = temp_path("images.lcmlog");
+  {
+    lcm::LogFile log(log_path, "w");
+    ASSERT_TRUE(log.good());
+    for (int i = 0; i < 4; ++i) {
+      vision::Image image;
+      image.bgr = cv::Mat(20, 30, CV_8UC3, cv::Scalar(i * 10, 0, 0));
+      auto m = vision::to_message(image, vision::make_header(100 + i, "camera"), "png");
+      std::vector<uint8_t> buf(m.getEncodedSize());
+      m.encode(buf.data(), 0, static_cast<int>(buf.size()));
+      for (const std::string channel : {"OTHER", "CAM"}) {
+        lcm::LogEvent ev{};
+        ev.eventnum = i;
+        ev.timestamp = 1000 * i;
+        ev.channel = channel;
+        ev.datalen = static_cast<int32_t>(buf.size());
+        ev.data = buf.data();
+        log.writeEvent(&ev);
+      }
+    }
+    lcm::LogEvent junk{};
+    junk.channel = "CAM";
+    uint8_t bytes[5] = {1, 2, 3, 4, 5};
+    junk.datalen = 5;
+    junk.data = bytes;
+    log.writeEvent(&junk);
+  }
+  std::vector<std::string> failures;
+  RunOptions options;
+  options.on_failure = [&](const std::string& m) { failures.push_back(m); };
+  auto result = testing::run_text(R"(
+graph: replay
+pipeline: { on_error: drop_frame }
+stages:
+  capture: { type: capture.lcm, params: { log: ")" + log_path + R"(", channel: CAM } }
+  publish: { type: publish.lcm, in: { in: capture.image }, params: { channel: SEEN, url: "memq://" } }
+)",
+                                  options);
+  ASSERT_TRUE(result.status.is_ok()) << result.status.message();
+  EXPECT_EQ(result.stats.frames_completed, 4u) << "the four images on CAM, not those on OTHER";
+  EXPECT_EQ(result.stats.frames_failed, 1u) << "the junk event fails its frame, and is counted";
+  EXPECT_EQ(result.stats.stages[1].frames, 4u);
+  ASSERT_EQ(failures.size(), 1u);
+  EXPECT_NE(failures[0].find("images.lcmlog: event 9 on CAM is not a graspflow_msgs.image_t"), std::string::npos)
+      << failures[0];
+}
+
+TEST(StatsChannel, CarriesTheEnginesFiguresPerStageAndEdge) {
+  auto opened = bus::LcmBus::open("memq://");
+  ASSERT_TRUE(opened) << opened.message();
+  const std::shared_ptr<bus::LcmBus> bus = *opened;
+  std::mutex m;
+  std::vector<graspflow_msgs::pipeline_stats_t> got;
+  auto sub = bus->subscribe<graspflow_msgs::pipeline_stats_t>(
+      "TEST_STATS", [&](const graspflow_msgs::pipeline_stats_t& s, const bus::LcmBus::Received&) {
+        std::lock_guard lock(m);
+        got.push_back(s);
+      });
+  auto graph = testing::graph_from_text(R"(
+graph: stats
+lcm: { url: "memq://", stats_channel: TEST_STATS, stats_hz: 20 }
+stages:
+  source: { type: debug.counter, params: { frames: 30 } }
+  work:   { type: debug.busy, in: { in: source.out }, params: { ms: 10 } }
+)");
+  ASSERT_TRUE(graph);
+  const auto lcm = bus::LcmSection::of(*graph);
+  EXPECT_EQ(lcm.stats_channel, "TEST_STATS");
+  Scheduler scheduler(*graph, {});
+  {
+    bus::StatsPublisher publisher(scheduler, *graph, bus, lcm.stats_channel, lcm.stats_hz);
+    scheduler.run();
+  }
+  ASSERT_TRUE(eventually([&] {
+    std::lock_guard lock(m);
+    return !got.empty() && got.back().completed == 30;
+  }));
+  std::lock_guard lock(m);
+  EXPECT_GE(got.size(), 3u) << "30 frames of 10 ms at 20 Hz: several while running, and the last";
+  const auto& last = got.back();
+  EXPECT_EQ(last.graph, "stats");
+  ASSERT_EQ(last.num_stages, 2);
+  EXPECT_EQ(last.stages[1].name, "work");
+  EXPECT_EQ(last.stages[1].type, "debug.busy");
+  EXPECT_EQ(last.stages[1].frames, 30);
+  EXPECT_GE(last.stages[1].p50_ms, 9.0);
+  ASSERT_EQ(last.num_edges, 1);
+  EXPECT_EQ(last.edges[0].packets, 30);
+}
+
+TEST(GraphFileLcm, TheLcmSectionIsCheckedWithItsLine) {
+  auto d = testing::load_errors(R"(
+lcm: { url: "memq://", stats_hz: 0, stats_chanel: X }
+stages:
+  source: { type: debug.counter }
+)");
+  const std::string text = d.str();
+  EXPECT_NE(text.find("test.yaml:2:"), std::string::npos) << text;
+  EXPECT_NE(text.find("lcm: no setting 'stats_chanel'; did you mean 'stats_channel'?"), std::string::npos) << text;
+  EXPECT_NE(text.find("stats_hz"), std::string::npos) << text;
+}
+
+}  // namespace
+}  // namespace graspflow

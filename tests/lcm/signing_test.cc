@@ -1,0 +1,120 @@
+// Command signing and the drivers' command guard.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <mutex>
+
+#include "bus/signing.h"
+#include "drivers/common/guard.h"
+#include "tests/lcm/eventually.h"
+#include "tests/lcm/lcm_test_support.h"
+
+namespace graspflow {
+namespace {
+
+using namespace graspflow::testing;
+using namespace std::chrono_literals;
+
+// --- signing ----------------------------------------------------------------------------------
+
+TEST(Signing, ASignedCommandVerifiesAndAnyChangedFieldDoesNot) {
+  const auto key = test_key();
+  auto c = a_command();
+  EXPECT_TRUE(bus::unsigned_command(c));
+  key.sign(c);
+  EXPECT_FALSE(bus::unsigned_command(c));
+  EXPECT_TRUE(key.verify(c));
+
+  auto moved = c;
+  moved.position[0] += 1e-9;
+  EXPECT_FALSE(key.verify(moved));
+  auto renumbered = c;
+  renumbered.command_seq += 1;
+  EXPECT_FALSE(key.verify(renumbered));
+  auto resent = c;
+  resent.header.utime += 1;
+  EXPECT_FALSE(key.verify(resent));
+  EXPECT_FALSE(test_key(8).verify(c)) << "another key must not verify it";
+}
+
+TEST(Signing, KeyFilesAreCheckedWithTheFileAndPlace) {
+  const auto missing = bus::CommandKey::load(temp_path("missing"));
+  ASSERT_FALSE(missing);
+  EXPECT_NE(missing.message().find("cannot read the key file"), std::string::npos) << missing.message();
+  const auto short_key = bus::CommandKey::load(write_file("short", "abcd\n"));
+  ASSERT_FALSE(short_key);
+  EXPECT_NE(short_key.message().find(":1: the key has 2 bytes; at least 32"), std::string::npos) << short_key.message();
+  const auto bad = bus::CommandKey::load(write_file("bad", std::string(30, 'a') + "zz" + std::string(32, 'a')));
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.message().find(":1:31: not a hexadecimal digit"), std::string::npos) << bad.message();
+
+  const std::string text = bus::CommandKey::generate_file_text();
+  EXPECT_EQ(text.size(), 65u);
+  EXPECT_NE(text, bus::CommandKey::generate_file_text());
+  auto key = bus::CommandKey::load(write_file("good", text));
+  ASSERT_TRUE(key) << key.message();
+  auto c = a_command();
+  key->sign(c);
+  EXPECT_TRUE(key->verify(c));
+}
+
+// --- the command guard ------------------------------------------------------------------------
+
+TEST(CommandGuard, RejectsUnsignedForgedStaleFutureReplayedAndPlannerLostCommands) {
+  auto opened = bus::LcmBus::open("memq://");
+  ASSERT_TRUE(opened) << opened.message();
+  const std::shared_ptr<bus::LcmBus> bus = *opened;
+  std::mutex m;
+  std::vector<graspflow_msgs::rejection_t> published;
+  auto sub = bus->subscribe<graspflow_msgs::rejection_t>(
+      "TEST_REJECTED", [&](const graspflow_msgs::rejection_t& r, const bus::LcmBus::Received&) {
+        std::lock_guard lock(m);
+        published.push_back(r);
+      });
+  drivers::CommandGuard guard("test-driver", bus, "TEST_REJECTED", test_key(), {0.5, 0.05});
+  const auto key = test_key();
+
+  auto c = a_command();
+  EXPECT_EQ(guard.screen(c, true).reason(), "unsigned");
+  test_key(9).sign(c);
+  EXPECT_EQ(guard.screen(c, true).reason(), "forged");
+  c.header.utime = bus::now_utime() - 2'000'000;
+  key.sign(c);
+  EXPECT_EQ(guard.screen(c, true).reason(), "stale");
+  c.header.utime = bus::now_utime() + 2'000'000;
+  key.sign(c);
+  EXPECT_EQ(guard.screen(c, true).reason(), "future");
+  c.header.utime = bus::now_utime();
+  key.sign(c);
+  EXPECT_EQ(guard.screen(c, false).reason(), "planner_lost");
+  EXPECT_TRUE(guard.screen(c, true).is_ok());
+  guard.accept(c.header, c.command_seq);
+  EXPECT_EQ(guard.screen(c, true).reason(), "replayed") << "the same command again";
+  c.command_seq -= 1;
+  key.sign(c);
+  EXPECT_EQ(guard.screen(c, true).reason(), "replayed") << "an older one";
+  c.command_seq += 2;
+  key.sign(c);
+  EXPECT_TRUE(guard.screen(c, true).is_ok());
+  c.header.sender = "another planner";
+  c.command_seq = 1;
+  key.sign(c);
+  EXPECT_TRUE(guard.screen(c, true).is_ok()) << "sequence numbers are per sender";
+
+  EXPECT_EQ(guard.reject(c.header, 5, "CH", "stale", "old"), 1);
+  EXPECT_EQ(guard.reject(c.header, 6, "CH", "stale", "old"), 2);
+  EXPECT_EQ(guard.rejected(), 2);
+  EXPECT_EQ(guard.accepted(), 1);
+  ASSERT_TRUE(eventually([&] {
+    std::lock_guard lock(m);
+    return published.size() == 2;
+  }));
+  std::lock_guard lock(m);
+  EXPECT_EQ(published[1].reason, "stale");
+  EXPECT_EQ(published[1].rejected_total, 2);
+  EXPECT_EQ(published[1].command_seq, 6);
+  EXPECT_EQ(published[1].command_sender, "another planner");
+}
+
+}  // namespace
+}  // namespace graspflow
