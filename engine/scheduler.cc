@@ -205,15 +205,39 @@ RunResult Scheduler::run() {
 // ---------------------------------------------------------------------------------------------
 
 bool Scheduler::source_has_room() const {
-  if (alive_.size() >= static_cast<size_t>(graph_.pipeline.depth)) return false;
-  for (const auto& port : graph_.stages[graph_.source].output_edges)
+  return alive_.size() < static_cast<size_t>(graph_.pipeline.depth) && block_queues_have_room(graph_.source, 0);
+}
+
+bool Scheduler::block_queues_have_room(int s, size_t also_pending) const {
+  for (const auto& port : graph_.stages[s].output_edges)
     for (int e : port) {
       const Edge& def = graph_.edges[e];
       const EdgeQueue& q = queues_[e];
-      if (def.policy == QueuePolicy::Block && q.items.size() + q.reserved >= static_cast<size_t>(def.capacity))
+      if (def.policy == QueuePolicy::Block && q.items.size() + q.reserved + also_pending >= static_cast<size_t>(def.capacity))
         return false;
     }
   return true;
+}
+
+void Scheduler::record_call(int s, uint64_t seq, int track, Clock::time_point begin, Clock::time_point end,
+                            uint64_t cpu_ns) {
+  StageStats& st = stats_.stages[s];
+  ++st.frames;
+  st.busy_ns += nanos(end - begin);
+  st.cpu_ns += cpu_ns;
+  st.latency.record(nanos(end - begin));
+  if (trace_) trace_->slice(s, seq, track, begin, end);
+}
+
+std::string Scheduler::record_failure(int s, uint64_t seq, const Status& status) {
+  ++stats_.stages[s].failed;
+  std::string message =
+      "stage '" + graph_.stages[s].name + "' failed on frame " + std::to_string(seq) + ": " + status.message();
+  if (graph_.pipeline.on_error == ErrorPolicy::Stop && first_error_.empty()) {
+    first_error_ = message;
+    stop_.request();
+  }
+  return message;
 }
 
 bool Scheduler::source_may_continue() const {
@@ -248,22 +272,11 @@ void Scheduler::source_loop() {
     std::vector<std::string> failures;
     {
       std::unique_lock lock(mutex_);
-      StageStats& st = stats_.stages[s];
-      ++st.frames;
-      st.busy_ns += nanos(end - begin);
-      st.cpu_ns += cpu;
-      st.latency.record(nanos(end - begin));
-      if (trace_) trace_->slice(s, seq, TraceRecorder::kSourceTrack, begin, end);
+      record_call(s, seq, TraceRecorder::kSourceTrack, begin, end, cpu);
       ++stats_.frames_admitted;
       if (!status.is_ok()) {
-        ++st.failed;
-        ++stats_.frames_failed;
-        failures.push_back("stage '" + node.name + "' failed on frame " + std::to_string(seq) + ": " +
-                           status.message());
-        if (graph_.pipeline.on_error == ErrorPolicy::Stop && first_error_.empty()) {
-          first_error_ = failures.back();
-          stop_.request();
-        }
+        ++stats_.frames_failed;  // never admitted, so no retirement counts it
+        failures.push_back(record_failure(s, seq, status));
       } else {
         auto frame = std::make_unique<FrameRecord>();
         frame->seq = seq;
@@ -307,10 +320,7 @@ void Scheduler::admit(std::unique_ptr<FrameRecord> frame, std::vector<Packet>& o
   f.admitted = Clock::now();
   alive_.push_back(std::move(frame));  // seq grows, so the list stays sorted
   stats_.in_flight_max = std::max<uint64_t>(stats_.in_flight_max, alive_.size());
-  const StageNode& node = graph_.stages[graph_.source];
-  for (size_t p = 0; p < node.output_edges.size(); ++p)
-    for (int e : node.output_edges[p])
-      if (f.fate == Fate::Alive) push(e, f.seq, outputs[p]);
+  push_outputs(graph_.source, f, &outputs);
   pass(f, graph_.source);
   schedule();
 }
@@ -400,35 +410,20 @@ void Scheduler::finish(Task& task, std::vector<StepResult>& steps, int track, st
   for (size_t i = 0; i < steps.size(); ++i) {
     StepResult& r = steps[i];
     const int s = r.stage;
-    const StageNode& node = graph_.stages[s];
-    StageStats& st = stats_.stages[s];
     if (r.ran) {
-      ++st.frames;
-      st.busy_ns += nanos(r.end - r.begin);
-      st.cpu_ns += r.cpu_ns;
-      st.latency.record(nanos(r.end - r.begin));
-      if (trace_) trace_->slice(s, f.seq, track, r.begin, r.end);
+      record_call(s, f.seq, track, r.begin, r.end, r.cpu_ns);
       if (!r.status.is_ok()) {
-        ++st.failed;
-        std::string message = "stage '" + node.name + "' failed on frame " + std::to_string(f.seq) + ": " +
-                              r.status.message();
-        kill(f.seq, Fate::Failed, message);
-        failures.push_back(message);
-        if (graph_.pipeline.on_error == ErrorPolicy::Stop && first_error_.empty()) {
-          first_error_ = message;
-          stop_.request();
-        }
+        failures.push_back(record_failure(s, f.seq, r.status));
+        kill(f.seq, Fate::Failed, failures.back());
       }
     } else if (f.fate == Fate::Alive) {
-      ++st.skipped;  // a fused stage whose input carried nothing
+      ++stats_.stages[s].skipped;  // a fused stage whose input carried nothing
     }
     if (i + 1 < steps.size()) {
       // A fused link: handed over directly, counted as a queue would count it.
       if (f.fate == Fate::Alive) ++queues_[fused_edge_[s]].stats.packets;
-    } else if (f.fate == Fate::Alive) {
-      for (size_t p = 0; p < node.output_edges.size(); ++p)
-        for (int e : node.output_edges[p])
-          if (f.fate == Fate::Alive) push(e, f.seq, r.ran ? r.outputs[p] : Packet());
+    } else {
+      push_outputs(s, f, r.ran ? &r.outputs : nullptr);
     }
     pass(f, s);
   }
@@ -484,14 +479,7 @@ bool Scheduler::try_start(int s, FrameRecord& f, const EarlierFrames& earlier) {
   }
 
   // Room on every block queue for this frame and for each earlier frame still pending here.
-  for (const auto& port : node.output_edges)
-    for (int e : port) {
-      const Edge& def = graph_.edges[e];
-      const EdgeQueue& q = queues_[e];
-      if (def.policy == QueuePolicy::Block &&
-          q.items.size() + q.reserved + earlier.pending[s] >= static_cast<size_t>(def.capacity))
-        return false;
-    }
+  if (!block_queues_have_room(s, earlier.pending[s])) return false;
 
   // Take the inputs.
   std::vector<std::vector<Packet>> inputs(node.input_edge.size());
@@ -520,18 +508,14 @@ bool Scheduler::try_start(int s, FrameRecord& f, const EarlierFrames& earlier) {
 
   if (skip) {
     ++stats_.stages[s].skipped;
-    for (int e : node.input_edge)
-      if (e >= 0 && graph_.edges[e].window > 1) prune_history(e);
-    for (const auto& port : node.output_edges)
-      for (int e : port)
-        if (f.fate == Fate::Alive) push(e, f.seq, Packet());
+    push_outputs(s, f, nullptr);
     pass(f, s);
+    prune_windows(s);
     return true;
   }
 
   f.visit[s] = Visit::Running;
-  for (int e : node.input_edge)
-    if (e >= 0 && graph_.edges[e].window > 1) prune_history(e);
+  prune_windows(s);
   for (const auto& port : node.output_edges)
     for (int e : port) ++queues_[e].reserved;
   if (node.concurrency == Concurrency::Serial) serial_busy_[s] = true;
@@ -562,6 +546,18 @@ void Scheduler::push(int e, uint64_t seq, const Packet& packet) {
     insert_sorted(q.history, Item{seq, packet});
     prune_history(e);
   }
+}
+
+void Scheduler::push_outputs(int s, FrameRecord& f, const std::vector<Packet>* outputs) {
+  const StageNode& node = graph_.stages[s];
+  for (size_t p = 0; p < node.output_edges.size(); ++p)
+    for (int e : node.output_edges[p])
+      if (f.fate == Fate::Alive) push(e, f.seq, outputs ? (*outputs)[p] : Packet());  // a drop may kill it
+}
+
+void Scheduler::prune_windows(int s) {
+  for (int e : graph_.stages[s].input_edge)
+    if (e >= 0 && graph_.edges[e].window > 1) prune_history(e);
 }
 
 void Scheduler::prune_history(int e) {

@@ -157,6 +157,17 @@ class Scheduler {
   void schedule();
   bool try_start(int stage, FrameRecord& frame, const EarlierFrames& earlier);
   void push(int edge, uint64_t seq, const Packet& packet);
+  /// Pushes stage s's outputs for frame f onto every edge they feed (none: nothing carried).
+  void push_outputs(int stage, FrameRecord& frame, const std::vector<Packet>* outputs);
+  /// Room on every block queue out of `stage` for one more frame beyond `also_pending`.
+  bool block_queues_have_room(int stage, size_t also_pending) const;
+  /// One call's figures: frames, busy and CPU time, latency, the trace slice.
+  void record_call(int stage, uint64_t seq, int track, Clock::time_point begin, Clock::time_point end,
+                   uint64_t cpu_ns);
+  /// A call that failed: counted, and under on_error: stop the run's error; returns the message.
+  std::string record_failure(int stage, uint64_t seq, const Status& status);
+  /// The windowed inputs of `stage` keep only what a frame not yet started there needs.
+  void prune_windows(int stage);
   void kill(uint64_t seq, Fate fate, const std::string& reason);
   void pass(FrameRecord& frame, int stage);
   void retire_finished();
