@@ -88,6 +88,7 @@ add_library(graspflow_bus STATIC
   bus/signing.cc
   bus/stats_publisher.cc
   bus/lcm_section.cc
+  bus/heartbeat.cc
 )
 target_link_libraries(graspflow_bus PUBLIC graspflow_engine graspflow_msgs PkgConfig::LCM OpenSSL::Crypto)
 

@@ -96,7 +96,16 @@ Scheduler::Scheduler(const Graph& graph, RunOptions options)
   }
 }
 
-Scheduler::~Scheduler() = default;
+Scheduler::~Scheduler() {
+  if (ticker_.joinable()) {
+    {
+      std::lock_guard lock(ticker_mutex_);
+      ticker_stop_ = true;
+    }
+    ticker_cv_.notify_all();
+    ticker_.join();
+  }
+}
 
 void Scheduler::request_stop() {
   stop_.request();
@@ -173,6 +182,7 @@ RunResult Scheduler::run() {
     return result;
   }
 
+  start_ticker();
   std::vector<std::thread> workers;
   for (int w = 0; w < graph_.pipeline.workers; ++w) workers.emplace_back([this, w] { worker_loop(w); });
   source_loop();
@@ -183,6 +193,7 @@ RunResult Scheduler::run() {
   work_cv_.notify_all();
   for (auto& t : workers) t.join();
   const auto finished = Clock::now();
+  drain_ticking_stages();
 
   Status closed = close_stages();
   for (size_t i = 0; i < stages_.size(); ++i)
@@ -198,6 +209,82 @@ RunResult Scheduler::run() {
   else if (!closed.is_ok())
     result.status = closed;
   return result;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The ticker: stages that act between frames
+// ---------------------------------------------------------------------------------------------
+
+std::unique_lock<std::mutex> Scheduler::call_lock(int s) {
+  return call_mutex_.empty() || !call_mutex_[s] ? std::unique_lock<std::mutex>() : std::unique_lock(*call_mutex_[s]);
+}
+
+void Scheduler::start_ticker() {
+  call_mutex_.resize(stages_.size());
+  for (size_t s = 0; s < stages_.size(); ++s)
+    if (stages_[s]->tick_period() > Clock::duration::zero()) {
+      ticking_.push_back(static_cast<int>(s));
+      call_mutex_[s] = std::make_unique<std::mutex>();
+    }
+  if (!ticking_.empty()) ticker_ = std::thread([this] { tick_loop(); });
+}
+
+void Scheduler::tick_loop() {
+  std::vector<Clock::duration> period;
+  for (int s : ticking_) period.push_back(stages_[s]->tick_period());
+  std::vector<Clock::time_point> due(ticking_.size(), Clock::now());
+  std::unique_lock lock(ticker_mutex_);
+  while (!ticker_stop_) {
+    const auto next = *std::min_element(due.begin(), due.end());
+    if (ticker_cv_.wait_until(lock, next, [this] { return ticker_stop_; })) break;
+    const bool draining = ticker_draining_;
+    lock.unlock();  // a tick may take a while; run() must still be able to ask for the drain
+    bool busy = false;
+    const auto now = Clock::now();
+    for (size_t i = 0; i < ticking_.size(); ++i) {
+      const int s = ticking_[i];
+      if (now >= due[i]) {
+        due[i] = now + period[i];
+        Status status = Status::ok();
+        {
+          const auto call = call_lock(s);
+          status = guarded([&] { return stages_[s]->tick(); });
+        }
+        if (!status.is_ok()) fail_between_frames(s, status);
+      }
+      if (draining) {
+        const auto call = call_lock(s);
+        busy = busy || stages_[s]->busy();
+      }
+    }
+    lock.lock();
+    if (draining && !busy) {
+      ticker_stop_ = true;
+      ticker_cv_.notify_all();
+    }
+  }
+}
+
+void Scheduler::drain_ticking_stages() {
+  if (!ticker_.joinable()) return;
+  {
+    std::unique_lock lock(ticker_mutex_);
+    ticker_draining_ = true;
+    ticker_cv_.wait(lock, [this] { return ticker_stop_; });
+  }
+  ticker_.join();
+}
+
+void Scheduler::fail_between_frames(int s, const Status& status) {
+  const std::string message = "stage '" + graph_.stages[s].name + "' failed between frames: " + status.message();
+  {
+    std::lock_guard lock(mutex_);
+    if (graph_.pipeline.on_error == ErrorPolicy::Stop && first_error_.empty()) {
+      first_error_ = message;
+      stop_.request();
+    }
+  }
+  if (options_.on_failure) options_.on_failure(message);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -264,7 +351,10 @@ void Scheduler::source_loop() {
     FrameContext ctx(node.type->contract, seq, Clock::now(), {}, &stop_);
     const auto begin = Clock::now();
     const uint64_t cpu_begin = options_.cpu_time ? thread_cpu_ns() : 0;
-    Status status = guarded([&] { return stages_[s]->process(ctx); });
+    Status status = [&] {
+      const auto call = call_lock(s);
+      return guarded([&] { return stages_[s]->process(ctx); });
+    }();
     const uint64_t cpu = options_.cpu_time ? thread_cpu_ns() - cpu_begin : 0;
     const auto end = Clock::now();
     if (status.is_ok() && ctx.at_end_of_stream()) return;
@@ -342,7 +432,10 @@ Scheduler::StepResult Scheduler::run_step(int stage, const FrameRecord& frame,
   FrameContext ctx(graph_.stages[stage].type->contract, frame.seq, frame.capture, std::move(inputs), &stop_);
   r.begin = Clock::now();
   const uint64_t cpu_begin = options_.cpu_time ? thread_cpu_ns() : 0;
-  r.status = guarded([&] { return stages_[stage]->process(ctx); });
+  {
+    const auto call = call_lock(stage);
+    r.status = guarded([&] { return stages_[stage]->process(ctx); });
+  }
   r.cpu_ns = options_.cpu_time ? thread_cpu_ns() - cpu_begin : 0;
   r.end = Clock::now();
   r.outputs = std::move(ctx.outputs());

@@ -174,6 +174,13 @@ class Scheduler {
   void prune_history(int edge);
   FrameRecord* find_frame(uint64_t seq);
   void wake_workers(int tasks);
+  /// The ticking stages (Stage::tick_period): the ticker thread and its end.
+  void start_ticker();
+  void tick_loop();
+  void drain_ticking_stages();
+  /// Held around every call into a ticking stage; empty for the others.
+  std::unique_lock<std::mutex> call_lock(int stage);
+  void fail_between_frames(int stage, const Status& status);
 
   const Graph& graph_;
   RunOptions options_;
@@ -198,6 +205,16 @@ class Scheduler {
   bool source_done_ = false;
   uint64_t next_seq_ = 0;
   std::string first_error_;
+
+  // The ticker: one thread for every ticking stage, started after open() and ended after the
+  // last frame, once no ticking stage is busy.
+  std::vector<int> ticking_;
+  std::vector<std::unique_ptr<std::mutex>> call_mutex_;  // per stage; null when it does not tick
+  std::thread ticker_;
+  std::mutex ticker_mutex_;
+  std::condition_variable ticker_cv_;  // the ticker: stop or drain asked; run(): drained
+  bool ticker_draining_ = false;
+  bool ticker_stop_ = false;
   RunStats stats_;
   std::unique_ptr<TraceRecorder> trace_;
   Clock::time_point started_{};         // run() began: the stages open

@@ -10,6 +10,14 @@
 //                  then drops the frame or stops the run. An exception is caught and treated
 //                  the same way.
 //   close()        once, after the last frame has drained.
+//   tick()         for a stage whose tick_period() is not zero: every period from open() until
+//                  close(), on an engine thread, never at once with another call into the
+//                  stage (the engine serialises every call into a ticking stage). It acts
+//                  between frames: resends a command a driver has not taken up, times a step
+//                  out, beats a heartbeat. After the last frame the engine keeps ticking until
+//                  busy() is false, then closes the stage. An error from tick() is the
+//                  stage's failure between frames: reported, and under on_error: stop the end
+//                  of the run.
 //   report()       once, after close(): what the stage has to tell the person who ran the
 //                  graph (what it found, where it wrote files), printed after the run's
 //                  figures. Empty for most stages.
@@ -134,6 +142,12 @@ class Stage {
   virtual Status open(const Params& /*params*/) { return Status::ok(); }
   virtual Status process(FrameContext& frame) = 0;
   virtual Status close() { return Status::ok(); }
+  /// How often the engine calls tick(); zero (the default): never.
+  virtual Clock::duration tick_period() const { return Clock::duration::zero(); }
+  virtual Status tick() { return Status::ok(); }
+  /// True while work the stage started is still under way (a grasp sequence the drivers are
+  /// carrying out); only asked of a stage that ticks.
+  virtual bool busy() const { return false; }
   /// Lines for the person who ran the graph, after close(); empty: nothing to say.
   virtual std::string report() const { return {}; }
 };

@@ -42,21 +42,12 @@ void run_loop(const std::shared_ptr<bus::LcmBus>& bus, const std::string& sender
   using clock = std::chrono::steady_clock;
   auto next = clock::now();
   auto last = next;
-  Every heartbeat_due(1e6 / static_cast<double>(heartbeat_period.count()));
-  int64_t beats = 0;
+  bus::HeartbeatSender heartbeat(bus, heartbeat_channel, sender, 1e6 / static_cast<double>(heartbeat_period.count()));
   while (!stop_requested()) {
     const auto now = clock::now();
     tick(std::chrono::duration<double>(now - last).count());
     last = now;
-    if (heartbeat_due.due()) {
-      graspflow_msgs::heartbeat_t hb;
-      hb.header.seq = ++beats;
-      hb.header.utime = bus::now_utime();
-      hb.header.sender = sender;
-      hb.period_us = heartbeat_period.count();
-      hb.state = state();
-      bus->publish(heartbeat_channel, hb);
-    }
+    heartbeat.beat_if_due(state);
     next += period;
     std::this_thread::sleep_until(next);
   }

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "bus/bus.h"
+#include "bus/heartbeat.h"
 #include "bus/signing.h"
 #include "engine/diagnostics.h"
 #include "graspflow_msgs/heartbeat_t.hpp"
@@ -40,23 +41,7 @@ void run_loop(const std::shared_ptr<bus::LcmBus>& bus, const std::string& sender
               std::chrono::microseconds heartbeat_period, std::chrono::microseconds period,
               const std::function<void(double dt)>& tick, const std::function<std::string()>& state);
 
-/// A fixed rate: due() is true once per period (catching up at most one period when late).
-class Every {
- public:
-  explicit Every(double hz)
-      : period_(std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(1.0 / hz))),
-        next_(std::chrono::steady_clock::now()) {}
-  bool due() {
-    const auto now = std::chrono::steady_clock::now();
-    if (now < next_) return false;
-    next_ = std::max(next_ + period_, now);
-    return true;
-  }
-
- private:
-  std::chrono::steady_clock::duration period_;
-  std::chrono::steady_clock::time_point next_;
-};
+using bus::Every;
 
 /// "a,b,c" as `count` numbers, or an error naming `what`.
 Result<std::vector<double>> parse_list(const std::string& text, size_t count, const std::string& what);

@@ -2,12 +2,11 @@
 
 #include <cmath>
 
-#include "engine/log.h"
 #include "bus/lcm_section.h"
+#include "engine/log.h"
 #include "engine/registry.h"
 #include "graspflow_msgs/arm_command_t.hpp"
 #include "graspflow_msgs/gripper_command_t.hpp"
-#include "graspflow_msgs/heartbeat_t.hpp"
 
 namespace graspflow::vision {
 
@@ -27,15 +26,17 @@ void GraspActor::Settings::declare(SettingList<Settings>& s) {
   s.add(&Settings::arm_prefix, "arm_prefix", "", "the arm driver's channels: PREFIX_COMMAND, _STATUS, _REJECTED");
   s.add(&Settings::gripper_prefix, "gripper_prefix", "", "the gripper driver's channels");
   s.add(&Settings::heartbeat_channel, "heartbeat_channel", "", "where the planner's heartbeat goes");
-  s.add(&Settings::heartbeat_hz, "heartbeat_hz", "Hz", "").range(0.5, 1000);
+  s.add(&Settings::heartbeat_hz, "heartbeat_hz", "Hz", "the planner's heartbeat rate, which the drivers' watchdog hears")
+      .range(0.5, 1000);
   s.add(&Settings::approach_m, "approach_m", "m", "the pre-grasp point's distance back along the approach").range(0, 1);
   s.add(&Settings::lift_m, "lift_m", "m", "how far the arm lifts the grasped cloth").range(0, 1);
   s.add(&Settings::speed, "speed", "m/s", "arm speed to the pre-grasp point and when lifting").range(0.001, 10);
   s.add(&Settings::approach_speed, "approach_speed", "m/s", "arm speed from the pre-grasp point to the grasp").range(0.001, 10);
-  s.add(&Settings::grip_force_n, "grip_force_n", "N", "").range(0, 1000);
+  s.add(&Settings::grip_force_n, "grip_force_n", "N", "the gripper's closing force").range(0, 1000);
   s.add(&Settings::resend_s, "resend_s", "s", "send a step again when no status has taken it up by then").range(0.01, 60);
   s.add(&Settings::step_timeout_s, "step_timeout_s", "s", "a step not done by then fails the sequence").range(0.1, 3600);
-  s.add(&Settings::finish_timeout_s, "finish_timeout_s", "s", "close() waits this long for a sequence under way").range(0, 3600);
+  s.add(&Settings::tick_s, "tick_s", "s", "how often the sequence is followed between frames (the engine's tick)")
+      .range(0.001, 1);
   s.add(&Settings::max_grasps, "max_grasps", "", "sequences per run").range(0, 1000000);
 }
 
@@ -49,43 +50,30 @@ cv::Vec3d GraspActor::tool_rpy(const cv::Vec3d& approach, const cv::Vec3d& closi
 }
 
 Status GraspActor::open(const Params& p) {
-  const auto settings = read_settings<Settings>(p);
-  const std::string key_file = settings.key_file;
-  if (key_file.empty()) return Status::error("act.grasp needs key_file: the key it signs commands with");
-  auto key = bus::CommandKey::load(key_file);
+  settings_ = read_settings<Settings>(p);
+  if (settings_.key_file.empty()) return Status::error("act.grasp needs key_file: the key it signs commands with");
+  auto key = bus::CommandKey::load(settings_.key_file);
   if (!key) return key.status();
   key_ = std::move(*key);
-  auto bus = bus::LcmBus::open(bus::stage_url(settings.url, p));
+  auto bus = bus::LcmBus::open(bus::stage_url(settings_.url, p));
   if (!bus) return bus.status();
   bus_ = *bus;
   sender_ = "graspflow/" + p.surroundings().graph + "/" + p.surroundings().stage;
-  const std::string arm = settings.arm_prefix, gripper = settings.gripper_prefix;
+  const std::string arm = settings_.arm_prefix, gripper = settings_.gripper_prefix;
   arm_command_ = arm + "_COMMAND";
   gripper_command_ = gripper + "_COMMAND";
-  heartbeat_channel_ = settings.heartbeat_channel;
-  heartbeat_period_s_ = 1.0 / settings.heartbeat_hz;
-  approach_m_ = settings.approach_m;
-  lift_m_ = settings.lift_m;
-  speed_ = settings.speed;
-  approach_speed_ = settings.approach_speed;
-  grip_force_n_ = settings.grip_force_n;
-  resend_s_ = settings.resend_s;
-  step_timeout_s_ = settings.step_timeout_s;
-  finish_timeout_s_ = settings.finish_timeout_s;
-  max_grasps_ = static_cast<int>(settings.max_grasps);
+  heartbeat_.emplace(bus_, settings_.heartbeat_channel, sender_, settings_.heartbeat_hz);
   next_seq_ = bus::now_utime();
 
   subs_.push_back(bus_->subscribe<graspflow_msgs::arm_status_t>(
       arm + "_STATUS", [this](const graspflow_msgs::arm_status_t& s, const bus::LcmBus::Received&) {
         std::lock_guard lock(mutex_);
         arm_status_ = s;
-        wake_.notify_all();
       }));
   subs_.push_back(bus_->subscribe<graspflow_msgs::gripper_status_t>(
       gripper + "_STATUS", [this](const graspflow_msgs::gripper_status_t& s, const bus::LcmBus::Received&) {
         std::lock_guard lock(mutex_);
         gripper_status_ = s;
-        wake_.notify_all();
       }));
   for (const std::string& channel : {arm + "_REJECTED", gripper + "_REJECTED"})
     subs_.push_back(bus_->subscribe<graspflow_msgs::rejection_t>(
@@ -99,10 +87,8 @@ Status GraspActor::open(const Params& p) {
                        (r.detail.empty() ? "" : " (" + r.detail + ")");
             steps_.clear();
             step_ = 0;
-            wake_.notify_all();
           }
         }));
-  actor_ = std::thread([this] { actor_loop(); });
   return Status::ok();
 }
 
@@ -132,7 +118,7 @@ void GraspActor::send(const Step& s) {
     c.command_seq = step_seq_;
     c.action = s.action;
     c.width_m = s.width_m;
-    c.force_n = s.action == "close" ? grip_force_n_ : 0;
+    c.force_n = s.action == "close" ? settings_.grip_force_n : 0;
     c.speed = 0.05;
     key_->sign(c);
     bus_->publish(gripper_command_, c);
@@ -145,53 +131,52 @@ bool GraspActor::step_done(const Step& s) const {
   return gripper_status_->state == (s.action == "open" ? "open" : "closed");
 }
 
-void GraspActor::actor_loop() {
-  std::unique_lock lock(mutex_);
-  auto next_heartbeat = Clock::now();
-  int64_t beats = 0;
-  while (!stopping_) {
-    const auto now = Clock::now();
-    if (now >= next_heartbeat) {
-      graspflow_msgs::heartbeat_t hb;
-      hb.header.seq = ++beats;
-      hb.header.utime = bus::now_utime();
-      hb.header.sender = sender_;
-      hb.period_us = static_cast<int64_t>(heartbeat_period_s_ * 1e6);
-      hb.state = steps_.empty() ? "idle" : "grasping: " + steps_[step_].phase;
-      bus_->publish(heartbeat_channel_, hb);
-      next_heartbeat = now + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(heartbeat_period_s_));
+Clock::duration GraspActor::tick_period() const {
+  return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(settings_.tick_s));
+}
+
+bool GraspActor::busy() const {
+  std::lock_guard lock(mutex_);
+  return !steps_.empty();
+}
+
+Status GraspActor::tick() {
+  std::lock_guard lock(mutex_);
+  heartbeat_->beat_if_due([this] { return steps_.empty() ? std::string("idle") : "grasping: " + steps_[step_].phase; });
+  const auto now = Clock::now();
+  // A step the drivers report done lets the next one go out in the same tick.
+  while (step_ < steps_.size()) {
+    const Step& s = steps_[step_];
+    if (step_seq_ == 0) {
+      step_started_ = now;
+      send(s);
+      return Status::ok();
     }
-    if (step_ < steps_.size()) {
-      const Step& s = steps_[step_];
-      if (step_seq_ == 0) {
-        step_started_ = now;
-        send(s);
-      } else if (step_done(s)) {
-        ++step_;
-        step_seq_ = 0;
-        if (step_ == steps_.size()) {
-          outcome_ = gripper_status_ && gripper_status_->holding ? "lifted, the gripper holding the cloth"
-                                                                  : "lifted, but the gripper holds nothing";
-          steps_.clear();
-          step_ = 0;
-          wake_.notify_all();
-        }
-        continue;
-      } else if (std::chrono::duration<double>(now - step_started_).count() > step_timeout_s_) {
-        failure_ = "the " + s.phase + " step was not done within " + std::to_string(step_timeout_s_) +
-                   " s (is graspflow-" + (s.arm ? "arm" : "gripper") + "-driver running?)";
+    if (step_done(s)) {
+      ++step_;
+      step_seq_ = 0;
+      if (step_ == steps_.size()) {
+        outcome_ = gripper_status_ && gripper_status_->holding ? "lifted, the gripper holding the cloth"
+                                                                : "lifted, but the gripper holds nothing";
         steps_.clear();
         step_ = 0;
-        wake_.notify_all();
-      } else {
-        // Taken up means the driver's status names this command; otherwise send it again.
-        const bool taken = s.arm ? arm_status_ && arm_status_->last_command_seq == step_seq_
-                                 : gripper_status_ && gripper_status_->last_command_seq == step_seq_;
-        if (!taken && std::chrono::duration<double>(now - step_sent_).count() > resend_s_) send(s);
       }
+      continue;
     }
-    wake_.wait_until(lock, std::min(next_heartbeat, Clock::now() + std::chrono::milliseconds(20)));
+    if (std::chrono::duration<double>(now - step_started_).count() > settings_.step_timeout_s) {
+      failure_ = "the " + s.phase + " step was not done within " + std::to_string(settings_.step_timeout_s) +
+                 " s (is graspflow-" + (s.arm ? "arm" : "gripper") + "-driver running?)";
+      steps_.clear();
+      step_ = 0;
+      return Status::ok();
+    }
+    // Taken up means the driver's status names this command; otherwise send it again.
+    const bool taken = s.arm ? arm_status_ && arm_status_->last_command_seq == step_seq_
+                             : gripper_status_ && gripper_status_->last_command_seq == step_seq_;
+    if (!taken && std::chrono::duration<double>(now - step_sent_).count() > settings_.resend_s) send(s);
+    return Status::ok();
   }
+  return Status::ok();
 }
 
 Status GraspActor::process(FrameContext& frame) {
@@ -204,19 +189,19 @@ Status GraspActor::process(FrameContext& frame) {
     }
   if (!best) return Status::ok();
   std::lock_guard lock(mutex_);
-  if (!steps_.empty() || sequences_ >= max_grasps_) {
+  if (!steps_.empty() || sequences_ >= settings_.max_grasps) {
     ++frames_passed_over_;
     return Status::ok();
   }
   const cv::Vec3d rpy = tool_rpy(best->base_approach, best->base_closing);
-  const cv::Vec3d pre = best->base_position - approach_m_ * cv::normalize(best->base_approach);
-  const cv::Vec3d lifted = best->base_position + cv::Vec3d(0, 0, lift_m_);
+  const cv::Vec3d pre = best->base_position - settings_.approach_m * cv::normalize(best->base_approach);
+  const cv::Vec3d lifted = best->base_position + cv::Vec3d(0, 0, settings_.lift_m);
   steps_ = {
       {"open", false, {}, {}, 0, best->opening_m, "open"},
-      {"approach", true, pre, rpy, speed_, 0, "move"},
-      {"grasp", true, best->base_position, rpy, approach_speed_, 0, "move"},
+      {"approach", true, pre, rpy, settings_.speed, 0, "move"},
+      {"grasp", true, best->base_position, rpy, settings_.approach_speed, 0, "move"},
       {"close", false, {}, {}, 0, 0.0, "close"},
-      {"lift", true, lifted, rpy, speed_, 0, "move"},
+      {"lift", true, lifted, rpy, settings_.speed, 0, "move"},
   };
   step_ = 0;
   step_seq_ = 0;
@@ -226,26 +211,17 @@ Status GraspActor::process(FrameContext& frame) {
   log_note("act.grasp: frame " + std::to_string(frame.seq()) + ": grasping at (" + std::to_string(best->base_position[0]) +
            ", " + std::to_string(best->base_position[1]) + ", " + std::to_string(best->base_position[2]) +
            ") m, base frame");
-  wake_.notify_all();
   return Status::ok();
 }
 
 Status GraspActor::close() {
-  std::unique_lock lock(mutex_);
-  const bool finished = wake_.wait_for(lock, std::chrono::duration<double>(finish_timeout_s_),
-                                       [this] { return steps_.empty(); });
-  std::string failure = failure_;
-  if (!finished) failure = "the grasp sequence was still at its " + steps_[step_].phase + " step after " +
-                           std::to_string(finish_timeout_s_) + " s";
-  stopping_ = true;
-  wake_.notify_all();
-  lock.unlock();
-  if (actor_.joinable()) actor_.join();
+  // The engine has ticked until no sequence was under way (busy()); the status handlers go.
   subs_.clear();
+  std::lock_guard lock(mutex_);
   if (frames_passed_over_ > 0)
     log_note("act.grasp: " + std::to_string(frames_passed_over_) + " frames with a feasible grasp passed over "
              "(a sequence was under way, or max_grasps reached)");
-  if (!failure.empty()) return Status::error("act.grasp: " + failure);
+  if (!failure_.empty()) return Status::error("act.grasp: " + failure_);
   if (sequences_ > 0) log_note("act.grasp: " + outcome_);
   return Status::ok();
 }

@@ -14,19 +14,20 @@
 // sequence. command_seq starts at the clock's microseconds, so a restarted planner never
 // reuses a sequence number a driver has seen.
 //
-// It also publishes the planner's heartbeat, which the drivers need to move at all. close()
-// waits up to finish_timeout_s for a running sequence, and fails the run if it failed.
+// It also publishes the planner's heartbeat, which the drivers need to move at all. The stage
+// owns no thread: the engine calls tick() every tick_s between frames (engine/stage.h), and
+// after the last frame keeps ticking while a sequence is under way (each step is bounded by
+// step_timeout_s). close() fails the run if the last sequence failed.
 #pragma once
 
-#include <condition_variable>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "bus/bus.h"
+#include "bus/heartbeat.h"
 #include "bus/signing.h"
 #include "engine/stage.h"
 #include "graspflow_msgs/arm_status_t.hpp"
@@ -52,7 +53,7 @@ class GraspActor : public Stage {
     double grip_force_n = 20;
     double resend_s = 1.0;
     double step_timeout_s = 10;
-    double finish_timeout_s = 30;
+    double tick_s = 0.02;
     int64_t max_grasps = 1;
     static void declare(SettingList<Settings>& s);
   };
@@ -60,6 +61,9 @@ class GraspActor : public Stage {
   Status open(const Params& params) override;
   Status process(FrameContext& frame) override;
   Status close() override;
+  Clock::duration tick_period() const override;
+  Status tick() override;
+  bool busy() const override;
 
   /// Roll, pitch, yaw (radians) of the tool frame whose z is `approach` and y is `closing`.
   static cv::Vec3d tool_rpy(const cv::Vec3d& approach, const cv::Vec3d& closing);
@@ -74,22 +78,19 @@ class GraspActor : public Stage {
     double width_m = 0;   // gripper
     std::string action;   // move, open, close
   };
-  void actor_loop();
   void send(const Step& step);       // with mutex_ held
   bool step_done(const Step& step) const;  // with mutex_ held
 
   std::shared_ptr<bus::LcmBus> bus_;
   std::optional<bus::CommandKey> key_;
   std::string sender_;
-  std::string arm_command_, gripper_command_, heartbeat_channel_;
-  double approach_m_ = 0.1, lift_m_ = 0.15, speed_ = 0.25, approach_speed_ = 0.1, grip_force_n_ = 20;
-  double resend_s_ = 1, step_timeout_s_ = 10, finish_timeout_s_ = 30, heartbeat_period_s_ = 0.1;
-  int max_grasps_ = 1;
+  std::string arm_command_, gripper_command_;
+  Settings settings_;
+  std::optional<bus::HeartbeatSender> heartbeat_;
 
   std::vector<bus::LcmBus::Subscription> subs_;
+  // The LCM handlers write the drivers' status from the bus's dispatch thread (bus/bus.h).
   mutable std::mutex mutex_;
-  std::condition_variable wake_;
-  bool stopping_ = false;
   std::vector<Step> steps_;   // of the sequence under way
   size_t step_ = 0;
   int64_t step_seq_ = 0;      // the command_seq the current step was last sent under
@@ -102,7 +103,6 @@ class GraspActor : public Stage {
   std::optional<graspflow_msgs::gripper_status_t> gripper_status_;
   std::string failure_;       // of the last sequence
   std::string outcome_;       // of the last sequence, for the log
-  std::thread actor_;
 };
 
 }  // namespace graspflow::vision

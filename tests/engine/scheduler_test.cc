@@ -308,6 +308,33 @@ stages:
   EXPECT_EQ(r.stats.frames_admitted, 0u);
 }
 
+TEST_F(SchedulerTest, ATickingStageIsTickedBetweenFramesAndUntilItsWorkIsDone) {
+  // Two workers and a parallel stage: without the engine's serialising, ticks would meet calls.
+  RunResult r = run_text(R"(
+pipeline: { depth: 4, workers: 2 }
+stages:
+  src:  { type: debug.counter, params: { frames: 20 } }
+  tick: { type: test.ticker, in: { in: src.out }, params: { tick_ms: 1, work_ticks: 40 } }
+)");
+  ASSERT_TRUE(r.status.is_ok()) << r.status.message();
+  const auto e = ProbeLog::get().entries("ticker");
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_GE(e[0][0], 40u) << "ticked until the last frame's 40 ticks of work were done";
+  EXPECT_EQ(e[0][1], 0u) << "no tick ran while process() did";
+  EXPECT_EQ(e[0][2], 0u) << "closed only once it was no longer busy";
+}
+
+TEST_F(SchedulerTest, ATickThatFailsStopsTheRunNamingTheStage) {
+  RunResult r = run_text(R"(
+stages:
+  src:  { type: debug.counter, params: { frames: 1000, rate: 200 } }
+  tick: { type: test.ticker, in: { in: src.out }, params: { tick_ms: 1, fail_on_tick: 5 } }
+)");
+  ASSERT_FALSE(r.status.is_ok());
+  EXPECT_EQ(r.status.message(), "stage 'tick' failed between frames: tick 5 failed");
+  EXPECT_LT(r.stats.frames_admitted, 1000u) << "the source stopped";
+}
+
 TEST_F(SchedulerTest, ASettingsRuleFailsTheGraphAtLoadWithTheStagesPlace) {
   const Diagnostics d = load_errors(R"(
 stages:

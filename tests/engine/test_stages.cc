@@ -353,6 +353,66 @@ class FailOpen : public Stage {
   Status process(FrameContext&) override { return Status::ok(); }
 };
 
+/// test.ticker: a stage the engine also calls between frames. Each frame starts `work_ticks`
+/// ticks of work, and the stage is busy until they are done; tick `fail_on_tick` (0: none)
+/// fails. At close it records {ticks, whether a tick ever overlapped a process call, ticks of
+/// work still left}.
+class Ticker : public Stage {
+ public:
+  struct Settings {
+    double tick_ms = 2;
+    int64_t work_ticks = 5;
+    int64_t fail_on_tick = 0;
+    std::string log = "ticker";
+    static void declare(SettingList<Settings>& s) {
+      s.add(&Settings::tick_ms, "tick_ms", "ms", "tick period").range(0.1, 1000);
+      s.add(&Settings::work_ticks, "work_ticks", "", "ticks of work each frame starts").at_least(0);
+      s.add(&Settings::fail_on_tick, "fail_on_tick", "", "the tick that fails; 0: none").at_least(0);
+      s.add(&Settings::log, "log", "", "probe log key");
+    }
+  };
+  static Contract contract() {
+    Contract c("test.ticker", "Ticks between frames");
+    c.input<Tick>("in", "tick");
+    c.settings<Settings>();
+    return c;
+  }
+  Status open(const Params& p) override {
+    settings_ = read_settings<Settings>(p);
+    return Status::ok();
+  }
+  Status process(FrameContext&) override {
+    inside_ = true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    work_left_ = settings_.work_ticks;
+    inside_ = false;
+    return Status::ok();
+  }
+  Clock::duration tick_period() const override {
+    return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double, std::milli>(settings_.tick_ms));
+  }
+  Status tick() override {
+    overlapped_ = overlapped_ || inside_;
+    ++ticks_;
+    if (work_left_ > 0) --work_left_;
+    if (ticks_ == settings_.fail_on_tick) return Status::error("tick " + std::to_string(ticks_) + " failed");
+    return Status::ok();
+  }
+  bool busy() const override { return work_left_ > 0; }
+  Status close() override {
+    ProbeLog::get().record(settings_.log, {static_cast<uint64_t>(ticks_), overlapped_ ? 1u : 0u,
+                                           static_cast<uint64_t>(work_left_)});
+    return Status::ok();
+  }
+
+ private:
+  Settings settings_;
+  // Plain members on purpose: the engine serialises every call into a ticking stage, so
+  // ThreadSanitizer would report a tick that ran beside a process call.
+  bool inside_ = false, overlapped_ = false;
+  int64_t ticks_ = 0, work_left_ = 0;
+};
+
 /// test.text_source and test.text_sink: a second payload type, for type-mismatch checks.
 class TextSource : public Stage {
  public:
@@ -437,6 +497,7 @@ GRASPFLOW_REGISTER_STAGE(graspflow::testing::Gate)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::Join)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::WindowProbe)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::FailOpen)
+GRASPFLOW_REGISTER_STAGE(graspflow::testing::Ticker)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::Record)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::Throw)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::Keep)
