@@ -47,7 +47,6 @@ class BorderScore : public Stage {
 
  private:
   Settings settings_;
-  double delta_px_ = 40;
   cv::Mat previous_score_;
   std::optional<uint64_t> previous_seq_;
   DebugImages debug_;

@@ -52,10 +52,6 @@ class FlatTowelSource : public Stage {
   cv::Mat render(const cv::Vec3d corners[4], double eye_x, uint64_t noise_seed) const;
 
   StereoRig rig_;
-  int views_ = 16;
-  double start_deg_ = 0;
-  double width_m_ = 0;
-  int64_t seed_ = 0;
   cv::Mat texture_;
   sim::SensorNoise sensor_noise_;
   int produced_ = 0;

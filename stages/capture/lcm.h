@@ -47,13 +47,9 @@ class LcmCapture : public Stage {
   Status next_from_log(graspflow_msgs::image_t& msg, bool& end);
   Status next_live(FrameContext& frame, graspflow_msgs::image_t& msg, bool& end);
 
-  int64_t frames_ = 0;
   int64_t emitted_ = 0;
-  double timeout_s_ = 0;
-  // from a log
   std::unique_ptr<lcm::LogFile> log_;
   int64_t event_ = 0;
-  bool paced_ = false;
   int64_t first_log_utime_ = -1;
   Clock::time_point first_wall_{};
   // live
@@ -62,7 +58,6 @@ class LcmCapture : public Stage {
   std::mutex mutex_;
   std::condition_variable arrived_;
   std::deque<graspflow_msgs::image_t> queue_;
-  size_t queue_max_ = 4;
   uint64_t dropped_ = 0;
 };
 

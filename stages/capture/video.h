@@ -30,7 +30,7 @@ class VideoSource : public Stage {
  private:
   Settings settings_;
   cv::VideoCapture video_;
-  int64_t limit_ = 0, produced_ = 0;
+  int64_t produced_ = 0;
 };
 
 }  // namespace graspflow::vision

@@ -32,8 +32,6 @@ class DisFlow : public TwoWayFlow {
  private:
   Settings settings_;
   int preset_ = cv::DISOpticalFlow::PRESET_FAST;
-  int finest_scale_ = -1;
-  int refinement_iterations_ = -1;
 };
 
 }  // namespace graspflow::vision

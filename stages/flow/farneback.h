@@ -29,8 +29,6 @@ class FarnebackFlow : public TwoWayFlow {
 
  private:
   Settings settings_;
-  double pyr_scale_ = 0.5;
-  int levels_ = 5;
 };
 
 }  // namespace graspflow::vision

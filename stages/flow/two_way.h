@@ -46,8 +46,6 @@ class TwoWayFlow : public Stage {
 
  private:
   Settings settings_;
-  double max_megapixels_ = 2;
-  double margin_px_ = 40;
   DebugImages debug_;
 };
 

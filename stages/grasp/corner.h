@@ -33,9 +33,7 @@ class CornerGrasp : public Stage {
 
  private:
   Settings settings_;
-  double offset_m_ = 0.05;
   bool second_ = false;
-  double bottom_margin_px_ = 150;
   DebugImages debug_;
 };
 

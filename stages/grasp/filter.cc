@@ -87,12 +87,7 @@ void GraspFilter::Settings::declare(SettingList<Settings>& s) {
   s.add(&Settings::workspace_min_z_m, "workspace_min_z_m", "m", "").range(-100, 100);
   s.add(&Settings::workspace_max_z_m, "workspace_max_z_m", "m", "").range(-100, 100);
   s.add(&Settings::table_z_m, "table_z_m", "m", "the table's top in the base frame").range(-100, 100);
-  s.add(&Settings::opening_m, "opening_m", "m", "finger opening before closing").range(0.005, 0.5);
-  s.add(&Settings::finger_length_m, "finger_length_m", "m", "").range(0.005, 0.5);
-  s.add(&Settings::finger_width_m, "finger_width_m", "m", "").range(0.001, 0.5);
-  s.add(&Settings::finger_thickness_m, "finger_thickness_m", "m", "").range(0.001, 0.5);
-  s.add(&Settings::palm_depth_m, "palm_depth_m", "m", "the palm behind the fingers").range(0.001, 0.5);
-  s.add(&Settings::approach_m, "approach_m", "m", "the pre-grasp point's distance back along the approach").range(0, 1);
+  s.include(&Settings::gripper);
   s.add(&Settings::clearance_radius_m, "clearance_radius_m", "m", "cloth within this of the grasp point is what is grasped, "
                  "not an obstacle").range(0, 1);
   s.add(&Settings::voxel_m, "voxel_m", "m", "the cloth's occupancy cubes").range(0.001, 0.2);
@@ -100,6 +95,25 @@ void GraspFilter::Settings::declare(SettingList<Settings>& s) {
   s.add(&Settings::min_confidence, "min_confidence", "", "stereo points less sure than this are not obstacles").range(0, 1);
   s.add(&Settings::max_iterations, "max_iterations", "", "GJK iterations at most per test").range(1, 10000);
   s.add(&Settings::arm, "arm", "", "the arm the grasps are for");
+  s.rule([](const Settings& w) {
+    const double min[3] = {w.workspace_min_x_m, w.workspace_min_y_m, w.workspace_min_z_m};
+    const double max[3] = {w.workspace_max_x_m, w.workspace_max_y_m, w.workspace_max_z_m};
+    for (int i = 0; i < 3; ++i)
+      if (min[i] >= max[i])
+        return Status::error(std::string("workspace_min_") + "xyz"[i] + "_m must be below workspace_max_" + "xyz"[i] +
+                             "_m");
+    return Status::ok();
+  });
+}
+
+void GripperShape::declare(SettingList<GripperShape>& s) {
+  s.add(&GripperShape::opening_m, "opening_m", "m", "finger opening before closing").range(0.005, 0.5);
+  s.add(&GripperShape::finger_length_m, "finger_length_m", "m", "").range(0.005, 0.5);
+  s.add(&GripperShape::finger_width_m, "finger_width_m", "m", "").range(0.001, 0.5);
+  s.add(&GripperShape::finger_thickness_m, "finger_thickness_m", "m", "").range(0.001, 0.5);
+  s.add(&GripperShape::palm_depth_m, "palm_depth_m", "m", "the palm behind the fingers").range(0.001, 0.5);
+  s.add(&GripperShape::approach_m, "approach_m", "m", "the pre-grasp point's distance back along the approach")
+      .range(0, 1);
 }
 
 Status GraspFilter::open(const Params& p) {
@@ -112,22 +126,12 @@ Status GraspFilter::open(const Params& p) {
                     settings_.workspace_min_z_m};
   workspace_max_ = {settings_.workspace_max_x_m, settings_.workspace_max_y_m,
                     settings_.workspace_max_z_m};
-  for (int i = 0; i < 3; ++i)
-    if (workspace_min_[i] >= workspace_max_[i])
-      return Status::error(std::string("grasp.filter: workspace_min_") + "xyz"[i] + "_m must be below workspace_max_" +
-                           "xyz"[i] + "_m");
-  gripper_.opening_m = settings_.opening_m;
-  gripper_.finger_length_m = settings_.finger_length_m;
-  gripper_.finger_width_m = settings_.finger_width_m;
-  gripper_.finger_thickness_m = settings_.finger_thickness_m;
-  gripper_.palm_depth_m = settings_.palm_depth_m;
-  gripper_.approach_m = settings_.approach_m;
   return Status::ok();
 }
 
 Status GraspFilter::check(const GraspCandidate& g, const PointCloud* cloud, const Foreground* fg,
                           const StereoRig* rig) const {
-  const cv::Vec3d pre = g.base_position - gripper_.approach_m * g.base_approach;
+  const cv::Vec3d pre = g.base_position - settings_.gripper.approach_m * g.base_approach;
   for (const auto& [what, p] : {std::pair{"grasp", g.base_position}, std::pair{"pre-grasp", pre}})
     for (int i = 0; i < 3; ++i)
       if (!(p[i] >= workspace_min_[i] && p[i] <= workspace_max_[i]))
@@ -136,7 +140,7 @@ Status GraspFilter::check(const GraspCandidate& g, const PointCloud* cloud, cons
   Box table;
   table.half = {50, 50, 0.5};
   table.center = {0, 0, settings_.table_z_m - 0.5};
-  for (const Box& b : gripper_.boxes(g.base_position, g.base_approach, g.base_closing))
+  for (const Box& b : settings_.gripper.boxes(g.base_position, g.base_approach, g.base_closing))
     if (intersects(b, table, settings_.max_iterations))
       return Status::error(fmt("table: the gripper reaches below the table's top (z = %.3f m)", settings_.table_z_m));
   if (cloud) return check_cloth(g, *cloud, fg, rig);
@@ -146,7 +150,7 @@ Status GraspFilter::check(const GraspCandidate& g, const PointCloud* cloud, cons
 Status GraspFilter::check_cloth(const GraspCandidate& g, const PointCloud& cloud, const Foreground* fg,
                                 const StereoRig* rig) const {
   // In the camera frame: the point cloud's own.
-  const std::vector<Box> boxes = gripper_.boxes(g.position, g.approach, g.closing);
+  const std::vector<Box> boxes = settings_.gripper.boxes(g.position, g.approach, g.closing);
   double reach = 0;
   for (const Box& b : boxes) reach = std::max(reach, cv::norm(b.center - g.position) + b.bounding_radius());
   cv::Rect roi(0, 0, cloud.xyz.cols, cloud.xyz.rows);
@@ -196,7 +200,7 @@ Status GraspFilter::process(FrameContext& frame) {
   const StereoRig* rig = frame.in_optional<StereoRig>("rig");
   const Foreground* fg = frame.in_optional<Foreground>("foreground");
   for (GraspCandidate& g : grasps) {
-    g.opening_m = gripper_.opening_m;
+    g.opening_m = settings_.gripper.opening_m;
     g.arm = settings_.arm;
     g.base_position = camera_.point(g.position);
     g.base_approach = camera_.direction(g.approach);

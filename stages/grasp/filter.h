@@ -49,6 +49,7 @@ struct GripperShape {
   double approach_m = 0.10;
   /// The fingers and the palm at a grasp, swept back along the approach; all in one frame.
   std::vector<Box> boxes(const cv::Vec3d& position, const cv::Vec3d& approach, const cv::Vec3d& closing) const;
+  static void declare(SettingList<GripperShape>& s);
 };
 
 class GraspFilter : public Stage {
@@ -67,12 +68,7 @@ class GraspFilter : public Stage {
     double workspace_min_z_m = 0.3;
     double workspace_max_z_m = 1.6;
     double table_z_m = 0.0;
-    double opening_m = 0.06;
-    double finger_length_m = 0.05;
-    double finger_width_m = 0.02;
-    double finger_thickness_m = 0.01;
-    double palm_depth_m = 0.03;
-    double approach_m = 0.10;
+    GripperShape gripper;
     double clearance_radius_m = 0.05;
     double voxel_m = 0.01;
     int64_t min_points = 3;
@@ -95,14 +91,7 @@ class GraspFilter : public Stage {
                      const StereoRig* rig) const;
 
   CameraPose camera_;
-  GripperShape gripper_;
   cv::Vec3d workspace_min_, workspace_max_;
-  double table_z_m_ = 0;
-  double clearance_radius_m_ = 0.05;
-  double voxel_m_ = 0.01;
-  int min_points_ = 3;
-  double min_confidence_ = 0.5;
-  int max_iterations_ = 100;
 };
 
 }  // namespace graspflow::vision

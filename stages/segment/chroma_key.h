@@ -44,8 +44,6 @@ class ChromaKeySegment : public Stage {
  private:
   Settings settings_;
   cv::Scalar low_, high_;
-  double morph_px_ = 0;
-  int components_ = 1;
   DebugImages debug_;
 };
 
