@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
   const auto dir = std::filesystem::temp_directory_path() / ("lcm_bench_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   const std::string key_path = (dir / "key").string();
-  std::ofstream(key_path) << bus::CommandKey::generate_file_text();
+  std::ofstream(key_path) << *bus::CommandKey::generate_file_text();
   const auto key = bus::CommandKey::load(key_path);
   const std::string url = "udpm://239.255.76.67:" + std::to_string(20000 + getpid() % 30000) + "?ttl=0";
   auto opened = bus::LcmBus::open(url);

@@ -6,7 +6,6 @@
 #include <openssl/rand.h>
 
 #include <fstream>
-#include <stdexcept>
 
 namespace graspflow::bus {
 
@@ -45,9 +44,9 @@ Result<CommandKey> CommandKey::load(const std::string& path) {
   return CommandKey(std::move(bytes));
 }
 
-std::string CommandKey::generate_file_text() {
+Result<std::string> CommandKey::generate_file_text() {
   uint8_t bytes[32];
-  if (RAND_bytes(bytes, sizeof bytes) != 1) throw std::runtime_error("the system's random source failed");
+  if (RAND_bytes(bytes, sizeof bytes) != 1) return Status::error("the system's random source failed");
   static const char* digits = "0123456789abcdef";
   std::string text;
   for (uint8_t b : bytes) {

@@ -26,7 +26,7 @@ class CommandKey {
   /// The key in `path`, or an error naming the file and what is wrong with it.
   static Result<CommandKey> load(const std::string& path);
   /// A fresh random key as the key file holds it (64 hexadecimal digits and a newline).
-  static std::string generate_file_text();
+  static Result<std::string> generate_file_text();
   explicit CommandKey(std::vector<uint8_t> bytes) : bytes_(std::move(bytes)) {}
 
   Mac mac(const void* data, size_t size) const;

@@ -22,8 +22,14 @@ int keygen(const std::string& path) {
              "); an existing key is never overwritten");
     return 1;
   }
-  const std::string text = bus::CommandKey::generate_file_text();
-  const bool ok = ::write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size());
+  const auto text = bus::CommandKey::generate_file_text();
+  if (!text) {
+    ::close(fd);
+    ::unlink(path.c_str());
+    log_note(path + ": " + text.message());
+    return 1;
+  }
+  const bool ok = ::write(fd, text->data(), text->size()) == static_cast<ssize_t>(text->size());
   ::close(fd);
   if (!ok) {
     log_note(path + ": cannot write the key");

@@ -2,8 +2,8 @@
 
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
-#include <stdexcept>
 #include <thread>
 
 namespace graspflow::drivers {
@@ -58,14 +58,9 @@ Result<std::vector<double>> parse_list(const std::string& text, size_t count, co
   std::stringstream in(text);
   std::string item;
   while (std::getline(in, item, ',')) {
-    size_t used = 0;
-    double v = 0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size()) return Status::error(what + ": '" + item + "' is not a number");
+    char* end = nullptr;
+    const double v = item.empty() ? 0 : std::strtod(item.c_str(), &end);
+    if (item.empty() || end != item.c_str() + item.size()) return Status::error(what + ": '" + item + "' is not a number");
     out.push_back(v);
   }
   if (out.size() != count)

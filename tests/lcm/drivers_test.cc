@@ -159,7 +159,7 @@ class LcmIntegration : public ::testing::Test {
     // Its own port: tests that run at once stay apart.
     url_ = "udpm://239.255.76.67:" + std::to_string(20000 + getpid() % 30000) + "?ttl=0";
     key_path_ = (dir_ / "grasp.key").string();
-    std::ofstream(key_path_) << bus::CommandKey::generate_file_text();
+    std::ofstream(key_path_) << *bus::CommandKey::generate_file_text();
     auto key = bus::CommandKey::load(key_path_);
     ASSERT_TRUE(key) << key.message();
     key_ = std::move(*key);

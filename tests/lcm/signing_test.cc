@@ -48,9 +48,9 @@ TEST(Signing, KeyFilesAreCheckedWithTheFileAndPlace) {
   ASSERT_FALSE(bad);
   EXPECT_NE(bad.message().find(":1:31: not a hexadecimal digit"), std::string::npos) << bad.message();
 
-  const std::string text = bus::CommandKey::generate_file_text();
+  const std::string text = *bus::CommandKey::generate_file_text();
   EXPECT_EQ(text.size(), 65u);
-  EXPECT_NE(text, bus::CommandKey::generate_file_text());
+  EXPECT_NE(text, *bus::CommandKey::generate_file_text());
   auto key = bus::CommandKey::load(write_file("good", text));
   ASSERT_TRUE(key) << key.message();
   auto c = a_command();
