@@ -31,6 +31,24 @@ Result<std::shared_ptr<LcmBus>> LcmBus::open(const std::string& url_in) {
 
 LcmBus::LcmBus(std::string url) : url_(std::move(url)), lcm_(url_) {}
 
+void LcmBus::count_malformed(const std::string& channel, const Status& why) {
+  std::lock_guard lock(malformed_mutex_);
+  ++malformed_[channel][why.reason()];
+}
+
+uint64_t LcmBus::decode_failures() const {
+  std::lock_guard lock(malformed_mutex_);
+  uint64_t n = 0;
+  for (const auto& [channel, reasons] : malformed_)
+    for (const auto& [reason, count] : reasons) n += count;
+  return n;
+}
+
+std::map<std::string, std::map<std::string, uint64_t>> LcmBus::malformed() const {
+  std::lock_guard lock(malformed_mutex_);
+  return malformed_;
+}
+
 LcmBus::~LcmBus() {
   stopping_ = true;
   if (dispatch_.joinable()) dispatch_.join();

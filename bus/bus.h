@@ -17,6 +17,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -35,6 +36,27 @@ inline constexpr const char* kDefaultUrl = "udpm://239.255.76.67:7667?ttl=0";
 
 /// Microseconds since the Unix epoch, the clock every `utime` is on (shared across processes).
 int64_t now_utime();
+
+/// Decodes the `size` bytes received as one Msg, guarded: every message a graspflow process
+/// reads from the bus goes through here (LcmBus::subscribe, capture.lcm), so that no packet,
+/// however malformed, can end the process. LCM 1.3.1's generated decoders throw on some
+/// malformed input before any check of ours could run (a string whose length field is 0 or
+/// negative makes std::string::assign throw std::length_error; a huge array count,
+/// std::length_error or std::bad_alloc); those, a decode that fails, and bytes beyond the
+/// message's own encoding are refused with the reason `malformed` or `non_canonical`.
+template <class Msg>
+Status decode_message(const void* data, int size, Msg& msg) {
+  int used = -1;
+  try {
+    used = msg.decode(data, 0, size);
+  } catch (const std::exception& e) {
+    return Status::refused("malformed", std::string("the decoder threw: ") + e.what());
+  }
+  if (used < 0) return Status::refused("malformed", "does not decode as " + std::string(Msg::getTypeName()));
+  if (used != size)
+    return Status::refused("non_canonical", std::to_string(size) + " bytes, of which the message is " + std::to_string(used));
+  return Status::ok();
+}
 
 class LcmBus : public std::enable_shared_from_this<LcmBus> {
  public:
@@ -80,12 +102,12 @@ class LcmBus : public std::enable_shared_from_this<LcmBus> {
   }
 
   /// `handler` runs on the bus's dispatch thread for every message on `channel` (a regular
-  /// expression, as LCM's subscribe takes) that decodes as Msg; messages that do not decode
-  /// are counted in decode_failures() and passed over.
+  /// expression, as LCM's subscribe takes) that decode_message() accepts as a Msg; the others
+  /// are counted by channel and reason (malformed()) and passed over.
   template <class Msg>
   Subscription subscribe(const std::string& channel,
                          std::function<void(const Msg&, const Received&)> handler) {
-    auto adapter = std::make_unique<Adapter<Msg>>(std::move(handler), &decode_failures_);
+    auto adapter = std::make_unique<Adapter<Msg>>(std::move(handler), this);
     Subscription s;
     {
       Waiting w(waiting_);
@@ -101,7 +123,12 @@ class LcmBus : public std::enable_shared_from_this<LcmBus> {
   Subscription subscribe_raw(const std::string& channel,
                              std::function<void(const lcm::ReceiveBuffer&, const std::string&)> handler);
 
-  uint64_t decode_failures() const { return decode_failures_.load(); }
+  /// Messages refused by decode_message(), every channel and reason together.
+  uint64_t decode_failures() const;
+  /// The same by channel, then by reason (`malformed`, `non_canonical`).
+  std::map<std::string, std::map<std::string, uint64_t>> malformed() const;
+  /// Counts one refused message; for subscribers that decode raw buffers themselves.
+  void count_malformed(const std::string& channel, const Status& why);
 
  private:
   struct AdapterBase {
@@ -109,18 +136,17 @@ class LcmBus : public std::enable_shared_from_this<LcmBus> {
   };
   template <class Msg>
   struct Adapter : AdapterBase {
-    Adapter(std::function<void(const Msg&, const Received&)> h, std::atomic<uint64_t>* failures)
-        : handler(std::move(h)), failures(failures) {}
+    Adapter(std::function<void(const Msg&, const Received&)> h, LcmBus* bus) : handler(std::move(h)), bus(bus) {}
     void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
       Msg msg;
-      if (msg.decode(rbuf->data, 0, rbuf->data_size) < 0) {
-        ++*failures;
+      if (Status s = decode_message(rbuf->data, static_cast<int>(rbuf->data_size), msg); !s.is_ok()) {
+        bus->count_malformed(channel, s);
         return;
       }
       handler(msg, Received{channel, rbuf->recv_utime, static_cast<int>(rbuf->data_size)});
     }
     std::function<void(const Msg&, const Received&)> handler;
-    std::atomic<uint64_t>* failures;
+    LcmBus* bus;
   };
   struct RawAdapter : AdapterBase {
     void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel) { handler(*rbuf, channel); }
@@ -145,7 +171,8 @@ class LcmBus : public std::enable_shared_from_this<LcmBus> {
   };
   std::vector<std::unique_ptr<AdapterBase>> adapters_;  // kept until the bus goes: LCM may be
                                                         // dispatching to one as it unsubscribes
-  std::atomic<uint64_t> decode_failures_{0};
+  mutable std::mutex malformed_mutex_;
+  std::map<std::string, std::map<std::string, uint64_t>> malformed_;  // by channel, by reason
   std::once_flag dispatch_started_;
   std::atomic<bool> stopping_{false};
   std::thread dispatch_;

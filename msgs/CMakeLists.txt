@@ -23,8 +23,10 @@ add_custom_command(
   OUTPUT ${headers}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${cpp_dir}
   COMMAND ${LCM_GEN} -x --cpp-std c++11 --cpp-hpath ${cpp_dir} ${GRASPFLOW_LCM_TYPES}
-  DEPENDS ${GRASPFLOW_LCM_TYPES}
-  COMMENT "lcm-gen -x: C++ headers of graspflow_msgs")
+  # LCM 1.3.1's decoders use a length or count before checking it: harden_decoders.cmake says how.
+  COMMAND ${CMAKE_COMMAND} -DDIR=${cpp_dir} -P ${CMAKE_CURRENT_SOURCE_DIR}/harden_decoders.cmake
+  DEPENDS ${GRASPFLOW_LCM_TYPES} ${CMAKE_CURRENT_SOURCE_DIR}/harden_decoders.cmake
+  COMMENT "lcm-gen -x: C++ headers of graspflow_msgs, decoders hardened")
 add_custom_target(graspflow_msgs_cpp DEPENDS ${headers})
 
 set(GRASPFLOW_MSGS_JAR ${CMAKE_BINARY_DIR}/graspflow_msgs.jar CACHE INTERNAL "")

@@ -175,6 +175,7 @@ int main(int argc, char** argv) {
         return std::string(held_for_planner ? "holding" : "ok");
       });
 
+  report_refused_packets(sender, *lcm);
   std::fprintf(stderr, "graspflow-arm-driver: stopped; %lld commands accepted, %lld rejected\n",
                static_cast<long long>(guard.accepted()), static_cast<long long>(guard.rejected()));
   return 0;

@@ -68,6 +68,13 @@ Result<std::vector<double>> parse_list(const std::string& text, size_t count, co
   return out;
 }
 
+void report_refused_packets(const std::string& driver, const bus::LcmBus& bus) {
+  for (const auto& [channel, reasons] : bus.malformed())
+    for (const auto& [reason, count] : reasons)
+      std::fprintf(stderr, "%s: %llu %s on %s, refused\n", driver.c_str(), static_cast<unsigned long long>(count),
+                   reason.c_str(), channel.c_str());
+}
+
 Result<Connection> connect(const std::string& driver, const std::string& key_file, const std::string& url,
                            int& exit_code) {
   auto key = bus::CommandKey::load(key_file);

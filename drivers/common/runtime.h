@@ -43,6 +43,10 @@ void run_loop(const std::shared_ptr<bus::LcmBus>& bus, const std::string& sender
 
 using bus::Every;
 
+/// Writes to stderr how many packets the bus refused (bus::decode_message), by channel and
+/// reason: "DRIVER: N malformed on CHANNEL"; nothing when there were none.
+void report_refused_packets(const std::string& driver, const bus::LcmBus& bus);
+
 /// "a,b,c" as `count` numbers, or an error naming `what`.
 Result<std::vector<double>> parse_list(const std::string& text, size_t count, const std::string& what);
 

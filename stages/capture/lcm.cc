@@ -40,11 +40,12 @@ Status LcmCapture::open(const Params& p) {
   auto bus = bus::LcmBus::open(bus::stage_url(settings_.url, p));
   if (!bus) return bus.status();
   bus_ = *bus;
-  sub_ = bus_->subscribe_raw(settings_.channel, [this](const lcm::ReceiveBuffer& rbuf, const std::string&) {
+  sub_ = bus_->subscribe_raw(settings_.channel, [this](const lcm::ReceiveBuffer& rbuf, const std::string& channel) {
     graspflow_msgs::image_t msg;
-    const bool ok = msg.decode(rbuf.data, 0, rbuf.data_size) >= 0;
+    const Status decoded = bus::decode_message(rbuf.data, static_cast<int>(rbuf.data_size), msg);
+    if (!decoded.is_ok()) bus_->count_malformed(channel, decoded);
     std::lock_guard lock(mutex_);
-    if (!ok) {
+    if (!decoded.is_ok()) {
       ++dropped_;  // not an image_t: counted with the drops, reported at close
       return;
     }
@@ -67,9 +68,9 @@ Status LcmCapture::next_from_log(graspflow_msgs::image_t& msg, bool& end) {
     }
     ++event_;
     if (ev->channel != settings_.channel) continue;
-    if (msg.decode(ev->data, 0, ev->datalen) < 0)
+    if (Status s = bus::decode_message(ev->data, ev->datalen, msg); !s.is_ok())
       return Status::error(settings_.log + ": event " + std::to_string(event_) + " on " + settings_.channel +
-                           " is not a graspflow_msgs.image_t");
+                           " is not a graspflow_msgs.image_t: " + s.reason() + ": " + s.message());
     if (settings_.paced) {
       const auto now = Clock::now();
       if (first_log_utime_ < 0) {

@@ -14,6 +14,7 @@
 #include <fstream>
 #include <mutex>
 #include <sstream>
+#include <random>
 #include <thread>
 
 #include <lcm/lcm-cpp.hpp>
@@ -31,6 +32,7 @@
 #include "graspflow_msgs/pipeline_stats_t.hpp"
 #include "graspflow_msgs/rejection_t.hpp"
 #include "tests/lcm/eventually.h"
+#include "tests/lcm/fuzz.h"
 
 namespace graspflow {
 namespace {
@@ -63,6 +65,16 @@ class Process {
     }
   }
   void signal(int sig) { ::kill(pid_, sig); }
+  /// True while the process has not exited.
+  bool running() {
+    if (pid_ <= 0) return false;
+    int status = 0;
+    if (waitpid(pid_, &status, WNOHANG) != pid_) return true;
+    pid_ = -1;
+    exit_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    return false;
+  }
+  int exit_status() const { return exit_; }
   /// The exit status, or -1 if it has not exited within `limit` (then it is killed).
   int wait(std::chrono::milliseconds limit) {
     const auto end = Clock::now() + limit;
@@ -87,6 +99,7 @@ class Process {
   std::vector<std::string> argv_;
   std::string log_;
   pid_t pid_ = -1;
+  int exit_ = -1;
 };
 
 using graspflow::testing::eventually;
@@ -371,6 +384,95 @@ TEST_F(LcmIntegration, AnArmDriverKilledAndRestartedMidRunResumes) {
   ASSERT_TRUE(eventually([&] { return arm.last()->last_phase == "lift" && arm.last()->at_goal; }, 5s));
   EXPECT_TRUE(gripper.last()->holding);
   EXPECT_EQ(arm.last()->accepted, 3) << "the fresh driver took the approach again, then grasp and lift";
+}
+
+// Malformed packets on every channel the drivers read, then a good command: both drivers are
+// alive, answer it, and counted what they refused. (tests/lcm/decode_fuzz_test.cc sends
+// 100,000 per type through the decoder every subscriber uses; this is the same against the
+// real processes, over UDP.)
+TEST_F(LcmIntegration, MalformedPacketsOnEveryChannelTheDriversReadKillNeither) {
+  Latest<graspflow_msgs::arm_status_t> arm(*bus_, "GRASPFLOW_ARM_STATUS");
+  Latest<graspflow_msgs::gripper_status_t> gripper(*bus_, "GRASPFLOW_GRIPPER_STATUS");
+  auto arm_proc = arm_driver();
+  auto gripper_proc = gripper_driver();
+  PlannerHeartbeat heartbeat(bus_);
+  ASSERT_TRUE(eventually([&] { return arm.last() && arm.last()->planner_alive && gripper.count() > 0; }, 10s))
+      << driver_logs();
+
+  constexpr int kPerChannel = 20000;
+  std::mt19937_64 rng(16);
+  graspflow_msgs::gripper_command_t close{};
+  close.header.utime = bus::now_utime();
+  close.header.sender = "fuzz";
+  close.action = "close";
+  graspflow_msgs::heartbeat_t beat{};
+  beat.header.sender = "fuzz";
+  beat.state = "ok";
+  const std::pair<std::string, std::vector<uint8_t>> channels[] = {
+      {"GRASPFLOW_ARM_COMMAND", testing::encoded(arm_move(1, 0.4, 0, 1.0))},
+      {"GRASPFLOW_GRIPPER_COMMAND", testing::encoded(close)},
+      {"GRASPFLOW_PLANNER_HEARTBEAT", testing::encoded(beat)}};
+  for (const auto& [channel, valid] : channels) {
+    const auto zero = testing::zero_length_string(valid);
+    bus_->publish_raw(channel, zero.data(), static_cast<unsigned>(zero.size()));
+    for (int i = 0; i < kPerChannel; ++i) {
+      const auto packet = testing::malformed_variant(valid, static_cast<uint64_t>(i), rng);
+      bus_->publish_raw(channel, packet.data(), static_cast<unsigned>(packet.size()));
+      if (i % 500 == 0) std::this_thread::sleep_for(1ms);  // let the receivers keep up with a loop this fast
+    }
+  }
+  std::this_thread::sleep_for(500ms);
+  ASSERT_TRUE(arm_proc->running()) << "exit " << arm_proc->exit_status() << "\n" << driver_logs();
+  ASSERT_TRUE(gripper_proc->running()) << "exit " << gripper_proc->exit_status() << "\n" << driver_logs();
+  const auto good = arm_move(bus::now_utime(), 0.45, 0.05, 1.0);
+  bus_->publish("GRASPFLOW_ARM_COMMAND", good);
+  EXPECT_TRUE(eventually([&] { return arm.last()->last_command_seq == good.command_seq; }, 3s))
+      << "the arm driver still takes a good command\n" << driver_logs();
+  arm_proc->signal(SIGINT);
+  gripper_proc->signal(SIGINT);
+  EXPECT_EQ(arm_proc->wait(5s), 0);
+  EXPECT_EQ(gripper_proc->wait(5s), 0);
+  // Each driver says at exit how many packets it refused, by channel and reason.
+  EXPECT_NE(arm_proc->log_text().find("malformed on GRASPFLOW_ARM_COMMAND"), std::string::npos) << driver_logs();
+  EXPECT_NE(gripper_proc->log_text().find("malformed on GRASPFLOW_GRIPPER_COMMAND"), std::string::npos)
+      << driver_logs();
+}
+
+// The same against graspflow run reading images over LCM: it lives through them and goes on
+// to the one good image.
+TEST_F(LcmIntegration, MalformedImagesDoNotEndGraspflowRun) {
+  const std::string graph = write("fuzz.yaml", R"(
+stages:
+  capture: { type: capture.lcm, params: { channel: FUZZ_IMAGES, frames: 1, timeout_s: 30 } }
+  seen:    { type: report.results, in: { in: capture.image }, params: { require: true } }
+)");
+  auto run = graspflow_run(graph);
+  std::this_thread::sleep_for(1s);  // subscribed by then
+  graspflow_msgs::image_t image{};
+  image.header.seq = 1;
+  image.header.utime = bus::now_utime();
+  image.header.sender = "fuzz";
+  image.width = 8;
+  image.height = 6;
+  image.encoding = "bgr8";
+  image.data.assign(8 * 6 * 3, 100);
+  image.size = static_cast<int32_t>(image.data.size());
+  const auto valid = testing::encoded(image);
+  std::mt19937_64 rng(24);
+  const auto zero = testing::zero_length_string(valid);
+  bus_->publish_raw("FUZZ_IMAGES", zero.data(), static_cast<unsigned>(zero.size()));
+  for (int i = 0; i < 20000; ++i) {
+    // Only packets that cannot decode: one that does would be the run's one frame.
+    auto packet = testing::malformed_variant(valid, static_cast<uint64_t>(5 * (i / 2) + 1 + i % 2), rng);
+    bus_->publish_raw("FUZZ_IMAGES", packet.data(), static_cast<unsigned>(packet.size()));
+    if (i % 500 == 0) std::this_thread::sleep_for(1ms);
+  }
+  std::this_thread::sleep_for(300ms);
+  ASSERT_TRUE(run->running()) << "exit " << run->exit_status() << "\n" << run->log_text();
+  image.header.seq = 2;
+  bus_->publish("FUZZ_IMAGES", image);
+  ASSERT_EQ(run->wait(30s), 0) << run->log_text();
+  EXPECT_NE(run->log_text().find("dropped before the pipeline"), std::string::npos) << run->log_text();
 }
 
 TEST_F(LcmIntegration, TheJavaTypesDecodeAMessageTheCppSidePublished) {
