@@ -14,8 +14,10 @@
 //   // the subscription ends when `sub` is destroyed
 #pragma once
 
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
+#include <cstring>
 #include <functional>
 #include <map>
 #include <memory>
@@ -39,11 +41,13 @@ int64_t now_utime();
 
 /// Decodes the `size` bytes received as one Msg, guarded: every message a graspflow process
 /// reads from the bus goes through here (LcmBus::subscribe, capture.lcm), so that no packet,
-/// however malformed, can end the process. LCM 1.3.1's generated decoders throw on some
-/// malformed input before any check of ours could run (a string whose length field is 0 or
-/// negative makes std::string::assign throw std::length_error; a huge array count,
-/// std::length_error or std::bad_alloc); those, a decode that fails, and bytes beyond the
-/// message's own encoding are refused with the reason `malformed` or `non_canonical`.
+/// however malformed, can end the process. The generated decoders are hardened at build time
+/// (msgs/harden_decoders.cmake); what they still throw (std::bad_alloc, say) is caught. That
+/// and a decode that fails are refused as `malformed`. Bytes that are not exactly the
+/// message's own encoding (junk appended, a string with a NUL inside, a boolean byte other than
+/// 0 or 1) are refused as `non_canonical`: what is accepted re-encodes to the very bytes
+/// received, so a signature checked on the decoded message (bus/signing.h) is a signature over
+/// the bytes that came.
 template <class Msg>
 Status decode_message(const void* data, int size, Msg& msg) {
   int used = -1;
@@ -55,6 +59,10 @@ Status decode_message(const void* data, int size, Msg& msg) {
   if (used < 0) return Status::refused("malformed", "does not decode as " + std::string(Msg::getTypeName()));
   if (used != size)
     return Status::refused("non_canonical", std::to_string(size) + " bytes, of which the message is " + std::to_string(used));
+  std::vector<uint8_t> again(static_cast<size_t>(std::max(msg.getEncodedSize(), 0)));
+  if (msg.encode(again.data(), 0, static_cast<int>(again.size())) != size ||
+      std::memcmp(again.data(), data, static_cast<size_t>(size)) != 0)
+    return Status::refused("non_canonical", "the message re-encodes to other bytes than those received");
   return Status::ok();
 }
 

@@ -142,6 +142,22 @@ TYPED_TEST(DecodeFuzz, NoMalformedPacketEscapesAndTrailingBytesAreRefused) {
   this->RecordProperty("non_canonical", verdicts["non_canonical"]);
 }
 
+// A replay with "test\0x" as its sender would have its own sequence numbers at the driver
+// while its signature (over the message as re-encoded, "test") still verified: bytes that do
+// not re-encode to themselves are refused.
+TEST(DecodeMessage, AStringWithANulInsideIsNotCanonical) {
+  graspflow_msgs::arm_command_t c = a_command();  // sender "test"
+  auto bytes = encoded(c);
+  // Fingerprint 8, seq 8, utime 8, then the sender's length (big-endian) and "test\0".
+  ASSERT_EQ(bytes[27], 5);
+  bytes[27] = 7;
+  const uint8_t tail[] = {'x', 0};
+  bytes.insert(bytes.begin() + 28 + 5, tail, tail + 2);
+  graspflow_msgs::arm_command_t out;
+  const Status s = bus::decode_message(bytes.data(), static_cast<int>(bytes.size()), out);
+  EXPECT_EQ(s.reason(), "non_canonical") << s.message();
+}
+
 TEST(BusMalformed, ARefusedMessageIsCountedByChannelAndReasonAndTheHandlerNeverSeesIt) {
   auto opened = bus::LcmBus::open("memq://");
   ASSERT_TRUE(opened) << opened.message();
