@@ -26,6 +26,7 @@
 
 #include "bench/measure.h"
 #include "bus/bus.h"
+#include "bus/heartbeat.h"
 #include "bus/signing.h"
 #include "engine/scheduler.h"
 #include "graspflow_msgs/arm_command_t.hpp"
@@ -101,12 +102,10 @@ int main(int argc, char** argv) {
       });
   std::atomic<bool> beating{true};
   std::thread heartbeat([&] {
+    bus::HeartbeatSender beat(lcm, "GRASPFLOW_PLANNER_HEARTBEAT", "lcm_bench", 20, *key);
     while (beating) {
-      graspflow_msgs::heartbeat_t hb;
-      hb.header.utime = bus::now_utime();
-      hb.header.sender = "lcm_bench";
-      lcm->publish("GRASPFLOW_PLANNER_HEARTBEAT", hb);
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      beat.beat_if_due([] { return std::string("ok"); });
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
   });
   const pid_t arm = spawn({GRASPFLOW_ARM_DRIVER, "--lcm-url", url, "--key-file", key_path});

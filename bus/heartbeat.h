@@ -1,7 +1,10 @@
 // Heartbeats: what every process that others must know alive publishes at a fixed rate (the
 // planner for the drivers' watchdog, each driver for the planner), and the rate it keeps.
+// Each beat is signed with the command key and numbered from the clock's microseconds, so a
+// watcher can refuse forged, stale and replayed beats as a driver refuses such commands
+// (drivers/common/runtime.h, HeartbeatWatch), also across a restart of the sender.
 //
-//   HeartbeatSender beat(bus, "GRASPFLOW_PLANNER_HEARTBEAT", "graspflow/towel_grasp/act", 10.0);
+//   HeartbeatSender beat(bus, "GRASPFLOW_PLANNER_HEARTBEAT", "graspflow/towel_grasp/act", 10.0, key);
 //   beat.beat_if_due([&] { return state(); });   // from a loop or a stage's tick(): at most 10 a second
 #pragma once
 
@@ -12,6 +15,7 @@
 #include <string>
 
 #include "bus/bus.h"
+#include "bus/signing.h"
 
 namespace graspflow::bus {
 
@@ -37,7 +41,7 @@ class Every {
 /// Publishes heartbeat_t on one channel at `hz`, numbered from 1, with the sender's state.
 class HeartbeatSender {
  public:
-  HeartbeatSender(std::shared_ptr<LcmBus> bus, std::string channel, std::string sender, double hz);
+  HeartbeatSender(std::shared_ptr<LcmBus> bus, std::string channel, std::string sender, double hz, CommandKey key);
   /// Publishes one, with the state `state()` gives, when the period has passed; true when it
   /// did. The state is only made when a beat is due.
   template <class State>
@@ -52,7 +56,8 @@ class HeartbeatSender {
   std::shared_ptr<LcmBus> bus_;
   std::string channel_, sender_;
   Every due_;
-  int64_t beats_ = 0;
+  CommandKey key_;
+  int64_t seq_;  // the last beat's header.seq
 };
 
 }  // namespace graspflow::bus

@@ -88,7 +88,7 @@ int main(int argc, char** argv) {
 
   const std::string command_channel = o.prefix + "_COMMAND", status_channel = o.prefix + "_STATUS";
   CommandGuard guard(sender, lcm, o.prefix + "_REJECTED", connection->key, {o.max_age_s, 0.05});
-  HeartbeatWatch planner(lcm, o.planner_heartbeat, o.planner_timeout_s);
+  HeartbeatWatch planner(lcm, o.planner_heartbeat, o.planner_timeout_s, connection->key, {o.max_age_s, 0.05});
 
   std::mutex mutex;  // the arm and what the status says of the commands
   SimulatedArm arm(ArmPose{{home[0], home[1], home[2]}, {0, 0, 0}}, o.dynamics);
@@ -158,7 +158,7 @@ int main(int argc, char** argv) {
                lcm->url().c_str(), o.status_hz);
   Every status_due(o.status_hz);
   run_loop(
-      lcm, sender, o.prefix + "_HEARTBEAT",
+      lcm, connection->key, sender, o.prefix + "_HEARTBEAT",
       std::chrono::microseconds(static_cast<int64_t>(1e6 / o.heartbeat_hz)), std::chrono::microseconds(2000),
       [&](double dt) {
         std::lock_guard lock(mutex);
@@ -175,7 +175,7 @@ int main(int argc, char** argv) {
         return std::string(held_for_planner ? "holding" : "ok");
       });
 
-  report_refused_packets(sender, *lcm);
+  report_refused_packets(sender, *lcm, planner);
   std::fprintf(stderr, "graspflow-arm-driver: stopped; %lld commands accepted, %lld rejected\n",
                static_cast<long long>(guard.accepted()), static_cast<long long>(guard.rejected()));
   return 0;

@@ -46,6 +46,11 @@ int64_t CommandGuard::reject(const graspflow_msgs::header_t& header, int64_t com
   return r.rejected_total;
 }
 
+void CommandGuard::count(const std::string& reason) {
+  std::lock_guard lock(mutex_);
+  ++rejected_[reason];
+}
+
 void CommandGuard::accept(const graspflow_msgs::header_t& header, int64_t command_seq) {
   std::lock_guard lock(mutex_);
   last_seq_[header.sender] = command_seq;

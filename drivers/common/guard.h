@@ -42,9 +42,14 @@ class CommandGuard {
   /// rejection's reason. `planner_alive` comes from the driver's heartbeat watch.
   template <class Msg>
   Status screen(const Msg& cmd, bool planner_alive) const {
-    if (bus::unsigned_command(cmd)) return Status::refused("unsigned", "");
-    if (!key_.verify(cmd)) return Status::refused("forged", "");
-    return screen_envelope(cmd.header, cmd.command_seq, planner_alive);
+    return screen_as(cmd, cmd.command_seq, planner_alive);
+  }
+  /// The same for any signed message whose sequence number is `seq` (a heartbeat's header.seq).
+  template <class Msg>
+  Status screen_as(const Msg& msg, int64_t seq, bool planner_alive) const {
+    if (bus::unsigned_command(msg)) return Status::refused("unsigned", "");
+    if (!key_.verify(msg)) return Status::refused("forged", "");
+    return screen_envelope(msg.header, seq, planner_alive);
   }
 
   /// screen(), then the driver's `check_numbers(cmd)` (ok, or refused with a reason and a
@@ -63,6 +68,8 @@ class CommandGuard {
     return false;
   }
 
+  /// Counts a refusal without publishing it (a heartbeat's: too many to put on the bus).
+  void count(const std::string& reason);
   /// Counts and publishes a rejection; returns the count for that reason.
   int64_t reject(const graspflow_msgs::header_t& header, int64_t command_seq, const std::string& channel,
                  const std::string& reason, const std::string& detail);

@@ -23,10 +23,17 @@ void install_stop_signals() {
 
 bool stop_requested() { return g_stop != 0; }
 
-HeartbeatWatch::HeartbeatWatch(const std::shared_ptr<bus::LcmBus>& bus, const std::string& channel, double timeout_s)
-    : timeout_s_(timeout_s) {
+HeartbeatWatch::HeartbeatWatch(const std::shared_ptr<bus::LcmBus>& bus, const std::string& channel, double timeout_s,
+                               bus::CommandKey key, GuardLimits limits)
+    : timeout_s_(timeout_s), guard_("heartbeat watch", bus, "", std::move(key), limits) {
   sub_ = bus->subscribe<graspflow_msgs::heartbeat_t>(
-      channel, [this](const graspflow_msgs::heartbeat_t&, const bus::LcmBus::Received& r) {
+      channel, [this](const graspflow_msgs::heartbeat_t& hb, const bus::LcmBus::Received& r) {
+        const Status verdict = guard_.screen_as(hb, hb.header.seq, true);
+        if (!verdict.is_ok()) {
+          guard_.count(verdict.reason());
+          return;
+        }
+        guard_.accept(hb.header, hb.header.seq);
         last_utime_ = r.recv_utime;
       });
 }
@@ -36,13 +43,14 @@ bool HeartbeatWatch::alive() const {
   return last > 0 && bus::now_utime() - last <= static_cast<int64_t>(timeout_s_ * 1e6);
 }
 
-void run_loop(const std::shared_ptr<bus::LcmBus>& bus, const std::string& sender, const std::string& heartbeat_channel,
-              std::chrono::microseconds heartbeat_period, std::chrono::microseconds period,
-              const std::function<void(double dt)>& tick, const std::function<std::string()>& state) {
+void run_loop(const std::shared_ptr<bus::LcmBus>& bus, const bus::CommandKey& key, const std::string& sender,
+              const std::string& heartbeat_channel, std::chrono::microseconds heartbeat_period,
+              std::chrono::microseconds period, const std::function<void(double dt)>& tick,
+              const std::function<std::string()>& state) {
   using clock = std::chrono::steady_clock;
   auto next = clock::now();
   auto last = next;
-  bus::HeartbeatSender heartbeat(bus, heartbeat_channel, sender, 1e6 / static_cast<double>(heartbeat_period.count()));
+  bus::HeartbeatSender heartbeat(bus, heartbeat_channel, sender, 1e6 / static_cast<double>(heartbeat_period.count()), key);
   while (!stop_requested()) {
     const auto now = clock::now();
     tick(std::chrono::duration<double>(now - last).count());
@@ -68,11 +76,14 @@ Result<std::vector<double>> parse_list(const std::string& text, size_t count, co
   return out;
 }
 
-void report_refused_packets(const std::string& driver, const bus::LcmBus& bus) {
+void report_refused_packets(const std::string& driver, const bus::LcmBus& bus, const HeartbeatWatch& planner) {
   for (const auto& [channel, reasons] : bus.malformed())
     for (const auto& [reason, count] : reasons)
       std::fprintf(stderr, "%s: %llu %s on %s, refused\n", driver.c_str(), static_cast<unsigned long long>(count),
                    reason.c_str(), channel.c_str());
+  for (const auto& [reason, count] : planner.refused())
+    std::fprintf(stderr, "%s: %lld of the planner's heartbeats refused: %s\n", driver.c_str(),
+                 static_cast<long long>(count), reason.c_str());
 }
 
 Result<Connection> connect(const std::string& driver, const std::string& key_file, const std::string& url,

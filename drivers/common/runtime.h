@@ -6,6 +6,7 @@
 #include <chrono>
 #include <algorithm>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -14,6 +15,7 @@
 #include "bus/bus.h"
 #include "bus/heartbeat.h"
 #include "bus/signing.h"
+#include "drivers/common/guard.h"
 #include "engine/diagnostics.h"
 #include "graspflow_msgs/heartbeat_t.hpp"
 
@@ -23,29 +25,36 @@ namespace graspflow::drivers {
 void install_stop_signals();
 bool stop_requested();
 
-/// Whether the planner's heartbeat came within `timeout_s`; false before the first one.
+/// Whether a signed, fresh heartbeat of the planner came within `timeout_s`; false before the
+/// first one. A beat must pass the checks a command passes (unsigned, forged, stale, future,
+/// replayed: CommandGuard::screen_as), or it does not count; refused ones are counted by reason.
 class HeartbeatWatch {
  public:
-  HeartbeatWatch(const std::shared_ptr<bus::LcmBus>& bus, const std::string& channel, double timeout_s);
+  HeartbeatWatch(const std::shared_ptr<bus::LcmBus>& bus, const std::string& channel, double timeout_s,
+                 bus::CommandKey key, GuardLimits limits);
   bool alive() const;
+  std::map<std::string, int64_t> refused() const { return guard_.rejected_by_reason(); }
 
  private:
   double timeout_s_;
+  CommandGuard guard_;  // screens the beats; publishes nothing
   std::atomic<int64_t> last_utime_{0};
   bus::LcmBus::Subscription sub_;
 };
 
 /// Calls `tick(dt)` every `period` until a stop signal, publishing a heartbeat_t on
 /// `heartbeat_channel` every `heartbeat_period`.
-void run_loop(const std::shared_ptr<bus::LcmBus>& bus, const std::string& sender, const std::string& heartbeat_channel,
-              std::chrono::microseconds heartbeat_period, std::chrono::microseconds period,
-              const std::function<void(double dt)>& tick, const std::function<std::string()>& state);
+void run_loop(const std::shared_ptr<bus::LcmBus>& bus, const bus::CommandKey& key, const std::string& sender,
+              const std::string& heartbeat_channel, std::chrono::microseconds heartbeat_period,
+              std::chrono::microseconds period, const std::function<void(double dt)>& tick,
+              const std::function<std::string()>& state);
 
 using bus::Every;
 
 /// Writes to stderr how many packets the bus refused (bus::decode_message), by channel and
-/// reason: "DRIVER: N malformed on CHANNEL"; nothing when there were none.
-void report_refused_packets(const std::string& driver, const bus::LcmBus& bus);
+/// reason ("DRIVER: N malformed on CHANNEL, refused"), and how many of the planner's
+/// heartbeats did not count ("DRIVER: N heartbeats refused: forged"); nothing when none were.
+void report_refused_packets(const std::string& driver, const bus::LcmBus& bus, const HeartbeatWatch& planner);
 
 /// "a,b,c" as `count` numbers, or an error naming `what`.
 Result<std::vector<double>> parse_list(const std::string& text, size_t count, const std::string& what);

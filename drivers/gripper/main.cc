@@ -55,7 +55,7 @@ int main(int argc, char** argv) {
 
   const std::string command_channel = prefix + "_COMMAND", status_channel = prefix + "_STATUS";
   CommandGuard guard(sender, lcm, prefix + "_REJECTED", connection->key, {max_age_s, 0.05});
-  HeartbeatWatch planner(lcm, planner_heartbeat, planner_timeout_s);
+  HeartbeatWatch planner(lcm, planner_heartbeat, planner_timeout_s, connection->key, {max_age_s, 0.05});
 
   std::mutex mutex;
   SimulatedGripper gripper(max_width, object_width);
@@ -112,7 +112,7 @@ int main(int argc, char** argv) {
   std::fprintf(stderr, "graspflow-gripper-driver: listening on %s (%s)\n", command_channel.c_str(), lcm->url().c_str());
   Every status_due(status_hz);
   run_loop(
-      lcm, sender, prefix + "_HEARTBEAT", std::chrono::microseconds(static_cast<int64_t>(1e6 / heartbeat_hz)),
+      lcm, connection->key, sender, prefix + "_HEARTBEAT", std::chrono::microseconds(static_cast<int64_t>(1e6 / heartbeat_hz)),
       std::chrono::microseconds(2000),
       [&](double dt) {
         std::lock_guard lock(mutex);
@@ -121,7 +121,7 @@ int main(int argc, char** argv) {
       },
       [] { return std::string("ok"); });
 
-  report_refused_packets(sender, *lcm);
+  report_refused_packets(sender, *lcm, planner);
   std::fprintf(stderr, "graspflow-gripper-driver: stopped; %lld commands accepted, %lld rejected\n",
                static_cast<long long>(guard.accepted()), static_cast<long long>(guard.rejected()));
   return 0;

@@ -62,7 +62,7 @@ Status GraspActor::open(const Params& p) {
   const std::string arm = settings_.arm_prefix, gripper = settings_.gripper_prefix;
   arm_command_ = arm + "_COMMAND";
   gripper_command_ = gripper + "_COMMAND";
-  heartbeat_.emplace(bus_, settings_.heartbeat_channel, sender_, settings_.heartbeat_hz);
+  heartbeat_.emplace(bus_, settings_.heartbeat_channel, sender_, settings_.heartbeat_hz, *key_);
   next_seq_ = bus::now_utime();
 
   subs_.push_back(bus_->subscribe<graspflow_msgs::arm_status_t>(

@@ -20,6 +20,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "bus/bus.h"
+#include "bus/heartbeat.h"
 #include "bus/signing.h"
 #include "graspflow_msgs/arm_command_t.hpp"
 #include "graspflow_msgs/arm_status_t.hpp"
@@ -137,18 +138,12 @@ class Latest {
 /// Sends the planner's heartbeat while it lives (tests that play the planner themselves).
 class PlannerHeartbeat {
  public:
-  explicit PlannerHeartbeat(std::shared_ptr<bus::LcmBus> bus) : bus_(std::move(bus)) {
-    thread_ = std::thread([this] {
-      int64_t n = 0;
+  PlannerHeartbeat(std::shared_ptr<bus::LcmBus> bus, bus::CommandKey key) : bus_(std::move(bus)) {
+    thread_ = std::thread([this, key] {
+      bus::HeartbeatSender beat(bus_, "GRASPFLOW_PLANNER_HEARTBEAT", "test planner", 20, key);
       while (!stop_) {
-        graspflow_msgs::heartbeat_t hb;
-        hb.header.seq = ++n;
-        hb.header.utime = bus::now_utime();
-        hb.header.sender = "test planner";
-        hb.period_us = 50000;
-        hb.state = "ok";
-        bus_->publish("GRASPFLOW_PLANNER_HEARTBEAT", hb);
-        std::this_thread::sleep_for(50ms);
+        beat.beat_if_due([] { return std::string("ok"); });
+        std::this_thread::sleep_for(5ms);
       }
     });
   }
@@ -294,7 +289,7 @@ TEST_F(LcmIntegration, ForgedReplayedStaleOutOfWorkspaceAndNaNCommandsAreRejecte
   Latest<graspflow_msgs::rejection_t> gripper_rejections(*bus_, "GRASPFLOW_GRIPPER_REJECTED");
   auto arm_proc = arm_driver();
   auto gripper_proc = gripper_driver();
-  PlannerHeartbeat heartbeat(bus_);
+  PlannerHeartbeat heartbeat(bus_, *key_);
   ASSERT_TRUE(eventually([&] { return arm.last() && arm.last()->planner_alive; }, 10s)) << driver_logs();
 
   const auto good = arm_move(100, 0.4, 0.0, 1.0);
@@ -344,7 +339,7 @@ TEST_F(LcmIntegration, LosingThePlannersHeartbeatHoldsTheArm) {
   Latest<graspflow_msgs::arm_status_t> arm(*bus_, "GRASPFLOW_ARM_STATUS");
   Latest<graspflow_msgs::rejection_t> rejections(*bus_, "GRASPFLOW_ARM_REJECTED");
   auto arm_proc = arm_driver({"--planner-timeout-s", "0.3"});
-  auto heartbeat = std::make_unique<PlannerHeartbeat>(bus_);
+  auto heartbeat = std::make_unique<PlannerHeartbeat>(bus_, *key_);
   ASSERT_TRUE(eventually([&] { return arm.last() && arm.last()->planner_alive; }, 10s)) << driver_logs();
   bus_->publish("GRASPFLOW_ARM_COMMAND", arm_move(1, 0.9, 0.5, 1.5, 0.05));  // ~0.8 m at 5 cm/s
   ASSERT_TRUE(eventually([&] { return arm.last()->state == "moving"; }, 3s));
@@ -395,7 +390,7 @@ TEST_F(LcmIntegration, MalformedPacketsOnEveryChannelTheDriversReadKillNeither) 
   Latest<graspflow_msgs::gripper_status_t> gripper(*bus_, "GRASPFLOW_GRIPPER_STATUS");
   auto arm_proc = arm_driver();
   auto gripper_proc = gripper_driver();
-  PlannerHeartbeat heartbeat(bus_);
+  PlannerHeartbeat heartbeat(bus_, *key_);
   ASSERT_TRUE(eventually([&] { return arm.last() && arm.last()->planner_alive && gripper.count() > 0; }, 10s))
       << driver_logs();
 
@@ -473,6 +468,44 @@ stages:
   bus_->publish("FUZZ_IMAGES", image);
   ASSERT_EQ(run->wait(30s), 0) << run->log_text();
   EXPECT_NE(run->log_text().find("dropped before the pipeline"), std::string::npos) << run->log_text();
+}
+
+// The watchdog trusts only signed, fresh, new heartbeats: unsigned and forged ones leave the
+// planner lost, and a genuine one sent again and again (a recording replayed) counts once.
+TEST_F(LcmIntegration, AForgedOrReplayedHeartbeatDoesNotKeepTheWatchdogQuiet) {
+  Latest<graspflow_msgs::arm_status_t> arm(*bus_, "GRASPFLOW_ARM_STATUS");
+  auto arm_proc = arm_driver();
+  ASSERT_TRUE(eventually([&] { return arm.count() > 0; }, 10s)) << driver_logs();
+  graspflow_msgs::heartbeat_t hb{};
+  hb.header.sender = "intruder";
+  hb.period_us = 50000;
+  hb.state = "ok";
+  const bus::CommandKey wrong(std::vector<uint8_t>(32, 3));
+  for (int i = 0; i < 20; ++i) {
+    hb.header.seq = hb.header.utime = bus::now_utime();
+    std::fill(std::begin(hb.hmac), std::end(hb.hmac), 0);
+    bus_->publish("GRASPFLOW_PLANNER_HEARTBEAT", hb);
+    wrong.sign(hb);
+    bus_->publish("GRASPFLOW_PLANNER_HEARTBEAT", hb);
+    std::this_thread::sleep_for(50ms);
+  }
+  EXPECT_FALSE(arm.last()->planner_alive) << "unsigned and forged beats do not count";
+
+  hb.header.sender = "test planner";
+  hb.header.seq = hb.header.utime = bus::now_utime();
+  key_->sign(hb);
+  bus_->publish("GRASPFLOW_PLANNER_HEARTBEAT", hb);
+  ASSERT_TRUE(eventually([&] { return arm.last()->planner_alive; }, 2s)) << "a genuine beat counts";
+  for (int i = 0; i < 30; ++i) {
+    bus_->publish("GRASPFLOW_PLANNER_HEARTBEAT", hb);  // the same beat again
+    std::this_thread::sleep_for(50ms);
+  }
+  EXPECT_FALSE(arm.last()->planner_alive) << "1.5 s of the same beat: the planner is lost after 0.5 s";
+  arm_proc->signal(SIGINT);
+  EXPECT_EQ(arm_proc->wait(5s), 0);
+  const std::string log = arm_proc->log_text();
+  for (const char* reason : {"refused: unsigned", "refused: forged", "refused: replayed", "refused: stale"})
+    EXPECT_NE(log.find(reason), std::string::npos) << reason << "\n" << log;
 }
 
 TEST_F(LcmIntegration, TheJavaTypesDecodeAMessageTheCppSidePublished) {
