@@ -93,10 +93,12 @@ int main(int argc, char** argv) {
   std::mutex mutex;
   std::condition_variable cv;
   std::map<int64_t, Clock::time_point> sent, answered;
+  std::atomic<int64_t> boot_id{0};
   auto sub = lcm->subscribe<graspflow_msgs::arm_status_t>(
       "GRASPFLOW_ARM_STATUS", [&](const graspflow_msgs::arm_status_t& s, const bus::LcmBus::Received&) {
         const auto now = Clock::now();
         std::lock_guard lock(mutex);
+        boot_id = s.boot_id;  // commands must name the driver's current run
         if (sent.count(s.last_command_seq) && !answered.count(s.last_command_seq)) answered[s.last_command_seq] = now;
         cv.notify_all();
       });
@@ -127,6 +129,7 @@ int main(int argc, char** argv) {
       c.header.seq = i;
       c.header.sender = "lcm_bench";
       c.command_seq = ++seq;
+      c.boot_id = boot_id;
       c.action = "move";
       c.phase = "bench";
       c.position[0] = i % 2 ? 0.5 : 0.4;

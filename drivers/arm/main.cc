@@ -87,7 +87,7 @@ int main(int argc, char** argv) {
   install_stop_signals();
 
   const std::string command_channel = o.prefix + "_COMMAND", status_channel = o.prefix + "_STATUS";
-  CommandGuard guard(sender, lcm, o.prefix + "_REJECTED", connection->key, {o.max_age_s, 0.05});
+  CommandGuard guard(sender, lcm, o.prefix + "_REJECTED", connection->key, {o.max_age_s, 0.05}, random_boot_id());
   HeartbeatWatch planner(lcm, o.planner_heartbeat, o.planner_timeout_s, connection->key, {o.max_age_s, 0.05});
 
   std::mutex mutex;  // the arm and what the status says of the commands
@@ -100,6 +100,7 @@ int main(int argc, char** argv) {
     const ArmState s = arm.state();
     graspflow_msgs::arm_status_t m;
     m.header.seq = ++status_seq;
+    m.boot_id = guard.boot_id();
     m.header.utime = bus::now_utime();
     m.header.sender = sender;
     m.planner_alive = planner.alive();
@@ -154,8 +155,8 @@ int main(int argc, char** argv) {
         publish_status();  // at once: the planner's wait for it is the command's latency
       });
 
-  std::fprintf(stderr, "graspflow-arm-driver: listening on %s (%s), status at %.0f Hz\n", command_channel.c_str(),
-               lcm->url().c_str(), o.status_hz);
+  std::fprintf(stderr, "graspflow-arm-driver: listening on %s (%s), status at %.0f Hz, boot %lld\n",
+               command_channel.c_str(), lcm->url().c_str(), o.status_hz, static_cast<long long>(guard.boot_id()));
   Every status_due(o.status_hz);
   run_loop(
       lcm, connection->key, sender, o.prefix + "_HEARTBEAT",

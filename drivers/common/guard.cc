@@ -1,16 +1,25 @@
 #include "drivers/common/guard.h"
 
 #include <cmath>
+#include <random>
 
 namespace graspflow::drivers {
 
 CommandGuard::CommandGuard(std::string driver, std::shared_ptr<bus::LcmBus> bus, std::string rejection_channel,
-                           bus::CommandKey key, GuardLimits limits)
+                           bus::CommandKey key, GuardLimits limits, int64_t boot_id)
     : driver_(std::move(driver)),
       bus_(std::move(bus)),
       rejection_channel_(std::move(rejection_channel)),
       key_(std::move(key)),
-      limits_(limits) {}
+      limits_(limits),
+      boot_id_(boot_id) {}
+
+int64_t random_boot_id() {
+  std::random_device source;  // the system's random source
+  int64_t id = 0;
+  while (id == 0) id = (static_cast<int64_t>(source()) << 31) ^ static_cast<int64_t>(source());
+  return id;
+}
 
 Status CommandGuard::screen_envelope(const graspflow_msgs::header_t& header, int64_t command_seq,
                                      bool planner_alive) const {

@@ -1,6 +1,8 @@
 // CommandGuard: what every driver checks before it lets a command near its backend, in this
 // order (docs/drivers.md):
 //   unsigned / forged   the HMAC-SHA256 is all zero / does not match the shared key
+//   other_boot          boot_id is not this run's (a command signed for the driver before it
+//                       was restarted: its sequence numbers are forgotten, this is not)
 //   stale / future      header.utime is older than max_age_s, or ahead of this clock by more
 //                       than max_future_s
 //   replayed            command_seq is not above every one accepted from this sender (a
@@ -35,14 +37,22 @@ struct GuardLimits {
 
 class CommandGuard {
  public:
+  /// `boot_id`: this run's (random_boot_id()); commands must name it; 0 checks none (a guard
+  /// that screens heartbeats, which name no boot).
   CommandGuard(std::string driver, std::shared_ptr<bus::LcmBus> bus, std::string rejection_channel,
-               bus::CommandKey key, GuardLimits limits);
+               bus::CommandKey key, GuardLimits limits, int64_t boot_id = 0);
+  int64_t boot_id() const { return boot_id_; }
 
   /// The envelope checks (authentication, freshness, order): ok, or refused with the
   /// rejection's reason. `planner_alive` comes from the driver's heartbeat watch.
   template <class Msg>
   Status screen(const Msg& cmd, bool planner_alive) const {
-    return screen_as(cmd, cmd.command_seq, planner_alive);
+    if (bus::unsigned_command(cmd)) return Status::refused("unsigned", "");
+    if (!key_.verify(cmd)) return Status::refused("forged", "");
+    if (cmd.boot_id != boot_id_)
+      return Status::refused("other_boot", "boot_id " + std::to_string(cmd.boot_id) + ", not this run's " +
+                                               std::to_string(boot_id_));
+    return screen_envelope(cmd.header, cmd.command_seq, planner_alive);
   }
   /// The same for any signed message whose sequence number is `seq` (a heartbeat's header.seq).
   template <class Msg>
@@ -87,12 +97,16 @@ class CommandGuard {
   std::string rejection_channel_;
   bus::CommandKey key_;
   GuardLimits limits_;
+  int64_t boot_id_;
   mutable std::mutex mutex_;
   std::map<std::string, int64_t> last_seq_;  // by sender
   std::map<std::string, int64_t> rejected_;  // by reason
   int64_t accepted_ = 0;
   int64_t status_seq_ = 0;
 };
+
+/// A fresh, non-zero boot identifier from the system's random source.
+int64_t random_boot_id();
 
 /// True when every value is a finite number.
 template <class... T>

@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
   install_stop_signals();
 
   const std::string command_channel = prefix + "_COMMAND", status_channel = prefix + "_STATUS";
-  CommandGuard guard(sender, lcm, prefix + "_REJECTED", connection->key, {max_age_s, 0.05});
+  CommandGuard guard(sender, lcm, prefix + "_REJECTED", connection->key, {max_age_s, 0.05}, random_boot_id());
   HeartbeatWatch planner(lcm, planner_heartbeat, planner_timeout_s, connection->key, {max_age_s, 0.05});
 
   std::mutex mutex;
@@ -66,6 +66,7 @@ int main(int argc, char** argv) {
     const GripperState s = gripper.state();
     graspflow_msgs::gripper_status_t m;
     m.header.seq = ++status_seq;
+    m.boot_id = guard.boot_id();
     m.header.utime = bus::now_utime();
     m.header.sender = sender;
     m.state = s.moving ? "moving" : last_action == "close" ? "closed" : "open";

@@ -79,9 +79,10 @@ Status GraspActor::open(const Params& p) {
     subs_.push_back(bus_->subscribe<graspflow_msgs::rejection_t>(
         channel, [this](const graspflow_msgs::rejection_t& r, const bus::LcmBus::Received&) {
           std::lock_guard lock(mutex_);
-          // A driver that has not heard the planner yet (just restarted, say) refuses for now:
-          // the step is sent again after resend_s, not given up.
-          if (r.reason == "planner_lost") return;
+          // A driver that has not heard the planner yet, or was restarted since its last status
+          // (a new boot_id), refuses for now: the step is sent again after resend_s, with the
+          // boot_id of its newest status, not given up.
+          if (r.reason == "planner_lost" || r.reason == "other_boot") return;
           if (step_ < steps_.size() && r.command_sender == sender_ && r.command_seq == step_seq_) {
             failure_ = r.driver + " rejected the " + steps_[step_].phase + " step: " + r.reason +
                        (r.detail.empty() ? "" : " (" + r.detail + ")");
@@ -103,6 +104,7 @@ void GraspActor::send(const Step& s) {
     graspflow_msgs::arm_command_t c{};
     c.header = h;
     c.command_seq = step_seq_;
+    c.boot_id = arm_status_ ? arm_status_->boot_id : 0;  // 0 before any status: refused, sent again
     c.action = s.action;
     c.phase = s.phase;
     for (int i = 0; i < 3; ++i) {
@@ -116,6 +118,7 @@ void GraspActor::send(const Step& s) {
     graspflow_msgs::gripper_command_t c{};
     c.header = h;
     c.command_seq = step_seq_;
+    c.boot_id = gripper_status_ ? gripper_status_->boot_id : 0;
     c.action = s.action;
     c.width_m = s.width_m;
     c.force_n = s.action == "close" ? settings_.grip_force_n : 0;

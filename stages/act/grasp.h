@@ -12,7 +12,9 @@
 // not taken up within resend_s is sent again under a new command_seq (the driver may have
 // been restarted); a step not done within step_timeout_s, or rejected by the driver, fails the
 // sequence. command_seq starts at the clock's microseconds, so a restarted planner never
-// reuses a sequence number a driver has seen.
+// reuses a sequence number a driver has seen; each command names the driver's boot_id from
+// its newest status, so a command signed for a driver that has since been restarted is refused
+// (other_boot) and sent again for the new run.
 //
 // It also publishes the planner's heartbeat, which the drivers need to move at all. The stage
 // owns no thread: the engine calls tick() every tick_s between frames (engine/stage.h), and

@@ -174,6 +174,13 @@ class LcmIntegration : public ::testing::Test {
     auto bus = bus::LcmBus::open(url_);
     ASSERT_TRUE(bus) << bus.message() << " (tools/lcm-loopback sets up multicast on lo)";
     bus_ = *bus;
+    // Commands must name the driver's current run, which its status tells.
+    boots_.push_back(bus_->subscribe<graspflow_msgs::arm_status_t>(
+        "GRASPFLOW_ARM_STATUS",
+        [this](const graspflow_msgs::arm_status_t& s, const bus::LcmBus::Received&) { arm_boot_ = s.boot_id; }));
+    boots_.push_back(bus_->subscribe<graspflow_msgs::gripper_status_t>(
+        "GRASPFLOW_GRIPPER_STATUS",
+        [this](const graspflow_msgs::gripper_status_t& s, const bus::LcmBus::Received&) { gripper_boot_ = s.boot_id; }));
   }
   void TearDown() override { fs::remove_all(dir_); }
 
@@ -215,6 +222,7 @@ class LcmIntegration : public ::testing::Test {
     c.header.utime = bus::now_utime();
     c.header.sender = "test planner";
     c.command_seq = seq;
+    c.boot_id = arm_boot_;
     c.action = "move";
     c.phase = "approach";
     c.position[0] = x;
@@ -229,6 +237,8 @@ class LcmIntegration : public ::testing::Test {
   std::string url_, key_path_;
   std::optional<bus::CommandKey> key_;
   std::shared_ptr<bus::LcmBus> bus_;
+  std::atomic<int64_t> arm_boot_{0}, gripper_boot_{0};
+  std::vector<bus::LcmBus::Subscription> boots_;
 };
 
 const std::string kGraspGraph = std::string(GRASPFLOW_SOURCE_DIR) + "/graphs/towel_grasp.yaml";
@@ -314,6 +324,7 @@ TEST_F(LcmIntegration, ForgedReplayedStaleOutOfWorkspaceAndNaNCommandsAreRejecte
   squeeze.header.utime = bus::now_utime();
   squeeze.header.sender = "test planner";
   squeeze.command_seq = 1;
+  squeeze.boot_id = gripper_boot_;
   squeeze.action = "close";
   squeeze.force_n = 400;
   squeeze.speed = 0.05;
@@ -358,6 +369,37 @@ TEST_F(LcmIntegration, LosingThePlannersHeartbeatHoldsTheArm) {
   bus_->publish("GRASPFLOW_ARM_COMMAND", arm_move(2, 0.4, 0.0, 1.0));
   ASSERT_TRUE(eventually([&] { return rejections.count() == 1; }, 3s));
   EXPECT_EQ(rejections.last()->reason, "planner_lost") << "no motion without a planner";
+}
+
+// A driver restarted forgets the sequence numbers it accepted, but not that a command must name
+// its current run: a command signed before the restart is refused after it, however fresh.
+TEST_F(LcmIntegration, ACommandSignedBeforeADriverRestartIsRefusedAfterIt) {
+  Latest<graspflow_msgs::arm_status_t> arm(*bus_, "GRASPFLOW_ARM_STATUS");
+  Latest<graspflow_msgs::rejection_t> rejections(*bus_, "GRASPFLOW_ARM_REJECTED");
+  // A freshness window wide enough that only the boot identifier can refuse the replay.
+  auto arm_proc = arm_driver({"--max-age-s", "30"});
+  PlannerHeartbeat heartbeat(bus_, *key_);
+  ASSERT_TRUE(eventually([&] { return arm.last() && arm.last()->planner_alive; }, 10s)) << driver_logs();
+  const auto command = arm_move(bus::now_utime(), 0.4, 0.0, 1.0);
+  bus_->publish("GRASPFLOW_ARM_COMMAND", command);
+  ASSERT_TRUE(eventually([&] { return arm.last()->last_command_seq == command.command_seq; }, 3s));
+  const int64_t first_boot = arm.last()->boot_id;
+  EXPECT_NE(first_boot, 0);
+
+  arm_proc->signal(SIGKILL);
+  EXPECT_EQ(arm_proc->wait(5s), 128 + SIGKILL);
+  arm_proc->start();
+  ASSERT_TRUE(eventually([&] { return arm.last()->boot_id != first_boot && arm.last()->planner_alive; }, 10s))
+      << driver_logs();
+  EXPECT_EQ(arm.last()->last_command_seq, 0) << "the new run has accepted nothing";
+  bus_->publish("GRASPFLOW_ARM_COMMAND", command);  // the very same signed bytes
+  ASSERT_TRUE(eventually([&] { return rejections.count() == 1; }, 3s)) << driver_logs();
+  EXPECT_EQ(rejections.last()->reason, "other_boot");
+  EXPECT_EQ(arm.last()->last_command_seq, 0);
+  // A command for the new run is taken.
+  const auto fresh = arm_move(bus::now_utime(), 0.45, 0.0, 1.0);
+  bus_->publish("GRASPFLOW_ARM_COMMAND", fresh);
+  EXPECT_TRUE(eventually([&] { return arm.last()->last_command_seq == fresh.command_seq; }, 3s)) << driver_logs();
 }
 
 TEST_F(LcmIntegration, AnArmDriverKilledAndRestartedMidRunResumes) {

@@ -84,6 +84,18 @@ TEST(CommandGuard, RejectsUnsignedForgedStaleFutureReplayedAndPlannerLostCommand
   c.header.utime = bus::now_utime() + 2'000'000;
   key.sign(c);
   EXPECT_EQ(guard.screen(c, true).reason(), "future");
+  {
+    // A guard of a driver's run refuses a command that names another run, before its freshness.
+    drivers::CommandGuard run("test-driver", bus, "TEST_REJECTED", test_key(), {0.5, 0.05}, 42);
+    auto other = c;
+    other.boot_id = 41;
+    key.sign(other);
+    EXPECT_EQ(run.screen(other, true).reason(), "other_boot");
+    other.boot_id = 42;
+    other.header.utime = bus::now_utime();
+    key.sign(other);
+    EXPECT_TRUE(run.screen(other, true).is_ok());
+  }
   c.header.utime = bus::now_utime();
   key.sign(c);
   EXPECT_EQ(guard.screen(c, false).reason(), "planner_lost");
