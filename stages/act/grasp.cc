@@ -166,20 +166,41 @@ Status GraspActor::tick() {
       }
       continue;
     }
+    // Taken up means the driver's status names this command; otherwise send it again.
+    const bool taken = s.arm ? arm_status_ && arm_status_->last_command_seq == step_seq_
+                             : gripper_status_ && gripper_status_->last_command_seq == step_seq_;
+    // The arm driver holds the arm when it loses the planner's heartbeat (this process was
+    // stalled, say) and keeps it held until a new command: once it hears the planner again,
+    // the step is sent again, and its time starts anew.
+    const bool held = s.arm && taken && arm_status_->state == "holding";
+    const double since_sent = std::chrono::duration<double>(now - step_sent_).count();
+    if (held && arm_status_->planner_alive && since_sent > settings_.resend_s) {
+      step_started_ = now;
+      send(s);
+      return Status::ok();
+    }
     if (std::chrono::duration<double>(now - step_started_).count() > settings_.step_timeout_s) {
       failure_ = "the " + s.phase + " step was not done within " + std::to_string(settings_.step_timeout_s) +
-                 " s (is graspflow-" + (s.arm ? "arm" : "gripper") + "-driver running?)";
+                 " s: " + why_not_done(s);
       steps_.clear();
       step_ = 0;
       return Status::ok();
     }
-    // Taken up means the driver's status names this command; otherwise send it again.
-    const bool taken = s.arm ? arm_status_ && arm_status_->last_command_seq == step_seq_
-                             : gripper_status_ && gripper_status_->last_command_seq == step_seq_;
-    if (!taken && std::chrono::duration<double>(now - step_sent_).count() > settings_.resend_s) send(s);
+    if (!taken && since_sent > settings_.resend_s) send(s);
     return Status::ok();
   }
   return Status::ok();
+}
+
+std::string GraspActor::why_not_done(const Step& s) const {
+  const std::string driver = std::string("graspflow-") + (s.arm ? "arm" : "gripper") + "-driver";
+  const bool heard = s.arm ? arm_status_.has_value() : gripper_status_.has_value();
+  if (!heard) return "no status from " + driver + " at all (is it running, on this LCM URL?)";
+  const int64_t last = s.arm ? arm_status_->last_command_seq : gripper_status_->last_command_seq;
+  const std::string state = s.arm ? arm_status_->state : gripper_status_->state;
+  if (last != step_seq_)
+    return driver + " never took it up (its last command is " + std::to_string(last) + ", its state " + state + ")";
+  return driver + " took it up but reports " + state + (s.arm && !arm_status_->planner_alive ? ", without the planner" : "");
 }
 
 Status GraspActor::process(FrameContext& frame) {

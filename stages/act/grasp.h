@@ -82,6 +82,7 @@ class GraspActor : public Stage {
   };
   void send(const Step& step);       // with mutex_ held
   bool step_done(const Step& step) const;  // with mutex_ held
+  std::string why_not_done(const Step& step) const;  // with mutex_ held: the cause, for a timeout
 
   std::shared_ptr<bus::LcmBus> bus_;
   std::optional<bus::CommandKey> key_;

@@ -550,6 +550,27 @@ TEST_F(LcmIntegration, AForgedOrReplayedHeartbeatDoesNotKeepTheWatchdogQuiet) {
     EXPECT_NE(log.find(reason), std::string::npos) << reason << "\n" << log;
 }
 
+// The planner stalls mid-motion (SIGSTOP): its heartbeat stops, the arm driver holds the arm.
+// When it goes on, act.grasp sees the held arm and sends its step again; the grasp completes.
+TEST_F(LcmIntegration, AfterAHoldThePlannerSendsItsStepAgainAndTheGraspCompletes) {
+  Latest<graspflow_msgs::arm_status_t> arm(*bus_, "GRASPFLOW_ARM_STATUS");
+  Latest<graspflow_msgs::gripper_status_t> gripper(*bus_, "GRASPFLOW_GRIPPER_STATUS");
+  auto arm_proc = arm_driver();
+  auto gripper_proc = gripper_driver();
+  ASSERT_TRUE(eventually([&] { return arm.count() > 0 && gripper.count() > 0; }, 10s)) << driver_logs();
+  auto run = graspflow_run(kGraspGraph, {"--set", "act.key_file=" + key_path_, "--set", "act.resend_s=0.5"});
+  ASSERT_TRUE(eventually([&] { return arm.last()->state == "moving"; }, 240s)) << run->log_text();
+  run->signal(SIGSTOP);
+  const bool held = eventually([&] { return arm.last()->state == "holding"; }, 3s);
+  std::this_thread::sleep_for(500ms);
+  run->signal(SIGCONT);
+  ASSERT_TRUE(held) << "the arm was not held while the planner was silent\n" << driver_logs();
+  ASSERT_EQ(run->wait(240s), 0) << run->log_text() << driver_logs();
+  ASSERT_TRUE(eventually([&] { return arm.last()->last_phase == "lift" && arm.last()->at_goal; }, 5s));
+  EXPECT_TRUE(gripper.last()->holding);
+  EXPECT_GE(arm.last()->accepted, 4) << "the held step once more, then the rest";
+}
+
 TEST_F(LcmIntegration, TheJavaTypesDecodeAMessageTheCppSidePublished) {
   Process java({"java", "-cp", std::string(GRASPFLOW_MSGS_JAR) + ":" + GRASPFLOW_LCM_JAVA_JAR + ":" + GRASPFLOW_JAVA_TEST_DIR,
                 "DecodeCheck", url_, "TEST_PLAN"},
