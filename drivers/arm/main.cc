@@ -121,7 +121,7 @@ int main(int argc, char** argv) {
 
   // The numbers, once the envelope has passed: ok, or refused with the reason and the detail.
   const auto check_numbers = [&](const graspflow_msgs::arm_command_t& c) -> Status {
-    if (c.action != "move" && c.action != "hold") return Status::refused("unknown_action", "action '" + c.action + "'");
+    if (c.action != "move" && c.action != "hold") return Status::refused("unknown_action", "action '" + clipped(c.action) + "'");
     if (c.action == "hold") return Status::ok();
     if (!all_finite(c.position, c.rpy) || !std::isfinite(c.max_speed)) return Status::refused("not_finite", "a NaN or infinite value");
     for (int i = 0; i < 3; ++i)
@@ -143,7 +143,7 @@ int main(int argc, char** argv) {
         std::lock_guard lock(mutex);
         guard.accept(c.header, c.command_seq);
         last_seq = c.command_seq;
-        last_phase = c.phase;
+        last_phase = clipped(c.phase, 32);
         commanded = true;
         held_for_planner = false;
         told_to_hold = c.action == "hold";

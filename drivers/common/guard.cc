@@ -14,6 +14,11 @@ CommandGuard::CommandGuard(std::string driver, std::shared_ptr<bus::LcmBus> bus,
       limits_(limits),
       boot_id_(boot_id) {}
 
+std::string clipped(const std::string& text, size_t max) {
+  if (text.size() <= max) return text;
+  return text.substr(0, max) + "... (" + std::to_string(text.size()) + " bytes)";
+}
+
 int64_t random_boot_id() {
   std::random_device source;  // the system's random source
   int64_t id = 0;
@@ -48,7 +53,7 @@ int64_t CommandGuard::reject(const graspflow_msgs::header_t& header, int64_t com
   r.driver = driver_;
   r.channel = channel;
   r.command_seq = command_seq;
-  r.command_sender = header.sender;
+  r.command_sender = clipped(header.sender, kMaxSenderBytes);
   r.reason = reason;
   r.detail = detail;
   bus_->publish(rejection_channel_, r);

@@ -1,5 +1,7 @@
 // CommandGuard: what every driver checks before it lets a command near its backend, in this
 // order (docs/drivers.md):
+//   oversized           header.sender is longer than kMaxSenderBytes (it would be copied into
+//                       every rejection and log line; checked before anything is printed)
 //   unsigned / forged   the HMAC-SHA256 is all zero / does not match the shared key
 //   other_boot          boot_id is not this run's (a command signed for the driver before it
 //                       was restarted: its sequence numbers are forgotten, this is not)
@@ -30,6 +32,12 @@
 
 namespace graspflow::drivers {
 
+/// The longest sender name a driver takes ("graspflow/GRAPH/STAGE" is far shorter).
+inline constexpr size_t kMaxSenderBytes = 128;
+
+/// `text` as it may be printed or published: at most `max` bytes, the rest counted.
+std::string clipped(const std::string& text, size_t max = 64);
+
 struct GuardLimits {
   double max_age_s = 0.5;
   double max_future_s = 0.05;
@@ -47,6 +55,9 @@ class CommandGuard {
   /// rejection's reason. `planner_alive` comes from the driver's heartbeat watch.
   template <class Msg>
   Status screen(const Msg& cmd, bool planner_alive) const {
+    if (cmd.header.sender.size() > kMaxSenderBytes)
+      return Status::refused("oversized", "a sender of " + std::to_string(cmd.header.sender.size()) + " bytes, above " +
+                                              std::to_string(kMaxSenderBytes));
     if (bus::unsigned_command(cmd)) return Status::refused("unsigned", "");
     if (!key_.verify(cmd)) return Status::refused("forged", "");
     if (cmd.boot_id != boot_id_)
@@ -73,7 +84,7 @@ class CommandGuard {
     const std::string& detail = verdict.message();
     const int64_t n = reject(cmd.header, cmd.command_seq, channel, verdict.reason(), detail);
     std::fprintf(stderr, "%s: rejected command %lld from '%s': %s%s%s (%lld so far)\n", driver_.c_str(),
-                 static_cast<long long>(cmd.command_seq), cmd.header.sender.c_str(), verdict.reason().c_str(),
+                 static_cast<long long>(cmd.command_seq), clipped(cmd.header.sender).c_str(), verdict.reason().c_str(),
                  detail.empty() ? "" : ": ", detail.c_str(), static_cast<long long>(n));
     return false;
   }

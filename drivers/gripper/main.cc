@@ -81,7 +81,7 @@ int main(int argc, char** argv) {
 
   char buf[200];
   const auto check_numbers = [&](const graspflow_msgs::gripper_command_t& c) -> Status {
-    if (c.action != "open" && c.action != "close") return Status::refused("unknown_action", "action '" + c.action + "'");
+    if (c.action != "open" && c.action != "close") return Status::refused("unknown_action", "action '" + clipped(c.action) + "'");
     if (!std::isfinite(c.width_m) || !std::isfinite(c.force_n) || !std::isfinite(c.speed))
       return Status::refused("not_finite", "a NaN or infinite value");
     if (c.width_m < 0 || c.width_m > max_width) {

@@ -85,6 +85,16 @@ TEST(CommandGuard, RejectsUnsignedForgedStaleFutureReplayedAndPlannerLostCommand
   key.sign(c);
   EXPECT_EQ(guard.screen(c, true).reason(), "future");
   {
+    // A 1 MB sender is refused before anything is printed or published, and never copied whole.
+    auto huge = c;
+    huge.header.sender.assign(1 << 20, 's');
+    key.sign(huge);
+    EXPECT_EQ(guard.screen(huge, true).reason(), "oversized");
+    const std::string shown = drivers::clipped(huge.header.sender);
+    EXPECT_LT(shown.size(), 100u);
+    EXPECT_NE(shown.find("(1048576 bytes)"), std::string::npos) << shown;
+  }
+  {
     // A guard of a driver's run refuses a command that names another run, before its freshness.
     drivers::CommandGuard run("test-driver", bus, "TEST_REJECTED", test_key(), {0.5, 0.05}, 42);
     auto other = c;
