@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
 
   std::mutex mutex;  // the arm and what the status says of the commands
   SimulatedArm arm(ArmPose{{home[0], home[1], home[2]}, {0, 0, 0}}, o.dynamics);
-  int64_t last_seq = 0, status_seq = 0;
+  int64_t last_seq = 0, status_seq = bus::now_utime();  // numbered from the clock: see bus/signed_screen.h
   std::string last_phase;
   bool commanded = false, held_for_planner = false, told_to_hold = false;
 
@@ -116,6 +116,7 @@ int main(int argc, char** argv) {
     m.speed = s.speed;
     m.accepted = guard.accepted();
     m.rejected = guard.rejected();
+    guard.sign(m);
     lcm->publish(status_channel, m);
   };
 

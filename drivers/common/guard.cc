@@ -10,9 +10,9 @@ CommandGuard::CommandGuard(std::string driver, std::shared_ptr<bus::LcmBus> bus,
     : driver_(std::move(driver)),
       bus_(std::move(bus)),
       rejection_channel_(std::move(rejection_channel)),
-      key_(std::move(key)),
-      limits_(limits),
-      boot_id_(boot_id) {}
+      screen_(std::move(key), limits),
+      boot_id_(boot_id),
+      status_seq_(bus::now_utime()) {}
 
 std::string clipped(const std::string& text, size_t max) {
   if (text.size() <= max) return text;
@@ -24,20 +24,6 @@ int64_t random_boot_id() {
   int64_t id = 0;
   while (id == 0) id = (static_cast<int64_t>(source()) << 31) ^ static_cast<int64_t>(source());
   return id;
-}
-
-Status CommandGuard::screen_envelope(const graspflow_msgs::header_t& header, int64_t command_seq,
-                                     bool planner_alive) const {
-  const int64_t now = bus::now_utime();
-  if (now - header.utime > static_cast<int64_t>(limits_.max_age_s * 1e6)) return Status::refused("stale", "");
-  if (header.utime - now > static_cast<int64_t>(limits_.max_future_s * 1e6)) return Status::refused("future", "");
-  {
-    std::lock_guard lock(mutex_);
-    auto it = last_seq_.find(header.sender);
-    if (it != last_seq_.end() && command_seq <= it->second) return Status::refused("replayed", "");
-  }
-  if (!planner_alive) return Status::refused("planner_lost", "");
-  return Status::ok();
 }
 
 int64_t CommandGuard::reject(const graspflow_msgs::header_t& header, int64_t command_seq, const std::string& channel,
@@ -53,21 +39,17 @@ int64_t CommandGuard::reject(const graspflow_msgs::header_t& header, int64_t com
   r.driver = driver_;
   r.channel = channel;
   r.command_seq = command_seq;
-  r.command_sender = clipped(header.sender, kMaxSenderBytes);
+  r.command_sender = clipped(header.sender, bus::kMaxSenderBytes);
   r.reason = reason;
-  r.detail = detail;
+  r.detail = clipped(detail, 256);
+  screen_.key().sign(r);
   bus_->publish(rejection_channel_, r);
   return r.rejected_total;
 }
 
-void CommandGuard::count(const std::string& reason) {
-  std::lock_guard lock(mutex_);
-  ++rejected_[reason];
-}
-
 void CommandGuard::accept(const graspflow_msgs::header_t& header, int64_t command_seq) {
+  screen_.accept(header, command_seq);
   std::lock_guard lock(mutex_);
-  last_seq_[header.sender] = command_seq;
   ++accepted_;
 }
 

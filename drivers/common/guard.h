@@ -1,14 +1,11 @@
 // CommandGuard: what every driver checks before it lets a command near its backend, in this
 // order (docs/drivers.md):
-//   oversized           header.sender is longer than kMaxSenderBytes (it would be copied into
-//                       every rejection and log line; checked before anything is printed)
-//   unsigned / forged   the HMAC-SHA256 is all zero / does not match the shared key
+//   oversized, unsigned, forged   bus::SignedScreen::authentic (the sender is checked before
+//                       anything of it is printed)
 //   other_boot          boot_id is not this run's (a command signed for the driver before it
 //                       was restarted: its sequence numbers are forgotten, this is not)
-//   stale / future      header.utime is older than max_age_s, or ahead of this clock by more
-//                       than max_future_s
-//   replayed            command_seq is not above every one accepted from this sender (a
-//                       replay, or a message overtaken by a newer one)
+//   stale, future, replayed       bus::SignedScreen::fresh, on command_seq (a replay, or a
+//                       message overtaken by a newer one)
 //   planner_lost        the planner's heartbeat is missing (commands then wait for it)
 // then the driver's own checks of the numbers (not_finite, workspace, joint_limit, speed,
 // width, force, unknown_action). Every rejection is counted by reason and published as a
@@ -25,6 +22,7 @@
 #include <string>
 
 #include "bus/bus.h"
+#include "bus/signed_screen.h"
 #include "bus/signing.h"
 #include "engine/diagnostics.h"
 #include "graspflow_msgs/header_t.hpp"
@@ -32,45 +30,34 @@
 
 namespace graspflow::drivers {
 
-/// The longest sender name a driver takes ("graspflow/GRAPH/STAGE" is far shorter).
-inline constexpr size_t kMaxSenderBytes = 128;
-
 /// `text` as it may be printed or published: at most `max` bytes, the rest counted.
 std::string clipped(const std::string& text, size_t max = 64);
 
-struct GuardLimits {
-  double max_age_s = 0.5;
-  double max_future_s = 0.05;
-};
+using GuardLimits = bus::Freshness;
 
 class CommandGuard {
  public:
-  /// `boot_id`: this run's (random_boot_id()); commands must name it; 0 checks none (a guard
-  /// that screens heartbeats, which name no boot).
+  /// `boot_id`: this run's (random_boot_id()); commands must name it.
   CommandGuard(std::string driver, std::shared_ptr<bus::LcmBus> bus, std::string rejection_channel,
-               bus::CommandKey key, GuardLimits limits, int64_t boot_id = 0);
+               bus::CommandKey key, GuardLimits limits, int64_t boot_id);
   int64_t boot_id() const { return boot_id_; }
+  /// Signs a message this driver publishes (its status), as its rejections are signed.
+  template <class Msg>
+  void sign(Msg& msg) const {
+    screen_.key().sign(msg);
+  }
 
   /// The envelope checks (authentication, freshness, order): ok, or refused with the
   /// rejection's reason. `planner_alive` comes from the driver's heartbeat watch.
   template <class Msg>
   Status screen(const Msg& cmd, bool planner_alive) const {
-    if (cmd.header.sender.size() > kMaxSenderBytes)
-      return Status::refused("oversized", "a sender of " + std::to_string(cmd.header.sender.size()) + " bytes, above " +
-                                              std::to_string(kMaxSenderBytes));
-    if (bus::unsigned_command(cmd)) return Status::refused("unsigned", "");
-    if (!key_.verify(cmd)) return Status::refused("forged", "");
+    if (Status s = screen_.authentic(cmd); !s.is_ok()) return s;
     if (cmd.boot_id != boot_id_)
       return Status::refused("other_boot", "boot_id " + std::to_string(cmd.boot_id) + ", not this run's " +
                                                std::to_string(boot_id_));
-    return screen_envelope(cmd.header, cmd.command_seq, planner_alive);
-  }
-  /// The same for any signed message whose sequence number is `seq` (a heartbeat's header.seq).
-  template <class Msg>
-  Status screen_as(const Msg& msg, int64_t seq, bool planner_alive) const {
-    if (bus::unsigned_command(msg)) return Status::refused("unsigned", "");
-    if (!key_.verify(msg)) return Status::refused("forged", "");
-    return screen_envelope(msg.header, seq, planner_alive);
+    if (Status s = screen_.fresh(cmd.header, cmd.command_seq); !s.is_ok()) return s;
+    if (!planner_alive) return Status::refused("planner_lost", "");
+    return Status::ok();
   }
 
   /// screen(), then the driver's `check_numbers(cmd)` (ok, or refused with a reason and a
@@ -89,8 +76,6 @@ class CommandGuard {
     return false;
   }
 
-  /// Counts a refusal without publishing it (a heartbeat's: too many to put on the bus).
-  void count(const std::string& reason);
   /// Counts and publishes a rejection; returns the count for that reason.
   int64_t reject(const graspflow_msgs::header_t& header, int64_t command_seq, const std::string& channel,
                  const std::string& reason, const std::string& detail);
@@ -101,19 +86,15 @@ class CommandGuard {
   std::map<std::string, int64_t> rejected_by_reason() const;
 
  private:
-  Status screen_envelope(const graspflow_msgs::header_t& header, int64_t command_seq, bool planner_alive) const;
-
   std::string driver_;
   std::shared_ptr<bus::LcmBus> bus_;
   std::string rejection_channel_;
-  bus::CommandKey key_;
-  GuardLimits limits_;
+  bus::SignedScreen screen_;
   int64_t boot_id_;
   mutable std::mutex mutex_;
-  std::map<std::string, int64_t> last_seq_;  // by sender
   std::map<std::string, int64_t> rejected_;  // by reason
   int64_t accepted_ = 0;
-  int64_t status_seq_ = 0;
+  int64_t status_seq_;  // the rejections' header.seq, from the clock's microseconds
 };
 
 /// A fresh, non-zero boot identifier from the system's random source.

@@ -24,18 +24,23 @@ void install_stop_signals() {
 bool stop_requested() { return g_stop != 0; }
 
 HeartbeatWatch::HeartbeatWatch(const std::shared_ptr<bus::LcmBus>& bus, const std::string& channel, double timeout_s,
-                               bus::CommandKey key, GuardLimits limits)
-    : timeout_s_(timeout_s), guard_("heartbeat watch", bus, "", std::move(key), limits) {
+                               bus::CommandKey key, bus::Freshness freshness)
+    : timeout_s_(timeout_s), screen_(std::move(key), freshness) {
   sub_ = bus->subscribe<graspflow_msgs::heartbeat_t>(
       channel, [this](const graspflow_msgs::heartbeat_t& hb, const bus::LcmBus::Received& r) {
-        const Status verdict = guard_.screen_as(hb, hb.header.seq, true);
-        if (!verdict.is_ok()) {
-          guard_.count(verdict.reason());
+        if (const Status verdict = screen_.screen(hb, hb.header.seq); !verdict.is_ok()) {
+          std::lock_guard lock(mutex_);
+          ++refused_[verdict.reason()];
           return;
         }
-        guard_.accept(hb.header, hb.header.seq);
+        screen_.accept(hb.header, hb.header.seq);
         last_utime_ = r.recv_utime;
       });
+}
+
+std::map<std::string, int64_t> HeartbeatWatch::refused() const {
+  std::lock_guard lock(mutex_);
+  return refused_;
 }
 
 bool HeartbeatWatch::alive() const {

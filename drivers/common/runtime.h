@@ -15,6 +15,7 @@
 #include "bus/bus.h"
 #include "bus/heartbeat.h"
 #include "bus/signing.h"
+#include "bus/signed_screen.h"
 #include "drivers/common/guard.h"
 #include "engine/diagnostics.h"
 #include "graspflow_msgs/heartbeat_t.hpp"
@@ -26,19 +27,22 @@ void install_stop_signals();
 bool stop_requested();
 
 /// Whether a signed, fresh heartbeat of the planner came within `timeout_s`; false before the
-/// first one. A beat must pass the checks a command passes (unsigned, forged, stale, future,
-/// replayed: CommandGuard::screen_as), or it does not count; refused ones are counted by reason.
+/// first one. A beat must pass bus::SignedScreen (oversized, unsigned, forged, stale, future,
+/// replayed), or it does not count; refused ones are counted by reason, not published (ten a
+/// second would flood the bus).
 class HeartbeatWatch {
  public:
   HeartbeatWatch(const std::shared_ptr<bus::LcmBus>& bus, const std::string& channel, double timeout_s,
-                 bus::CommandKey key, GuardLimits limits);
+                 bus::CommandKey key, bus::Freshness freshness);
   bool alive() const;
-  std::map<std::string, int64_t> refused() const { return guard_.rejected_by_reason(); }
+  std::map<std::string, int64_t> refused() const;
 
  private:
   double timeout_s_;
-  CommandGuard guard_;  // screens the beats; publishes nothing
+  bus::SignedScreen screen_;
   std::atomic<int64_t> last_utime_{0};
+  mutable std::mutex mutex_;
+  std::map<std::string, int64_t> refused_;  // by reason
   bus::LcmBus::Subscription sub_;
 };
 

@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
 
   std::mutex mutex;
   SimulatedGripper gripper(max_width, object_width);
-  int64_t last_seq = 0, status_seq = 0;
+  int64_t last_seq = 0, status_seq = bus::now_utime();  // numbered from the clock: see bus/signed_screen.h
   std::string last_action = "open";  // the simulated gripper starts open
 
   const auto publish_status = [&] {  // with `mutex` held
@@ -76,6 +76,7 @@ int main(int argc, char** argv) {
     m.holding = s.holding;
     m.accepted = guard.accepted();
     m.rejected = guard.rejected();
+    guard.sign(m);
     lcm->publish(status_channel, m);
   };
 

@@ -65,20 +65,25 @@ Status GraspActor::open(const Params& p) {
   heartbeat_.emplace(bus_, settings_.heartbeat_channel, sender_, settings_.heartbeat_hz, *key_);
   next_seq_ = bus::now_utime();
 
+  // What the drivers say is believed only when signed, fresh and new (bus/signed_screen.h): a
+  // process without the key cannot make a step look done or a sequence look rejected.
+  status_screen_.emplace(*key_, bus::Freshness{});
+  rejection_screen_.emplace(*key_, bus::Freshness{});
   subs_.push_back(bus_->subscribe<graspflow_msgs::arm_status_t>(
       arm + "_STATUS", [this](const graspflow_msgs::arm_status_t& s, const bus::LcmBus::Received&) {
         std::lock_guard lock(mutex_);
-        arm_status_ = s;
+        if (believed(s, *status_screen_)) arm_status_ = s;
       }));
   subs_.push_back(bus_->subscribe<graspflow_msgs::gripper_status_t>(
       gripper + "_STATUS", [this](const graspflow_msgs::gripper_status_t& s, const bus::LcmBus::Received&) {
         std::lock_guard lock(mutex_);
-        gripper_status_ = s;
+        if (believed(s, *status_screen_)) gripper_status_ = s;
       }));
   for (const std::string& channel : {arm + "_REJECTED", gripper + "_REJECTED"})
     subs_.push_back(bus_->subscribe<graspflow_msgs::rejection_t>(
         channel, [this](const graspflow_msgs::rejection_t& r, const bus::LcmBus::Received&) {
           std::lock_guard lock(mutex_);
+          if (!believed(r, *rejection_screen_)) return;
           // A driver that has not heard the planner yet, or was restarted since its last status
           // (a new boot_id), refuses for now: the step is sent again after resend_s, with the
           // boot_id of its newest status, not given up.
@@ -242,6 +247,8 @@ Status GraspActor::close() {
   // The engine has ticked until no sequence was under way (busy()); the status handlers go.
   subs_.clear();
   std::lock_guard lock(mutex_);
+  for (const auto& [reason, n] : refused_)
+    log_note("act.grasp: " + std::to_string(n) + " driver messages not believed: " + reason);
   if (frames_passed_over_ > 0)
     log_note("act.grasp: " + std::to_string(frames_passed_over_) + " frames with a feasible grasp passed over "
              "(a sequence was under way, or max_grasps reached)");

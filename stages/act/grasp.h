@@ -22,6 +22,7 @@
 // step_timeout_s). close() fails the run if the last sequence failed.
 #pragma once
 
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -30,6 +31,7 @@
 
 #include "bus/bus.h"
 #include "bus/heartbeat.h"
+#include "bus/signed_screen.h"
 #include "bus/signing.h"
 #include "engine/stage.h"
 #include "graspflow_msgs/arm_status_t.hpp"
@@ -83,6 +85,16 @@ class GraspActor : public Stage {
   void send(const Step& step);       // with mutex_ held
   bool step_done(const Step& step) const;  // with mutex_ held
   std::string why_not_done(const Step& step) const;  // with mutex_ held: the cause, for a timeout
+  /// Whether a driver's message passes `screen`; counts it in refused_ if not. With mutex_ held.
+  template <class Msg>
+  bool believed(const Msg& msg, bus::SignedScreen& screen) {
+    if (const Status s = screen.screen(msg, msg.header.seq); !s.is_ok()) {
+      ++refused_[s.reason()];
+      return false;
+    }
+    screen.accept(msg.header, msg.header.seq);
+    return true;
+  }
 
   std::shared_ptr<bus::LcmBus> bus_;
   std::optional<bus::CommandKey> key_;
@@ -90,6 +102,9 @@ class GraspActor : public Stage {
   std::string arm_command_, gripper_command_;
   Settings settings_;
   std::optional<bus::HeartbeatSender> heartbeat_;
+  // Statuses and rejections are numbered apart by each driver: one screen for each kind.
+  std::optional<bus::SignedScreen> status_screen_, rejection_screen_;
+  std::map<std::string, int64_t> refused_;  // driver messages not believed, by reason
 
   std::vector<bus::LcmBus::Subscription> subs_;
   // The LCM handlers write the drivers' status from the bus's dispatch thread (bus/bus.h).

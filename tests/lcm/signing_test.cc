@@ -4,8 +4,10 @@
 #include <chrono>
 #include <mutex>
 
+#include "bus/signed_screen.h"
 #include "bus/signing.h"
 #include "drivers/common/guard.h"
+#include "graspflow_msgs/arm_status_t.hpp"
 #include "tests/lcm/eventually.h"
 #include "tests/lcm/lcm_test_support.h"
 
@@ -71,7 +73,7 @@ TEST(CommandGuard, RejectsUnsignedForgedStaleFutureReplayedAndPlannerLostCommand
         std::lock_guard lock(m);
         published.push_back(r);
       });
-  drivers::CommandGuard guard("test-driver", bus, "TEST_REJECTED", test_key(), {0.5, 0.05});
+  drivers::CommandGuard guard("test-driver", bus, "TEST_REJECTED", test_key(), {0.5, 0.05}, 0);
   const auto key = test_key();
 
   auto c = a_command();
@@ -136,6 +138,33 @@ TEST(CommandGuard, RejectsUnsignedForgedStaleFutureReplayedAndPlannerLostCommand
   EXPECT_EQ(published[1].rejected_total, 2);
   EXPECT_EQ(published[1].command_seq, 6);
   EXPECT_EQ(published[1].command_sender, "another planner");
+}
+
+// What the planner believes of a driver: only signed, fresh, new status messages.
+TEST(SignedScreen, AStatusIsBelievedOnlyWhenSignedFreshAndNew) {
+  const auto key = test_key();
+  bus::SignedScreen screen(key, {0.5, 0.05});
+  graspflow_msgs::arm_status_t s{};
+  s.header.sender = "graspflow-arm-driver";
+  s.header.seq = bus::now_utime();
+  s.header.utime = bus::now_utime();
+  s.state = "at_goal";
+  s.at_goal = true;
+  EXPECT_EQ(screen.screen(s, s.header.seq).reason(), "unsigned");
+  test_key(9).sign(s);
+  EXPECT_EQ(screen.screen(s, s.header.seq).reason(), "forged") << "a fake 'at goal' from a process without the key";
+  key.sign(s);
+  ASSERT_TRUE(screen.screen(s, s.header.seq).is_ok());
+  screen.accept(s.header, s.header.seq);
+  EXPECT_EQ(screen.screen(s, s.header.seq).reason(), "replayed");
+  s.header.seq += 1;
+  s.header.utime -= 2'000'000;
+  key.sign(s);
+  EXPECT_EQ(screen.screen(s, s.header.seq).reason(), "stale");
+  s.header.utime = bus::now_utime();
+  s.header.sender.assign(200, 'x');
+  key.sign(s);
+  EXPECT_EQ(screen.screen(s, s.header.seq).reason(), "oversized");
 }
 
 }  // namespace
