@@ -211,6 +211,17 @@ class LcmIntegration : public ::testing::Test {
     argv.insert(argv.end(), extra.begin(), extra.end());
     return std::make_unique<Process>(argv, (dir_ / "run.log").string());
   }
+  /// Both drivers, heard from, then graspflow run on the grasp graph (steps resent after 0.5 s):
+  /// what the restart and hold tests break into. Null when a driver stays silent.
+  std::unique_ptr<Process> start_grasp(const Latest<graspflow_msgs::arm_status_t>& arm,
+                                       const Latest<graspflow_msgs::gripper_status_t>& gripper,
+                                       std::unique_ptr<Process>& arm_proc, std::unique_ptr<Process>& gripper_proc) {
+    arm_proc = arm_driver();
+    gripper_proc = gripper_driver();
+    if (!eventually([&] { return arm.count() > 0 && gripper.count() > 0; }, 10s)) return nullptr;
+    return graspflow_run(std::string(GRASPFLOW_SOURCE_DIR) + "/graphs/towel_grasp.yaml",
+                         {"--set", "act.key_file=" + key_path_, "--set", "act.resend_s=0.5"});
+  }
   std::string write(const std::string& name, const std::string& text) {
     const auto path = dir_ / name;
     std::ofstream(path) << text;
@@ -405,10 +416,9 @@ TEST_F(LcmIntegration, ACommandSignedBeforeADriverRestartIsRefusedAfterIt) {
 TEST_F(LcmIntegration, AnArmDriverKilledAndRestartedMidRunResumes) {
   Latest<graspflow_msgs::arm_status_t> arm(*bus_, "GRASPFLOW_ARM_STATUS");
   Latest<graspflow_msgs::gripper_status_t> gripper(*bus_, "GRASPFLOW_GRIPPER_STATUS");
-  auto arm_proc = arm_driver();
-  auto gripper_proc = gripper_driver();
-  ASSERT_TRUE(eventually([&] { return arm.count() > 0 && gripper.count() > 0; }, 10s)) << driver_logs();
-  auto run = graspflow_run(kGraspGraph, {"--set", "act.key_file=" + key_path_, "--set", "act.resend_s=0.5"});
+  std::unique_ptr<Process> arm_proc, gripper_proc;
+  auto run = start_grasp(arm, gripper, arm_proc, gripper_proc);
+  ASSERT_TRUE(run) << driver_logs();
   // As soon as the arm has taken the approach and is moving: kill it, and start a fresh one.
   ASSERT_TRUE(eventually([&] { return arm.last()->state == "moving"; }, 240s)) << run->log_text();
   arm_proc->signal(SIGKILL);
@@ -555,10 +565,9 @@ TEST_F(LcmIntegration, AForgedOrReplayedHeartbeatDoesNotKeepTheWatchdogQuiet) {
 TEST_F(LcmIntegration, AfterAHoldThePlannerSendsItsStepAgainAndTheGraspCompletes) {
   Latest<graspflow_msgs::arm_status_t> arm(*bus_, "GRASPFLOW_ARM_STATUS");
   Latest<graspflow_msgs::gripper_status_t> gripper(*bus_, "GRASPFLOW_GRIPPER_STATUS");
-  auto arm_proc = arm_driver();
-  auto gripper_proc = gripper_driver();
-  ASSERT_TRUE(eventually([&] { return arm.count() > 0 && gripper.count() > 0; }, 10s)) << driver_logs();
-  auto run = graspflow_run(kGraspGraph, {"--set", "act.key_file=" + key_path_, "--set", "act.resend_s=0.5"});
+  std::unique_ptr<Process> arm_proc, gripper_proc;
+  auto run = start_grasp(arm, gripper, arm_proc, gripper_proc);
+  ASSERT_TRUE(run) << driver_logs();
   ASSERT_TRUE(eventually([&] { return arm.last()->state == "moving"; }, 240s)) << run->log_text();
   run->signal(SIGSTOP);
   const bool held = eventually([&] { return arm.last()->state == "holding"; }, 3s);
