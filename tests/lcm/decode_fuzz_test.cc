@@ -3,6 +3,7 @@
 // encoding are refused. 100,000 malformed packets per type the processes subscribe to.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <map>
 #include <random>
 #include <string>
@@ -162,7 +163,7 @@ TEST(BusMalformed, ARefusedMessageIsCountedByChannelAndReasonAndTheHandlerNeverS
   auto opened = bus::LcmBus::open("memq://");
   ASSERT_TRUE(opened) << opened.message();
   const auto bus = *opened;
-  int handled = 0;
+  std::atomic<int> handled{0};  // written on the bus's dispatch thread
   auto sub = bus->subscribe<graspflow_msgs::heartbeat_t>(
       "FUZZ_HEARTBEAT", [&](const graspflow_msgs::heartbeat_t&, const bus::LcmBus::Received&) { ++handled; });
   const auto valid = encoded(Valid<graspflow_msgs::heartbeat_t>::make());
@@ -172,7 +173,7 @@ TEST(BusMalformed, ARefusedMessageIsCountedByChannelAndReasonAndTheHandlerNeverS
   bus->publish_raw("FUZZ_HEARTBEAT", zero.data(), static_cast<unsigned>(zero.size()));
   bus->publish_raw("FUZZ_HEARTBEAT", longer.data(), static_cast<unsigned>(longer.size()));
   bus->publish_raw("FUZZ_HEARTBEAT", valid.data(), static_cast<unsigned>(valid.size()));
-  ASSERT_TRUE(eventually([&] { return bus->decode_failures() == 2 && handled == 1; })) << handled;
+  ASSERT_TRUE(eventually([&] { return bus->decode_failures() == 2 && handled == 1; })) << handled.load();
   const auto counts = bus->malformed();
   EXPECT_EQ(counts.at("FUZZ_HEARTBEAT").at("malformed"), 1u);
   EXPECT_EQ(counts.at("FUZZ_HEARTBEAT").at("non_canonical"), 1u);
