@@ -62,6 +62,7 @@ target_link_libraries(graspflow_engine PUBLIC Threads::Threads yaml-cpp nlohmann
 # Simulated scenes: cloth (Bullet soft bodies), a z-buffered rasterizer, ground truth.
 add_library(graspflow_sim STATIC
   sim/cloth.cc
+  sim/cloth_world.cc
   sim/render.cc
   sim/noise.cc
   sim/scene.cc
@@ -153,6 +154,10 @@ add_executable(graspflow-arm-driver drivers/arm/main.cc drivers/arm/simulated_ar
 target_link_libraries(graspflow-arm-driver PRIVATE graspflow_driver_common)
 add_executable(graspflow-gripper-driver drivers/gripper/main.cc drivers/gripper/simulated_gripper.cc)
 target_link_libraries(graspflow-gripper-driver PRIVATE graspflow_driver_common)
+
+# The simulated robot cell (docs/world.md): its physics and cameras, and the process around them.
+add_library(graspflow_world STATIC world/cell.cc)
+target_link_libraries(graspflow_world PUBLIC graspflow_sim)
 
 if(GRASPFLOW_BUILD_TESTS)
   enable_testing()

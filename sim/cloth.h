@@ -17,7 +17,9 @@
 
 #include <cstdint>
 #include <memory>
+#include <vector>
 
+#include "sim/cloth_world.h"
 #include "sim/towel.h"
 
 namespace graspflow::sim {
@@ -64,8 +66,10 @@ class ClothSim {
 
  private:
   void step(int steps, double turn_rate_deg_per_s);
-  struct World;
-  std::unique_ptr<World> world_;
+  std::unique_ptr<ClothWorld> world_;
+  int cloth_ = 0;
+  std::vector<int> held_;                 // the nodes the grip holds
+  std::vector<cv::Vec3d> held_offset_;    // theirs from the grip, before any turn
   TowelSpec towel_;
   GripSpec grip_;
   SimSettings settings_;

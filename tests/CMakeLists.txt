@@ -37,6 +37,11 @@ add_executable(sim_tests sim/sim_test.cc eval/eval_test.cc)
 target_link_libraries(sim_tests PRIVATE graspflow_sim graspflow_eval GTest::gtest_main)
 gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS sim TIMEOUT 300)
 
+# The robot cell's physics: grasps, release, pull-taut, the cameras.
+add_executable(world_tests world/cell_test.cc)
+target_link_libraries(world_tests PRIVATE graspflow_world GTest::gtest_main)
+gtest_discover_tests(world_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS world TIMEOUT 300)
+
 # The graspflow command as a user runs it: a real process, real files, real signals.
 add_executable(cli_tests cli/cli_test.cc)
 target_link_libraries(cli_tests PRIVATE nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs GTest::gtest_main)

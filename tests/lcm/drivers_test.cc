@@ -486,38 +486,54 @@ TEST_F(LcmIntegration, MalformedPacketsOnEveryChannelTheDriversReadKillNeither) 
 }
 
 // The same against graspflow run reading images over LCM: it lives through them and goes on
-// to the one good image.
+// to the next good image. The test knows the run is listening from its own metrics (a first
+// good image completed), not from a sleep: under ThreadSanitizer the start takes seconds.
 TEST_F(LcmIntegration, MalformedImagesDoNotEndGraspflowRun) {
   const std::string graph = write("fuzz.yaml", R"(
+lcm: { stats_channel: FUZZ_STATS, stats_hz: 20 }
 stages:
-  capture: { type: capture.lcm, params: { channel: FUZZ_IMAGES, frames: 1, timeout_s: 30 } }
+  capture: { type: capture.lcm, params: { channel: FUZZ_IMAGES, frames: 0, timeout_s: 60 } }
   seen:    { type: report.results, in: { in: capture.image }, params: { require: true } }
 )");
+  Latest<graspflow_msgs::pipeline_stats_t> stats(*bus_, "FUZZ_STATS");
   auto run = graspflow_run(graph);
-  std::this_thread::sleep_for(1s);  // subscribed by then
   graspflow_msgs::image_t image{};
-  image.header.seq = 1;
-  image.header.utime = bus::now_utime();
   image.header.sender = "fuzz";
   image.width = 8;
   image.height = 6;
   image.encoding = "bgr8";
   image.data.assign(8 * 6 * 3, 100);
   image.size = static_cast<int32_t>(image.data.size());
+  const auto completed = [&] { return stats.count() > 0 ? stats.last()->completed : int64_t{0}; };
+  // A good image every 100 ms until the run has completed one: it is subscribed by then.
+  ASSERT_TRUE(eventually(
+      [&] {
+        image.header.seq = 1;
+        image.header.utime = bus::now_utime();
+        bus_->publish("FUZZ_IMAGES", image);
+        return completed() >= 1;
+      },
+      30s, 100ms))
+      << run->log_text();
   const auto valid = testing::encoded(image);
   std::mt19937_64 rng(24);
   const auto zero = testing::zero_length_string(valid);
   bus_->publish_raw("FUZZ_IMAGES", zero.data(), static_cast<unsigned>(zero.size()));
   for (int i = 0; i < 20000; ++i) {
-    // Only packets that cannot decode: one that does would be the run's one frame.
+    // Only packets that cannot decode: one that does would be a frame.
     auto packet = testing::malformed_variant(valid, static_cast<uint64_t>(5 * (i / 2) + 1 + i % 2), rng);
     bus_->publish_raw("FUZZ_IMAGES", packet.data(), static_cast<unsigned>(packet.size()));
     if (i % 500 == 0) std::this_thread::sleep_for(1ms);
   }
   std::this_thread::sleep_for(300ms);
   ASSERT_TRUE(run->running()) << "exit " << run->exit_status() << "\n" << run->log_text();
+  const int64_t before = completed();
   image.header.seq = 2;
+  image.header.utime = bus::now_utime();
   bus_->publish("FUZZ_IMAGES", image);
+  EXPECT_TRUE(eventually([&] { return completed() > before; }, 30s)) << "the good image after the fuzz\n"
+                                                                     << run->log_text();
+  run->signal(SIGINT);
   ASSERT_EQ(run->wait(30s), 0) << run->log_text();
   EXPECT_NE(run->log_text().find("dropped before the pipeline"), std::string::npos) << run->log_text();
 }

@@ -8,13 +8,15 @@
 
 namespace graspflow::testing {
 
-/// Polls `done` every 5 ms until it holds or `limit` has passed; its last answer.
+/// Polls `done` every `period` until it holds or `limit` has passed; its last answer. A `done`
+/// that publishes (a request sent again until answered) wants a longer period than 5 ms.
 template <class F>
-bool eventually(F done, std::chrono::milliseconds limit = std::chrono::milliseconds(3000)) {
+bool eventually(F done, std::chrono::milliseconds limit = std::chrono::milliseconds(3000),
+                std::chrono::milliseconds period = std::chrono::milliseconds(5)) {
   const auto end = std::chrono::steady_clock::now() + limit;
   while (std::chrono::steady_clock::now() < end) {
     if (done()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    std::this_thread::sleep_for(period);
   }
   return done();
 }

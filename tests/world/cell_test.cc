@@ -1,0 +1,306 @@
+// The robot cell's physics on small towels: which nodes a closing gripper takes, and what a
+// grasp, a lift, a release and a pull apart do to the cloth, judged by the cell's truth.
+#include "world/cell.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace graspflow::world {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// A towel dropped flat onto the pile table, no cameras: the tests want the physics only.
+CellSpec flat_towel(uint64_t seed) {
+  CellSpec s = CellSpec::standard();
+  s.seed = seed;
+  s.towel.resolution = 20;
+  s.crumple = 0;
+  s.cameras.clear();
+  s.start_settle_s = 1.5;
+  return s;
+}
+
+cv::Vec3d centroid(const sim::ClothMesh& m) {
+  cv::Vec3d sum(0, 0, 0);
+  for (const cv::Vec3d& p : m.positions) sum += p;
+  return sum / static_cast<double>(m.positions.size());
+}
+
+double lowest(const sim::ClothMesh& m) {
+  double z = 1e9;
+  for (const cv::Vec3d& p : m.positions) z = std::min(z, p[2]);
+  return z;
+}
+
+// No node in the air above the table, none in it, and the middle of the cloth over it (a towel
+// may hang over an edge).
+::testing::AssertionResult lies_on(const TableSpec& table, const sim::ClothMesh& m) {
+  const double top = table.centre[2];
+  for (const cv::Vec3d& p : m.positions) {
+    if (p[2] > top + 0.06) return ::testing::AssertionFailure() << "a node " << p[2] - top << " m above the table";
+    const bool over = std::abs(p[0] - table.centre[0]) < table.size[0] / 2 - 0.02 &&
+                      std::abs(p[1] - table.centre[1]) < table.size[1] / 2 - 0.02;
+    if (over && p[2] < top - 0.005) return ::testing::AssertionFailure() << "a node " << top - p[2] << " m into the table";
+  }
+  const cv::Vec3d c = centroid(m);
+  if (std::abs(c[0] - table.centre[0]) > table.size[0] / 2 || std::abs(c[1] - table.centre[1]) > table.size[1] / 2)
+    return ::testing::AssertionFailure() << "its middle is off the table";
+  return ::testing::AssertionSuccess();
+}
+
+// Fingers down, the jaws closing along `closing` (horizontal).
+ToolPose down_at(const cv::Vec3d& p, const cv::Vec3d& closing) {
+  const cv::Vec3d z(0, 0, -1), y = cv::normalize(closing), x = y.cross(z);
+  const cv::Matx33d r(x[0], y[0], z[0], x[1], y[1], z[1], x[2], y[2], z[2]);
+  return {p, rpy_of(r)};
+}
+
+// Drives grippers as their drivers would: each tool moves at `speed` m/s to its goal, all at
+// once, the cell stepping; then on until the cell's tools are there (they follow at its limit).
+struct Drive {
+  int gripper;
+  ToolPose& tool;
+  cv::Vec3d to;
+  double opening = 0;
+};
+void move_all(Cell& cell, std::initializer_list<Drive> drives, double speed = 0.3) {
+  const double dt = cell.spec().physics.time_step_s;
+  for (bool moving = true; moving;) {
+    moving = false;
+    for (const Drive& d : drives) {
+      const cv::Vec3d to_go = d.to - d.tool.position;
+      const double n = cv::norm(to_go), reach = speed * dt;
+      d.tool.position = n <= reach ? d.to : d.tool.position + to_go * (reach / n);
+      moving |= n > reach;
+      cell.set_tool(d.gripper, d.tool, d.opening);
+    }
+    cell.step();
+  }
+  for (int i = 0; i < 2000; ++i) {
+    bool there = true;
+    for (const Drive& d : drives)
+      there &= cv::norm(cell.truth().grippers[static_cast<size_t>(d.gripper)].tool.position - d.to) < 1e-6;
+    if (there) break;
+    cell.step();
+  }
+}
+void move(Cell& cell, int g, ToolPose& tool, double opening, const cv::Vec3d& to, double speed = 0.3) {
+  move_all(cell, {{g, tool, to, opening}}, speed);
+}
+
+void jaws(Cell& cell, int g, const ToolPose& tool, double opening) {
+  cell.set_tool(g, tool, opening);
+  for (int i = 0; i < 24; ++i) cell.step();
+}
+
+// Where a grasp `inset_m` in from corner k goes: along the diagonal towards the middle, at the
+// cloth's height, the tool point 1 cm below it (the fingertips under the cloth).
+cv::Vec3d grasp_point(const Cell& cell, int k, double inset_m) {
+  const sim::ClothMesh m = cell.truth().towels[0].mesh;
+  const cv::Vec3d tip = m.positions[static_cast<size_t>(m.corner_nodes[static_cast<size_t>(k)])];
+  cv::Vec3d in = centroid(m) - tip;
+  in[2] = 0;
+  cv::Vec3d p = tip + cv::normalize(in) * inset_m;
+  p[2] = tip[2] - 0.01;
+  return p;
+}
+
+TEST(Cell, RpyOfGivesTheRotationBack) {
+  const ToolPose t{{0, 0, 0}, {0.3, -0.7, 2.1}};
+  const cv::Vec3d back = rpy_of(t.rotation());
+  EXPECT_NEAR(back[0], 0.3, 1e-9);
+  EXPECT_NEAR(back[1], -0.7, 1e-9);
+  EXPECT_NEAR(back[2], 2.1, 1e-9);
+}
+
+TEST(Cell, TheFingerBoxIsBetweenThePadsBackFromTheTips) {
+  const FingerSpec f;
+  const Box box = grasp_box(f, 0.06);
+  EXPECT_TRUE(box.contains({0, 0, -0.02}));
+  EXPECT_TRUE(box.contains({0.009, 0.029, -0.049}));
+  EXPECT_FALSE(box.contains({0, 0.031, -0.02})) << "outside the opening";
+  EXPECT_FALSE(box.contains({0.011, 0, -0.02})) << "beside the pads";
+  EXPECT_FALSE(box.contains({0, 0, 0.01})) << "beyond the tips";
+  EXPECT_FALSE(box.contains({0, 0, -0.06})) << "behind the pads, at the palm";
+}
+
+TEST(Cell, TheNodesBetweenTheJawsAreThoseInTheBoxWhereverTheToolPoints) {
+  Cell cell(flat_towel(3));
+  const CellTruth truth = cell.truth();
+  const sim::ClothMesh& m = truth.towels[0].mesh;
+  const GripperSpec gripper;
+  // A tool with its fingers down and a tool lying sideways: the same rule in the tool frame.
+  for (const ToolPose& tool : {down_at(centroid(m) + cv::Vec3d(0, 0, 0.02), {0, 1, 0}),
+                               ToolPose{centroid(m) + cv::Vec3d(0.01, 0, 0), {0.4, kPi / 2, 0.2}}}) {
+    const std::vector<NodeRef> between = cell.nodes_between_jaws(gripper, tool, 0.085);
+    size_t expected = 0;
+    Box box = grasp_box(gripper.fingers, 0.085);
+    const double half = sim::node_spacing(cell.spec().towel) / 2;
+    box.half[0] += half;
+    box.half[2] += half;
+    for (size_t i = 0; i < m.positions.size(); ++i) {
+      const bool in = box.contains(tool.local(m.positions[i]));
+      expected += in;
+      EXPECT_EQ(in, std::find(between.begin(), between.end(), NodeRef{0, static_cast<int>(i)}) != between.end())
+          << "node " << i;
+    }
+    EXPECT_EQ(between.size(), expected);
+  }
+}
+
+TEST(Cell, ATowelDroppedOnThePileTableLiesOnIt) {
+  Cell cell(flat_towel(5));
+  const sim::ClothMesh m = cell.truth().towels[0].mesh;
+  EXPECT_TRUE(lies_on(cell.spec().pile, m));
+  EXPECT_NEAR(centroid(m)[0], cell.spec().pile.centre[0], 0.15);
+  EXPECT_NEAR(centroid(m)[1], cell.spec().pile.centre[1], 0.15);
+}
+
+TEST(Cell, AGraspAtACornerHoldsTheTowelByThatCornerAndLiftsIt) {
+  Cell cell(flat_towel(7));
+  const int k = 2;
+  const cv::Vec3d at = grasp_point(cell, k, 0.05);
+  ToolPose tool = down_at(at + cv::Vec3d(0, 0, 0.15), {1, 0, 0});
+  cell.set_tool(1, tool, 0.085);
+  move(cell, 1, tool, 0.085, at);
+  jaws(cell, 1, tool, 0.0);
+  const CellTruth held = cell.truth();
+  ASSERT_FALSE(held.grippers[1].held.empty()) << "closed on the cloth, holding nothing";
+  const sim::TowelSpec& t = cell.spec().towel;
+  const cv::Vec2d corner = sim::corner_uv(t, k);
+  for (const NodeRef& n : held.grippers[1].held)
+    EXPECT_LT(cv::norm(cell.physics().uv(0, n.node) - corner), 0.08) << "a node far from the corner was taken";
+  move(cell, 1, tool, 0.0, at + cv::Vec3d(0, 0, 0.85));
+  cell.settle(0.2, 3);
+  const sim::ClothMesh m = cell.truth().towels[0].mesh;
+  EXPECT_GT(lowest(m), cell.spec().pile.centre[2] + 0.05) << "the towel did not leave the table";
+  // Hanging by that corner, the corner's end is the top of the towel.
+  const cv::Vec3d tip = m.positions[static_cast<size_t>(m.corner_nodes[k])];
+  for (const cv::Vec3d& p : m.positions) EXPECT_LT(p[2], tip[2] + 0.06);
+}
+
+TEST(Cell, AGraspBesideTheClothHoldsNothing) {
+  Cell cell(flat_towel(7));
+  const sim::ClothMesh m = cell.truth().towels[0].mesh;
+  // 3 cm outside the towel's outline: from corner 0 away from the middle, the jaws along the
+  // edge from corner 0 to corner 1.
+  const cv::Vec3d tip0 = m.positions[static_cast<size_t>(m.corner_nodes[0])];
+  const cv::Vec3d tip1 = m.positions[static_cast<size_t>(m.corner_nodes[1])];
+  const cv::Vec3d tip3 = m.positions[static_cast<size_t>(m.corner_nodes[3])];
+  cv::Vec3d along = tip1 - tip0, out = tip0 - tip3;
+  along[2] = out[2] = 0;
+  cv::Vec3d at = (tip0 + tip1) / 2 + cv::normalize(out) * 0.03;
+  at[2] = tip0[2] - 0.01;
+  ToolPose tool = down_at(at + cv::Vec3d(0, 0, 0.15), along);
+  cell.set_tool(1, tool, 0.085);
+  move(cell, 1, tool, 0.085, at);
+  jaws(cell, 1, tool, 0.0);
+  EXPECT_TRUE(cell.truth().grippers[1].closed);
+  EXPECT_TRUE(cell.truth().grippers[1].held.empty()) << cell.truth().grippers[1].held.size() << " nodes";
+  move(cell, 1, tool, 0.0, at + cv::Vec3d(0, 0, 0.4));
+  EXPECT_LT(lowest(cell.truth().towels[0].mesh), cell.spec().pile.centre[2] + 0.02) << "the towel came up";
+}
+
+TEST(Cell, OpeningTheJawsDropsTheClothOntoTheTable) {
+  Cell cell(flat_towel(9));
+  const cv::Vec3d at = grasp_point(cell, 0, 0.05);
+  ToolPose tool = down_at(at + cv::Vec3d(0, 0, 0.1), {0, 1, 0});
+  move(cell, 1, tool, 0.085, at);
+  jaws(cell, 1, tool, 0.0);
+  move(cell, 1, tool, 0.0, at + cv::Vec3d(0, 0, 0.3));
+  ASSERT_FALSE(cell.truth().grippers[1].held.empty());
+  jaws(cell, 1, tool, 0.085);
+  EXPECT_TRUE(cell.truth().grippers[1].held.empty());
+  for (int i = 0; i < cell.physics().nodes(0); ++i) EXPECT_FALSE(cell.physics().held(0, i));
+  cell.settle(0.05, 4);
+  EXPECT_TRUE(lies_on(cell.spec().pile, cell.truth().towels[0].mesh));
+}
+
+// Two grippers hold one edge's ends and pull apart: the cloth goes taut at its size and no
+// further (source 000's pull-taut), sliding in the grips; pulled much further it slips out.
+TEST(Cell, PullingTwoHeldCornersApartStopsAtTheTowelsSize) {
+  Cell cell(flat_towel(11));
+  const cv::Vec3d a = grasp_point(cell, 0, 0.04), b = grasp_point(cell, 1, 0.04);
+  cv::Vec3d along = b - a;
+  along[2] = 0;
+  ToolPose left = down_at(a + cv::Vec3d(0, 0, 0.1), along), right = down_at(b + cv::Vec3d(0, 0, 0.1), along);
+  move_all(cell, {{0, left, a, 0.085}, {1, right, b, 0.085}});
+  jaws(cell, 0, left, 0.0);
+  jaws(cell, 1, right, 0.0);
+  ASSERT_FALSE(cell.truth().grippers[0].held.empty());
+  ASSERT_FALSE(cell.truth().grippers[1].held.empty());
+  move_all(cell, {{0, left, a + cv::Vec3d(0, 0, 0.4)}, {1, right, b + cv::Vec3d(0, 0, 0.4)}});
+  // Apart along the edge, to 3 cm beyond the held places' distance on the flat towel.
+  const CellTruth grasped = cell.truth();
+  const auto flat_place = [&](int g) {
+    cv::Vec2d sum(0, 0);
+    for (const NodeRef& n : grasped.grippers[static_cast<size_t>(g)].held) sum += cell.physics().uv(0, n.node);
+    return sum / static_cast<double>(grasped.grippers[static_cast<size_t>(g)].held.size());
+  };
+  const double flat = cv::norm(flat_place(0) - flat_place(1)), width = cell.spec().towel.width_m;
+  const cv::Vec3d dir = cv::normalize(along), mid = (left.position + right.position) / 2;
+  move_all(cell, {{0, left, mid - dir * (flat / 2 + 0.015)}, {1, right, mid + dir * (flat / 2 + 0.015)}}, 0.1);
+  cell.settle(0.1, 2);
+  const CellTruth taut = cell.truth();
+  const sim::ClothMesh& m = taut.towels[0].mesh;
+  const double tips = cv::norm(m.positions[static_cast<size_t>(m.corner_nodes[0])] - m.positions[static_cast<size_t>(m.corner_nodes[1])]);
+  EXPECT_NEAR(tips, width, 0.02) << "the held edge's corners";
+  EXPECT_FALSE(taut.grippers[0].held.empty()) << "lost in the pull";
+  EXPECT_FALSE(taut.grippers[1].held.empty());
+  // Much further: the cloth slides out of the grips rather than stretch.
+  move_all(cell, {{0, left, mid - dir * (flat / 2 + 0.25)}, {1, right, mid + dir * (flat / 2 + 0.25)}}, 0.1);
+  const CellTruth pulled = cell.truth();
+  const sim::ClothMesh& p = pulled.towels[0].mesh;
+  EXPECT_LT(cv::norm(p.positions[static_cast<size_t>(p.corner_nodes[0])] - p.positions[static_cast<size_t>(p.corner_nodes[1])]),
+            width + 0.03);
+  EXPECT_TRUE(pulled.grippers[0].held.empty() || pulled.grippers[1].held.empty()) << "held on, 50 cm beyond the towel";
+}
+
+TEST(Cell, TheHangingSceneStartsHeldByTheRightGripper) {
+  CellSpec s = flat_towel(13);
+  s.scene = SceneKind::Hanging;
+  Cell cell(s);
+  const CellTruth t = cell.truth();
+  EXPECT_TRUE(t.grippers[1].closed);
+  EXPECT_FALSE(t.grippers[1].held.empty());
+  EXPECT_TRUE(t.grippers[0].held.empty());
+  EXPECT_GT(lowest(t.towels[0].mesh), cell.spec().pile.centre[2]) << "hanging, not lying";
+}
+
+TEST(Cell, TheSameSeedGivesTheSameWorld) {
+  CellSpec s = flat_towel(17);
+  s.crumple = 0.6;
+  Cell a(s), b(s);
+  EXPECT_EQ(a.truth().towels[0].mesh.positions, b.truth().towels[0].mesh.positions);
+  s.seed = 18;
+  Cell c(s);
+  EXPECT_NE(a.truth().towels[0].mesh.positions, c.truth().towels[0].mesh.positions);
+}
+
+TEST(Cell, TheStereoPairSeesTheHangingTowelAgainstTheBackground) {
+  CellSpec s = flat_towel(19);
+  s.scene = SceneKind::Hanging;
+  s.cameras = CellSpec::standard().cameras;
+  for (auto& c : s.cameras) c.size = {408, 306}, c.focal_px /= 4;
+  Cell cell(s);
+  const int stereo = cell.camera_index("stereo");
+  ASSERT_GE(stereo, 0);
+  const CameraImages seen = cell.render(stereo, 1);
+  ASSERT_FALSE(seen.right.empty());
+  // Green at the top corners; the towel (not green) below the grip, in the upper middle, where
+  // capture.synthetic_towel's rig sees it (the grip 0.45 m above the cameras, 1.3 m ahead).
+  const auto green = [](const cv::Vec3b& p) { return p[1] > p[2] + 60 && p[1] > p[0] + 60; };
+  EXPECT_TRUE(green(seen.left.at<cv::Vec3b>(5, 5)));
+  EXPECT_TRUE(green(seen.left.at<cv::Vec3b>(5, seen.left.cols - 5)));
+  int towel = 0, window = 0;
+  for (int y = seen.left.rows / 8; y < seen.left.rows / 2; ++y)
+    for (int x = seen.left.cols * 2 / 5; x < seen.left.cols * 3 / 5; ++x, ++window) towel += !green(seen.left.at<cv::Vec3b>(y, x));
+  EXPECT_GT(towel, window / 5) << "little towel below the grip";
+  EXPECT_GT(cv::norm(seen.left, seen.right, cv::NORM_L1), 0) << "both eyes see the same";
+}
+
+}  // namespace
+}  // namespace graspflow::world

@@ -1,0 +1,409 @@
+#include "world/cell.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "sim/scene.h"
+
+namespace graspflow::world {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+const cv::Vec3b kGripperColour(70, 70, 70);
+
+cv::Matx33d rpy_matrix(double roll, double pitch, double yaw) {
+  const double cr = std::cos(roll), sr = std::sin(roll), cp = std::cos(pitch), sp = std::sin(pitch),
+               cy = std::cos(yaw), sy = std::sin(yaw);
+  return cv::Matx33d(cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,  //
+                     sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,  //
+                     -sp, cp * sr, cp * cr);
+}
+
+// A camera's optical frame (x right, y down, z forward) in the cell: cell = R optical + t.
+struct Optical {
+  cv::Matx33d rotation;
+  cv::Vec3d position;
+  cv::Vec3d from_cell(const cv::Vec3d& p) const { return rotation.t() * (p - position); }
+};
+
+Optical optical_frame(const CameraSpec& c) {
+  // Optical x (right) is body -y, optical y (down) is body -z, optical z (forward) is body x.
+  const cv::Matx33d optical_to_body(0, 0, 1, -1, 0, 0, 0, -1, 0);
+  const double d = kPi / 180;
+  return {rpy_matrix(c.roll_deg * d, c.pitch_deg * d, c.yaw_deg * d) * optical_to_body, c.position};
+}
+
+// A box given in some frame, its corners mapped by `place`, appended as triangles.
+template <class Place>
+void append_placed_box(const cv::Vec3d& centre, const cv::Vec3d& half, Place place, std::vector<cv::Vec3d>& positions,
+                       std::vector<cv::Vec3i>& triangles) {
+  const size_t first = positions.size();
+  sim::append_box(centre, half, 0, positions, triangles);
+  for (size_t i = first; i < positions.size(); ++i) positions[i] = place(positions[i]);
+}
+
+}  // namespace
+
+cv::Matx33d ToolPose::rotation() const { return rpy_matrix(rpy[0], rpy[1], rpy[2]); }
+
+cv::Vec3d rpy_of(const cv::Matx33d& r) {
+  const double pitch = std::asin(std::clamp(-r(2, 0), -1.0, 1.0));
+  return {std::atan2(r(2, 1), r(2, 2)), pitch, std::atan2(r(1, 0), r(0, 0))};
+}
+
+Box grasp_box(const FingerSpec& f, double opening_m) {
+  // Between the pads: their width along x, the opening along y, their length back from the
+  // tips along -z (the tool point is the middle of the tips), and a cloth's thickness beyond.
+  const double beyond = 0.005;
+  return {{0, 0, (beyond - f.length_m) / 2}, {f.width_m / 2, opening_m / 2, (f.length_m + beyond) / 2}};
+}
+
+const char* to_string(SceneKind s) { return s == SceneKind::Pile ? "pile" : "hanging"; }
+
+bool parse_scene(const std::string& text, SceneKind& out) {
+  for (SceneKind s : {SceneKind::Pile, SceneKind::Hanging})
+    if (text == to_string(s)) return out = s, true;
+  return false;
+}
+
+CellSpec CellSpec::standard() {
+  CellSpec s;
+  s.towel.resolution = 30;
+  // Fingers pointing down (roll pi turns the approach z to -z), jaws closing along y.
+  s.grippers[0].name = "left";
+  s.grippers[0].start.position = {0.45, 0.3, 1.25};
+  s.grippers[0].start.rpy = {kPi, 0, 0};
+  s.grippers[1].name = "right";
+  s.grippers[1].start.position = {0.45, -0.3, 1.25};
+  s.grippers[1].start.rpy = {kPi, 0, 0};
+  // capture.synthetic_towel's rig: 1.3 m in front of the hanging area, 0.45 m below the grip.
+  CameraSpec stereo;
+  stereo.name = "stereo";
+  stereo.position = {-0.6, 0.05, 1.0};  // the left eye; the pair's middle is at y = 0
+  stereo.baseline_m = 0.1;
+  CameraSpec top;
+  top.name = "top";
+  top.position = {0.55, 0.55, 1.9};
+  top.pitch_deg = 90;  // looking down
+  top.size = {1280, 960};
+  top.focal_px = 1000;
+  s.cameras = {stereo, top};
+  return s;
+}
+
+Cell::Cell(const CellSpec& spec) : spec_(spec), world_([&] {
+  sim::ClothWorldSettings physics = spec.physics;
+  physics.gravity = {0, 0, -9.81};
+  return physics;
+}()) {
+  for (const TableSpec* t : {&spec_.pile, &spec_.folding})
+    world_.add_box(t->box_centre(), t->half_size());
+  world_.add_box({0.5, 0, -0.05}, {3, 3, 0.05});  // the floor
+  for (const GripperSpec& g : spec_.grippers) {
+    Gripper gripper;
+    gripper.spec = g;
+    gripper.tool = gripper.goal = g.start;
+    gripper.opening = gripper.goal_opening = gripper.widest = g.start_opening_m;
+    grippers_.push_back(gripper);
+  }
+  std::mt19937_64 rng(spec_.seed);
+  if (spec_.scene == SceneKind::Pile)
+    lay_pile(rng);
+  else
+    hang(rng);
+  for (int t = 0; t < world_.cloths(); ++t)
+    textures_.push_back(sim::towel_texture(spec_.towel, 800, spec_.seed * 7919 + 3 + static_cast<uint64_t>(t)));
+  for (size_t c = 0; c < spec_.cameras.size(); ++c)
+    noise_.emplace_back(spec_.cameras[c].size, spec_.cameras[c].noise, spec_.seed * 104729 + 11 + c);
+  const int steps = static_cast<int>(std::lround(spec_.start_settle_s / spec_.physics.time_step_s));
+  for (int i = 0; i < steps; ++i) step();
+}
+
+// Each towel falls from drop_height_m above the pile table, roughly flat at a random heading
+// and tilt, a little off the table's centre, and crumpled by a random push (as source 000's
+// trials start: a towel tossed onto the table); each one a little higher than the last.
+void Cell::lay_pile(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::normal_distribution<double> push(0.0, 1.0);
+  const sim::TowelSpec& t = spec_.towel;
+  for (int k = 0; k < std::max(1, spec_.towels); ++k) {
+    const double heading = unit(rng) * 2 * kPi;
+    const double tilt_a = (unit(rng) - 0.5) * 0.4, tilt_b = (unit(rng) - 0.5) * 0.4;
+    const cv::Vec3d du(std::cos(heading), std::sin(heading), std::tan(tilt_a));
+    const cv::Vec3d dv(-std::sin(heading), std::cos(heading), std::tan(tilt_b));
+    const cv::Vec3d centre = spec_.pile.centre + cv::Vec3d((unit(rng) - 0.5) * 0.15, (unit(rng) - 0.5) * 0.15,
+                                                          spec_.drop_height_m + 0.06 * k);
+    const auto place = [&](double u, double v) { return centre + du * (u - t.width_m / 2) + dv * (v - t.length_m / 2); };
+    const int c = world_.add_cloth(t, place(0, 0), place(t.width_m, 0), place(0, t.length_m), place(t.width_m, t.length_m));
+    for (int i = 0; i < world_.nodes(c); ++i) world_.set_velocity(c, i, cv::Vec3d(push(rng), push(rng), push(rng) * 0.5) * spec_.crumple);
+  }
+}
+
+// The towel held by the right gripper at a random point of the cloth, hanging in front of the
+// stereo pair, as after source 000's first pick from the pile.
+void Cell::hang(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const sim::TowelSpec& t = spec_.towel;
+  Gripper& g = grippers_[1];
+  g.tool.position = g.goal.position = {0.7, 0.0, 1.45};
+  const cv::Vec2d grip_uv(t.width_m * (0.1 + 0.8 * unit(rng)), t.length_m * (0.1 + 0.8 * unit(rng)));
+  const double heading = unit(rng) * 2 * kPi;
+  const cv::Vec3d du(std::cos(heading), std::sin(heading), -0.3), dv(-std::sin(heading), std::cos(heading), -0.3);
+  // Between the pads, 2 cm back from their tips.
+  const cv::Vec3d at = g.tool.point({0, 0, -0.02});
+  const auto place = [&](double u, double v) { return at + du * (u - grip_uv[0]) + dv * (v - grip_uv[1]); };
+  const int c = world_.add_cloth(t, place(0, 0), place(t.width_m, 0), place(0, t.length_m), place(t.width_m, t.length_m));
+  (void)c;
+  grasp(g);  // the jaws close on what lies between them
+  g.opening = g.goal_opening = 0;
+  g.closed = true;
+}
+
+void Cell::set_tool(int index, const ToolPose& pose, double opening_m) {
+  Gripper& g = grippers_.at(static_cast<size_t>(index));
+  g.goal = pose;
+  g.goal_opening = opening_m;
+}
+
+std::vector<NodeRef> Cell::nodes_between_jaws(const GripperSpec& gripper, const ToolPose& tool, double opening_m) const {
+  std::vector<NodeRef> inside;
+  for (int c = 0; c < world_.cloths(); ++c) {
+    // The cloth is a sheet between its nodes: a sheet through the box has a node within half
+    // a spacing of it, across the pads and along them (the closing direction sweeps anyway).
+    Box box = grasp_box(gripper.fingers, opening_m);
+    const double half_spacing = sim::node_spacing(world_.towel(c)) / 2;
+    box.half[0] += half_spacing;
+    box.half[2] += half_spacing;
+    for (int i = 0; i < world_.nodes(c); ++i)
+      if (box.contains(tool.local(world_.position(c, i)))) inside.push_back({c, i});
+  }
+  return inside;
+}
+
+void Cell::grasp(Gripper& g) {
+  g.box = grasp_box(g.spec.fingers, std::max(g.widest, g.spec.closed_below_m));
+  double half_spacing = 0;  // as nodes_between_jaws widened it
+  for (int c = 0; c < world_.cloths(); ++c) half_spacing = std::max(half_spacing, sim::node_spacing(world_.towel(c)) / 2);
+  g.box.half[0] += half_spacing;
+  g.box.half[2] += half_spacing;
+  g.nodes.clear();
+  g.offsets.clear();
+  for (const NodeRef& n : nodes_between_jaws(g.spec, g.tool, std::max(g.widest, g.spec.closed_below_m))) {
+    // A node another gripper already holds stays with it.
+    bool taken = false;
+    for (const Gripper& other : grippers_)
+      if (&other != &g && std::find(other.nodes.begin(), other.nodes.end(), n) != other.nodes.end()) taken = true;
+    if (taken) continue;
+    world_.hold(n.towel, n.node);
+    g.nodes.push_back(n);
+    // Squeezed flat between the pads: onto the tool's x-z plane.
+    cv::Vec3d local = g.tool.local(world_.position(n.towel, n.node));
+    local[1] = 0;
+    g.offsets.push_back(local);
+  }
+}
+
+void Cell::move_tools() {
+  const double dt = spec_.physics.time_step_s;
+  for (Gripper& g : grippers_) {
+    const cv::Vec3d to = g.goal.position - g.tool.position;
+    const double distance = cv::norm(to), reach = kMaxToolSpeed * dt;
+    g.tool.position = distance <= reach ? g.goal.position : g.tool.position + to * (reach / distance);
+    // The rotation from the tool's to the goal's, turned at most kMaxToolTurn * dt.
+    const cv::Matx33d now = g.tool.rotation(), goal = g.goal.rotation();
+    cv::Mat axis_angle;
+    cv::Rodrigues(cv::Mat(goal * now.t()), axis_angle);
+    cv::Vec3d w(axis_angle.at<double>(0), axis_angle.at<double>(1), axis_angle.at<double>(2));
+    const double angle = cv::norm(w), turn = kMaxToolTurn * dt;
+    if (angle <= turn) {
+      g.tool.rpy = g.goal.rpy;
+    } else {
+      cv::Mat partial;
+      cv::Rodrigues(cv::Mat(w * (turn / angle)), partial);
+      g.tool.rpy = rpy_of(cv::Matx33d(partial) * now);
+    }
+    // The jaws: closing takes what lies between them when the closing began; opening lets go.
+    const double previous = g.opening;
+    g.opening = g.goal_opening;
+    if (!g.closed) {
+      if (g.opening >= previous) g.widest = g.opening;
+      if (g.opening < g.spec.closed_below_m) {
+        g.closed = true;
+        grasp(g);
+      }
+    } else if (g.opening > g.spec.closed_below_m + 0.005) {
+      for (const NodeRef& n : g.nodes) world_.release(n.towel, n.node);
+      g.nodes.clear();
+      g.offsets.clear();
+      g.closed = false;
+      g.widest = g.opening;
+    }
+    g.targets.resize(g.nodes.size());
+    for (size_t k = 0; k < g.nodes.size(); ++k) g.targets[k] = g.tool.point(g.offsets[k]);
+    g.slipping = false;
+  }
+}
+
+// Two grips on one towel hold it no longer than it is on the flat: when their held places are
+// farther apart than that, the cloth slides in both grips, half the excess each, and what slides
+// out of a finger box is let go.
+void Cell::keep_taut() {
+  for (size_t a = 0; a < grippers_.size(); ++a)
+    for (size_t b = a + 1; b < grippers_.size(); ++b)
+      for (int towel = 0; towel < world_.cloths(); ++towel) {
+        Gripper& ga = grippers_[a];
+        Gripper& gb = grippers_[b];
+        cv::Vec2d ua(0, 0), ub(0, 0);
+        cv::Vec3d pa(0, 0, 0), pb(0, 0, 0);
+        int na = 0, nb = 0;
+        for (size_t k = 0; k < ga.nodes.size(); ++k)
+          if (ga.nodes[k].towel == towel) ua += world_.uv(towel, ga.nodes[k].node), pa += ga.targets[k], ++na;
+        for (size_t k = 0; k < gb.nodes.size(); ++k)
+          if (gb.nodes[k].towel == towel) ub += world_.uv(towel, gb.nodes[k].node), pb += gb.targets[k], ++nb;
+        if (na == 0 || nb == 0) continue;
+        ua /= na, ub /= nb, pa /= na, pb /= nb;
+        const double flat = cv::norm(ua - ub), apart = cv::norm(pa - pb);
+        if (apart <= flat || apart < 1e-9) continue;
+        const cv::Vec3d slide = (pb - pa) * ((apart - flat) / 2 / apart);
+        for (auto [g, shift] : {std::pair{&ga, slide}, std::pair{&gb, -slide}}) {
+          g->slipping = true;
+          std::vector<NodeRef> kept_nodes;
+          std::vector<cv::Vec3d> kept_offsets, kept_targets;
+          for (size_t k = 0; k < g->nodes.size(); ++k) {
+            cv::Vec3d target = g->targets[k];
+            if (g->nodes[k].towel == towel) target += shift;
+            const cv::Vec3d local = g->tool.local(target);
+            if (g->nodes[k].towel == towel && !g->box.contains(local)) {
+              world_.release(towel, g->nodes[k].node);
+              continue;
+            }
+            kept_nodes.push_back(g->nodes[k]);
+            kept_offsets.push_back(local);
+            kept_targets.push_back(target);
+          }
+          g->nodes = std::move(kept_nodes);
+          g->offsets = std::move(kept_offsets);
+          g->targets = std::move(kept_targets);
+        }
+      }
+}
+
+void Cell::step() {
+  move_tools();
+  keep_taut();
+  for (const Gripper& g : grippers_)
+    for (size_t k = 0; k < g.nodes.size(); ++k) world_.steer(g.nodes[k].towel, g.nodes[k].node, g.targets[k]);
+  world_.step();
+}
+
+double Cell::settle(double mm_per_step, double max_s) {
+  const double start = simulated_s(), dt = spec_.physics.time_step_s;
+  do {
+    step();
+  } while (simulated_s() - start < max_s && world_.max_speed() * dt * 1000 > mm_per_step);
+  return simulated_s() - start;
+}
+
+CellTruth Cell::truth() const {
+  CellTruth t;
+  t.simulated_s = simulated_s();
+  for (int c = 0; c < world_.cloths(); ++c) {
+    TowelTruth towel;
+    towel.mesh = world_.mesh(c);
+    towel.width_m = world_.towel(c).width_m;
+    towel.length_m = world_.towel(c).length_m;
+    t.towels.push_back(std::move(towel));
+  }
+  for (size_t gi = 0; gi < grippers_.size(); ++gi) {
+    const Gripper& g = grippers_[gi];
+    GripperTruth gt{g.spec.name, g.tool, g.opening, g.closed, g.nodes, g.slipping};
+    for (const NodeRef& n : g.nodes) {
+      TowelTruth& towel = t.towels[static_cast<size_t>(n.towel)];
+      for (int k = 0; k < 4; ++k)
+        if (towel.mesh.corner_nodes[static_cast<size_t>(k)] == n.node) towel.held_by[static_cast<size_t>(k)] = static_cast<int>(gi);
+    }
+    t.grippers.push_back(std::move(gt));
+  }
+  return t;
+}
+
+int Cell::camera_index(const std::string& name) const {
+  for (size_t i = 0; i < spec_.cameras.size(); ++i)
+    if (spec_.cameras[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+CameraImages Cell::render(int index, int64_t frame) const {
+  const CameraSpec& cam = spec_.cameras.at(static_cast<size_t>(index));
+  const Optical optical = optical_frame(cam);
+  const auto to_camera = [&](const cv::Vec3d& p) { return optical.from_cell(p); };
+
+  std::vector<sim::ClothMesh> meshes;
+  for (int c = 0; c < world_.cloths(); ++c) {
+    meshes.push_back(world_.mesh(c));
+    for (cv::Vec3d& p : meshes.back().positions) p = to_camera(p);
+  }
+  std::vector<cv::Vec3d> tables_at, grippers_at;
+  std::vector<cv::Vec3i> tables_tri, grippers_tri;
+  for (const TableSpec* t : {&spec_.pile, &spec_.folding})
+    append_placed_box(t->box_centre(), t->half_size(), to_camera, tables_at, tables_tri);
+  for (const Gripper& g : grippers_) {
+    const FingerSpec& f = g.spec.fingers;
+    const auto on_tool = [&](const cv::Vec3d& p) { return to_camera(g.tool.point(p)); };
+    for (double side : {-1.0, 1.0})  // the fingers, outside the opening
+      append_placed_box({0, side * (g.opening / 2 + f.thickness_m / 2), -f.length_m / 2},
+                        {f.width_m / 2, f.thickness_m / 2, f.length_m / 2}, on_tool, grippers_at, grippers_tri);
+    const double palm = g.opening / 2 + f.thickness_m;
+    append_placed_box({0, 0, -f.length_m - 0.015}, {0.03, palm, 0.015}, on_tool, grippers_at, grippers_tri);
+    append_placed_box({0, 0, -f.length_m - 0.03 - 0.25}, {0.03, 0.03, 0.25}, on_tool, grippers_at, grippers_tri);
+  }
+  std::vector<sim::Surface> surfaces;
+  for (size_t c = 0; c < meshes.size(); ++c) {
+    sim::Surface s;
+    s.positions = &meshes[c].positions;
+    s.triangles = &meshes[c].triangles;
+    s.uv = &meshes[c].uv;
+    s.texture = &textures_[c];
+    s.texels_per_m = 800;
+    surfaces.push_back(s);
+  }
+  sim::Surface tables;
+  tables.positions = &tables_at;
+  tables.triangles = &tables_tri;
+  tables.colour = spec_.pile.colour;
+  surfaces.push_back(tables);
+  sim::Surface grippers;
+  grippers.positions = &grippers_at;
+  grippers.triangles = &grippers_tri;
+  grippers.colour = kGripperColour;
+  surfaces.push_back(grippers);
+
+  sim::Camera eye;
+  eye.size = cam.size;
+  eye.focal_px = cam.focal_px;
+  eye.cx = cam.size.width / 2.0;
+  eye.cy = cam.size.height / 2.0;
+  const auto finish = [&](const cv::Mat& rendered, uint64_t seed) {
+    cv::Mat image;
+    if (cam.blur_px > 0)
+      cv::GaussianBlur(rendered, image, cv::Size(0, 0), cam.blur_px);
+    else
+      image = rendered.clone();
+    noise_[static_cast<size_t>(index)].add(image, seed);
+    return image;
+  };
+  const uint64_t seed = spec_.seed * 1000003ull + static_cast<uint64_t>(frame) * 2;
+  CameraImages out;
+  out.left = finish(sim::render(surfaces, eye, sim::Lighting{}, spec_.background).bgr, seed);
+  if (cam.baseline_m > 0) {
+    eye.eye_x = cam.baseline_m;
+    out.right = finish(sim::render(surfaces, eye, sim::Lighting{}, spec_.background).bgr, seed + 1);
+  }
+  return out;
+}
+
+}  // namespace graspflow::world
