@@ -148,6 +148,7 @@ target_compile_definitions(graspflow PRIVATE GRASPFLOW_MSGS_JAR="${GRASPFLOW_MSG
 add_library(graspflow_driver_common STATIC
   drivers/common/guard.cc
   drivers/common/runtime.cc
+  drivers/client/robot_client.cc
 )
 target_link_libraries(graspflow_driver_common PUBLIC graspflow_bus CLI11::CLI11)
 add_executable(graspflow-arm-driver drivers/arm/main.cc drivers/arm/simulated_arm.cc)
@@ -156,8 +157,12 @@ add_executable(graspflow-gripper-driver drivers/gripper/main.cc drivers/gripper/
 target_link_libraries(graspflow-gripper-driver PRIVATE graspflow_driver_common)
 
 # The simulated robot cell (docs/world.md): its physics and cameras, and the process around them.
-add_library(graspflow_world STATIC world/cell.cc)
-target_link_libraries(graspflow_world PUBLIC graspflow_sim)
+add_library(graspflow_world STATIC world/cell.cc world/messages.cc world/client.cc)
+target_link_libraries(graspflow_world PUBLIC graspflow_sim graspflow_bus)
+add_executable(graspflow-world world/main.cc)
+target_link_libraries(graspflow-world PRIVATE graspflow_world graspflow_driver_common)
+add_executable(graspflow-world-demo world/demo.cc)
+target_link_libraries(graspflow-world-demo PRIVATE graspflow_world graspflow_driver_common)
 
 if(GRASPFLOW_BUILD_TESTS)
   enable_testing()

@@ -298,6 +298,7 @@ void Cell::step() {
   for (const Gripper& g : grippers_)
     for (size_t k = 0; k < g.nodes.size(); ++k) world_.steer(g.nodes[k].towel, g.nodes[k].node, g.targets[k]);
   world_.step();
+  ++steps_;
 }
 
 double Cell::settle(double mm_per_step, double max_s) {

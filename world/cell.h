@@ -179,6 +179,7 @@ class Cell {
   const CellSpec& spec() const { return spec_; }
   const sim::ClothWorld& physics() const { return world_; }
   double simulated_s() const { return world_.simulated_s(); }
+  int64_t steps() const { return steps_; }
   static constexpr double kMaxToolSpeed = 1.5;         ///< m/s
   static constexpr double kMaxToolTurn = 6.0;          ///< rad/s
 
@@ -204,6 +205,7 @@ class Cell {
   CellSpec spec_;
   sim::ClothWorld world_;
   std::vector<Gripper> grippers_;
+  int64_t steps_ = 0;
   std::vector<cv::Mat> textures_;
   std::vector<sim::SensorNoise> noise_;  // per camera
 };

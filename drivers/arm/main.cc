@@ -32,6 +32,9 @@ struct Options {
   std::string workspace = "0.1,1.0,-0.6,0.6,0.3,1.6";
   std::string wrist_limits_deg = "180,110,180";
   std::string home = "0.3,0,1.0";
+  std::string world_truth;
+  std::string tool = "right";
+  double world_wait_s = 3;
   ArmDynamics dynamics;
 };
 
@@ -68,6 +71,11 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--max-accel", o.dynamics.max_accel, "Acceleration limit (m/s^2)")->capture_default_str()
       ->check(CLI::PositiveNumber);
+  app.add_option("--start-from-world", o.world_truth,
+                 "Simulation: start where this world truth channel (graspflow-world's WORLD_TRUTH) says --tool is");
+  app.add_option("--tool", o.tool, "Simulation: the world's name of this arm's tool (left, right)")->capture_default_str();
+  app.add_option("--world-wait-s", o.world_wait_s, "Simulation: how long to wait for the world's truth at start")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
   CLI11_PARSE(app, argc, argv);
 
   const std::string sender = "graspflow-arm-driver";
@@ -91,7 +99,18 @@ int main(int argc, char** argv) {
   HeartbeatWatch planner(lcm, o.planner_heartbeat, o.planner_timeout_s, connection->key, {o.max_age_s, 0.05});
 
   std::mutex mutex;  // the arm and what the status says of the commands
-  SimulatedArm arm(ArmPose{{home[0], home[1], home[2]}, {0, 0, 0}}, o.dynamics);
+  ArmPose start{{home[0], home[1], home[2]}, {0, 0, 0}};
+  if (!o.world_truth.empty()) {
+    if (const auto tool = tool_from_world(lcm, o.world_truth, o.tool, o.world_wait_s)) {
+      start = ArmPose{{tool->position[0], tool->position[1], tool->position[2]}, {tool->rpy[0], tool->rpy[1], tool->rpy[2]}};
+      std::fprintf(stderr, "graspflow-arm-driver: starting where %s says the %s tool is: %.3f, %.3f, %.3f\n",
+                   o.world_truth.c_str(), o.tool.c_str(), start.position[0], start.position[1], start.position[2]);
+    } else {
+      std::fprintf(stderr, "graspflow-arm-driver: no '%s' tool on %s within %.1f s: starting at --home\n", o.tool.c_str(),
+                   o.world_truth.c_str(), o.world_wait_s);
+    }
+  }
+  SimulatedArm arm(start, o.dynamics);
   int64_t last_seq = 0, status_seq = bus::now_utime();  // numbered from the clock: see bus/signed_screen.h
   std::string last_phase;
   bool commanded = false, held_for_planner = false, told_to_hold = false;

@@ -1,10 +1,13 @@
 #include "drivers/common/runtime.h"
 
+#include <condition_variable>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
 #include <thread>
+
+#include "graspflow_msgs/world_truth_t.hpp"
 
 namespace graspflow::drivers {
 
@@ -64,6 +67,29 @@ void run_loop(const std::shared_ptr<bus::LcmBus>& bus, const bus::CommandKey& ke
     next += period;
     std::this_thread::sleep_until(next);
   }
+}
+
+std::optional<graspflow_msgs::gripper_truth_t> tool_from_world(const std::shared_ptr<bus::LcmBus>& bus,
+                                                               const std::string& channel, const std::string& name,
+                                                               double wait_s) {
+  std::mutex mutex;
+  std::condition_variable seen;
+  std::optional<graspflow_msgs::gripper_truth_t> found;
+  auto sub = bus->subscribe<graspflow_msgs::world_truth_t>(
+      channel, [&](const graspflow_msgs::world_truth_t& m, const bus::LcmBus::Received&) {
+        for (const auto& g : m.grippers)
+          if (g.name == name) {
+            std::lock_guard lock(mutex);
+            found = g;
+            seen.notify_all();
+          }
+      });
+  std::unique_lock lock(mutex);
+  seen.wait_for(lock, std::chrono::duration<double>(wait_s), [&] { return found.has_value() || stop_requested(); });
+  std::optional<graspflow_msgs::gripper_truth_t> out = found;
+  lock.unlock();
+  sub.reset();  // before `found` goes: the handler writes it
+  return out;
 }
 
 Result<std::vector<double>> parse_list(const std::string& text, size_t count, const std::string& what) {

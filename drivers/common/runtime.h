@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,7 @@
 #include "bus/signed_screen.h"
 #include "drivers/common/guard.h"
 #include "engine/diagnostics.h"
+#include "graspflow_msgs/gripper_truth_t.hpp"
 #include "graspflow_msgs/heartbeat_t.hpp"
 
 namespace graspflow::drivers {
@@ -59,6 +61,14 @@ using bus::Every;
 /// reason ("DRIVER: N malformed on CHANNEL, refused"), and how many of the planner's
 /// heartbeats did not count ("DRIVER: N heartbeats refused: forged"); nothing when none were.
 void report_refused_packets(const std::string& driver, const bus::LcmBus& bus, const HeartbeatWatch& planner);
+
+/// The simulated backends' start (`--start-from-world`): the tool `name` as the world's truth on
+/// `channel` has it, waiting up to `wait_s` for it; nothing when no truth named it by then. A
+/// real backend reads its encoders instead; a driver restarted mid-run so comes up where its
+/// tool is, not at a fixed home.
+std::optional<graspflow_msgs::gripper_truth_t> tool_from_world(const std::shared_ptr<bus::LcmBus>& bus,
+                                                               const std::string& channel, const std::string& name,
+                                                               double wait_s);
 
 /// "a,b,c" as `count` numbers, or an error naming `what`.
 Result<std::vector<double>> parse_list(const std::string& text, size_t count, const std::string& what);

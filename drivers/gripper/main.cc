@@ -1,6 +1,7 @@
 // graspflow-gripper-driver: takes signed gripper commands over LCM, checks each, opens and
 // closes a simulated two-finger gripper (drivers/gripper/backend.h is the seam for a real one),
 // and publishes its status and a heartbeat. docs/drivers.md.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <mutex>
@@ -22,7 +23,8 @@ int main(int argc, char** argv) {
   std::string url = bus::kDefaultUrl, key_file, prefix = "GRASPFLOW_GRIPPER",
               planner_heartbeat = "GRASPFLOW_PLANNER_HEARTBEAT";
   double status_hz = 50, heartbeat_hz = 10, planner_timeout_s = 0.5, max_age_s = 0.5;
-  double max_width = 0.10, max_force = 40, max_speed = 0.1, object_width = 0.004;
+  double max_width = 0.10, max_force = 40, max_speed = 0.1, object_width = 0.004, world_wait_s = 3;
+  std::string world_truth, tool = "right";
   CLI::App app{"graspflow-gripper-driver: checks signed gripper commands from LCM and carries them out on a "
                "simulated gripper"};
   app.add_option("--lcm-url", url, "LCM URL (ttl=0: this machine only)")->capture_default_str();
@@ -44,6 +46,11 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--object-width", object_width, "Simulation: the width of what lies between the fingers (m)")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app.add_option("--start-from-world", world_truth,
+                 "Simulation: start as open as this world truth channel (graspflow-world's WORLD_TRUTH) says --tool is");
+  app.add_option("--tool", tool, "Simulation: the world's name of this gripper (left, right)")->capture_default_str();
+  app.add_option("--world-wait-s", world_wait_s, "Simulation: how long to wait for the world's truth at start")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
   CLI11_PARSE(app, argc, argv);
 
   const std::string sender = "graspflow-gripper-driver";
@@ -58,9 +65,21 @@ int main(int argc, char** argv) {
   HeartbeatWatch planner(lcm, planner_heartbeat, planner_timeout_s, connection->key, {max_age_s, 0.05});
 
   std::mutex mutex;
-  SimulatedGripper gripper(max_width, object_width);
+  double start_width = max_width;
+  std::string last_action = "open";  // the simulated gripper starts open, or as the world has it
+  if (!world_truth.empty()) {
+    if (const auto found = tool_from_world(lcm, world_truth, tool, world_wait_s)) {
+      start_width = std::clamp(found->opening_m, 0.0, max_width);
+      if (found->closed) last_action = "close";
+      std::fprintf(stderr, "graspflow-gripper-driver: starting as %s says the %s gripper is: %.4f m open%s\n",
+                   world_truth.c_str(), tool.c_str(), start_width, found->closed ? ", closed" : "");
+    } else {
+      std::fprintf(stderr, "graspflow-gripper-driver: no '%s' gripper on %s within %.1f s: starting open\n",
+                   tool.c_str(), world_truth.c_str(), world_wait_s);
+    }
+  }
+  SimulatedGripper gripper(start_width, object_width);
   int64_t last_seq = 0, status_seq = bus::now_utime();  // numbered from the clock: see bus/signed_screen.h
-  std::string last_action = "open";  // the simulated gripper starts open
 
   const auto publish_status = [&] {  // with `mutex` held
     const GripperState s = gripper.state();
