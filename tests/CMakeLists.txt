@@ -88,3 +88,18 @@ target_compile_definitions(lcm_integration_tests PRIVATE
   GRASPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(lcm_integration_tests graspflow graspflow-arm-driver graspflow-gripper-driver java_decode_check)
 gtest_discover_tests(lcm_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS lcm_integration TIMEOUT 300)
+
+# The robot cell over real LCM: graspflow-world, the four drivers, graspflow run and the demo.
+add_executable(world_integration_tests lcm/world_test.cc)
+target_link_libraries(world_integration_tests PRIVATE graspflow_world graspflow_driver_common
+                      nlohmann_json::nlohmann_json GTest::gtest_main)
+target_include_directories(world_integration_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(world_integration_tests PRIVATE
+  GRASPFLOW_BIN="$<TARGET_FILE:graspflow>"
+  GRASPFLOW_WORLD="$<TARGET_FILE:graspflow-world>"
+  GRASPFLOW_WORLD_DEMO="$<TARGET_FILE:graspflow-world-demo>"
+  GRASPFLOW_ARM_DRIVER="$<TARGET_FILE:graspflow-arm-driver>"
+  GRASPFLOW_GRIPPER_DRIVER="$<TARGET_FILE:graspflow-gripper-driver>")
+add_dependencies(world_integration_tests graspflow graspflow-world graspflow-world-demo graspflow-arm-driver
+                 graspflow-gripper-driver)
+gtest_discover_tests(world_integration_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS lcm_integration TIMEOUT 400)

@@ -185,25 +185,40 @@ std::vector<NodeRef> Cell::nodes_between_jaws(const GripperSpec& gripper, const 
 }
 
 void Cell::grasp(Gripper& g) {
-  g.box = grasp_box(g.spec.fingers, std::max(g.widest, g.spec.closed_below_m));
-  double half_spacing = 0;  // as nodes_between_jaws widened it
-  for (int c = 0; c < world_.cloths(); ++c) half_spacing = std::max(half_spacing, sim::node_spacing(world_.towel(c)) / 2);
-  g.box.half[0] += half_spacing;
-  g.box.half[2] += half_spacing;
   g.nodes.clear();
   g.offsets.clear();
-  for (const NodeRef& n : nodes_between_jaws(g.spec, g.tool, std::max(g.widest, g.spec.closed_below_m))) {
-    // A node another gripper already holds stays with it.
-    bool taken = false;
-    for (const Gripper& other : grippers_)
-      if (&other != &g && std::find(other.nodes.begin(), other.nodes.end(), n) != other.nodes.end()) taken = true;
-    if (taken) continue;
+  g.gripped_at.clear();
+  const auto taken = [&](const NodeRef& n) {
+    if (std::find(g.nodes.begin(), g.nodes.end(), n) != g.nodes.end()) return true;
+    for (const Gripper& other : grippers_)  // a node another gripper holds stays with it
+      if (&other != &g && std::find(other.nodes.begin(), other.nodes.end(), n) != other.nodes.end()) return true;
+    return false;
+  };
+  const auto take = [&](const NodeRef& n) {
     world_.hold(n.towel, n.node);
     g.nodes.push_back(n);
-    // Squeezed flat between the pads: onto the tool's x-z plane.
-    cv::Vec3d local = g.tool.local(world_.position(n.towel, n.node));
-    local[1] = 0;
+    // Held where it lay in the jaws (squeezing it onto the pads' plane at once jerked the cloth
+    // along by centimetres).
+    const cv::Vec3d local = g.tool.local(world_.position(n.towel, n.node));
     g.offsets.push_back(local);
+    g.gripped_at.push_back(local);
+  };
+  const std::vector<NodeRef> between = nodes_between_jaws(g.spec, g.tool, std::max(g.widest, g.spec.closed_below_m));
+
+  for (const NodeRef& n : between)
+    if (!taken(n)) take(n);
+  // The pads pinch a patch of cloth, not a point: with the nodes between them go their grid
+  // neighbours, so that a coarse cloth (a node or two in the box) is held as a patch that turns
+  // with the tool instead of a pivot it swings about.
+  const size_t pinched = g.nodes.size();
+  for (size_t k = 0; k < pinched; ++k) {
+    const NodeRef n = g.nodes[k];
+    const int nx = world_.grid_nx(n.towel), ny = world_.grid_ny(n.towel), ix = n.node % nx, iy = n.node / nx;
+    for (const auto& [dx, dy] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
+      if (ix + dx < 0 || ix + dx >= nx || iy + dy < 0 || iy + dy >= ny) continue;
+      const NodeRef m{n.towel, (iy + dy) * nx + ix + dx};
+      if (!taken(m)) take(m);
+    }
   }
 }
 
@@ -230,7 +245,8 @@ void Cell::move_tools() {
     const double previous = g.opening;
     g.opening = g.goal_opening;
     if (!g.closed) {
-      if (g.opening >= previous) g.widest = g.opening;
+      // Opening (not holding still: the drivers' status comes at a fifth of the physics rate).
+      if (g.opening > previous) g.widest = g.opening;
       if (g.opening < g.spec.closed_below_m) {
         g.closed = true;
         grasp(g);
@@ -239,6 +255,7 @@ void Cell::move_tools() {
       for (const NodeRef& n : g.nodes) world_.release(n.towel, n.node);
       g.nodes.clear();
       g.offsets.clear();
+      g.gripped_at.clear();
       g.closed = false;
       g.widest = g.opening;
     }
@@ -272,22 +289,24 @@ void Cell::keep_taut() {
         for (auto [g, shift] : {std::pair{&ga, slide}, std::pair{&gb, -slide}}) {
           g->slipping = true;
           std::vector<NodeRef> kept_nodes;
-          std::vector<cv::Vec3d> kept_offsets, kept_targets;
+          std::vector<cv::Vec3d> kept_offsets, kept_targets, kept_gripped;
           for (size_t k = 0; k < g->nodes.size(); ++k) {
             cv::Vec3d target = g->targets[k];
             if (g->nodes[k].towel == towel) target += shift;
             const cv::Vec3d local = g->tool.local(target);
-            if (g->nodes[k].towel == towel && !g->box.contains(local)) {
-              world_.release(towel, g->nodes[k].node);
+            if (g->nodes[k].towel == towel && cv::norm(local - g->gripped_at[k]) > g->spec.fingers.length_m) {
+              world_.release(towel, g->nodes[k].node);  // slid a pad's length: out of the grip
               continue;
             }
             kept_nodes.push_back(g->nodes[k]);
             kept_offsets.push_back(local);
             kept_targets.push_back(target);
+            kept_gripped.push_back(g->gripped_at[k]);
           }
           g->nodes = std::move(kept_nodes);
           g->offsets = std::move(kept_offsets);
           g->targets = std::move(kept_targets);
+          g->gripped_at = std::move(kept_gripped);
         }
       }
 }
@@ -321,7 +340,8 @@ CellTruth Cell::truth() const {
   }
   for (size_t gi = 0; gi < grippers_.size(); ++gi) {
     const Gripper& g = grippers_[gi];
-    GripperTruth gt{g.spec.name, g.tool, g.opening, g.closed, g.nodes, g.slipping};
+    GripperTruth gt{g.spec.name, g.tool, g.opening, g.closed, g.nodes, g.slipping, 0.0};
+    for (size_t k = 0; k < g.nodes.size(); ++k) gt.slid_m = std::max(gt.slid_m, cv::norm(g.offsets[k] - g.gripped_at[k]));
     for (const NodeRef& n : g.nodes) {
       TowelTruth& towel = t.towels[static_cast<size_t>(n.towel)];
       for (int k = 0; k < 4; ++k)

@@ -10,13 +10,15 @@
 // arm and gripper drivers say. The cell makes that physical:
 //   grasp    jaws that close (opening below GripperSpec::closed_below_m) take the cloth nodes
 //            that lay between them when the closing began: inside the finger box, the tool
-//            frame's box between the pads (grasp_box()). Jaws closing on nothing hold nothing.
+//            frame's box between the pads (grasp_box()), with their grid neighbours (the pads
+//            pinch a patch of cloth, which turns with the tool). Jaws closing on nothing hold
+//            nothing.
 //   hold     each held node keeps its place in the tool frame and follows the tool.
 //   release  jaws that open again let every held node go; the cloth falls.
 //   taut     two grippers holding one cloth cannot pull it longer than it is: when the
 //            held places are farther apart in space than on the flat towel, the cloth slides
-//            in both grips, half the excess each (taut_slip), and a node that slides out of
-//            its finger box is let go. So pulling apart stops at the towel's size.
+//            in both grips, half the excess each, and a node that has slid a pad's length
+//            is let go. So pulling apart stops at the towel's size.
 // The tool frame (act.grasp's convention): z the approach (from the palm to the fingertips),
 // y the closing direction (the jaws move along it), x = y cross z; the tool point is the
 // middle of the pads' tips.
@@ -136,6 +138,7 @@ struct GripperTruth {
   bool closed = false;
   std::vector<NodeRef> held;  ///< the nodes it holds (of one towel or of several in a pile)
   bool slipping = false;      ///< taut: the cloth slid in its grip this step
+  double slid_m = 0;          ///< how far the cloth has slid in the grip since it closed
 };
 
 struct TowelTruth {
@@ -190,9 +193,9 @@ class Cell {
     double opening = 0, goal_opening = 0;
     double widest = 0;  // the opening when the current closing began
     bool closed = false;
-    Box box;                         // the finger box the held nodes were taken in
     std::vector<NodeRef> nodes;
     std::vector<cv::Vec3d> offsets;  // each held node in the tool frame
+    std::vector<cv::Vec3d> gripped_at;  // and where it was when the jaws closed
     std::vector<cv::Vec3d> targets;  // where each goes this step
     bool slipping = false;
   };

@@ -61,18 +61,25 @@ drivers::Vec3d v3(const cv::Vec3d& v) { return {v[0], v[1], v[2]}; }
 // The fingers pointing down, turned `yaw` about the vertical.
 drivers::Vec3d down(double yaw) { return {kPi, 0, yaw}; }
 
-// The towel's true middle: the node nearest the nodes' mean, across the table; the top layer
-// there (the highest node within 3 cm of it).
+// The towel's true middle: the node nearest the nodes' mean, across the table (a crumpled
+// towel may have no cloth at the mean itself); the top layer there (the highest node within
+// 2 cm of it).
 cv::Vec3d true_middle(const graspflow_msgs::towel_truth_t& t) {
   cv::Vec3d mean(0, 0, 0);
   for (int i = 0; i < t.num_nodes; ++i) mean += node_position(t, i);
   mean /= static_cast<double>(std::max(1, t.num_nodes));
-  double top = -1e9;
+  cv::Vec3d nearest = mean;
+  double best = 1e9;
   for (int i = 0; i < t.num_nodes; ++i) {
     const cv::Vec3d p = node_position(t, i);
-    if (std::hypot(p[0] - mean[0], p[1] - mean[1]) < 0.03) top = std::max(top, p[2]);
+    if (const double d = std::hypot(p[0] - mean[0], p[1] - mean[1]); d < best) best = d, nearest = p;
   }
-  return {mean[0], mean[1], top};
+  double top = nearest[2];
+  for (int i = 0; i < t.num_nodes; ++i) {
+    const cv::Vec3d p = node_position(t, i);
+    if (std::hypot(p[0] - nearest[0], p[1] - nearest[1]) < 0.02) top = std::max(top, p[2]);
+  }
+  return {nearest[0], nearest[1], top};
 }
 
 // The horizontal direction the cloth runs in near corner k (its nodes within 6 cm): the jaws
@@ -168,9 +175,17 @@ int run(const Options& o) {
   STEP(left.move(v3(tip + cv::Vec3d(0, 0, -0.15)), up, o.speed, "approach"));
   STEP(left.move(v3(tip + cv::Vec3d(0, 0, 0.04)), up, 0.1, "grasp"));
   STEP(left_jaws.close(20));
+  truth = world.request(0, 0);
+  if (!truth) STEP(truth.status());
+  {
+    const auto& g = truth->grippers[0];
+    const cv::Vec3d now = corner_position(truth->towels[0], corner);
+    say("grasped: the left gripper holds %d nodes; its tool %.3f m from the corner's tip (which moved %.3f m)",
+        g.num_held, cv::norm(cv::Vec3d(g.position[0], g.position[1], g.position[2]) - now), cv::norm(now - tip));
+  }
 
   // 4. Pulled taut: the left grip away from the right, 1 cm at a time, until the world says
-  // the cloth slides in the grips (or 60 cm).
+  // the cloth has slid in a grip (a real arm would feel the pull rise; or 60 cm).
   const cv::Vec3d right_at(truth->grippers[1].position[0], truth->grippers[1].position[1], truth->grippers[1].position[2]);
   cv::Vec3d left_at = tip + cv::Vec3d(0, 0, 0.04);
   const cv::Vec3d away = cv::normalize(left_at - right_at);
@@ -183,7 +198,7 @@ int run(const Options& o) {
     }
     truth = world.request(0, 0);
     if (!truth) STEP(truth.status());
-    taut = truth->grippers[0].slipping || truth->grippers[1].slipping;
+    taut = truth->grippers[0].slid_m > 0.003 || truth->grippers[1].slid_m > 0.003;
     if (truth->grippers[0].num_held == 0) break;
   }
   truth = world.request(0.1, 2, o.camera);

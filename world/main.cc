@@ -42,6 +42,7 @@ struct Options {
   int towels = 1;
   uint64_t seed = 1;
   int resolution = 30;
+  double crumple = 0.6;
   std::array<std::string, 2> arm{"GRASPFLOW_LEFT_ARM", "GRASPFLOW_RIGHT_ARM"};
   std::array<std::string, 2> gripper{"GRASPFLOW_LEFT_GRIPPER", "GRASPFLOW_RIGHT_GRIPPER"};
   double status_hz = 10;
@@ -158,8 +159,13 @@ class World {
       const ToolReport& r = reports_[g];
       if (!r.pose && !r.opening) continue;
       const GripperTruth& was = now.grippers[static_cast<size_t>(g)];
-      cell_.set_tool(g, r.pose.value_or(was.tool), r.opening.value_or(was.opening_m));
-      moved_ = true;
+      const ToolPose pose = r.pose.value_or(was.tool);
+      const double opening = r.opening.value_or(was.opening_m);
+      // "started" until a driver puts a tool somewhere else than the scene started it.
+      if (cv::norm(pose.position - was.tool.position) > 1e-3 || std::abs(opening - was.opening_m) > 1e-3 ||
+          cv::norm(pose.rotation() - was.tool.rotation(), cv::NORM_INF) > 1e-3)
+        moved_ = true;
+      cell_.set_tool(g, pose, opening);
     }
   }
 
@@ -282,6 +288,8 @@ int main(int argc, char** argv) {
   app.add_option("--seed", o.seed, "The scene's random draw: each seed gives the same world")->capture_default_str();
   app.add_option("--resolution", o.resolution, "Cloth nodes along a towel's longer side")->capture_default_str()
       ->check(CLI::Range(4, 80));
+  app.add_option("--crumple", o.crumple, "pile: the toss's random push (m/s); 0 drops each towel flat")
+      ->capture_default_str()->check(CLI::Range(0.0, 5.0));
   app.add_option("--left-arm", o.arm[0], "The left arm driver's channel prefix (its PREFIX_STATUS moves the left tool)")
       ->capture_default_str();
   app.add_option("--right-arm", o.arm[1], "The right arm driver's channel prefix")->capture_default_str();
@@ -308,6 +316,7 @@ int main(int argc, char** argv) {
   spec.towels = o.towels;
   spec.seed = o.seed;
   spec.towel.resolution = o.resolution;
+  spec.crumple = o.crumple;
   for (CameraSpec& c : spec.cameras) {
     c.size = cv::Size(std::max(8, static_cast<int>(c.size.width * o.image_scale)),
                       std::max(8, static_cast<int>(c.size.height * o.image_scale)));

@@ -40,6 +40,7 @@ graspflow_msgs::world_truth_t to_message(const CellTruth& truth, const std::stri
     o.opening_m = g.opening_m;
     o.closed = g.closed;
     o.slipping = g.slipping;
+    o.slid_m = g.slid_m;
     for (const NodeRef& n : g.held) {
       o.held_towel.push_back(n.towel);
       o.held_node.push_back(n.node);

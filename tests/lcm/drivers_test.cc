@@ -33,6 +33,7 @@
 #include "graspflow_msgs/pipeline_stats_t.hpp"
 #include "graspflow_msgs/rejection_t.hpp"
 #include "tests/lcm/eventually.h"
+#include "tests/lcm/processes.h"
 #include "tests/lcm/fuzz.h"
 
 namespace graspflow {
@@ -42,98 +43,9 @@ namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
-/// A child process: argv[0] is the executable's path; stdout and stderr go to `log`.
-class Process {
- public:
-  Process(std::vector<std::string> argv, std::string log) : argv_(std::move(argv)), log_(std::move(log)) { start(); }
-  ~Process() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-    }
-  }
-  void start() {
-    pid_ = fork();
-    if (pid_ == 0) {
-      const int fd = ::open(log_.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-      dup2(fd, 1);
-      dup2(fd, 2);
-      std::vector<char*> args;
-      for (auto& a : argv_) args.push_back(a.data());
-      args.push_back(nullptr);
-      execvp(args[0], args.data());
-      _exit(127);
-    }
-  }
-  void signal(int sig) { ::kill(pid_, sig); }
-  /// True while the process has not exited.
-  bool running() {
-    if (pid_ <= 0) return false;
-    int status = 0;
-    if (waitpid(pid_, &status, WNOHANG) != pid_) return true;
-    pid_ = -1;
-    exit_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    return false;
-  }
-  int exit_status() const { return exit_; }
-  /// The exit status, or -1 if it has not exited within `limit` (then it is killed).
-  int wait(std::chrono::milliseconds limit) {
-    const auto end = Clock::now() + limit;
-    int status = 0;
-    while (Clock::now() < end) {
-      if (waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      }
-      std::this_thread::sleep_for(10ms);
-    }
-    return -1;
-  }
-  std::string log_text() const {
-    std::ifstream in(log_);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
-
- private:
-  std::vector<std::string> argv_;
-  std::string log_;
-  pid_t pid_ = -1;
-  int exit_ = -1;
-};
-
 using graspflow::testing::eventually;
-
-/// The latest message seen on a channel, and how many came.
-template <class Msg>
-class Latest {
- public:
-  Latest(bus::LcmBus& bus, const std::string& channel) {
-    sub_ = bus.subscribe<Msg>(channel, [this](const Msg& m, const bus::LcmBus::Received&) {
-      std::lock_guard lock(mutex_);
-      all_.push_back(m);
-    });
-  }
-  std::optional<Msg> last() const {
-    std::lock_guard lock(mutex_);
-    if (all_.empty()) return std::nullopt;
-    return all_.back();
-  }
-  std::vector<Msg> all() const {
-    std::lock_guard lock(mutex_);
-    return all_;
-  }
-  size_t count() const {
-    std::lock_guard lock(mutex_);
-    return all_.size();
-  }
-
- private:
-  mutable std::mutex mutex_;
-  std::vector<Msg> all_;
-  bus::LcmBus::Subscription sub_;
-};
+using graspflow::testing::Latest;
+using graspflow::testing::Process;
 
 /// Sends the planner's heartbeat while it lives (tests that play the planner themselves).
 class PlannerHeartbeat {

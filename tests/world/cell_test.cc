@@ -172,7 +172,7 @@ TEST(Cell, AGraspAtACornerHoldsTheTowelByThatCornerAndLiftsIt) {
   const sim::TowelSpec& t = cell.spec().towel;
   const cv::Vec2d corner = sim::corner_uv(t, k);
   for (const NodeRef& n : held.grippers[1].held)
-    EXPECT_LT(cv::norm(cell.physics().uv(0, n.node) - corner), 0.08) << "a node far from the corner was taken";
+    EXPECT_LT(cv::norm(cell.physics().uv(0, n.node) - corner), 0.11) << "a node far from the corner was taken";
   move(cell, 1, tool, 0.0, at + cv::Vec3d(0, 0, 0.85));
   cell.settle(0.2, 3);
   const sim::ClothMesh m = cell.truth().towels[0].mesh;

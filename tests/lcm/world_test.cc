@@ -1,0 +1,391 @@
+// The loop closed, over real LCM on loopback: graspflow-world, two real arm drivers and two
+// real gripper drivers as separate processes, driven by signed commands (drivers/client), judged
+// by the world's ground truth. Small towels and small images keep each test to seconds.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "bus/bus.h"
+#include "bus/signing.h"
+#include "drivers/client/robot_client.h"
+#include "graspflow_msgs/arm_status_t.hpp"
+#include "graspflow_msgs/image_t.hpp"
+#include "graspflow_msgs/world_status_t.hpp"
+#include "graspflow_msgs/world_truth_t.hpp"
+#include "tests/lcm/eventually.h"
+#include "tests/lcm/fuzz.h"
+#include "tests/lcm/processes.h"
+#include "world/cell.h"
+#include "world/client.h"
+
+namespace graspflow {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+using testing::eventually;
+using testing::Clock;
+using testing::Latest;
+using testing::Process;
+using world::corner_position;
+using world::node_position;
+using world::node_uv;
+using drivers::Vec3d;
+
+constexpr double kPi = 3.14159265358979323846;
+const world::TableSpec kPile = world::CellSpec::standard().pile;  // the cell graspflow-world runs
+const double kTableTop = kPile.centre[2];
+const Vec3d kDown{kPi, 0, 0};
+// The arms' reach in the standard cell, as tools/run-cell gives it to the arm drivers.
+const char* const kCellWorkspace = "0.1,1.1,-1.0,1.0,0.3,1.8";
+
+Vec3d v3(const cv::Vec3d& v) { return {v[0], v[1], v[2]}; }
+
+cv::Vec3d centroid(const graspflow_msgs::towel_truth_t& t) {
+  cv::Vec3d sum(0, 0, 0);
+  for (int i = 0; i < t.num_nodes; ++i) sum += node_position(t, i);
+  return sum / static_cast<double>(t.num_nodes);
+}
+
+double lowest(const graspflow_msgs::towel_truth_t& t) {
+  double z = 1e9;
+  for (const auto& p : t.nodes) z = std::min(z, static_cast<double>(p[2]));
+  return z;
+}
+
+double highest(const graspflow_msgs::towel_truth_t& t) {
+  double z = -1e9;
+  for (const auto& p : t.nodes) z = std::max(z, static_cast<double>(p[2]));
+  return z;
+}
+
+cv::Vec3d tool_of(const graspflow_msgs::world_truth_t& t, int g) {
+  const auto& p = t.grippers[static_cast<size_t>(g)].position;
+  return {p[0], p[1], p[2]};
+}
+
+class WorldCell : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("graspflow_world_" + std::to_string(getpid()));
+    fs::create_directories(dir_);
+    // A receive buffer for the images (the kernel's default, 208 KiB, drops their fragments).
+    url_ = "udpm://239.255.76.67:" + std::to_string(20000 + getpid() % 30000) + "?ttl=0&recv_buf_size=4194304";
+    key_path_ = (dir_ / "cell.key").string();
+    std::ofstream(key_path_) << *bus::CommandKey::generate_file_text();
+    auto key = bus::CommandKey::load(key_path_);
+    ASSERT_TRUE(key) << key.message();
+    key_ = std::move(*key);
+    auto bus = bus::LcmBus::open(url_);
+    ASSERT_TRUE(bus) << bus.message() << " (tools/lcm-loopback sets up multicast on lo)";
+    bus_ = *bus;
+  }
+  void TearDown() override {
+    for (auto& p : processes_)
+      if (p && p->running()) p->signal(SIGINT);
+    for (auto& p : processes_)
+      if (p) p->wait(5s);
+    fs::remove_all(dir_);
+  }
+
+  std::unique_ptr<Process> world_process(const std::vector<std::string>& extra = {}) {
+    std::vector<std::string> argv = {GRASPFLOW_WORLD, "--lcm-url", url_, "--key-file", key_path_, "--resolution",
+                                     "20", "--image-scale", "0.1", "--seed", "7"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    if (std::find(extra.begin(), extra.end(), "--crumple") == extra.end()) argv.insert(argv.end(), {"--crumple", "0"});
+    return std::make_unique<Process>(argv, (dir_ / "world.log").string());
+  }
+  std::unique_ptr<Process> driver(const char* exe, const std::string& side, const std::string& what) {
+    std::string prefix = "GRASPFLOW_" + side + "_" + what;
+    std::transform(prefix.begin(), prefix.end(), prefix.begin(), ::toupper);
+    std::vector<std::string> argv{exe, "--lcm-url", url_, "--key-file", key_path_, "--channel-prefix", prefix,
+                                  "--start-from-world", "WORLD_TRUTH", "--tool", side};
+    if (what == "arm") argv.insert(argv.end(), {"--workspace", kCellWorkspace});
+    return std::make_unique<Process>(argv, (dir_ / (side + "_" + what + ".log")).string());
+  }
+
+  /// The world and its four drivers, each heard from; false (with the logs) when not.
+  ::testing::AssertionResult start_cell(const std::vector<std::string>& world_args = {}) {
+    processes_.push_back(world_process(world_args));
+    world_ = std::make_unique<world::WorldClient>(bus_);
+    if (Status s = world_->connect(30); !s.is_ok()) return ::testing::AssertionFailure() << s.message() << logs();
+    for (const char* side : {"left", "right"}) {
+      processes_.push_back(driver(GRASPFLOW_ARM_DRIVER, side, "arm"));
+      processes_.push_back(driver(GRASPFLOW_GRIPPER_DRIVER, side, "gripper"));
+    }
+    planner_ = std::make_unique<drivers::PlannerPresence>(bus_, *key_, "world test");
+    left_ = std::make_unique<drivers::ArmClient>(bus_, "GRASPFLOW_LEFT_ARM", *key_, "world test");
+    right_ = std::make_unique<drivers::ArmClient>(bus_, "GRASPFLOW_RIGHT_ARM", *key_, "world test");
+    left_jaws_ = std::make_unique<drivers::GripperClient>(bus_, "GRASPFLOW_LEFT_GRIPPER", *key_, "world test");
+    right_jaws_ = std::make_unique<drivers::GripperClient>(bus_, "GRASPFLOW_RIGHT_GRIPPER", *key_, "world test");
+    // Heard from, and hearing the planner (else their first commands are refused: planner_lost).
+    if (!eventually([&] {
+          return left_->status() && right_->status() && left_jaws_->status() && right_jaws_->status() &&
+                 left_->status()->planner_alive && right_->status()->planner_alive;
+        }, 20s))
+      return ::testing::AssertionFailure() << "a driver stayed silent" << logs();
+    return ::testing::AssertionSuccess();
+  }
+
+  graspflow_msgs::world_truth_t settled(double max_s = 3) {
+    auto t = world_->request(0.1, max_s);
+    EXPECT_TRUE(t) << t.message() << logs();
+    return t ? *t : graspflow_msgs::world_truth_t{};
+  }
+
+  std::string logs() const {
+    std::string out;
+    for (const auto& entry : fs::directory_iterator(dir_)) {
+      if (entry.path().extension() != ".log") continue;
+      std::ifstream in(entry.path());
+      std::stringstream s;
+      s << in.rdbuf();
+      out += "\n--- " + entry.path().filename().string() + ":\n" + s.str();
+    }
+    return out;
+  }
+
+  // The right gripper, fingers down, down onto `at` and closed, then up by `lift_m`.
+  void grasp_from_above(const cv::Vec3d& at, double lift_m) {
+    for (const Status& s : {right_jaws_->open(0.085), right_->move(v3(at + cv::Vec3d(0, 0, 0.12)), kDown, 0.3, "approach"),
+                            right_->move(v3(at), kDown, 0.1, "grasp"), right_jaws_->close(20),
+                            right_->move(v3(at + cv::Vec3d(0, 0, lift_m)), kDown, 0.3, "lift")})
+      ASSERT_TRUE(s.is_ok()) << s.message() << logs();
+  }
+
+  fs::path dir_;
+  std::string url_, key_path_;
+  std::optional<bus::CommandKey> key_;
+  std::shared_ptr<bus::LcmBus> bus_;
+  std::vector<std::unique_ptr<Process>> processes_;
+  std::unique_ptr<world::WorldClient> world_;
+  std::unique_ptr<drivers::PlannerPresence> planner_;
+  std::unique_ptr<drivers::ArmClient> left_, right_;
+  std::unique_ptr<drivers::GripperClient> left_jaws_, right_jaws_;
+};
+
+// A grasp 5 cm in from a true corner holds the towel by that corner and lifts it off the table;
+// opening the jaws drops it back onto the table.
+TEST_F(WorldCell, AGraspAtATrueCornerHoldsItAndReleaseDropsItOntoTheTable) {
+  ASSERT_TRUE(start_cell());
+  const auto start = settled();
+  const auto& towel = start.towels[0];
+  const int k = 2;
+  const cv::Vec3d tip = corner_position(towel, k);
+  cv::Vec3d in = centroid(towel) - tip;
+  in[2] = 0;
+  cv::Vec3d at = tip + cv::normalize(in) * 0.05;
+  at[2] = tip[2] - 0.01;
+  grasp_from_above(at, 0.8);
+  const auto lifted = settled();
+  const auto& right = lifted.grippers[1];
+  ASSERT_GT(right.num_held, 0) << "closed on the towel, holding nothing" << logs();
+  const cv::Vec2d corner_uv = node_uv(towel, towel.nx * towel.ny - 1);  // corner 2: (width, length)
+  // By that corner: the held patch (the jaws' 8.5 cm and the pinched neighbours) around a
+  // place 5 cm in from it.
+  cv::Vec2d mean(0, 0);
+  for (int n : right.held_node) {
+    EXPECT_LT(cv::norm(node_uv(towel, n) - corner_uv), 0.13) << "node " << n;
+    mean += node_uv(towel, n) / static_cast<double>(right.num_held);
+  }
+  EXPECT_LT(cv::norm(mean - corner_uv), 0.08);
+  EXPECT_GT(lowest(lifted.towels[0]), kTableTop + 0.02) << "the towel did not leave the table";
+
+  ASSERT_TRUE(right_jaws_->open(0.085).is_ok());
+  const auto dropped = settled(4);
+  EXPECT_EQ(dropped.grippers[1].num_held, 0);
+  EXPECT_LT(highest(dropped.towels[0]), kTableTop + 0.15) << "the towel did not come down";
+  const cv::Vec3d middle = centroid(dropped.towels[0]);
+  EXPECT_LT(std::abs(middle[0] - kPile.centre[0]), kPile.size[0] / 2) << "its middle is off the pile table";
+  EXPECT_LT(std::abs(middle[1] - kPile.centre[1]), kPile.size[1] / 2) << "its middle is off the pile table";
+  EXPECT_GT(lowest(dropped.towels[0]), 0.02) << "fell to the floor";
+}
+
+// The same gripper closing 3 cm outside the towel's outline holds nothing, and lifting leaves
+// the towel where it lay.
+TEST_F(WorldCell, AGraspBesideTheClothMisses) {
+  ASSERT_TRUE(start_cell());
+  const auto start = settled();
+  const auto& towel = start.towels[0];
+  const cv::Vec3d tip0 = corner_position(towel, 0), tip1 = corner_position(towel, 1), tip3 = corner_position(towel, 3);
+  cv::Vec3d along = tip1 - tip0, out = tip0 - tip3;
+  along[2] = out[2] = 0;
+  cv::Vec3d at = (tip0 + tip1) / 2 + cv::normalize(out) * 0.03;
+  at[2] = tip0[2] - 0.01;
+  // The jaws close along the edge: the tool's y along `along`.
+  const double yaw = std::atan2(-along[0], along[1]);
+  ASSERT_TRUE(right_jaws_->open(0.085).is_ok());
+  ASSERT_TRUE(right_->move(v3(at + cv::Vec3d(0, 0, 0.12)), {kPi, 0, -yaw}, 0.3, "approach").is_ok()) << logs();
+  ASSERT_TRUE(right_->move(v3(at), {kPi, 0, -yaw}, 0.1, "grasp").is_ok()) << logs();
+  ASSERT_TRUE(right_jaws_->close(20).is_ok());
+  ASSERT_TRUE(right_->move(v3(at + cv::Vec3d(0, 0, 0.3)), {kPi, 0, -yaw}, 0.3, "lift").is_ok()) << logs();
+  const auto after = settled();
+  EXPECT_TRUE(after.grippers[1].closed);
+  EXPECT_EQ(after.grippers[1].num_held, 0) << "held " << after.grippers[1].num_held << " nodes beside the cloth";
+  EXPECT_LT(highest(after.towels[0]), kTableTop + 0.06) << "the towel came up";
+}
+
+// A command the driver rejects moves nothing in the world.
+TEST_F(WorldCell, ACommandTheDriverRejectsMovesNothing) {
+  ASSERT_TRUE(start_cell());
+  const auto before = settled();
+  const Status s = right_->move({0.5, -0.3, 3.0}, kDown, 0.3, "approach", 5);  // z above the workspace
+  EXPECT_EQ(s.reason(), "workspace") << s.message();
+  std::this_thread::sleep_for(500ms);
+  const auto after = settled();
+  EXPECT_LT(cv::norm(tool_of(after, 1) - tool_of(before, 1)), 1e-6) << "the tool moved";
+}
+
+// Images published by the world reach capture.lcm: graspflow run takes three of them, and each
+// image's frame number is that of its pair's other image and of a truth published with it.
+TEST_F(WorldCell, TheWorldsImagesReachCaptureLcmWithTheirFrameNumbers) {
+  processes_.push_back(world_process({"--scene", "hanging"}));
+  world_ = std::make_unique<world::WorldClient>(bus_);
+  ASSERT_TRUE(world_->connect(30).is_ok()) << logs();
+  Latest<graspflow_msgs::image_t> left(*bus_, "WORLD_STEREO_LEFT"), right(*bus_, "WORLD_STEREO_RIGHT");
+  Latest<graspflow_msgs::world_truth_t> truths(*bus_, "WORLD_TRUTH");
+  const std::string graph = (dir_ / "watch.yaml").string();
+  std::ofstream(graph) << R"(
+stages:
+  capture: { type: capture.lcm, params: { channel: WORLD_STEREO_LEFT, frames: 3, timeout_s: 60 } }
+  seen:    { type: report.results, in: { in: capture.image }, params: { require: true } }
+)";
+  const std::string stats = (dir_ / "stats.json").string();
+  Process run({GRASPFLOW_BIN, "run", graph, "--lcm-url", url_, "--quiet", "--stats-json", stats},
+              (dir_ / "run.log").string());
+  // Pictures until the run has its three (it may still be subscribing when the first go out).
+  for (const auto end = Clock::now() + 30s; Clock::now() < end && run.running();) {
+    ASSERT_TRUE(world_->request(0, 0, "stereo")) << logs();
+    std::this_thread::sleep_for(200ms);
+  }
+  const int code = run.running() ? run.wait(30s) : run.exit_status();
+  ASSERT_EQ(code, 0) << left.count() << " left images seen by the test\n" << run.log_text() << logs();
+  std::ifstream in(stats);
+  const auto figures = nlohmann::json::parse(in);
+  EXPECT_EQ(figures["frames_completed"].get<int>(), 3) << figures.dump(2);
+  std::set<int64_t> right_frames, truth_frames;
+  for (const auto& r : right.all()) right_frames.insert(r.header.seq);
+  for (const auto& t : truths.all())
+    if (t.frame > 0) truth_frames.insert(t.frame);
+  ASSERT_GE(left.count(), 3u);
+  for (const auto& l : left.all()) {
+    EXPECT_TRUE(right_frames.count(l.header.seq)) << "no right image of frame " << l.header.seq;
+    EXPECT_TRUE(truth_frames.count(l.header.seq)) << "no truth of frame " << l.header.seq;
+    EXPECT_EQ(l.width, 163);  // 1632 at --image-scale 0.1
+  }
+}
+
+// A driver killed mid-motion leaves its tool where it was in the world (holding what it held);
+// restarted, it comes up where the world says its tool is, not at its home.
+TEST_F(WorldCell, AKilledArmLeavesItsToolWhereItWasAndARestartedOneComesUpThere) {
+  ASSERT_TRUE(start_cell());
+  const auto before = settled();
+  const cv::Vec3d from = tool_of(before, 0);
+  // Set off 40 cm at 0.1 m/s, and killed 1 s in.
+  const Status moving = left_->move(v3(from + cv::Vec3d(0, 0, -0.4)), kDown, 0.1, "lower", 1.0);
+  EXPECT_FALSE(moving.is_ok());
+  processes_[1]->signal(SIGKILL);  // the left arm driver
+  processes_[1]->wait(5s);
+  const auto stopped = settled();
+  const cv::Vec3d at = tool_of(stopped, 0);
+  EXPECT_GT(cv::norm(at - from), 0.05) << "it had not moved";
+  EXPECT_LT(cv::norm(at - from), 0.35) << "it had arrived";
+  std::this_thread::sleep_for(500ms);
+  EXPECT_LT(cv::norm(tool_of(settled(), 0) - at), 1e-6) << "the world moved a tool no driver moves";
+  processes_[1] = driver(GRASPFLOW_ARM_DRIVER, "left", "arm");
+  left_ = std::make_unique<drivers::ArmClient>(bus_, "GRASPFLOW_LEFT_ARM", *key_, "world test");
+  ASSERT_TRUE(eventually([&] { return left_->status().has_value(); }, 20s)) << logs();
+  const auto s = *left_->status();
+  EXPECT_LT(cv::norm(cv::Vec3d(s.position[0], s.position[1], s.position[2]) - at), 1e-3) << logs();
+  EXPECT_LT(cv::norm(tool_of(settled(), 0) - at), 1e-3) << "the restart moved the tool";
+}
+
+// Malformed packets and unsigned statuses on the channels the world reads are counted and
+// dropped; the world lives on and its tools stay where the real drivers put them.
+TEST_F(WorldCell, MalformedAndForgedPacketsAreCountedAndDropped) {
+  processes_.push_back(world_process());
+  world_ = std::make_unique<world::WorldClient>(bus_);
+  ASSERT_TRUE(world_->connect(30).is_ok()) << logs();
+  const auto before = settled();
+  graspflow_msgs::arm_status_t forged{};
+  forged.header.sender = "intruder";
+  forged.state = "at_goal";
+  forged.position[0] = 0.6, forged.position[2] = 0.9;
+  std::mt19937_64 rng(5);
+  for (const std::string channel : {"WORLD_REQUEST", "GRASPFLOW_RIGHT_ARM_STATUS", "GRASPFLOW_RIGHT_GRIPPER_STATUS"}) {
+    const auto valid = testing::encoded(forged);
+    for (int i = 0; i < 2000; ++i) {
+      auto packet = testing::malformed_variant(valid, static_cast<uint64_t>(5 * (i / 2) + 1 + i % 2), rng);
+      bus_->publish_raw(channel, packet.data(), static_cast<unsigned>(packet.size()));
+      if (i % 200 == 0) std::this_thread::sleep_for(1ms);
+    }
+  }
+  for (int i = 0; i < 20; ++i) {
+    forged.header.seq = forged.header.utime = bus::now_utime();
+    bus_->publish("GRASPFLOW_RIGHT_ARM_STATUS", forged);  // unsigned
+    std::this_thread::sleep_for(10ms);
+  }
+  const auto after = settled();
+  ASSERT_TRUE(processes_[0]->running()) << logs();
+  EXPECT_LT(cv::norm(tool_of(after, 1) - tool_of(before, 1)), 1e-6) << "an unsigned status moved the tool";
+  ASSERT_TRUE(eventually([&] { return world_->status() && world_->status()->refused >= 20; }, 5s));
+  EXPECT_GT(world_->status()->malformed, 0);
+  processes_[0]->signal(SIGINT);
+  EXPECT_EQ(processes_[0]->wait(10s), 0);
+  EXPECT_NE(processes_[0]->log_text().find("malformed on WORLD_REQUEST"), std::string::npos) << logs();
+}
+
+// A world restarted while the drivers run comes up in its scene's start state and says so.
+TEST_F(WorldCell, ARestartedWorldComesUpInItsStartStateAndSaysSo) {
+  ASSERT_TRUE(start_cell());
+  const auto first = settled();
+  const int64_t boot = world_->status()->boot_id;
+  ASSERT_TRUE(right_->move(v3(tool_of(first, 1) + cv::Vec3d(0.05, 0, -0.1)), kDown, 0.3, "move").is_ok()) << logs();
+  ASSERT_TRUE(eventually([&] { return world_->status()->state == "running"; }, 5s));
+  processes_[0]->signal(SIGKILL);
+  processes_[0]->wait(5s);
+  Latest<graspflow_msgs::world_status_t> statuses(*bus_, "WORLD_STATUS");
+  Latest<graspflow_msgs::world_truth_t> truths(*bus_, "WORLD_TRUTH");
+  processes_[0] = world_process();
+  ASSERT_TRUE(eventually([&] { return statuses.count() > 0 && statuses.last()->boot_id != boot; }, 30s)) << logs();
+  // Its first word: the start state, which the drivers' statuses then move on from.
+  for (const auto& s : statuses.all())
+    if (s.boot_id != boot) {
+      EXPECT_EQ(s.state, "started");
+      break;
+    }
+  ASSERT_TRUE(eventually([&] { return truths.count() > 0 && truths.last()->boot_id != boot; }, 10s));
+  graspflow_msgs::world_truth_t again;
+  for (const auto& t : truths.all())
+    if (t.boot_id != boot) {
+      again = t;
+      break;
+    }
+  for (int k = 0; k < 4; ++k)
+    EXPECT_LT(cv::norm(corner_position(again.towels[0], k) - corner_position(first.towels[0], k)), 0.01)
+        << "corner " << k << ": the same seed, another start";
+}
+
+// The scripted demonstration (graspflow-world-demo): pick at the true middle, 16 turns, the
+// lowest corner with the other gripper, pulled taut; the world's truth has that corner held.
+TEST_F(WorldCell, TheDemoClosesTheLoop) {
+  ASSERT_TRUE(start_cell({"--crumple", "0.6"}));
+  Process demo({GRASPFLOW_WORLD_DEMO, "--lcm-url", url_, "--key-file", key_path_}, (dir_ / "demo.log").string());
+  ASSERT_EQ(demo.wait(300s), 0) << logs();
+  const auto end = settled();
+  int left_corners = 0;
+  for (int k = 0; k < 4; ++k) left_corners += end.towels[0].held_by[k] == 0;
+  EXPECT_EQ(left_corners, 1) << demo.log_text();
+  EXPECT_GT(end.grippers[1].num_held, 0) << "the right gripper let go";
+  EXPECT_GT(lowest(end.towels[0]), kTableTop) << "the towel is not in the air";
+}
+
+}  // namespace
+}  // namespace graspflow
