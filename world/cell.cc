@@ -380,7 +380,7 @@ CameraImages Cell::render(int index, int64_t frame) const {
                         {f.width_m / 2, f.thickness_m / 2, f.length_m / 2}, on_tool, grippers_at, grippers_tri);
     const double palm = g.opening / 2 + f.thickness_m;
     append_placed_box({0, 0, -f.length_m - 0.015}, {0.03, palm, 0.015}, on_tool, grippers_at, grippers_tri);
-    append_placed_box({0, 0, -f.length_m - 0.03 - 0.25}, {0.03, 0.03, 0.25}, on_tool, grippers_at, grippers_tri);
+    append_placed_box({0, 0, -f.length_m - 0.03 - 0.12}, {0.03, 0.03, 0.12}, on_tool, grippers_at, grippers_tri);  // the wrist
   }
   std::vector<sim::Surface> surfaces;
   for (size_t c = 0; c < meshes.size(); ++c) {
