@@ -15,3 +15,7 @@ target_compile_definitions(lcm_bench PRIVATE GRASPFLOW_SOURCE_DIR="${PROJECT_SOU
   GRASPFLOW_ARM_DRIVER="$<TARGET_FILE:graspflow-arm-driver>"
   GRASPFLOW_GRIPPER_DRIVER="$<TARGET_FILE:graspflow-gripper-driver>")
 add_dependencies(lcm_bench graspflow-arm-driver graspflow-gripper-driver)
+
+add_executable(world_bench world_bench.cc)
+target_link_libraries(world_bench PRIVATE graspflow_world nlohmann_json::nlohmann_json)
+target_include_directories(world_bench PRIVATE ${PROJECT_SOURCE_DIR})

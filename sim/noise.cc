@@ -14,10 +14,14 @@ void SensorNoise::add(cv::Mat& bgr, uint64_t image_seed) const {
   cv::RNG rng(image_seed);
   const int dx = rng.uniform(0, field_.cols - bgr.cols + 1);
   const int dy = rng.uniform(0, field_.rows - bgr.rows + 1);
-  cv::Mat wide;
-  bgr.convertTo(wide, CV_16SC3);
-  wide += field_(cv::Rect(dx, dy, bgr.cols, bgr.rows));
-  wide.convertTo(bgr, CV_8UC3);
+  // A saturating add row by row, in place: converting the image to 16 bits and back cost
+  // three times as long as the rest of a frame's finish.
+  const int values = bgr.cols * 3;
+  for (int y = 0; y < bgr.rows; ++y) {
+    uchar* p = bgr.ptr<uchar>(y);
+    const short* n = field_.ptr<short>(y + dy) + dx * 3;
+    for (int i = 0; i < values; ++i) p[i] = cv::saturate_cast<uchar>(p[i] + n[i]);
+  }
 }
 
 }  // namespace graspflow::sim

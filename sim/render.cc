@@ -85,6 +85,17 @@ Rendering render(const std::vector<Surface>& surfaces, const Camera& camera, con
       }
       const cv::Point2d e[3] = {c - b, a - c, b - a};  // edge k is opposite vertex k
       const cv::Point2d from[3] = {b, c, a};
+      // A plain triangle whose corners share one normal (a box's face) has one colour: the
+      // plane faces the camera the same way all over, so it is shaded once, not per pixel.
+      const cv::Vec3d& n0 = normals[t[0]];
+      const bool flat = !s.uv && n0.dot(normals[t[1]]) > 1 - 1e-12 && n0.dot(normals[t[2]]) > 1 - 1e-12;
+      cv::Vec3b flat_bgr;
+      if (flat) {
+        const cv::Vec3d centre = (*p[0] + *p[1] + *p[2]) / 3.0;
+        const cv::Vec3d n = n0.dot(centre - eye) > 0 ? -n0 : n0;
+        const double shade = light.ambient + light.diffuse * std::max(0.0, n.dot(to_light));
+        for (int ch = 0; ch < 3; ++ch) flat_bgr[ch] = cv::saturate_cast<uchar>(s.colour[ch] * shade);
+      }
       for (int y = y_lo; y <= y_hi; ++y) {
         auto* bgr = out.bgr.ptr<cv::Vec3b>(y);
         auto* depth = out.depth.ptr<float>(y);
@@ -104,6 +115,11 @@ Rendering render(const std::vector<Surface>& surfaces, const Camera& camera, con
           if (depth[x] != 0 && z >= depth[x]) continue;
           depth[x] = static_cast<float>(z);
           id[x] = static_cast<uchar>(si + 1);
+          if (flat) {
+            bgr[x] = flat_bgr;
+            if (seen_uv) seen_uv[x] = cv::Vec2f(std::nanf(""), std::nanf(""));
+            continue;
+          }
           cv::Vec3d n = normalised((n_z[0] * l0 + n_z[1] * l1 + n_z[2] * l2) * z);
           const cv::Vec3d point((x - camera.cx) * z / camera.focal_px + eye[0], (y - camera.cy) * z / camera.focal_px,
                                 z);

@@ -410,8 +410,10 @@ CameraImages Cell::render(int index, int64_t frame) const {
   eye.cy = cam.size.height / 2.0;
   const auto finish = [&](const cv::Mat& rendered, uint64_t seed) {
     cv::Mat image;
+    // A 3x3 kernel: at the optics' sigma of 0.7 px the weights beyond it are under 2 % of the
+    // centre's, and OpenCV's 5x5 took a tenth of the frame's budget.
     if (cam.blur_px > 0)
-      cv::GaussianBlur(rendered, image, cv::Size(0, 0), cam.blur_px);
+      cv::GaussianBlur(rendered, image, cam.blur_px <= 0.8 ? cv::Size(3, 3) : cv::Size(0, 0), cam.blur_px);
     else
       image = rendered.clone();
     noise_[static_cast<size_t>(index)].add(image, seed);

@@ -19,6 +19,7 @@
 #include "bus/signed_screen.h"
 #include "drivers/common/guard.h"
 #include "drivers/common/runtime.h"
+#include "engine/allocator.h"
 #include "graspflow_msgs/arm_status_t.hpp"
 #include "graspflow_msgs/gripper_status_t.hpp"
 #include "graspflow_msgs/world_request_t.hpp"
@@ -276,6 +277,7 @@ int snapshot(const Options& o, const CellSpec& spec) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  keep_freed_memory();  // each picture allocates and frees buffers of megabytes (engine/allocator.h)
   Options o;
   CLI::App app{"graspflow-world: the simulated robot cell, moved by the arm and gripper drivers, seen by cameras over LCM"};
   app.add_option("--lcm-url", o.url, "LCM URL (ttl=0: this machine only)")->capture_default_str();
