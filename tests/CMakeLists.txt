@@ -76,7 +76,7 @@ add_custom_command(
 add_custom_target(java_decode_check ALL DEPENDS ${java_test_dir}/DecodeCheck.class)
 
 add_executable(lcm_integration_tests lcm/drivers_test.cc)
-target_link_libraries(lcm_integration_tests PRIVATE graspflow_bus GTest::gtest_main)
+target_link_libraries(lcm_integration_tests PRIVATE graspflow_driver_common GTest::gtest_main)
 target_include_directories(lcm_integration_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(lcm_integration_tests PRIVATE
   GRASPFLOW_BIN="$<TARGET_FILE:graspflow>"

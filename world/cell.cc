@@ -6,6 +6,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "sim/frames.h"
 #include "sim/scene.h"
 
 namespace graspflow::world {
@@ -15,14 +16,6 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 const cv::Vec3b kGripperColour(70, 70, 70);
 
-cv::Matx33d rpy_matrix(double roll, double pitch, double yaw) {
-  const double cr = std::cos(roll), sr = std::sin(roll), cp = std::cos(pitch), sp = std::sin(pitch),
-               cy = std::cos(yaw), sy = std::sin(yaw);
-  return cv::Matx33d(cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,  //
-                     sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,  //
-                     -sp, cp * sr, cp * cr);
-}
-
 // A camera's optical frame (x right, y down, z forward) in the cell: cell = R optical + t.
 struct Optical {
   cv::Matx33d rotation;
@@ -31,10 +24,8 @@ struct Optical {
 };
 
 Optical optical_frame(const CameraSpec& c) {
-  // Optical x (right) is body -y, optical y (down) is body -z, optical z (forward) is body x.
-  const cv::Matx33d optical_to_body(0, 0, 1, -1, 0, 0, 0, -1, 0);
   const double d = kPi / 180;
-  return {rpy_matrix(c.roll_deg * d, c.pitch_deg * d, c.yaw_deg * d) * optical_to_body, c.position};
+  return {sim::rpy_matrix(c.roll_deg * d, c.pitch_deg * d, c.yaw_deg * d) * sim::optical_to_body(), c.position};
 }
 
 // A box given in some frame, its corners mapped by `place`, appended as triangles.
@@ -48,12 +39,7 @@ void append_placed_box(const cv::Vec3d& centre, const cv::Vec3d& half, Place pla
 
 }  // namespace
 
-cv::Matx33d ToolPose::rotation() const { return rpy_matrix(rpy[0], rpy[1], rpy[2]); }
-
-cv::Vec3d rpy_of(const cv::Matx33d& r) {
-  const double pitch = std::asin(std::clamp(-r(2, 0), -1.0, 1.0));
-  return {std::atan2(r(2, 1), r(2, 2)), pitch, std::atan2(r(1, 0), r(0, 0))};
-}
+cv::Matx33d ToolPose::rotation() const { return sim::rpy_matrix(rpy[0], rpy[1], rpy[2]); }
 
 Box grasp_box(const FingerSpec& f, double opening_m) {
   // Between the pads: their width along x, the opening along y, their length back from the
@@ -239,7 +225,7 @@ void Cell::move_tools() {
     } else {
       cv::Mat partial;
       cv::Rodrigues(cv::Mat(w * (turn / angle)), partial);
-      g.tool.rpy = rpy_of(cv::Matx33d(partial) * now);
+      g.tool.rpy = sim::rpy_of(cv::Matx33d(partial) * now);
     }
     // The jaws: closing takes what lies between them when the closing began; opening lets go.
     const double previous = g.opening;

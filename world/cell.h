@@ -34,6 +34,7 @@
 #include <opencv2/core.hpp>
 
 #include "sim/cloth_world.h"
+#include "sim/frames.h"
 #include "sim/noise.h"
 #include "sim/render.h"
 #include "sim/towel.h"
@@ -48,8 +49,6 @@ struct ToolPose {
   cv::Vec3d local(const cv::Vec3d& world) const { return rotation().t() * (world - position); }
 };
 
-/// Roll, pitch and yaw of a rotation, R = Rz(yaw) Ry(pitch) Rx(roll).
-cv::Vec3d rpy_of(const cv::Matx33d& r);
 
 struct FingerSpec {
   double length_m = 0.05;   ///< the pads, along the approach

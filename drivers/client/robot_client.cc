@@ -3,8 +3,6 @@
 #include <cmath>
 
 #include "bus/heartbeat.h"
-#include "graspflow_msgs/arm_command_t.hpp"
-#include "graspflow_msgs/gripper_command_t.hpp"
 
 namespace graspflow::drivers {
 
@@ -38,19 +36,9 @@ std::optional<Status_> DriverView<Status_>::status() const {
 template class DriverView<graspflow_msgs::arm_status_t>;
 template class DriverView<graspflow_msgs::gripper_status_t>;
 
-namespace {
-
-// The driver's boot, from its first status: a command must name it.
-template <class View>
-Result<int64_t> boot_of(const View& view, const std::string& prefix, double timeout_s) {
-  const auto boot = view.boot_id(timeout_s);
-  if (!boot) return Status::error(prefix + ": no signed status within " + std::to_string(timeout_s) + " s (is its driver running?)");
-  return *boot;
-}
-
-}  // namespace
-
-ArmClient::ArmClient(std::shared_ptr<bus::LcmBus> bus, std::string prefix, bus::CommandKey key, std::string sender)
+template <class Status_, class Command>
+CommandSender<Status_, Command>::CommandSender(std::shared_ptr<bus::LcmBus> bus, std::string prefix, bus::CommandKey key,
+                                               std::string sender)
     : bus_(std::move(bus)),
       prefix_(std::move(prefix)),
       sender_(std::move(sender)),
@@ -58,57 +46,51 @@ ArmClient::ArmClient(std::shared_ptr<bus::LcmBus> bus, std::string prefix, bus::
       view_(bus_, prefix_, key),
       next_seq_(bus::now_utime()) {}
 
-Status ArmClient::move(const Vec3d& position, const Vec3d& rpy, double speed, const std::string& phase,
-                       double timeout_s) {
-  auto boot = boot_of(view_, prefix_, 5);
-  if (!boot) return boot.status();
-  graspflow_msgs::arm_command_t c{};
+template <class Status_, class Command>
+template <class Done>
+Status CommandSender<Status_, Command>::send(Command c, Done done, double timeout_s, const std::string& what) {
+  // A command must name the driver's current boot, which its first status tells.
+  const auto boot = view_.boot_id(5);
+  if (!boot) return Status::error(prefix_ + ": no signed status within 5 s (is its driver running?)");
   c.command_seq = ++next_seq_;
   c.header.seq = c.command_seq;
   c.header.utime = bus::now_utime();
   c.header.sender = sender_;
   c.boot_id = *boot;
+  key_.sign(c);
+  bus_->publish(prefix_ + "_COMMAND", c);
+  return view_.wait_for_command(c.command_seq, done, timeout_s, prefix_ + ": " + what);
+}
+
+ArmClient::ArmClient(std::shared_ptr<bus::LcmBus> bus, std::string prefix, bus::CommandKey key, std::string sender)
+    : sender_(std::move(bus), std::move(prefix), std::move(key), std::move(sender)) {}
+
+Status ArmClient::move(const Vec3d& position, const Vec3d& rpy, double speed, const std::string& phase,
+                       double timeout_s) {
+  graspflow_msgs::arm_command_t c{};
   c.action = "move";
   c.phase = phase;
   for (int i = 0; i < 3; ++i) c.position[i] = position[i], c.rpy[i] = rpy[i];
   c.max_speed = speed;
-  key_.sign(c);
-  bus_->publish(prefix_ + "_COMMAND", c);
-  return view_.wait_for_command(
-      c.command_seq, [](const graspflow_msgs::arm_status_t& st) { return st.at_goal; }, timeout_s,
-      prefix_ + ": " + phase);
+  return sender_.send(
+      c, [](const graspflow_msgs::arm_status_t& st) { return st.at_goal; }, timeout_s, phase);
 }
 
 GripperClient::GripperClient(std::shared_ptr<bus::LcmBus> bus, std::string prefix, bus::CommandKey key,
                              std::string sender)
-    : bus_(std::move(bus)),
-      prefix_(std::move(prefix)),
-      sender_(std::move(sender)),
-      key_(key),
-      view_(bus_, prefix_, key),
-      next_seq_(bus::now_utime()) {}
+    : sender_(std::move(bus), std::move(prefix), std::move(key), std::move(sender)) {}
 
 Status GripperClient::open(double width_m, double timeout_s) { return command("open", width_m, 0, timeout_s); }
 Status GripperClient::close(double force_n, double timeout_s) { return command("close", 0, force_n, timeout_s); }
 
 Status GripperClient::command(const std::string& action, double width_m, double force_n, double timeout_s) {
-  auto boot = boot_of(view_, prefix_, 5);
-  if (!boot) return boot.status();
   graspflow_msgs::gripper_command_t c{};
-  c.command_seq = ++next_seq_;
-  c.header.seq = c.command_seq;
-  c.header.utime = bus::now_utime();
-  c.header.sender = sender_;
-  c.boot_id = *boot;
   c.action = action;
   c.width_m = width_m;
   c.force_n = force_n;
   c.speed = 0.1;
-  key_.sign(c);
-  bus_->publish(prefix_ + "_COMMAND", c);
-  return view_.wait_for_command(
-      c.command_seq, [](const graspflow_msgs::gripper_status_t& st) { return st.state != "moving"; }, timeout_s,
-      prefix_ + ": " + action);
+  return sender_.send(
+      c, [](const graspflow_msgs::gripper_status_t& st) { return st.state != "moving"; }, timeout_s, action);
 }
 
 PlannerPresence::PlannerPresence(std::shared_ptr<bus::LcmBus> bus, const bus::CommandKey& key, std::string sender,

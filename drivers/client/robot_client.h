@@ -19,7 +19,9 @@
 #include "bus/signed_screen.h"
 #include "bus/signing.h"
 #include "engine/diagnostics.h"
+#include "graspflow_msgs/arm_command_t.hpp"
 #include "graspflow_msgs/arm_status_t.hpp"
+#include "graspflow_msgs/gripper_command_t.hpp"
 #include "graspflow_msgs/gripper_status_t.hpp"
 #include "graspflow_msgs/rejection_t.hpp"
 
@@ -63,21 +65,38 @@ class DriverView {
   bus::LcmBus::Subscription status_sub_, rejection_sub_;
 };
 
-class ArmClient {
+/// One driver's commands: each numbered, stamped, naming the driver's boot, signed, sent and
+/// waited for. ArmClient and GripperClient say what their commands mean.
+template <class Status_, class Command>
+class CommandSender {
  public:
-  ArmClient(std::shared_ptr<bus::LcmBus> bus, std::string prefix, bus::CommandKey key, std::string sender);
-  /// Moves the tool to `position` and `rpy` (the arms' base frame) at `speed` m/s and waits for
-  /// the driver to say it is there; why not (rejected and the reason, or timed out) otherwise.
-  Status move(const Vec3d& position, const Vec3d& rpy, double speed, const std::string& phase, double timeout_s = 30);
-  std::optional<graspflow_msgs::arm_status_t> status() const { return view_.status(); }
+  CommandSender(std::shared_ptr<bus::LcmBus> bus, std::string prefix, bus::CommandKey key, std::string sender);
+  /// Sends `c` (its fields but the envelope filled in) and waits up to `timeout_s` until the
+  /// driver's status says `done` for it, or its rejection says why not.
+  template <class Done>
+  Status send(Command c, Done done, double timeout_s, const std::string& what);
+  std::optional<Status_> status() const { return view_.status(); }
   const std::string& prefix() const { return prefix_; }
 
  private:
   std::shared_ptr<bus::LcmBus> bus_;
   std::string prefix_, sender_;
   bus::CommandKey key_;
-  DriverView<graspflow_msgs::arm_status_t> view_;
+  DriverView<Status_> view_;
   int64_t next_seq_;
+};
+
+class ArmClient {
+ public:
+  ArmClient(std::shared_ptr<bus::LcmBus> bus, std::string prefix, bus::CommandKey key, std::string sender);
+  /// Moves the tool to `position` and `rpy` (the arms' base frame) at `speed` m/s and waits for
+  /// the driver to say it is there; why not (rejected and the reason, or timed out) otherwise.
+  Status move(const Vec3d& position, const Vec3d& rpy, double speed, const std::string& phase, double timeout_s = 30);
+  std::optional<graspflow_msgs::arm_status_t> status() const { return sender_.status(); }
+  const std::string& prefix() const { return sender_.prefix(); }
+
+ private:
+  CommandSender<graspflow_msgs::arm_status_t, graspflow_msgs::arm_command_t> sender_;
 };
 
 class GripperClient {
@@ -86,15 +105,11 @@ class GripperClient {
   /// Opens to `width_m`, or closes with `force_n`, and waits until the fingers stop.
   Status open(double width_m, double timeout_s = 10);
   Status close(double force_n, double timeout_s = 10);
-  std::optional<graspflow_msgs::gripper_status_t> status() const { return view_.status(); }
+  std::optional<graspflow_msgs::gripper_status_t> status() const { return sender_.status(); }
 
  private:
   Status command(const std::string& action, double width_m, double force_n, double timeout_s);
-  std::shared_ptr<bus::LcmBus> bus_;
-  std::string prefix_, sender_;
-  bus::CommandKey key_;
-  DriverView<graspflow_msgs::gripper_status_t> view_;
-  int64_t next_seq_;
+  CommandSender<graspflow_msgs::gripper_status_t, graspflow_msgs::gripper_command_t> sender_;
 };
 
 /// The planner's heartbeat on its channel while this lives.

@@ -6,18 +6,11 @@
 #include <unordered_map>
 
 #include "engine/registry.h"
+#include "sim/frames.h"
 
 namespace graspflow::vision {
 
 namespace {
-
-cv::Matx33d rpy_matrix(double roll, double pitch, double yaw) {
-  const double cr = std::cos(roll), sr = std::sin(roll), cp = std::cos(pitch), sp = std::sin(pitch),
-               cy = std::cos(yaw), sy = std::sin(yaw);
-  return cv::Matx33d(cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,  //
-                     sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,  //
-                     -sp, cp * sr, cp * cr);
-}
 
 std::string fmt(const char* format, double a, double b = 0, double c = 0) {
   char buf[160];
@@ -28,10 +21,8 @@ std::string fmt(const char* format, double a, double b = 0, double c = 0) {
 }  // namespace
 
 CameraPose CameraPose::from_body(const cv::Vec3d& xyz, double roll, double pitch, double yaw) {
-  // Optical x (right) is body -y, optical y (down) is body -z, optical z (forward) is body x.
-  const cv::Matx33d optical_to_body(0, 0, 1, -1, 0, 0, 0, -1, 0);
   CameraPose pose;
-  pose.rotation = rpy_matrix(roll, pitch, yaw) * optical_to_body;
+  pose.rotation = sim::rpy_matrix(roll, pitch, yaw) * sim::optical_to_body();
   pose.translation = xyz;
   return pose;
 }

@@ -22,6 +22,7 @@
 #include "bus/bus.h"
 #include "bus/heartbeat.h"
 #include "bus/signing.h"
+#include "drivers/client/robot_client.h"
 #include "graspflow_msgs/arm_command_t.hpp"
 #include "graspflow_msgs/arm_status_t.hpp"
 #include "graspflow_msgs/corners2d_t.hpp"
@@ -47,45 +48,16 @@ using graspflow::testing::eventually;
 using graspflow::testing::Latest;
 using graspflow::testing::Process;
 
-/// Sends the planner's heartbeat while it lives (tests that play the planner themselves).
-class PlannerHeartbeat {
- public:
-  PlannerHeartbeat(std::shared_ptr<bus::LcmBus> bus, bus::CommandKey key) : bus_(std::move(bus)) {
-    thread_ = std::thread([this, key] {
-      bus::HeartbeatSender beat(bus_, "GRASPFLOW_PLANNER_HEARTBEAT", "test planner", 20, key);
-      while (!stop_) {
-        beat.beat_if_due([] { return std::string("ok"); });
-        std::this_thread::sleep_for(5ms);
-      }
-    });
-  }
-  ~PlannerHeartbeat() { stop(); }
-  void stop() {
-    stop_ = true;
-    if (thread_.joinable()) thread_.join();
-  }
-
- private:
-  std::shared_ptr<bus::LcmBus> bus_;
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
-};
-
 class LcmIntegration : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("graspflow_lcm_" + std::to_string(getpid()));
-    fs::create_directories(dir_);
-    // Its own port: tests that run at once stay apart.
-    url_ = "udpm://239.255.76.67:" + std::to_string(20000 + getpid() % 30000) + "?ttl=0";
-    key_path_ = (dir_ / "grasp.key").string();
-    std::ofstream(key_path_) << *bus::CommandKey::generate_file_text();
-    auto key = bus::CommandKey::load(key_path_);
-    ASSERT_TRUE(key) << key.message();
-    key_ = std::move(*key);
-    auto bus = bus::LcmBus::open(url_);
-    ASSERT_TRUE(bus) << bus.message() << " (tools/lcm-loopback sets up multicast on lo)";
-    bus_ = *bus;
+    testing::Scratch scratch;
+    ASSERT_TRUE(testing::open_scratch("graspflow_lcm", "?ttl=0", scratch));
+    dir_ = scratch.dir;
+    url_ = scratch.url;
+    key_path_ = scratch.key_path;
+    key_ = std::move(scratch.key);
+    bus_ = scratch.bus;
     // Commands must name the driver's current run, which its status tells.
     boots_.push_back(bus_->subscribe<graspflow_msgs::arm_status_t>(
         "GRASPFLOW_ARM_STATUS",
@@ -222,7 +194,7 @@ TEST_F(LcmIntegration, ForgedReplayedStaleOutOfWorkspaceAndNaNCommandsAreRejecte
   Latest<graspflow_msgs::rejection_t> gripper_rejections(*bus_, "GRASPFLOW_GRIPPER_REJECTED");
   auto arm_proc = arm_driver();
   auto gripper_proc = gripper_driver();
-  PlannerHeartbeat heartbeat(bus_, *key_);
+  drivers::PlannerPresence heartbeat(bus_, *key_, "test planner");
   ASSERT_TRUE(eventually([&] { return arm.last() && arm.last()->planner_alive; }, 10s)) << driver_logs();
 
   const auto good = arm_move(100, 0.4, 0.0, 1.0);
@@ -273,7 +245,7 @@ TEST_F(LcmIntegration, LosingThePlannersHeartbeatHoldsTheArm) {
   Latest<graspflow_msgs::arm_status_t> arm(*bus_, "GRASPFLOW_ARM_STATUS");
   Latest<graspflow_msgs::rejection_t> rejections(*bus_, "GRASPFLOW_ARM_REJECTED");
   auto arm_proc = arm_driver({"--planner-timeout-s", "0.3"});
-  auto heartbeat = std::make_unique<PlannerHeartbeat>(bus_, *key_);
+  auto heartbeat = std::make_unique<drivers::PlannerPresence>(bus_, *key_, "test planner");
   ASSERT_TRUE(eventually([&] { return arm.last() && arm.last()->planner_alive; }, 10s)) << driver_logs();
   bus_->publish("GRASPFLOW_ARM_COMMAND", arm_move(1, 0.9, 0.5, 1.5, 0.05));  // ~0.8 m at 5 cm/s
   ASSERT_TRUE(eventually([&] { return arm.last()->state == "moving"; }, 3s));
@@ -301,7 +273,7 @@ TEST_F(LcmIntegration, ACommandSignedBeforeADriverRestartIsRefusedAfterIt) {
   Latest<graspflow_msgs::rejection_t> rejections(*bus_, "GRASPFLOW_ARM_REJECTED");
   // A freshness window wide enough that only the boot identifier can refuse the replay.
   auto arm_proc = arm_driver({"--max-age-s", "30"});
-  PlannerHeartbeat heartbeat(bus_, *key_);
+  drivers::PlannerPresence heartbeat(bus_, *key_, "test planner");
   ASSERT_TRUE(eventually([&] { return arm.last() && arm.last()->planner_alive; }, 10s)) << driver_logs();
   const auto command = arm_move(bus::now_utime(), 0.4, 0.0, 1.0);
   bus_->publish("GRASPFLOW_ARM_COMMAND", command);
@@ -354,7 +326,7 @@ TEST_F(LcmIntegration, MalformedPacketsOnEveryChannelTheDriversReadKillNeither) 
   Latest<graspflow_msgs::gripper_status_t> gripper(*bus_, "GRASPFLOW_GRIPPER_STATUS");
   auto arm_proc = arm_driver();
   auto gripper_proc = gripper_driver();
-  PlannerHeartbeat heartbeat(bus_, *key_);
+  drivers::PlannerPresence heartbeat(bus_, *key_, "test planner");
   ASSERT_TRUE(eventually([&] { return arm.last() && arm.last()->planner_alive && gripper.count() > 0; }, 10s))
       << driver_logs();
 

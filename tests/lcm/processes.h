@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <filesystem>
 #include <fstream>
 #include <mutex>
 #include <optional>
@@ -16,7 +17,10 @@
 #include <thread>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "bus/bus.h"
+#include "bus/signing.h"
 
 namespace graspflow::testing {
 
@@ -113,5 +117,30 @@ class Latest {
   std::vector<Msg> all_;
   bus::LcmBus::Subscription sub_;
 };
+
+/// What each integration test starts from: its own folder, its own LCM port (tests that run at
+/// once stay apart), a fresh key in the folder, and the bus on that port.
+struct Scratch {
+  std::filesystem::path dir;
+  std::string url, key_path;
+  std::optional<bus::CommandKey> key;
+  std::shared_ptr<bus::LcmBus> bus;
+};
+
+/// `name` names the folder; `url_options` ends the URL ("?ttl=0" and more).
+inline ::testing::AssertionResult open_scratch(const std::string& name, const std::string& url_options, Scratch& out) {
+  out.dir = std::filesystem::temp_directory_path() / (name + "_" + std::to_string(getpid()));
+  std::filesystem::create_directories(out.dir);
+  out.url = "udpm://239.255.76.67:" + std::to_string(20000 + getpid() % 30000) + url_options;
+  out.key_path = (out.dir / "test.key").string();
+  std::ofstream(out.key_path) << *bus::CommandKey::generate_file_text();
+  auto key = bus::CommandKey::load(out.key_path);
+  if (!key) return ::testing::AssertionFailure() << key.message();
+  out.key = std::move(*key);
+  auto bus = bus::LcmBus::open(out.url);
+  if (!bus) return ::testing::AssertionFailure() << bus.message() << " (tools/lcm-loopback sets up multicast on lo)";
+  out.bus = *bus;
+  return ::testing::AssertionSuccess();
+}
 
 }  // namespace graspflow::testing

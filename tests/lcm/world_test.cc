@@ -74,18 +74,14 @@ cv::Vec3d tool_of(const graspflow_msgs::world_truth_t& t, int g) {
 class WorldCell : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("graspflow_world_" + std::to_string(getpid()));
-    fs::create_directories(dir_);
     // A receive buffer for the images (the kernel's default, 208 KiB, drops their fragments).
-    url_ = "udpm://239.255.76.67:" + std::to_string(20000 + getpid() % 30000) + "?ttl=0&recv_buf_size=4194304";
-    key_path_ = (dir_ / "cell.key").string();
-    std::ofstream(key_path_) << *bus::CommandKey::generate_file_text();
-    auto key = bus::CommandKey::load(key_path_);
-    ASSERT_TRUE(key) << key.message();
-    key_ = std::move(*key);
-    auto bus = bus::LcmBus::open(url_);
-    ASSERT_TRUE(bus) << bus.message() << " (tools/lcm-loopback sets up multicast on lo)";
-    bus_ = *bus;
+    testing::Scratch scratch;
+    ASSERT_TRUE(testing::open_scratch("graspflow_world", "?ttl=0&recv_buf_size=4194304", scratch));
+    dir_ = scratch.dir;
+    url_ = scratch.url;
+    key_path_ = scratch.key_path;
+    key_ = std::move(scratch.key);
+    bus_ = scratch.bus;
   }
   void TearDown() override {
     for (auto& p : processes_)

@@ -55,7 +55,7 @@ double lowest(const sim::ClothMesh& m) {
 ToolPose down_at(const cv::Vec3d& p, const cv::Vec3d& closing) {
   const cv::Vec3d z(0, 0, -1), y = cv::normalize(closing), x = y.cross(z);
   const cv::Matx33d r(x[0], y[0], z[0], x[1], y[1], z[1], x[2], y[2], z[2]);
-  return {p, rpy_of(r)};
+  return {p, sim::rpy_of(r)};
 }
 
 // Drives grippers as their drivers would: each tool moves at `speed` m/s to its goal, all at
@@ -110,7 +110,7 @@ cv::Vec3d grasp_point(const Cell& cell, int k, double inset_m) {
 
 TEST(Cell, RpyOfGivesTheRotationBack) {
   const ToolPose t{{0, 0, 0}, {0.3, -0.7, 2.1}};
-  const cv::Vec3d back = rpy_of(t.rotation());
+  const cv::Vec3d back = sim::rpy_of(t.rotation());
   EXPECT_NEAR(back[0], 0.3, 1e-9);
   EXPECT_NEAR(back[1], -0.7, 1e-9);
   EXPECT_NEAR(back[2], 2.1, 1e-9);
