@@ -48,6 +48,29 @@ Box grasp_box(const FingerSpec& f, double opening_m) {
   return {{0, 0, (beyond - f.length_m) / 2}, {f.width_m / 2, opening_m / 2, (f.length_m + beyond) / 2}};
 }
 
+cv::Mat sensor_depth(const cv::Mat& true_depth, const CameraSpec& camera, uint64_t seed) {
+  // The sensor measures disparity against its projector, f b / z, in steps of a fraction of a
+  // pixel: the step in depth is z^2 step / (f b), so far surfaces come back in coarser layers.
+  const double fb = camera.focal_px * camera.depth_baseline_m;
+  cv::Mat noise(true_depth.size(), CV_32F);
+  cv::RNG rng(seed);
+  rng.fill(noise, cv::RNG::NORMAL, 0, camera.disparity_noise_px);
+  cv::Mat out(true_depth.size(), CV_16U, cv::Scalar(0));
+  for (int y = 0; y < true_depth.rows; ++y) {
+    const float* z = true_depth.ptr<float>(y);
+    const float* n = noise.ptr<float>(y);
+    uint16_t* o = out.ptr<uint16_t>(y);
+    for (int x = 0; x < true_depth.cols; ++x) {
+      if (!(z[x] >= camera.min_depth_m && z[x] <= camera.max_depth_m)) continue;
+      const double disparity = std::round((fb / z[x] + n[x]) / camera.disparity_step_px) * camera.disparity_step_px;
+      if (disparity <= 0) continue;
+      const double measured = fb / disparity;
+      if (measured >= camera.min_depth_m && measured <= camera.max_depth_m) o[x] = static_cast<uint16_t>(std::lround(measured * 1000));
+    }
+  }
+  return out;
+}
+
 const char* to_string(SceneKind s) { return s == SceneKind::Pile ? "pile" : "hanging"; }
 
 bool parse_scene(const std::string& text, SceneKind& out) {
@@ -77,7 +100,15 @@ CellSpec CellSpec::standard() {
   top.pitch_deg = 90;  // looking down
   top.size = {1280, 960};
   top.focal_px = 1000;
-  s.cameras = {stereo, top};
+  // An RGB-D sensor behind the pile table, looking down at it (sources 003 and 004).
+  CameraSpec rgbd;
+  rgbd.name = "rgbd";
+  rgbd.position = {-0.1, -0.55, 1.55};
+  rgbd.pitch_deg = 50;
+  rgbd.size = {640, 480};
+  rgbd.focal_px = 525;
+  rgbd.depth = true;
+  s.cameras = {stereo, top, rgbd};
   return s;
 }
 
@@ -407,7 +438,9 @@ CameraImages Cell::render(int index, int64_t frame) const {
   };
   const uint64_t seed = spec_.seed * 1000003ull + static_cast<uint64_t>(frame) * 2;
   CameraImages out;
-  out.left = finish(sim::render(surfaces, eye, sim::Lighting{}, spec_.background).bgr, seed);
+  const sim::Rendering seen = sim::render(surfaces, eye, sim::Lighting{}, spec_.background);
+  out.left = finish(seen.bgr, seed);
+  if (cam.depth) out.depth = sensor_depth(seen.depth, cam, seed + 7);
   if (cam.baseline_m > 0) {
     eye.eye_x = cam.baseline_m;
     out.right = finish(sim::render(surfaces, eye, sim::Lighting{}, spec_.background).bgr, seed + 1);

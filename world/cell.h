@@ -98,7 +98,21 @@ struct CameraSpec {
   double baseline_m = 0;  ///< 0: one image
   double noise = 3;       ///< grey levels
   double blur_px = 0.7;
+  /// An RGB-D camera (a Kinect-like structured-light sensor) adds a depth image to its colour
+  /// one: depth from a disparity against a projector `depth_baseline_m` away, quantised to
+  /// `disparity_step_px` and noised by `disparity_noise_px` before it (so the error grows with
+  /// the square of the depth, as Khoshelham and Elberink measured the Kinect's), valid between
+  /// `min_depth_m` and `max_depth_m`, 0 elsewhere and where nothing is seen.
+  bool depth = false;
+  double depth_baseline_m = 0.075;
+  double disparity_step_px = 0.125;
+  double disparity_noise_px = 0.07;
+  double min_depth_m = 0.5, max_depth_m = 4.0;
 };
+
+/// The depth image of an RGB-D camera from a rendering's true depth (metres, 0 where nothing):
+/// CV_16U millimetres, 0 where invalid. `seed` draws the noise.
+cv::Mat sensor_depth(const cv::Mat& true_depth, const CameraSpec& camera, uint64_t seed);
 
 enum class SceneKind { Pile, Hanging };
 const char* to_string(SceneKind s);
@@ -154,7 +168,8 @@ struct CellTruth {
 
 /// The images of one camera: left (and right for a stereo camera), BGR.
 struct CameraImages {
-  cv::Mat left, right;
+  cv::Mat left, right;  ///< BGR; right only for a stereo camera
+  cv::Mat depth;        ///< CV_16U millimetres, only for an RGB-D camera
 };
 
 class Cell {

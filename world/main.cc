@@ -200,9 +200,11 @@ class World {
     const bool stereo = !images.right.empty();
     for (auto [eye, image] : {std::pair{"LEFT", &images.left}, std::pair{"RIGHT", &images.right}}) {
       if (image->empty()) continue;
-      bus_->publish(image_channel(o_.prefix, camera, stereo ? eye : ""),
+      bus_->publish(image_channel(o_.prefix, camera, stereo ? eye : images.depth.empty() ? "" : "COLOR"),
                     to_image_message(*image, frame, kSender, o_.encoding));
     }
+    if (!images.depth.empty())
+      bus_->publish(image_channel(o_.prefix, camera, "DEPTH"), to_image_message(images.depth, frame, kSender, "mono16"));
     publish_truth(frame);
     return true;
   }
@@ -261,9 +263,10 @@ int snapshot(const Options& o, const CellSpec& spec) {
     const CameraImages images = cell.render(static_cast<int>(i), 1);
     const std::string base = o.snapshot + "/" + spec.cameras[i].name;
     const bool stereo = !images.right.empty();
-    for (auto [eye, image] : {std::pair{"_left", &images.left}, std::pair{"_right", &images.right}}) {
+    for (auto [eye, image] : {std::pair{"_left", &images.left}, std::pair{"_right", &images.right},
+                              std::pair{"_depth", &images.depth}}) {
       if (image->empty()) continue;
-      const std::string path = base + (stereo ? eye : "") + ".png";
+      const std::string path = base + (stereo || image == &images.depth ? eye : "") + ".png";
       if (!cv::imwrite(path, *image)) {
         std::fprintf(stderr, "%s: cannot write %s\n", kSender, path.c_str());
         return 1;
@@ -301,7 +304,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.1, 100.0));
   app.add_option("--truth-hz", o.truth_hz, "Ground-truth messages per second (besides one with every frame)")
       ->capture_default_str()->check(CLI::Range(0.1, 100.0));
-  app.add_option("--stream", o.stream, "A camera to publish at --stream-hz without being asked (stereo, top)");
+  app.add_option("--stream", o.stream, "A camera to publish at --stream-hz without being asked (stereo, top, rgbd)");
   app.add_option("--stream-hz", o.stream_hz, "Frames per second of --stream")->capture_default_str()
       ->check(CLI::Range(0.01, 30.0));
   app.add_option("--encoding", o.encoding, "Image encoding: bgr8, png or jpeg")->capture_default_str()

@@ -61,7 +61,7 @@ graspflow_msgs::image_t to_image_message(const cv::Mat& bgr, int64_t frame, cons
   m.width = bgr.cols;
   m.height = bgr.rows;
   m.encoding = encoding;
-  if (encoding == "bgr8") {
+  if (encoding == "bgr8" || encoding == "mono16") {  // raw rows; mono16 little-endian, as ROS's 16UC1
     const cv::Mat rows = bgr.isContinuous() ? bgr : bgr.clone();
     m.data.assign(rows.data, rows.data + rows.total() * rows.elemSize());
   } else {

@@ -15,11 +15,13 @@ namespace graspflow::world {
 
 graspflow_msgs::world_truth_t to_message(const CellTruth& truth, const std::string& scene, int64_t boot_id,
                                          int64_t frame);
-/// encoding: bgr8 (raw rows, what capture.lcm reads fastest), png or jpeg (quality 95).
+/// encoding: bgr8 (raw rows, what capture.lcm reads fastest), png or jpeg (quality 95) for a
+/// BGR image; mono16 (raw rows of 16-bit millimetres) for an RGB-D camera's depth.
 graspflow_msgs::image_t to_image_message(const cv::Mat& bgr, int64_t frame, const std::string& sender,
                                          const std::string& encoding);
 /// The image channels of camera `name`: PREFIX_NAME for one image, PREFIX_NAME_LEFT and
-/// PREFIX_NAME_RIGHT for a stereo pair; the name upper-cased.
+/// PREFIX_NAME_RIGHT for a stereo pair, PREFIX_NAME_COLOR and PREFIX_NAME_DEPTH for an RGB-D
+/// camera; the name upper-cased.
 std::string image_channel(const std::string& prefix, const std::string& camera, const std::string& eye = "");
 
 }  // namespace graspflow::world

@@ -278,6 +278,25 @@ stages:
   }
 }
 
+// The RGB-D camera's two images of one frame: colour and 16-bit millimetres, the same number.
+TEST_F(WorldCell, TheRgbdCameraPublishesColourAndDepthOfOneFrame) {
+  processes_.push_back(world_process());
+  world_ = std::make_unique<world::WorldClient>(bus_);
+  ASSERT_TRUE(world_->connect(30).is_ok()) << logs();
+  Latest<graspflow_msgs::image_t> colour(*bus_, "WORLD_RGBD_COLOR"), depth(*bus_, "WORLD_RGBD_DEPTH");
+  ASSERT_TRUE(world_->request(0, 0, "rgbd")) << logs();
+  ASSERT_TRUE(eventually([&] { return colour.count() == 1 && depth.count() == 1; }, 5s));
+  const auto c = *colour.last(), d = *depth.last();
+  EXPECT_EQ(c.header.seq, d.header.seq);
+  EXPECT_EQ(c.encoding, "bgr8");
+  EXPECT_EQ(d.encoding, "mono16");
+  EXPECT_EQ(d.size, d.width * d.height * 2);
+  EXPECT_EQ(d.width, c.width);
+  int valid = 0;
+  for (int i = 0; i + 1 < d.size; i += 2) valid += (d.data[i] | d.data[i + 1] << 8) > 0;
+  EXPECT_GT(valid, d.width * d.height / 4) << "the pile table fills much of its view";
+}
+
 // A driver killed mid-motion leaves its tool where it was in the world (holding what it held);
 // restarted, it comes up where the world says its tool is, not at its home.
 TEST_F(WorldCell, AKilledArmLeavesItsToolWhereItWasAndARestartedOneComesUpThere) {

@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
+#include <tuple>
 
 namespace graspflow::world {
 namespace {
@@ -300,6 +302,55 @@ TEST(Cell, TheStereoPairSeesTheHangingTowelAgainstTheBackground) {
     for (int x = seen.left.cols * 2 / 5; x < seen.left.cols * 3 / 5; ++x, ++window) towel += !green(seen.left.at<cv::Vec3b>(y, x));
   EXPECT_GT(towel, window / 5) << "little towel below the grip";
   EXPECT_GT(cv::norm(seen.left, seen.right, cv::NORM_L1), 0) << "both eyes see the same";
+}
+
+}  // namespace
+}  // namespace graspflow::world
+
+namespace graspflow::world {
+namespace {
+
+// The RGB-D sensor's depth: right on average, in layers that coarsen with the square of the
+// depth, and 0 where nothing is seen or the range ends.
+TEST(SensorDepth, IsQuantisedInDisparityAndNoisierFarAway) {
+  CameraSpec kinect;
+  kinect.depth = true;
+  kinect.focal_px = 525;
+  const auto measure = [&](float z) {
+    const cv::Mat seen = sensor_depth(cv::Mat(200, 200, CV_32F, cv::Scalar(z)), kinect, 3);
+    cv::Mat metres;
+    seen.convertTo(metres, CV_64F, 1e-3);
+    cv::Scalar mean, sd;
+    cv::meanStdDev(metres, mean, sd);
+    std::set<uint16_t> layers(seen.begin<uint16_t>(), seen.end<uint16_t>());
+    return std::tuple{mean[0], sd[0], layers.size()};
+  };
+  const auto [near_mean, near_sd, near_layers] = measure(1.0f);
+  const auto [far_mean, far_sd, far_layers] = measure(3.0f);
+  EXPECT_NEAR(near_mean, 1.0, 0.003);
+  EXPECT_NEAR(far_mean, 3.0, 0.03);
+  EXPECT_GT(far_sd, 5 * near_sd) << "the error grows with the square of the depth";
+  EXPECT_LE(far_layers, 6u) << "3 m comes back in a few layers about 29 mm apart";
+  const cv::Mat edge = sensor_depth(cv::Mat(10, 10, CV_32F, cv::Scalar(0)), kinect, 1);
+  EXPECT_EQ(cv::countNonZero(edge), 0) << "nothing seen is 0";
+  const cv::Mat beyond = sensor_depth(cv::Mat(10, 10, CV_32F, cv::Scalar(5.0f)), kinect, 1);
+  EXPECT_EQ(cv::countNonZero(beyond), 0) << "beyond the range is 0";
+}
+
+TEST(Cell, TheRgbdCameraSeesThePileTableAtItsDistance) {
+  CellSpec s = flat_towel(21);
+  s.cameras = CellSpec::standard().cameras;
+  Cell cell(s);
+  const int rgbd = cell.camera_index("rgbd");
+  ASSERT_GE(rgbd, 0);
+  const CameraImages seen = cell.render(rgbd, 1);
+  ASSERT_EQ(seen.depth.type(), CV_16U);
+  ASSERT_EQ(seen.depth.size(), seen.left.size());
+  // Its optical axis meets the table's top 1.08 m away (a towel lies there, a little nearer).
+  const double centre_m = seen.depth.at<uint16_t>(seen.depth.rows / 2, seen.depth.cols / 2) / 1000.0;
+  EXPECT_GT(centre_m, 1.0);
+  EXPECT_LT(centre_m, 1.095);
+  EXPECT_EQ(seen.depth.at<uint16_t>(2, seen.depth.cols - 3), 0) << "the background is nothing, so no depth";
 }
 
 }  // namespace
