@@ -6,6 +6,7 @@
 #include <typeindex>
 
 #include "stages/payload/corners.h"
+#include "stages/payload/image.h"
 
 namespace graspflow::report {
 
@@ -53,6 +54,10 @@ std::string grasps(const vision::GraspCandidates& grasps) {
   return out;
 }
 
+std::string image(const vision::Image& im) {
+  return format("a %.0fx%.0f image", im.bgr.cols, im.bgr.rows) + (im.source.empty() ? "" : " from " + im.source);
+}
+
 template <class T>
 std::pair<std::type_index, std::function<std::string(const Packet&)>> describer(std::string (*f)(const T&)) {
   return {typeid(T), [f](const Packet& p) { return f(p.get<T>()); }};
@@ -62,7 +67,7 @@ std::pair<std::type_index, std::function<std::string(const Packet&)>> describer(
 
 std::optional<std::string> describe(const Packet& packet) {
   static const std::map<std::type_index, std::function<std::string(const Packet&)>> describers = {
-      describer(&corners_2d), describer(&corners_3d), describer(&grasps)};
+      describer(&corners_2d), describer(&corners_3d), describer(&grasps), describer(&image)};
   auto it = describers.find(packet.type());
   if (it == describers.end()) return std::nullopt;
   return it->second(packet);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "stages/payload/corners.h"
+#include "stages/payload/image.h"
 #include "stages/report/describe.h"
 #include "tests/engine/run_graph.h"
 
@@ -72,6 +73,8 @@ TEST(Describe, CornersAndGraspsAreDescribedByWhereTheyAre) {
   EXPECT_EQ(*report::describe(Packet::make(vision::GraspCandidates{g}, 0, {})),
             "1 grasp: at (0.500, 0.000, 0.300) m, approach (1.00, 0.00, 0.00) in the base frame, infeasible: "
             "workspace: too far");
+  vision::Image im{cv::Mat(122, 163, CV_8UC3), "left.png"};
+  EXPECT_EQ(*report::describe(Packet::make(im, 0, {})), "a 163x122 image from left.png");
   EXPECT_FALSE(report::describe(Packet::make(int{3}, 0, {}))) << "a type without a describer";
 }
 
