@@ -28,6 +28,7 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include "bus/limits.h"
 #include "engine/diagnostics.h"
 
 namespace graspflow::bus {
@@ -47,7 +48,8 @@ int64_t now_utime();
 /// message's own encoding (junk appended, a string with a NUL inside, a boolean byte other than
 /// 0 or 1) are refused as `non_canonical`: what is accepted re-encodes to the very bytes
 /// received, so a signature checked on the decoded message (bus/signing.h) is a signature over
-/// the bytes that came.
+/// the bytes that came. A string or array longer than its limit (bus/limits.h) is refused as
+/// `oversized`, naming the field.
 template <class Msg>
 Status decode_message(const void* data, int size, Msg& msg) {
   int used = -1;
@@ -63,7 +65,7 @@ Status decode_message(const void* data, int size, Msg& msg) {
   if (msg.encode(again.data(), 0, static_cast<int>(again.size())) != size ||
       std::memcmp(again.data(), data, static_cast<size_t>(size)) != 0)
     return Status::refused("non_canonical", "the message re-encodes to other bytes than those received");
-  return Status::ok();
+  return within_limits(msg);  // bus/limits.h: every string and array within its documented bound
 }
 
 class LcmBus : public std::enable_shared_from_this<LcmBus> {

@@ -18,14 +18,13 @@
 #include <string>
 
 #include "bus/bus.h"
+#include "bus/limits.h"
 #include "bus/signing.h"
 #include "engine/diagnostics.h"
 #include "graspflow_msgs/header_t.hpp"
 
 namespace graspflow::bus {
 
-/// The longest sender name taken ("graspflow/GRAPH/STAGE" is far shorter).
-inline constexpr size_t kMaxSenderBytes = 128;
 
 struct Freshness {
   double max_age_s = 0.5;

@@ -1,0 +1,158 @@
+// The longest every string and array field of graspflow's messages may be (docs/lcm.md,
+// "Field limits"). bus::decode_message checks them on every message a process reads from the
+// bus, after it decodes and before anyone uses it: a field over its limit is refused as
+// `oversized`, naming the field, and counted like a malformed packet. A packet is bounded by
+// its size anyway; these bounds keep what a handler copies, prints, stores or loops over to
+// what a real sender makes, with room to spare.
+//
+// Every message type a process decodes needs its within_limits() here: decode_message does
+// not compile for one without.
+#pragma once
+
+#include <cstddef>
+#include <initializer_list>
+#include <string>
+#include <vector>
+
+#include "engine/diagnostics.h"
+#include "graspflow_msgs/arm_command_t.hpp"
+#include "graspflow_msgs/arm_status_t.hpp"
+#include "graspflow_msgs/corners2d_t.hpp"
+#include "graspflow_msgs/corners3d_t.hpp"
+#include "graspflow_msgs/grasp_plan_t.hpp"
+#include "graspflow_msgs/gripper_command_t.hpp"
+#include "graspflow_msgs/gripper_status_t.hpp"
+#include "graspflow_msgs/header_t.hpp"
+#include "graspflow_msgs/heartbeat_t.hpp"
+#include "graspflow_msgs/image_t.hpp"
+#include "graspflow_msgs/pipeline_stats_t.hpp"
+#include "graspflow_msgs/rejection_t.hpp"
+#include "graspflow_msgs/world_request_t.hpp"
+#include "graspflow_msgs/world_status_t.hpp"
+#include "graspflow_msgs/world_truth_t.hpp"
+
+namespace graspflow::bus {
+
+/// The longest sender name taken ("graspflow/GRAPH/STAGE" is far shorter).
+inline constexpr size_t kMaxSenderBytes = 128;
+/// The most image bytes (a 4096 x 4096 BGR image is 48 MiB).
+inline constexpr size_t kMaxImageBytes = 64u << 20;
+
+namespace limits {
+
+inline Status text(const std::string& s, size_t max, const char* field) {
+  if (s.size() <= max) return Status::ok();
+  return Status::refused("oversized", std::string(field) + ": " + std::to_string(s.size()) + " bytes, above " +
+                                          std::to_string(max));
+}
+
+template <class T>
+Status items(const std::vector<T>& v, size_t max, const char* field) {
+  if (v.size() <= max) return Status::ok();
+  return Status::refused("oversized", std::string(field) + ": " + std::to_string(v.size()) + " entries, above " +
+                                          std::to_string(max));
+}
+
+/// The first refusal, or ok.
+inline Status first(std::initializer_list<Status> checks) {
+  for (const Status& s : checks)
+    if (!s.is_ok()) return s;
+  return Status::ok();
+}
+
+/// Each entry of `v` within its own limits.
+template <class T, class F>
+Status each(const std::vector<T>& v, F&& check) {
+  for (const T& item : v)
+    if (Status s = check(item); !s.is_ok()) return s;
+  return Status::ok();
+}
+
+}  // namespace limits
+
+inline Status within_limits(const graspflow_msgs::header_t& m) {
+  return limits::text(m.sender, kMaxSenderBytes, "header.sender");
+}
+
+inline Status within_limits(const graspflow_msgs::arm_command_t& m) {
+  return limits::first({within_limits(m.header), limits::text(m.action, 16, "action"), limits::text(m.phase, 32, "phase")});
+}
+
+inline Status within_limits(const graspflow_msgs::arm_status_t& m) {
+  return limits::first(
+      {within_limits(m.header), limits::text(m.state, 16, "state"), limits::text(m.last_phase, 64, "last_phase")});
+}
+
+inline Status within_limits(const graspflow_msgs::gripper_command_t& m) {
+  return limits::first({within_limits(m.header), limits::text(m.action, 16, "action")});
+}
+
+inline Status within_limits(const graspflow_msgs::gripper_status_t& m) {
+  return limits::first({within_limits(m.header), limits::text(m.state, 16, "state")});
+}
+
+inline Status within_limits(const graspflow_msgs::rejection_t& m) {
+  return limits::first({within_limits(m.header), limits::text(m.driver, 64, "driver"),
+                        limits::text(m.channel, 128, "channel"), limits::text(m.command_sender, 160, "command_sender"),
+                        limits::text(m.reason, 32, "reason"), limits::text(m.detail, 512, "detail")});
+}
+
+inline Status within_limits(const graspflow_msgs::heartbeat_t& m) {
+  return limits::first({within_limits(m.header), limits::text(m.state, 32, "state")});
+}
+
+inline Status within_limits(const graspflow_msgs::image_t& m) {
+  return limits::first(
+      {within_limits(m.header), limits::text(m.encoding, 16, "encoding"), limits::items(m.data, kMaxImageBytes, "data")});
+}
+
+inline Status within_limits(const graspflow_msgs::corners2d_t& m) {
+  return limits::first({within_limits(m.header), limits::items(m.corners, 256, "corners")});
+}
+
+inline Status within_limits(const graspflow_msgs::corners3d_t& m) {
+  return limits::first({within_limits(m.header), limits::items(m.corners, 256, "corners"),
+                        limits::each(m.corners, [](const graspflow_msgs::corner3d_t& c) {
+                          return limits::text(c.rejected_because, 256, "corners[].rejected_because");
+                        })});
+}
+
+inline Status within_limits(const graspflow_msgs::grasp_plan_t& m) {
+  return limits::first({within_limits(m.header), limits::items(m.candidates, 1024, "candidates"),
+                        limits::each(m.candidates, [](const graspflow_msgs::grasp_candidate_t& c) {
+                          return limits::first({limits::text(c.arm, 16, "candidates[].arm"),
+                                                limits::text(c.rejected_because, 256, "candidates[].rejected_because")});
+                        })});
+}
+
+inline Status within_limits(const graspflow_msgs::pipeline_stats_t& m) {
+  return limits::first(
+      {within_limits(m.header), limits::text(m.graph, 128, "graph"), limits::text(m.mode, 16, "mode"),
+       limits::items(m.stages, 1024, "stages"), limits::items(m.edges, 4096, "edges"),
+       limits::each(m.stages,
+                    [](const graspflow_msgs::stage_stats_t& s) {
+                      return limits::first({limits::text(s.name, 128, "stages[].name"), limits::text(s.type, 64, "stages[].type")});
+                    }),
+       limits::each(m.edges, [](const graspflow_msgs::edge_stats_t& e) { return limits::text(e.name, 300, "edges[].name"); })});
+}
+
+inline Status within_limits(const graspflow_msgs::world_request_t& m) {
+  return limits::first({within_limits(m.header), limits::text(m.camera, 32, "camera")});
+}
+
+inline Status within_limits(const graspflow_msgs::world_status_t& m) {
+  return limits::first({within_limits(m.header), limits::text(m.state, 16, "state"), limits::text(m.scene, 16, "scene")});
+}
+
+inline Status within_limits(const graspflow_msgs::world_truth_t& m) {
+  return limits::first(
+      {within_limits(m.header), limits::text(m.scene, 16, "scene"), limits::items(m.towels, 16, "towels"),
+       limits::items(m.grippers, 8, "grippers"),
+       limits::each(m.towels, [](const graspflow_msgs::towel_truth_t& t) { return limits::items(t.nodes, 20000, "towels[].nodes"); }),
+       limits::each(m.grippers, [](const graspflow_msgs::gripper_truth_t& g) {
+         return limits::first({limits::text(g.name, 32, "grippers[].name"), limits::items(g.held_node, 20000, "grippers[].held_node"),
+                               limits::items(g.held_towel, 20000, "grippers[].held_towel")});
+       })});
+}
+
+}  // namespace graspflow::bus

@@ -1,0 +1,80 @@
+// bus/limits.h through bus::decode_message: every string and array field at its limit is taken,
+// one past it is refused as `oversized`, naming the field, before anyone uses the message.
+#include <gtest/gtest.h>
+
+#include "bus/bus.h"
+#include "tests/lcm/fuzz.h"
+
+namespace graspflow {
+namespace {
+
+// What decode_message says of `msg`'s own encoding: "" when taken, else the reason and message.
+template <class Msg>
+std::string verdict(const Msg& msg) {
+  const std::vector<uint8_t> bytes = testing::encoded(msg);
+  Msg back;
+  const Status s = bus::decode_message(bytes.data(), static_cast<int>(bytes.size()), back);
+  return s.is_ok() ? "" : s.reason() + ": " + s.message();
+}
+
+// `set(msg, n)` makes the field n long; at `max` it is taken, at max + 1 refused naming `field`.
+template <class Msg, class Set>
+void expect_limit(Msg msg, Set set, size_t max, const std::string& field) {
+  msg.header.sender = "limits test";
+  set(msg, max);
+  EXPECT_EQ(verdict(msg), "") << field << " at its limit of " << max;
+  set(msg, max + 1);
+  const std::string over = verdict(msg);
+  EXPECT_EQ(over.rfind("oversized: " + field + ": ", 0), 0u) << field << ": " << over;
+}
+
+TEST(FieldLimits, EachStringAndArrayIsTakenAtItsLimitAndRefusedPastIt) {
+  const auto text = [](std::string& s, size_t n) { s.assign(n, 'x'); };
+  expect_limit(graspflow_msgs::heartbeat_t{}, [&](auto& m, size_t n) { text(m.header.sender, n); }, 128, "header.sender");
+  expect_limit(graspflow_msgs::arm_command_t{}, [&](auto& m, size_t n) { text(m.action, n); }, 16, "action");
+  expect_limit(graspflow_msgs::arm_command_t{}, [&](auto& m, size_t n) { text(m.phase, n); }, 32, "phase");
+  expect_limit(graspflow_msgs::arm_status_t{}, [&](auto& m, size_t n) { text(m.state, n); }, 16, "state");
+  expect_limit(graspflow_msgs::arm_status_t{}, [&](auto& m, size_t n) { text(m.last_phase, n); }, 64, "last_phase");
+  expect_limit(graspflow_msgs::gripper_command_t{}, [&](auto& m, size_t n) { text(m.action, n); }, 16, "action");
+  expect_limit(graspflow_msgs::gripper_status_t{}, [&](auto& m, size_t n) { text(m.state, n); }, 16, "state");
+  expect_limit(graspflow_msgs::heartbeat_t{}, [&](auto& m, size_t n) { text(m.state, n); }, 32, "state");
+  expect_limit(graspflow_msgs::rejection_t{}, [&](auto& m, size_t n) { text(m.detail, n); }, 512, "detail");
+  expect_limit(graspflow_msgs::rejection_t{}, [&](auto& m, size_t n) { text(m.reason, n); }, 32, "reason");
+  expect_limit(graspflow_msgs::rejection_t{}, [&](auto& m, size_t n) { text(m.command_sender, n); }, 160, "command_sender");
+  expect_limit(graspflow_msgs::image_t{}, [&](auto& m, size_t n) { text(m.encoding, n); }, 16, "encoding");
+  expect_limit(
+      graspflow_msgs::corners2d_t{},
+      [](auto& m, size_t n) {
+        m.corners.assign(n, {});
+        m.num_corners = static_cast<int32_t>(n);
+      },
+      256, "corners");
+  expect_limit(
+      graspflow_msgs::grasp_plan_t{},
+      [&](auto& m, size_t n) {
+        m.candidates.assign(1, {});
+        m.num_candidates = 1;
+        text(m.candidates[0].rejected_because, n);
+      },
+      256, "candidates[].rejected_because");
+  expect_limit(graspflow_msgs::world_request_t{}, [&](auto& m, size_t n) { text(m.camera, n); }, 32, "camera");
+  expect_limit(
+      graspflow_msgs::world_truth_t{},
+      [](auto& m, size_t n) {
+        m.grippers.assign(n, {});
+        m.num_grippers = static_cast<int32_t>(n);
+      },
+      8, "grippers");
+}
+
+TEST(FieldLimits, AnImageOverItsBytesIsRefusedBeforeItsPixelsAreUsed) {
+  graspflow_msgs::image_t image{};
+  image.header.sender = "limits test";
+  image.encoding = "bgr8";
+  image.data.assign(bus::kMaxImageBytes + 1, 0);
+  image.size = static_cast<int32_t>(image.data.size());
+  EXPECT_EQ(verdict(image).rfind("oversized: data: ", 0), 0u);
+}
+
+}  // namespace
+}  // namespace graspflow
