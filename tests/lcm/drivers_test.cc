@@ -52,7 +52,8 @@ class LcmIntegration : public ::testing::Test {
  protected:
   void SetUp() override {
     testing::Scratch scratch;
-    ASSERT_TRUE(testing::open_scratch("graspflow_lcm", "?ttl=0", scratch));
+    // A receive buffer that holds a burst (the kernel's default, 208 KiB, drops the fuzz's packets).
+    ASSERT_TRUE(testing::open_scratch("graspflow_lcm", "?ttl=0&recv_buf_size=4194304", scratch));
     dir_ = scratch.dir;
     url_ = scratch.url;
     key_path_ = scratch.key_path;
@@ -330,7 +331,7 @@ TEST_F(LcmIntegration, MalformedPacketsOnEveryChannelTheDriversReadKillNeither) 
   ASSERT_TRUE(eventually([&] { return arm.last() && arm.last()->planner_alive && gripper.count() > 0; }, 10s))
       << driver_logs();
 
-  constexpr int kPerChannel = 20000;
+  constexpr int kPerChannel = 100000;  // issue 21: at least 100,000 of each type against a live process
   std::mt19937_64 rng(16);
   graspflow_msgs::gripper_command_t close{};
   close.header.utime = bus::now_utime();
@@ -349,21 +350,33 @@ TEST_F(LcmIntegration, MalformedPacketsOnEveryChannelTheDriversReadKillNeither) 
     for (int i = 0; i < kPerChannel; ++i) {
       const auto packet = testing::malformed_variant(valid, static_cast<uint64_t>(i), rng);
       bus_->publish_raw(channel, packet.data(), static_cast<unsigned>(packet.size()));
-      if (i % 500 == 0) std::this_thread::sleep_for(1ms);  // let the receivers keep up with a loop this fast
+      if (i % 50 == 0) std::this_thread::sleep_for(1ms);  // let the receivers keep up with a loop this fast
     }
   }
   std::this_thread::sleep_for(500ms);
   ASSERT_TRUE(arm_proc->running()) << "exit " << arm_proc->exit_status() << "\n" << driver_logs();
   ASSERT_TRUE(gripper_proc->running()) << "exit " << gripper_proc->exit_status() << "\n" << driver_logs();
   const auto good = arm_move(bus::now_utime(), 0.45, 0.05, 1.0);
+  const auto sent = Clock::now();
   bus_->publish("GRASPFLOW_ARM_COMMAND", good);
   EXPECT_TRUE(eventually([&] { return arm.last()->last_command_seq == good.command_seq; }, 3s))
       << "the arm driver still takes a good command\n" << driver_logs();
+  // Its latency after the flood, for the record (the suite's machine is shared: not asserted).
+  RecordProperty("good_command_after_fuzz_ms",
+                 std::to_string(std::chrono::duration<double, std::milli>(Clock::now() - sent).count()));
   arm_proc->signal(SIGINT);
   gripper_proc->signal(SIGINT);
   EXPECT_EQ(arm_proc->wait(5s), 0);
   EXPECT_EQ(gripper_proc->wait(5s), 0);
-  // Each driver says at exit how many packets it refused, by channel and reason.
+  // Each driver says at exit how many packets it refused, by channel and reason (recorded: UDP
+  // drops what the receivers could not keep up with, so fewer than were sent arrive).
+  std::string refused;
+  for (const std::string& log : {arm_proc->log_text(), gripper_proc->log_text()}) {
+    std::istringstream lines(log);
+    for (std::string line; std::getline(lines, line);)
+      if (line.find(" on GRASPFLOW_") != std::string::npos && line.find("refused") != std::string::npos) refused += line + "; ";
+  }
+  RecordProperty("refused_by_the_drivers", refused);
   EXPECT_NE(arm_proc->log_text().find("malformed on GRASPFLOW_ARM_COMMAND"), std::string::npos) << driver_logs();
   EXPECT_NE(gripper_proc->log_text().find("malformed on GRASPFLOW_GRIPPER_COMMAND"), std::string::npos)
       << driver_logs();
@@ -403,7 +416,7 @@ stages:
   std::mt19937_64 rng(24);
   const auto zero = testing::zero_length_string(valid);
   bus_->publish_raw("FUZZ_IMAGES", zero.data(), static_cast<unsigned>(zero.size()));
-  for (int i = 0; i < 20000; ++i) {
+  for (int i = 0; i < 100000; ++i) {
     // Only packets that cannot decode: one that does would be a frame.
     auto packet = testing::malformed_variant(valid, static_cast<uint64_t>(5 * (i / 2) + 1 + i % 2), rng);
     bus_->publish_raw("FUZZ_IMAGES", packet.data(), static_cast<unsigned>(packet.size()));

@@ -334,12 +334,23 @@ TEST_F(WorldCell, MalformedAndForgedPacketsAreCountedAndDropped) {
   forged.state = "at_goal";
   forged.position[0] = 0.6, forged.position[2] = 0.9;
   std::mt19937_64 rng(5);
-  for (const std::string channel : {"WORLD_REQUEST", "GRASPFLOW_RIGHT_ARM_STATUS", "GRASPFLOW_RIGHT_GRIPPER_STATUS"}) {
-    const auto valid = testing::encoded(forged);
-    for (int i = 0; i < 2000; ++i) {
+  graspflow_msgs::world_request_t request{};
+  request.header.sender = "fuzz";
+  request.camera = "stereo";
+  graspflow_msgs::gripper_status_t jaws{};
+  jaws.header.sender = "fuzz";
+  jaws.state = "open";
+  // Mutations of each channel's own type, so that most get past the fingerprint.
+  const std::pair<std::string, std::vector<uint8_t>> channels[] = {
+      {"WORLD_REQUEST", testing::encoded(request)},
+      {"GRASPFLOW_RIGHT_ARM_STATUS", testing::encoded(forged)},
+      {"GRASPFLOW_RIGHT_GRIPPER_STATUS", testing::encoded(jaws)}};
+  for (const auto& [channel, valid] : channels) {
+    // At least 100,000 of each type the world reads (issue 21).
+    for (int i = 0; i < 100000; ++i) {
       auto packet = testing::malformed_variant(valid, static_cast<uint64_t>(5 * (i / 2) + 1 + i % 2), rng);
       bus_->publish_raw(channel, packet.data(), static_cast<unsigned>(packet.size()));
-      if (i % 200 == 0) std::this_thread::sleep_for(1ms);
+      if (i % 500 == 0) std::this_thread::sleep_for(1ms);
     }
   }
   for (int i = 0; i < 20; ++i) {
