@@ -151,9 +151,29 @@ TEST_F(LcmIntegration, AGraspPlanBringsTheArmToItsGoalAndTheGripperClosed) {
       << "the drivers are silent\n" << driver_logs();
 
   auto run = graspflow_run(kGraspGraph, {"--set", "act.key_file=" + key_path_});
+  // While the graph simulates its towel, act.grasp is subscribed already: 100,000 malformed
+  // packets on each channel it reads (issue 21), none of which may end the run or be believed.
+  std::this_thread::sleep_for(1s);
+  graspflow_msgs::arm_status_t fake_arm{};
+  fake_arm.header.sender = "fuzz";
+  fake_arm.state = "at_goal";
+  graspflow_msgs::gripper_status_t fake_jaws{};
+  fake_jaws.header.sender = "fuzz";
+  fake_jaws.state = "closed";
+  graspflow_msgs::rejection_t fake_rejection{};
+  fake_rejection.header.sender = "fuzz";
+  fake_rejection.reason = "workspace";
+  std::mt19937_64 rng(17);
+  for (const auto& [channel, valid] : {std::pair{std::string("GRASPFLOW_ARM_STATUS"), testing::encoded(fake_arm)},
+                                      std::pair{std::string("GRASPFLOW_GRIPPER_STATUS"), testing::encoded(fake_jaws)},
+                                      std::pair{std::string("GRASPFLOW_ARM_REJECTED"), testing::encoded(fake_rejection)},
+                                      std::pair{std::string("GRASPFLOW_GRIPPER_REJECTED"), testing::encoded(fake_rejection)}})
+    testing::flood(*bus_, channel, valid, 100000, rng);
   const int status = run->wait(280s);
   ASSERT_EQ(status, 0) << run->log_text();
   ASSERT_TRUE(eventually([&] { return stats.last() && stats.last()->completed == 16; }, 5s));
+  // What decoded of the flood, act.grasp did not believe (unsigned), and said so at the end.
+  EXPECT_NE(run->log_text().find("driver messages not believed: unsigned"), std::string::npos) << run->log_text();
 
   // The arm ends where act.grasp's lift step sends it: 15 cm above a feasible grasp of a plan.
   ASSERT_TRUE(eventually([&] { return arm.last()->last_phase == "lift" && arm.last()->at_goal; }, 5s));
@@ -344,15 +364,7 @@ TEST_F(LcmIntegration, MalformedPacketsOnEveryChannelTheDriversReadKillNeither) 
       {"GRASPFLOW_ARM_COMMAND", testing::encoded(arm_move(1, 0.4, 0, 1.0))},
       {"GRASPFLOW_GRIPPER_COMMAND", testing::encoded(close)},
       {"GRASPFLOW_PLANNER_HEARTBEAT", testing::encoded(beat)}};
-  for (const auto& [channel, valid] : channels) {
-    const auto zero = testing::zero_length_string(valid);
-    bus_->publish_raw(channel, zero.data(), static_cast<unsigned>(zero.size()));
-    for (int i = 0; i < kPerChannel; ++i) {
-      const auto packet = testing::malformed_variant(valid, static_cast<uint64_t>(i), rng);
-      bus_->publish_raw(channel, packet.data(), static_cast<unsigned>(packet.size()));
-      if (i % 50 == 0) std::this_thread::sleep_for(1ms);  // let the receivers keep up with a loop this fast
-    }
-  }
+  for (const auto& [channel, valid] : channels) testing::flood(*bus_, channel, valid, kPerChannel, rng);
   std::this_thread::sleep_for(500ms);
   ASSERT_TRUE(arm_proc->running()) << "exit " << arm_proc->exit_status() << "\n" << driver_logs();
   ASSERT_TRUE(gripper_proc->running()) << "exit " << gripper_proc->exit_status() << "\n" << driver_logs();

@@ -3,9 +3,12 @@
 // whose string length field is zero (LCM 1.3.1's decoder throws on it).
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <cstring>
 #include <random>
+#include <string>
+#include <thread>
 #include <vector>
 
 namespace graspflow::testing {
@@ -59,6 +62,20 @@ inline std::vector<uint8_t> zero_length_string(const std::vector<uint8_t>& valid
   std::vector<uint8_t> out(valid.begin(), valid.begin() + 24);
   out.resize(28, 0);
   return out;
+}
+
+/// Publishes the 28-byte packet and `count` malformed variants of `valid` on `channel`, pausing
+/// 1 ms every `burst` packets so that the receivers (and the socket's buffer) keep up.
+template <class Bus>
+void flood(Bus& bus, const std::string& channel, const std::vector<uint8_t>& valid, int count, std::mt19937_64& rng,
+           int burst = 50) {
+  const auto zero = zero_length_string(valid);
+  bus.publish_raw(channel, zero.data(), static_cast<unsigned>(zero.size()));
+  for (int i = 0; i < count; ++i) {
+    const auto packet = malformed_variant(valid, static_cast<uint64_t>(i), rng);
+    bus.publish_raw(channel, packet.data(), static_cast<unsigned>(packet.size()));
+    if (i % burst == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
 }
 
 }  // namespace graspflow::testing
