@@ -48,17 +48,12 @@ using graspflow::testing::eventually;
 using graspflow::testing::Latest;
 using graspflow::testing::Process;
 
-class LcmIntegration : public ::testing::Test {
+class LcmIntegration : public testing::ScratchTest {
  protected:
+  LcmIntegration() : ScratchTest("graspflow_lcm") {}
   void SetUp() override {
-    testing::Scratch scratch;
-    // A receive buffer that holds a burst (the kernel's default, 208 KiB, drops the fuzz's packets).
-    ASSERT_TRUE(testing::open_scratch("graspflow_lcm", "?ttl=0&recv_buf_size=4194304", scratch));
-    dir_ = scratch.dir;
-    url_ = scratch.url;
-    key_path_ = scratch.key_path;
-    key_ = std::move(scratch.key);
-    bus_ = scratch.bus;
+    ScratchTest::SetUp();
+    if (HasFatalFailure()) return;
     // Commands must name the driver's current run, which its status tells.
     boots_.push_back(bus_->subscribe<graspflow_msgs::arm_status_t>(
         "GRASPFLOW_ARM_STATUS",
@@ -67,7 +62,6 @@ class LcmIntegration : public ::testing::Test {
         "GRASPFLOW_GRIPPER_STATUS",
         [this](const graspflow_msgs::gripper_status_t& s, const bus::LcmBus::Received&) { gripper_boot_ = s.boot_id; }));
   }
-  void TearDown() override { fs::remove_all(dir_); }
 
   /// What the drivers wrote, for a failure's message.
   std::string driver_logs() const {
@@ -129,10 +123,6 @@ class LcmIntegration : public ::testing::Test {
     return c;
   }
 
-  fs::path dir_;
-  std::string url_, key_path_;
-  std::optional<bus::CommandKey> key_;
-  std::shared_ptr<bus::LcmBus> bus_;
   std::atomic<int64_t> arm_boot_{0}, gripper_boot_{0};
   std::vector<bus::LcmBus::Subscription> boots_;
 };

@@ -119,28 +119,31 @@ class Latest {
 };
 
 /// What each integration test starts from: its own folder, its own LCM port (tests that run at
-/// once stay apart), a fresh key in the folder, and the bus on that port.
-struct Scratch {
-  std::filesystem::path dir;
-  std::string url, key_path;
-  std::optional<bus::CommandKey> key;
-  std::shared_ptr<bus::LcmBus> bus;
-};
+/// once stay apart) with a receive buffer that holds a burst (the kernel's default, 208 KiB,
+/// drops image fragments and fuzz packets), a fresh key in the folder, and the bus on that port.
+class ScratchTest : public ::testing::Test {
+ protected:
+  explicit ScratchTest(std::string name) : name_(std::move(name)) {}
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() / (name_ + "_" + std::to_string(getpid()));
+    std::filesystem::create_directories(dir_);
+    url_ = "udpm://239.255.76.67:" + std::to_string(20000 + getpid() % 30000) + "?ttl=0&recv_buf_size=4194304";
+    key_path_ = (dir_ / "test.key").string();
+    std::ofstream(key_path_) << *bus::CommandKey::generate_file_text();
+    auto key = bus::CommandKey::load(key_path_);
+    ASSERT_TRUE(key) << key.message();
+    key_ = std::move(*key);
+    auto bus = bus::LcmBus::open(url_);
+    ASSERT_TRUE(bus) << bus.message() << " (tools/lcm-loopback sets up multicast on lo)";
+    bus_ = *bus;
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
 
-/// `name` names the folder; `url_options` ends the URL ("?ttl=0" and more).
-inline ::testing::AssertionResult open_scratch(const std::string& name, const std::string& url_options, Scratch& out) {
-  out.dir = std::filesystem::temp_directory_path() / (name + "_" + std::to_string(getpid()));
-  std::filesystem::create_directories(out.dir);
-  out.url = "udpm://239.255.76.67:" + std::to_string(20000 + getpid() % 30000) + url_options;
-  out.key_path = (out.dir / "test.key").string();
-  std::ofstream(out.key_path) << *bus::CommandKey::generate_file_text();
-  auto key = bus::CommandKey::load(out.key_path);
-  if (!key) return ::testing::AssertionFailure() << key.message();
-  out.key = std::move(*key);
-  auto bus = bus::LcmBus::open(out.url);
-  if (!bus) return ::testing::AssertionFailure() << bus.message() << " (tools/lcm-loopback sets up multicast on lo)";
-  out.bus = *bus;
-  return ::testing::AssertionSuccess();
-}
+  std::string name_;
+  std::filesystem::path dir_;
+  std::string url_, key_path_;
+  std::optional<bus::CommandKey> key_;
+  std::shared_ptr<bus::LcmBus> bus_;
+};
 
 }  // namespace graspflow::testing

@@ -71,24 +71,15 @@ cv::Vec3d tool_of(const graspflow_msgs::world_truth_t& t, int g) {
   return {p[0], p[1], p[2]};
 }
 
-class WorldCell : public ::testing::Test {
+class WorldCell : public testing::ScratchTest {
  protected:
-  void SetUp() override {
-    // A receive buffer for the images (the kernel's default, 208 KiB, drops their fragments).
-    testing::Scratch scratch;
-    ASSERT_TRUE(testing::open_scratch("graspflow_world", "?ttl=0&recv_buf_size=4194304", scratch));
-    dir_ = scratch.dir;
-    url_ = scratch.url;
-    key_path_ = scratch.key_path;
-    key_ = std::move(scratch.key);
-    bus_ = scratch.bus;
-  }
+  WorldCell() : ScratchTest("graspflow_world") {}
   void TearDown() override {
     for (auto& p : processes_)
       if (p && p->running()) p->signal(SIGINT);
     for (auto& p : processes_)
       if (p) p->wait(5s);
-    fs::remove_all(dir_);
+    ScratchTest::TearDown();
   }
 
   std::unique_ptr<Process> world_process(const std::vector<std::string>& extra = {}) {
@@ -156,10 +147,6 @@ class WorldCell : public ::testing::Test {
       ASSERT_TRUE(s.is_ok()) << s.message() << logs();
   }
 
-  fs::path dir_;
-  std::string url_, key_path_;
-  std::optional<bus::CommandKey> key_;
-  std::shared_ptr<bus::LcmBus> bus_;
   std::vector<std::unique_ptr<Process>> processes_;
   std::unique_ptr<world::WorldClient> world_;
   std::unique_ptr<drivers::PlannerPresence> planner_;
