@@ -295,10 +295,16 @@ TEST_F(WorldCell, AKilledArmLeavesItsToolWhereItWasAndARestartedOneComesUpThere)
   EXPECT_FALSE(moving.is_ok());
   processes_[1]->signal(SIGKILL);  // the left arm driver
   processes_[1]->wait(5s);
-  const auto stopped = settled();
-  const cv::Vec3d at = tool_of(stopped, 0);
-  EXPECT_GT(cv::norm(at - from), 0.05) << "it had not moved";
-  EXPECT_LT(cv::norm(at - from), 0.35) << "it had arrived";
+  const auto said = left_->status();  // the last the driver said of its tool
+  ASSERT_TRUE(said);
+  const cv::Vec3d last(said->position[0], said->position[1], said->position[2]);
+  EXPECT_GT(cv::norm(last - from), 0.05) << "it had not moved";
+  EXPECT_LT(cv::norm(last - from), 0.35) << "it had arrived";
+  // The world's tool goes where the driver last said (a slow world, under ThreadSanitizer,
+  // follows a little behind), and no further: within the 20 ms of a status it may have missed.
+  ASSERT_TRUE(eventually([&] { return cv::norm(tool_of(settled(), 0) - last) < 3e-3; }, 10s))
+      << "the tool is " << cv::norm(tool_of(settled(), 0) - last) << " m from where its driver last said";
+  const cv::Vec3d at = tool_of(settled(), 0);
   std::this_thread::sleep_for(500ms);
   EXPECT_LT(cv::norm(tool_of(settled(), 0) - at), 1e-6) << "the world moved a tool no driver moves";
   processes_[1] = driver(GRASPFLOW_ARM_DRIVER, "left", "arm");
