@@ -158,7 +158,7 @@ TEST_F(LcmIntegration, AGraspPlanBringsTheArmToItsGoalAndTheGripperClosed) {
                                       std::pair{std::string("GRASPFLOW_GRIPPER_STATUS"), testing::encoded(fake_jaws)},
                                       std::pair{std::string("GRASPFLOW_ARM_REJECTED"), testing::encoded(fake_rejection)},
                                       std::pair{std::string("GRASPFLOW_GRIPPER_REJECTED"), testing::encoded(fake_rejection)}})
-    testing::flood(*bus_, channel, valid, 100000, rng);
+    testing::flood(*bus_, channel, valid, testing::kLiveFuzzPackets, rng);
   const int status = run->wait(280s);
   ASSERT_EQ(status, 0) << run->log_text();
   ASSERT_TRUE(eventually([&] { return stats.last() && stats.last()->completed == 16; }, 5s));
@@ -341,7 +341,7 @@ TEST_F(LcmIntegration, MalformedPacketsOnEveryChannelTheDriversReadKillNeither) 
   ASSERT_TRUE(eventually([&] { return arm.last() && arm.last()->planner_alive && gripper.count() > 0; }, 10s))
       << driver_logs();
 
-  constexpr int kPerChannel = 100000;  // issue 21: at least 100,000 of each type against a live process
+  constexpr int kPerChannel = testing::kLiveFuzzPackets;  // issue 21: 100,000 of each type against a live process
   std::mt19937_64 rng(16);
   graspflow_msgs::gripper_command_t close{};
   close.header.utime = bus::now_utime();
@@ -418,7 +418,7 @@ stages:
   std::mt19937_64 rng(24);
   const auto zero = testing::zero_length_string(valid);
   bus_->publish_raw("FUZZ_IMAGES", zero.data(), static_cast<unsigned>(zero.size()));
-  for (int i = 0; i < 100000; ++i) {
+  for (int i = 0; i < testing::kLiveFuzzPackets; ++i) {
     // Only packets that cannot decode: one that does would be a frame.
     auto packet = testing::malformed_variant(valid, static_cast<uint64_t>(5 * (i / 2) + 1 + i % 2), rng);
     bus_->publish_raw("FUZZ_IMAGES", packet.data(), static_cast<unsigned>(packet.size()));

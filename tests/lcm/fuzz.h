@@ -13,6 +13,15 @@
 
 namespace graspflow::testing {
 
+/// Packets per channel in the live fuzz tests: issue 21's 100,000, in the plain suite. Under
+/// ThreadSanitizer the same tests look for races, not volume, and every packet costs ten times
+/// as much: 10,000 there keeps the suite in its time budget.
+#ifdef __SANITIZE_THREAD__
+inline constexpr int kLiveFuzzPackets = 10000;
+#else
+inline constexpr int kLiveFuzzPackets = 100000;
+#endif
+
 template <class Msg>
 std::vector<uint8_t> encoded(const Msg& msg) {
   std::vector<uint8_t> buf(static_cast<size_t>(msg.getEncodedSize()));

@@ -339,7 +339,7 @@ TEST_F(WorldCell, MalformedAndForgedPacketsAreCountedAndDropped) {
       {"GRASPFLOW_RIGHT_ARM_STATUS", testing::encoded(forged)},
       {"GRASPFLOW_RIGHT_GRIPPER_STATUS", testing::encoded(jaws)}};
   // At least 100,000 of each type the world reads (issue 21).
-  for (const auto& [channel, valid] : channels) testing::flood(*bus_, channel, valid, 100000, rng, 500);
+  for (const auto& [channel, valid] : channels) testing::flood(*bus_, channel, valid, testing::kLiveFuzzPackets, rng, 500);
   for (int i = 0; i < 20; ++i) {
     forged.header.seq = forged.header.utime = bus::now_utime();
     bus_->publish("GRASPFLOW_RIGHT_ARM_STATUS", forged);  // unsigned
