@@ -356,10 +356,8 @@ CellTruth Cell::truth() const {
     t.towels.push_back(std::move(towel));
   }
   for (size_t gi = 0; gi < grippers_.size(); ++gi) {
-    const Gripper& g = grippers_[gi];
-    GripperTruth gt{g.spec.name, g.tool, g.opening, g.closed, g.nodes, g.slipping, 0.0};
-    for (size_t k = 0; k < g.nodes.size(); ++k) gt.slid_m = std::max(gt.slid_m, cv::norm(g.offsets[k] - g.gripped_at[k]));
-    for (const NodeRef& n : g.nodes) {
+    GripperTruth gt = gripper(static_cast<int>(gi));
+    for (const NodeRef& n : gt.held) {
       TowelTruth& towel = t.towels[static_cast<size_t>(n.towel)];
       for (int k = 0; k < 4; ++k)
         if (towel.mesh.corner_nodes[static_cast<size_t>(k)] == n.node) towel.held_by[static_cast<size_t>(k)] = static_cast<int>(gi);
@@ -367,6 +365,13 @@ CellTruth Cell::truth() const {
     t.grippers.push_back(std::move(gt));
   }
   return t;
+}
+
+GripperTruth Cell::gripper(int index) const {
+  const Gripper& g = grippers_.at(static_cast<size_t>(index));
+  GripperTruth gt{g.spec.name, g.tool, g.opening, g.closed, g.nodes, g.slipping, 0.0};
+  for (size_t k = 0; k < g.nodes.size(); ++k) gt.slid_m = std::max(gt.slid_m, cv::norm(g.offsets[k] - g.gripped_at[k]));
+  return gt;
 }
 
 int Cell::camera_index(const std::string& name) const {

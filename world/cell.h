@@ -189,6 +189,8 @@ class Cell {
   double settle(double mm_per_step, double max_s);
 
   CellTruth truth() const;
+  /// One gripper's part of the truth, without the towels' meshes (cheap: for every loop).
+  GripperTruth gripper(int index) const;
   /// Renders camera `index` of the spec; `frame` picks the sensor noise. Thread-compatible.
   CameraImages render(int index, int64_t frame) const;
   int camera_index(const std::string& name) const;  ///< -1 when there is none of that name

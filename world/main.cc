@@ -93,7 +93,7 @@ class World {
   void run() {
     const double dt = cell_.spec().physics.time_step_s;
     std::fprintf(stderr, "%s: scene %s, %d towel(s), seed %llu, boot %lld; status on %s_STATUS, truth on %s_TRUTH\n",
-                 kSender, o_.scene.c_str(), static_cast<int>(cell_.truth().towels.size()),
+                 kSender, o_.scene.c_str(), cell_.physics().cloths(),
                  static_cast<unsigned long long>(o_.seed), static_cast<long long>(boot_id_), o_.prefix.c_str(),
                  o_.prefix.c_str());
     publish_status("started");
@@ -130,9 +130,17 @@ class World {
       std::this_thread::sleep_until(anchor_wall + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
                                                       cell_.simulated_s() + dt - anchor_sim)));
     }
+    int64_t updates = 0, refused = 0, dropped = 0;
+    {
+      std::lock_guard lock(mutex_);  // the bus's thread still counts
+      updates = tool_updates_, refused = refused_, dropped = requests_dropped_;
+    }
     std::fprintf(stderr, "%s: stopped after %.1f simulated s (%lld steps); %lld tool updates, %lld statuses refused\n",
-                 kSender, cell_.simulated_s(), static_cast<long long>(cell_.steps()), static_cast<long long>(tool_updates_),
-                 static_cast<long long>(refused_));
+                 kSender, cell_.simulated_s(), static_cast<long long>(cell_.steps()), static_cast<long long>(updates),
+                 static_cast<long long>(refused));
+    if (dropped > 0)
+      std::fprintf(stderr, "%s: %lld requests dropped (more than 64 waiting at once)\n", kSender,
+                   static_cast<long long>(dropped));
     for (const auto& [channel, reasons] : bus_->malformed())
       for (const auto& [reason, count] : reasons)
         std::fprintf(stderr, "%s: %llu %s on %s, refused\n", kSender, static_cast<unsigned long long>(count),
@@ -155,11 +163,10 @@ class World {
 
   void apply_reports() {
     std::lock_guard lock(mutex_);
-    const CellTruth now = cell_.truth();
     for (int g = 0; g < 2; ++g) {
       const ToolReport& r = reports_[g];
       if (!r.pose && !r.opening) continue;
-      const GripperTruth& was = now.grippers[static_cast<size_t>(g)];
+      const GripperTruth was = cell_.gripper(g);
       const ToolPose pose = r.pose.value_or(was.tool);
       const double opening = r.opening.value_or(was.opening_m);
       // "started" until a driver puts a tool somewhere else than the scene started it.

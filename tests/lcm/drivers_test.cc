@@ -140,10 +140,13 @@ TEST_F(LcmIntegration, AGraspPlanBringsTheArmToItsGoalAndTheGripperClosed) {
   ASSERT_TRUE(eventually([&] { return arm.count() > 0 && gripper.count() > 0; }, 10s))
       << "the drivers are silent\n" << driver_logs();
 
+  Latest<graspflow_msgs::heartbeat_t> planner(*bus_, "GRASPFLOW_PLANNER_HEARTBEAT");
   auto run = graspflow_run(kGraspGraph, {"--set", "act.key_file=" + key_path_});
-  // While the graph simulates its towel, act.grasp is subscribed already: 100,000 malformed
-  // packets on each channel it reads (issue 21), none of which may end the run or be believed.
-  std::this_thread::sleep_for(1s);
+  // Once act.grasp beats (it is open, so subscribed), 100,000 malformed packets on each channel
+  // it reads (issue 21) while the graph runs: none may end the run or be believed, and the grasp
+  // still completes. (A fixed sleep was too short under ThreadSanitizer: the flood went out
+  // before act.grasp listened.)
+  ASSERT_TRUE(eventually([&] { return planner.count() > 0; }, 120s)) << run->log_text();
   graspflow_msgs::arm_status_t fake_arm{};
   fake_arm.header.sender = "fuzz";
   fake_arm.state = "at_goal";
