@@ -5,6 +5,7 @@
 // the drivers' backends swapped.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <deque>
 #include <filesystem>
@@ -185,9 +186,10 @@ class World {
       todo.swap(requests_);
     }
     for (const auto& r : todo) {
-      if (r.settle_mm > 0 && r.settle_max_s > 0) {
+      // Anyone may ask (requests move nothing), so a settle is bounded: 10 simulated s at most.
+      if (std::isfinite(r.settle_mm) && std::isfinite(r.settle_max_s) && r.settle_mm > 0 && r.settle_max_s > 0) {
         publish_status("settling");
-        cell_.settle(r.settle_mm, std::min(r.settle_max_s, 60.0));
+        cell_.settle(r.settle_mm, std::min(r.settle_max_s, 10.0));
       }
       if (!r.camera.empty() && !capture(r.camera))
         std::fprintf(stderr, "%s: request %lld: no camera '%s'\n", kSender, static_cast<long long>(r.request_id),

@@ -338,8 +338,20 @@ TEST_F(WorldCell, MalformedAndForgedPacketsAreCountedAndDropped) {
       {"WORLD_REQUEST", testing::encoded(request)},
       {"GRASPFLOW_RIGHT_ARM_STATUS", testing::encoded(forged)},
       {"GRASPFLOW_RIGHT_GRIPPER_STATUS", testing::encoded(jaws)}};
-  // At least 100,000 of each type the world reads (issue 21).
-  for (const auto& [channel, valid] : channels) testing::flood(*bus_, channel, valid, testing::kLiveFuzzPackets, rng, 500);
+  // At least 100,000 of each type the world reads (issue 21). On the request channel only
+  // packets that cannot decode: one that does is a request anyone may make (a settle of up to
+  // 10 simulated seconds), and thousands of them would keep the world busy for minutes.
+  for (const auto& [channel, valid] : channels) {
+    if (channel != "WORLD_REQUEST") {
+      testing::flood(*bus_, channel, valid, testing::kLiveFuzzPackets, rng, 500);
+      continue;
+    }
+    for (int i = 0; i < testing::kLiveFuzzPackets; ++i) {
+      const auto packet = testing::malformed_variant(valid, static_cast<uint64_t>(5 * (i / 2) + 1 + i % 2), rng);
+      bus_->publish_raw(channel, packet.data(), static_cast<unsigned>(packet.size()));
+      if (i % 500 == 0) std::this_thread::sleep_for(1ms);
+    }
+  }
   for (int i = 0; i < 20; ++i) {
     forged.header.seq = forged.header.utime = bus::now_utime();
     bus_->publish("GRASPFLOW_RIGHT_ARM_STATUS", forged);  // unsigned
