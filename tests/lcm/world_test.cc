@@ -67,6 +67,9 @@ double highest(const graspflow_msgs::towel_truth_t& t) {
 }
 
 cv::Vec3d tool_of(const graspflow_msgs::world_truth_t& t, int g) {
+  // A truth that never came (a request that failed, already reported) has no gripper: NaN, so
+  // every comparison with it fails instead of the test reading past the end.
+  if (static_cast<size_t>(g) >= t.grippers.size()) return cv::Vec3d::all(std::nan(""));
   const auto& p = t.grippers[static_cast<size_t>(g)].position;
   return {p[0], p[1], p[2]};
 }
