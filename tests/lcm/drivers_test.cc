@@ -421,12 +421,8 @@ stages:
   std::mt19937_64 rng(24);
   const auto zero = testing::zero_length_string(valid);
   bus_->publish_raw("FUZZ_IMAGES", zero.data(), static_cast<unsigned>(zero.size()));
-  for (int i = 0; i < testing::kLiveFuzzPackets; ++i) {
-    // Only packets that cannot decode: one that does would be a frame.
-    auto packet = testing::malformed_variant(valid, static_cast<uint64_t>(5 * (i / 2) + 1 + i % 2), rng);
-    bus_->publish_raw("FUZZ_IMAGES", packet.data(), static_cast<unsigned>(packet.size()));
-    if (i % 500 == 0) std::this_thread::sleep_for(1ms);
-  }
+  // Only packets that cannot decode: one that does would be a frame.
+  testing::flood_undecodable(*bus_, "FUZZ_IMAGES", valid, testing::kLiveFuzzPackets, rng);
   std::this_thread::sleep_for(300ms);
   ASSERT_TRUE(run->running()) << "exit " << run->exit_status() << "\n" << run->log_text();
   const int64_t before = completed();

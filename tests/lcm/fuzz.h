@@ -87,4 +87,16 @@ void flood(Bus& bus, const std::string& channel, const std::vector<uint8_t>& val
   }
 }
 
+/// The same with only the variants that can never decode (cut short, bytes appended): for a
+/// channel where a packet that decodes would be acted on (a frame, a world request).
+template <class Bus>
+void flood_undecodable(Bus& bus, const std::string& channel, const std::vector<uint8_t>& valid, int count,
+                       std::mt19937_64& rng, int burst = 500) {
+  for (int i = 0; i < count; ++i) {
+    const auto packet = malformed_variant(valid, static_cast<uint64_t>(5 * (i / 2) + 1 + i % 2), rng);
+    bus.publish_raw(channel, packet.data(), static_cast<unsigned>(packet.size()));
+    if (i % burst == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+}
+
 }  // namespace graspflow::testing

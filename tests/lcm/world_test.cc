@@ -345,15 +345,10 @@ TEST_F(WorldCell, MalformedAndForgedPacketsAreCountedAndDropped) {
   // packets that cannot decode: one that does is a request anyone may make (a settle of up to
   // 10 simulated seconds), and thousands of them would keep the world busy for minutes.
   for (const auto& [channel, valid] : channels) {
-    if (channel != "WORLD_REQUEST") {
+    if (channel == "WORLD_REQUEST")
+      testing::flood_undecodable(*bus_, channel, valid, testing::kLiveFuzzPackets, rng);
+    else
       testing::flood(*bus_, channel, valid, testing::kLiveFuzzPackets, rng, 500);
-      continue;
-    }
-    for (int i = 0; i < testing::kLiveFuzzPackets; ++i) {
-      const auto packet = testing::malformed_variant(valid, static_cast<uint64_t>(5 * (i / 2) + 1 + i % 2), rng);
-      bus_->publish_raw(channel, packet.data(), static_cast<unsigned>(packet.size()));
-      if (i % 500 == 0) std::this_thread::sleep_for(1ms);
-    }
   }
   for (int i = 0; i < 20; ++i) {
     forged.header.seq = forged.header.utime = bus::now_utime();
