@@ -30,7 +30,9 @@ find_package(Threads REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video calib3d ximgproc optflow)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video calib3d ximgproc optflow ml)
+# Boost.Math (header-only): the chi-squared distribution behind the tactile features' p-values.
+find_package(Boost 1.74 REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
 # Bullet's single-precision build (bullet.pc); its CMake config file names no imported targets.
@@ -83,6 +85,21 @@ add_library(graspflow_eval STATIC
 target_link_libraries(graspflow_eval PUBLIC graspflow_engine ${OpenCV_LIBS})
 target_include_directories(graspflow_eval SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
+# Fabric classification from tactile recordings (source 003, section 2.2.2): reading BioTac
+# recordings, contact, features, p-value ranking, one-versus-one SVMs.
+add_library(graspflow_tactile STATIC
+  tactile/biotac_csv.cc
+  tactile/contact.cc
+  tactile/features.cc
+  tactile/ranking.cc
+  tactile/classifier.cc
+  tactile/training.cc
+  tactile/message.cc
+)
+target_include_directories(graspflow_tactile PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(graspflow_tactile SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(graspflow_tactile PUBLIC graspflow_engine graspflow_msgs ${OpenCV_LIBS} Boost::headers)
+
 # LCM: the shared connections, command signing, the statistics channel.
 add_library(graspflow_bus STATIC
   bus/bus.cc
@@ -125,8 +142,10 @@ add_library(graspflow_stages OBJECT
   stages/act/grasp.cc
   stages/report/results.cc
   stages/report/describe.cc
+  stages/capture/tactile.cc
+  stages/classify/fabric.cc
 )
-target_link_libraries(graspflow_stages PUBLIC graspflow_engine graspflow_sim graspflow_bus ${OpenCV_LIBS}
+target_link_libraries(graspflow_stages PUBLIC graspflow_engine graspflow_sim graspflow_bus graspflow_tactile ${OpenCV_LIBS}
                       Eigen3::Eigen PkgConfig::CCD)
 target_include_directories(graspflow_stages SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
@@ -137,8 +156,9 @@ add_executable(graspflow
   cli/synth.cc
   cli/eval.cc
   cli/lcm_tools.cc
+  cli/tactile.cc
 )
-target_link_libraries(graspflow PRIVATE graspflow_stages graspflow_eval graspflow_sim graspflow_bus graspflow_engine
+target_link_libraries(graspflow PRIVATE graspflow_stages graspflow_tactile graspflow_eval graspflow_sim graspflow_bus graspflow_engine
                       CLI11::CLI11)
 # Where `graspflow spy` finds the jar of our types (GRASPFLOW_MSGS_JAR in the environment wins).
 target_compile_definitions(graspflow PRIVATE GRASPFLOW_MSGS_JAR="${GRASPFLOW_MSGS_JAR}"
@@ -153,8 +173,9 @@ add_library(graspflow_driver_common STATIC
 target_link_libraries(graspflow_driver_common PUBLIC graspflow_bus CLI11::CLI11)
 add_executable(graspflow-arm-driver drivers/arm/main.cc drivers/arm/simulated_arm.cc)
 target_link_libraries(graspflow-arm-driver PRIVATE graspflow_driver_common)
-add_executable(graspflow-gripper-driver drivers/gripper/main.cc drivers/gripper/simulated_gripper.cc)
-target_link_libraries(graspflow-gripper-driver PRIVATE graspflow_driver_common)
+add_executable(graspflow-gripper-driver drivers/gripper/main.cc drivers/gripper/simulated_gripper.cc
+               drivers/gripper/simulated_fingertip.cc)
+target_link_libraries(graspflow-gripper-driver PRIVATE graspflow_driver_common graspflow_tactile)
 
 # The simulated robot cell (docs/world.md): its physics and cameras, and the process around them.
 add_library(graspflow_world STATIC world/cell.cc world/messages.cc world/client.cc)

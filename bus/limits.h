@@ -19,6 +19,7 @@
 #include "graspflow_msgs/arm_status_t.hpp"
 #include "graspflow_msgs/corners2d_t.hpp"
 #include "graspflow_msgs/corners3d_t.hpp"
+#include "graspflow_msgs/fabric_class_t.hpp"
 #include "graspflow_msgs/grasp_plan_t.hpp"
 #include "graspflow_msgs/gripper_command_t.hpp"
 #include "graspflow_msgs/gripper_status_t.hpp"
@@ -27,6 +28,7 @@
 #include "graspflow_msgs/image_t.hpp"
 #include "graspflow_msgs/pipeline_stats_t.hpp"
 #include "graspflow_msgs/rejection_t.hpp"
+#include "graspflow_msgs/tactile_t.hpp"
 #include "graspflow_msgs/world_request_t.hpp"
 #include "graspflow_msgs/world_status_t.hpp"
 #include "graspflow_msgs/world_truth_t.hpp"
@@ -35,6 +37,10 @@ namespace graspflow::bus {
 
 /// The longest sender name taken ("graspflow/GRAPH/STAGE" is far shorter).
 inline constexpr size_t kMaxSenderBytes = 128;
+/// The most rows of a tactile window (a minute of a BioTac at 100 Hz).
+inline constexpr size_t kMaxTactileRows = 6000;
+/// The most classes of a fabric classifier.
+inline constexpr size_t kMaxFabricClasses = 256;
 /// The most image bytes (a 4096 x 4096 BGR image is 48 MiB).
 inline constexpr size_t kMaxImageBytes = 64u << 20;
 
@@ -104,6 +110,20 @@ inline Status within_limits(const graspflow_msgs::heartbeat_t& m) {
 inline Status within_limits(const graspflow_msgs::image_t& m) {
   return limits::first(
       {within_limits(m.header), limits::text(m.encoding, 16, "encoding"), limits::items(m.data, kMaxImageBytes, "data")});
+}
+
+inline Status within_limits(const graspflow_msgs::tactile_t& m) {
+  return limits::first({within_limits(m.header), limits::text(m.sensor, 256, "sensor"),
+                        limits::items(m.pdc, kMaxTactileRows, "pdc"), limits::items(m.tdc, kMaxTactileRows, "tdc"),
+                        limits::items(m.tac, kMaxTactileRows, "tac"), limits::items(m.pac, kMaxTactileRows * 22, "pac"),
+                        limits::items(m.electrodes, kMaxTactileRows * 19, "electrodes")});
+}
+
+inline Status within_limits(const graspflow_msgs::fabric_class_t& m) {
+  return limits::first({within_limits(m.header), limits::text(m.sensor, 256, "sensor"), limits::text(m.why, 512, "why"),
+                        limits::text(m.material, 64, "material"),
+                        limits::items(m.class_names, kMaxFabricClasses, "class_names"),
+                        limits::each(m.class_names, [](const std::string& n) { return limits::text(n, 64, "class_names[]"); })});
 }
 
 inline Status within_limits(const graspflow_msgs::corners2d_t& m) {

@@ -6,6 +6,7 @@
 #include "bus/bus.h"
 #include "cli/commands.h"
 #include "cli/synth.h"
+#include "cli/tactile.h"
 #include "engine/allocator.h"
 
 namespace {
@@ -94,6 +95,33 @@ int main(int argc, char** argv) {
                        "Share of the towels the Harris baselines are tuned on")->capture_default_str()
       ->check(CLI::Range(0.0, 0.5));
 
+  auto* tactile_cmd = app.add_subcommand("tactile", "Train and evaluate the fabric classifier on tactile recordings");
+  tactile_cmd->require_subcommand(1);
+  graspflow::cli::TactileTrainCommand tactile_train;
+  auto* tactile_train_cmd = tactile_cmd->add_subcommand(
+      "train", "Train a one-versus-one fabric classifier on BioTac recordings (source 003, section 2.2.2)");
+  tactile_train_cmd->add_option("--data", tactile_train.data, "The recordings' folder (matM/matM_N_bio.csv)")->required();
+  tactile_train_cmd->add_option("--out", tactile_train.out, "The model file to write (YAML)")->required();
+  tactile_train_cmd->add_option("--seed", tactile_train.seed, "Seed of the split by recording")->capture_default_str();
+  tactile_train_cmd->add_option("--train-fraction", tactile_train.train_fraction,
+                                "Share of each material's recordings that trains (source 003: 0.6)")
+      ->capture_default_str()->check(CLI::Range(0.05, 0.95));
+  tactile_train_cmd->add_option("--per-material", tactile_train.per_material,
+                                "Train on at most this many recordings of each material (0: the whole training share)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  tactile_train_cmd->add_option("--first-s", tactile_train.first_s,
+                                "Classify from the first seconds of contact only (0: the whole slide)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  tactile_train_cmd->add_option("--threads", tactile_train.threads, "Threads (0: one per core)")->capture_default_str();
+  graspflow::cli::TactileEvalCommand tactile_eval;
+  auto* tactile_eval_cmd = tactile_cmd->add_subcommand(
+      "eval", "Classify the recordings a model was not trained on: confusion matrix, accuracy per material");
+  tactile_eval_cmd->add_option("--model", tactile_eval.model, "A model from graspflow tactile train")->required();
+  tactile_eval_cmd->add_option("--data", tactile_eval.data, "The recordings' folder")->required();
+  tactile_eval_cmd->add_option("--json", tactile_eval.json, "Also write the results as JSON to FILE");
+  tactile_eval_cmd->add_option("--confusion-png", tactile_eval.confusion_png, "Also draw the confusion matrix to FILE");
+  tactile_eval_cmd->add_option("--threads", tactile_eval.threads, "Threads (0: one per core)")->capture_default_str();
+
   std::string key_path;
   auto* keygen_cmd = app.add_subcommand("keygen", "Write a fresh key for signing arm and gripper commands");
   keygen_cmd->add_option("file", key_path, "The key file to create (never overwritten)")->required();
@@ -126,6 +154,8 @@ int main(int argc, char** argv) {
   if (*dot_cmd) return graspflow::cli::dot(dot_graph, dot_overrides);
   if (*synth_cmd) return graspflow::cli::synth(synth);
   if (*eval_cmd) return graspflow::cli::evaluate(eval);
+  if (*tactile_train_cmd) return graspflow::cli::tactile_train(tactile_train);
+  if (*tactile_eval_cmd) return graspflow::cli::tactile_eval(tactile_eval);
   if (*keygen_cmd) return graspflow::cli::keygen(key_path);
   if (*spy_cmd) return graspflow::cli::spy(spy_url);
   return 2;

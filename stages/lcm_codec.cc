@@ -1,5 +1,7 @@
 #include "stages/lcm_codec.h"
 
+#include "tactile/message.h"
+
 #include <cmath>
 #include <map>
 
@@ -163,6 +165,24 @@ Result<Image> from_message(const graspflow_msgs::image_t& m) {
   return image;
 }
 
+graspflow_msgs::fabric_class_t to_message(const tactile::FabricClass& f, const graspflow_msgs::header_t& header) {
+  graspflow_msgs::fabric_class_t m;
+  m.header = header;
+  m.sensor = f.sensor;
+  m.classified = f.classified;
+  m.why = f.why;
+  m.material = f.material;
+  m.material_id = f.material_id;
+  m.true_material_id = f.true_material_id;
+  m.tie = f.tie;
+  m.classes = static_cast<int32_t>(f.class_names.size());
+  m.class_names = f.class_names;
+  m.class_ids = f.class_ids;
+  m.votes = f.votes;
+  m.margins = f.margins;
+  return m;
+}
+
 const std::vector<PortEncoder>& port_encoders() {
   static const std::vector<PortEncoder> encoders = {
       {PortTypeName<Image>::value, "graspflow_msgs.image_t",
@@ -181,6 +201,15 @@ const std::vector<PortEncoder>& port_encoders() {
        [](const Packet& p, const graspflow_msgs::header_t& h, const std::string&) {
          return encoded(to_message(p.get<GraspCandidates>(), h));
        }},
+      {PortTypeName<tactile::TactileWindow>::value, "graspflow_msgs.tactile_t",
+       [](const Packet& p, const graspflow_msgs::header_t& h, const std::string&) {
+         const auto& w = p.get<tactile::TactileWindow>();
+         return encoded(tactile::to_message(w, h, w.source));
+       }},
+      {PortTypeName<tactile::FabricClass>::value, "graspflow_msgs.fabric_class_t",
+       [](const Packet& p, const graspflow_msgs::header_t& h, const std::string&) {
+         return encoded(to_message(p.get<tactile::FabricClass>(), h));
+       }},
   };
   return encoders;
 }
@@ -191,7 +220,9 @@ const PortEncoder* find_port_encoder(std::type_index type) {
     return std::map<std::type_index, const PortEncoder*>{{typeid(Image), &e[0]},
                                                         {typeid(Corners2D), &e[1]},
                                                         {typeid(Corners3D), &e[2]},
-                                                        {typeid(GraspCandidates), &e[3]}};
+                                                        {typeid(GraspCandidates), &e[3]},
+                                                        {typeid(tactile::TactileWindow), &e[4]},
+                                                        {typeid(tactile::FabricClass), &e[5]}};
   }();
   auto it = by_type.find(type);
   return it == by_type.end() ? nullptr : it->second;

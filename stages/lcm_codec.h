@@ -13,11 +13,13 @@
 #include "engine/packet.h"
 #include "graspflow_msgs/corners2d_t.hpp"
 #include "graspflow_msgs/corners3d_t.hpp"
+#include "graspflow_msgs/fabric_class_t.hpp"
 #include "graspflow_msgs/grasp_plan_t.hpp"
 #include "graspflow_msgs/header_t.hpp"
 #include "graspflow_msgs/image_t.hpp"
 #include "stages/payload/corners.h"
 #include "stages/payload/image.h"
+#include "stages/payload/tactile.h"
 
 namespace graspflow::vision {
 
@@ -26,6 +28,7 @@ graspflow_msgs::header_t make_header(uint64_t seq, const std::string& sender);
 graspflow_msgs::corners2d_t to_message(const Corners2D& corners, const graspflow_msgs::header_t& header);
 graspflow_msgs::corners3d_t to_message(const Corners3D& corners, const graspflow_msgs::header_t& header);
 graspflow_msgs::grasp_plan_t to_message(const GraspCandidates& grasps, const graspflow_msgs::header_t& header);
+graspflow_msgs::fabric_class_t to_message(const tactile::FabricClass& fabric, const graspflow_msgs::header_t& header);
 /// encoding: bgr8 (raw rows), png or jpeg (quality 95).
 graspflow_msgs::image_t to_message(const Image& image, const graspflow_msgs::header_t& header,
                                    const std::string& encoding);

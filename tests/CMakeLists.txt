@@ -37,6 +37,15 @@ add_executable(sim_tests sim/sim_test.cc eval/eval_test.cc)
 target_link_libraries(sim_tests PRIVATE graspflow_sim graspflow_eval GTest::gtest_main)
 gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS sim TIMEOUT 300)
 
+# The fabric classifier (source 003, section 2.2.2): features, ranking, votes, the model file,
+# a train / eval round trip on a slice of ../shared/data/biotac-slide, and its two stages.
+add_executable(tactile_tests tactile/tactile_test.cc tactile/fabric_stage_test.cc)
+target_link_libraries(tactile_tests PRIVATE graspflow_test_stages graspflow_stages graspflow_tactile graspflow_engine
+                      GTest::gtest_main)
+target_include_directories(tactile_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(tactile_tests PRIVATE GRASPFLOW_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+gtest_discover_tests(tactile_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS tactile TIMEOUT 300)
+
 # The robot cell's physics: grasps, release, pull-taut, the cameras.
 add_executable(world_tests world/cell_test.cc)
 target_link_libraries(world_tests PRIVATE graspflow_world GTest::gtest_main)
@@ -75,7 +84,7 @@ add_custom_command(
   COMMENT "javac DecodeCheck.java")
 add_custom_target(java_decode_check ALL DEPENDS ${java_test_dir}/DecodeCheck.class)
 
-add_executable(lcm_integration_tests lcm/drivers_test.cc)
+add_executable(lcm_integration_tests lcm/drivers_test.cc lcm/tactile_live_test.cc)
 target_link_libraries(lcm_integration_tests PRIVATE graspflow_driver_common GTest::gtest_main)
 target_include_directories(lcm_integration_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(lcm_integration_tests PRIVATE

@@ -83,6 +83,14 @@ GripperClient::GripperClient(std::shared_ptr<bus::LcmBus> bus, std::string prefi
 Status GripperClient::open(double width_m, double timeout_s) { return command("open", width_m, 0, timeout_s); }
 Status GripperClient::close(double force_n, double timeout_s) { return command("close", 0, force_n, timeout_s); }
 
+Status GripperClient::rub(double timeout_s) {
+  graspflow_msgs::gripper_command_t c{};
+  c.action = "rub";
+  c.speed = 0.1;
+  return sender_.send(
+      c, [](const graspflow_msgs::gripper_status_t& st) { return st.state != "rubbing"; }, timeout_s, "rub");
+}
+
 Status GripperClient::command(const std::string& action, double width_m, double force_n, double timeout_s) {
   graspflow_msgs::gripper_command_t c{};
   c.action = action;

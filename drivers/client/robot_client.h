@@ -105,6 +105,9 @@ class GripperClient {
   /// Opens to `width_m`, or closes with `force_n`, and waits until the fingers stop.
   Status open(double width_m, double timeout_s = 10);
   Status close(double force_n, double timeout_s = 10);
+  /// Rubs what the fingers hold (a gripper with a tactile fingertip) and waits until the rub's
+  /// readings have gone out on PREFIX_TACTILE.
+  Status rub(double timeout_s = 20);
   std::optional<graspflow_msgs::gripper_status_t> status() const { return sender_.status(); }
 
  private:

@@ -12,9 +12,11 @@
 #include "bus/signing.h"
 #include "drivers/common/guard.h"
 #include "drivers/common/runtime.h"
+#include "drivers/gripper/simulated_fingertip.h"
 #include "drivers/gripper/simulated_gripper.h"
 #include "graspflow_msgs/gripper_command_t.hpp"
 #include "graspflow_msgs/gripper_status_t.hpp"
+#include "tactile/message.h"
 
 using namespace graspflow;
 using namespace graspflow::drivers;
@@ -24,7 +26,9 @@ int main(int argc, char** argv) {
               planner_heartbeat = "GRASPFLOW_PLANNER_HEARTBEAT";
   double status_hz = 50, heartbeat_hz = 10, planner_timeout_s = 0.5, max_age_s = 0.5;
   double max_width = 0.10, max_force = 40, max_speed = 0.1, object_width = 0.004, world_wait_s = 3;
-  std::string world_truth, tool = "right";
+  std::string world_truth, tool = "right", tactile_dir;
+  int tactile_material = 2;
+  double rub_s = -1;
   CLI::App app{"graspflow-gripper-driver: checks signed gripper commands from LCM and carries them out on a "
                "simulated gripper"};
   app.add_option("--lcm-url", url, "LCM URL (ttl=0: this machine only)")->capture_default_str();
@@ -51,6 +55,13 @@ int main(int argc, char** argv) {
   app.add_option("--tool", tool, "Simulation: the world's name of this gripper (left, right)")->capture_default_str();
   app.add_option("--world-wait-s", world_wait_s, "Simulation: how long to wait for the world's truth at start")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
+  app.add_option("--tactile-recordings", tactile_dir,
+                 "Simulation: BioTac recordings (matM/matM_N_bio.csv) a rub replays on PREFIX_TACTILE; without, a rub "
+                 "is refused");
+  app.add_option("--tactile-material", tactile_material, "Simulation: the material the fingers hold (its M)")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--rub-s", rub_s, "Simulation: how long a rub takes; below 0: as long as its recording")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   const std::string sender = "graspflow-gripper-driver";
@@ -79,6 +90,19 @@ int main(int argc, char** argv) {
     }
   }
   SimulatedGripper gripper(start_width, object_width);
+  std::optional<SimulatedFingertip> fingertip;
+  if (!tactile_dir.empty()) {
+    auto opened = SimulatedFingertip::open(tactile_dir, tactile_material);
+    if (!opened) {
+      std::fprintf(stderr, "graspflow-gripper-driver: %s\n", opened.message().c_str());
+      return 2;
+    }
+    fingertip = std::move(*opened);
+  }
+  // A rub in progress: its readings go out on PREFIX_TACTILE when it ends.
+  std::optional<tactile::TactileWindow> rubbing;
+  std::chrono::steady_clock::time_point rub_ends{};
+  int64_t rubs = 0, tactile_seq = 0;
   int64_t last_seq = 0, status_seq = bus::now_utime();  // numbered from the clock: see bus/signed_screen.h
 
   const auto publish_status = [&] {  // with `mutex` held
@@ -88,7 +112,7 @@ int main(int argc, char** argv) {
     m.boot_id = guard.boot_id();
     m.header.utime = bus::now_utime();
     m.header.sender = sender;
-    m.state = s.moving ? "moving" : last_action == "close" ? "closed" : "open";
+    m.state = s.moving ? "moving" : rubbing ? "rubbing" : last_action == "open" ? "open" : "closed";
     m.last_command_seq = last_seq;
     m.width_m = s.width_m;
     m.force_n = s.force_n;
@@ -101,7 +125,14 @@ int main(int argc, char** argv) {
 
   char buf[200];
   const auto check_numbers = [&](const graspflow_msgs::gripper_command_t& c) -> Status {
-    if (c.action != "open" && c.action != "close") return Status::refused("unknown_action", "action '" + clipped(c.action) + "'");
+    if (c.action != "open" && c.action != "close" && c.action != "rub")
+      return Status::refused("unknown_action", "action '" + clipped(c.action) + "' (open, close or rub)");
+    if (c.action == "rub") {
+      if (!fingertip) return Status::refused("no_tactile", "this gripper has no tactile fingertip (--tactile-recordings)");
+      std::lock_guard lock(mutex);
+      if (!gripper.state().holding) return Status::refused("not_holding", "a rub needs the fingers closed on something");
+      if (rubbing) return Status::refused("busy", "a rub is in progress");
+    }
     if (!std::isfinite(c.width_m) || !std::isfinite(c.force_n) || !std::isfinite(c.speed))
       return Status::refused("not_finite", "a NaN or infinite value");
     if (c.width_m < 0 || c.width_m > max_width) {
@@ -125,6 +156,19 @@ int main(int argc, char** argv) {
         std::lock_guard lock(mutex);
         guard.accept(c.header, c.command_seq);
         last_seq = c.command_seq;
+        if (c.action == "rub") {
+          auto window = fingertip->next_rub();
+          if (!window) {
+            std::fprintf(stderr, "graspflow-gripper-driver: rub %lld: %s\n", static_cast<long long>(c.command_seq),
+                         window.message().c_str());
+          } else {
+            const double s = rub_s >= 0 ? rub_s : window->duration_s();
+            rub_ends = std::chrono::steady_clock::now() + std::chrono::microseconds(static_cast<int64_t>(s * 1e6));
+            rubbing = std::move(*window);
+          }
+          publish_status();
+          return;
+        }
         last_action = c.action;
         gripper.move_to(c.action == "open" ? c.width_m : std::min(c.width_m, max_width), c.force_n, c.speed);
         publish_status();
@@ -138,12 +182,23 @@ int main(int argc, char** argv) {
       [&](double dt) {
         std::lock_guard lock(mutex);
         gripper.step(dt);
+        if (rubbing && std::chrono::steady_clock::now() >= rub_ends) {
+          graspflow_msgs::header_t h;
+          h.seq = ++tactile_seq;
+          h.utime = bus::now_utime();
+          h.sender = sender;
+          lcm->publish(prefix + "_TACTILE", tactile::to_message(*rubbing, h, prefix + "/fingertip"));
+          ++rubs;
+          rubbing.reset();
+          publish_status();
+        }
         if (status_due.due()) publish_status();
       },
       [] { return std::string("ok"); });
 
   report_refused_packets(sender, *lcm, planner);
-  std::fprintf(stderr, "graspflow-gripper-driver: stopped; %lld commands accepted, %lld rejected\n",
-               static_cast<long long>(guard.accepted()), static_cast<long long>(guard.rejected()));
+  std::fprintf(stderr, "graspflow-gripper-driver: stopped; %lld commands accepted, %lld rejected, %lld rubs\n",
+               static_cast<long long>(guard.accepted()), static_cast<long long>(guard.rejected()),
+               static_cast<long long>(rubs));
   return 0;
 }

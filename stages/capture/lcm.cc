@@ -39,23 +39,7 @@ Status LcmCapture::open(const Params& p) {
   }
   auto bus = bus::LcmBus::open(bus::stage_url(settings_.url, p));
   if (!bus) return bus.status();
-  bus_ = *bus;
-  sub_ = bus_->subscribe_raw(settings_.channel, [this](const lcm::ReceiveBuffer& rbuf, const std::string& channel) {
-    graspflow_msgs::image_t msg;
-    const Status decoded = bus::decode_message(rbuf.data, static_cast<int>(rbuf.data_size), msg);
-    if (!decoded.is_ok()) bus_->count_malformed(channel, decoded);
-    std::lock_guard lock(mutex_);
-    if (!decoded.is_ok()) {
-      ++dropped_;  // not an image_t: counted with the drops, reported at close
-      return;
-    }
-    if (queue_.size() >= static_cast<size_t>(settings_.queue)) {
-      queue_.pop_front();
-      ++dropped_;
-    }
-    queue_.push_back(std::move(msg));
-    arrived_.notify_one();
-  });
+  live_.open(*bus, settings_.channel, static_cast<size_t>(settings_.queue));
   return Status::ok();
 }
 
@@ -84,26 +68,6 @@ Status LcmCapture::next_from_log(graspflow_msgs::image_t& msg, bool& end) {
   }
 }
 
-Status LcmCapture::next_live(FrameContext& frame, graspflow_msgs::image_t& msg, bool& end) {
-  std::unique_lock lock(mutex_);
-  auto last = Clock::now();
-  while (queue_.empty()) {
-    if (frame.stop_requested()) {
-      end = true;
-      return Status::ok();
-    }
-    arrived_.wait_for(lock, std::chrono::milliseconds(50));
-    if (queue_.empty() && settings_.timeout_s > 0 &&
-        std::chrono::duration<double>(Clock::now() - last).count() > settings_.timeout_s) {
-      end = true;
-      return Status::ok();
-    }
-  }
-  msg = std::move(queue_.front());
-  queue_.pop_front();
-  return Status::ok();
-}
-
 Status LcmCapture::process(FrameContext& frame) {
   if (settings_.frames > 0 && emitted_ >= settings_.frames) {
     frame.end_of_stream();
@@ -111,8 +75,11 @@ Status LcmCapture::process(FrameContext& frame) {
   }
   graspflow_msgs::image_t msg;
   bool end = false;
-  Status s = log_ ? next_from_log(msg, end) : next_live(frame, msg, end);
-  if (!s.is_ok()) return s;
+  if (log_) {
+    if (Status s = next_from_log(msg, end); !s.is_ok()) return s;
+  } else {
+    end = !live_.next(frame, settings_.timeout_s, msg);
+  }
   if (end) {
     frame.end_of_stream();
     return Status::ok();
@@ -131,10 +98,8 @@ Status LcmCapture::process(FrameContext& frame) {
 }
 
 Status LcmCapture::close() {
-  sub_.reset();
-  std::lock_guard lock(mutex_);
-  if (dropped_ > 0)
-    log_note("capture.lcm: " + std::to_string(dropped_) + " messages on " + settings_.channel +
+  if (const int64_t dropped = live_.close(); dropped > 0)
+    log_note("capture.lcm: " + std::to_string(dropped) + " messages on " + settings_.channel +
              " dropped before the pipeline (queue full or not an image_t)");
   return Status::ok();
 }

@@ -11,10 +11,7 @@
 // replay's frames can be matched to the recording's).
 #pragma once
 
-#include <condition_variable>
-#include <deque>
 #include <memory>
-#include <mutex>
 #include <string>
 
 #include <lcm/lcm-cpp.hpp>
@@ -22,6 +19,7 @@
 #include "bus/bus.h"
 #include "engine/stage.h"
 #include "graspflow_msgs/image_t.hpp"
+#include "stages/capture/live_queue.h"
 
 namespace graspflow::vision {
 
@@ -45,20 +43,13 @@ class LcmCapture : public Stage {
  private:
   Settings settings_;
   Status next_from_log(graspflow_msgs::image_t& msg, bool& end);
-  Status next_live(FrameContext& frame, graspflow_msgs::image_t& msg, bool& end);
 
   int64_t emitted_ = 0;
   std::unique_ptr<lcm::LogFile> log_;
   int64_t event_ = 0;
   int64_t first_log_utime_ = -1;
   Clock::time_point first_wall_{};
-  // live
-  std::shared_ptr<bus::LcmBus> bus_;
-  bus::LcmBus::Subscription sub_;
-  std::mutex mutex_;
-  std::condition_variable arrived_;
-  std::deque<graspflow_msgs::image_t> queue_;
-  uint64_t dropped_ = 0;
+  LiveQueue<graspflow_msgs::image_t> live_;
 };
 
 }  // namespace graspflow::vision

@@ -7,6 +7,7 @@
 
 #include "stages/payload/corners.h"
 #include "stages/payload/image.h"
+#include "stages/payload/tactile.h"
 
 namespace graspflow::report {
 
@@ -58,6 +59,16 @@ std::string image(const vision::Image& im) {
   return format("a %.0fx%.0f image", im.bgr.cols, im.bgr.rows) + (im.source.empty() ? "" : " from " + im.source);
 }
 
+std::string fabric(const tactile::FabricClass& f) {
+  if (!f.classified) return "not classified: " + f.why;
+  std::string out = f.material + " (" + std::to_string(f.votes[f.winner]) + " of " +
+                    std::to_string(f.votes.size() - 1) + " votes" + (f.tie ? ", a tie broken by margin)" : ")");
+  if (f.true_material_id >= 0)
+    out += f.true_material_id == f.material_id ? ", correct"
+                                               : ", wrong: truly material " + std::to_string(f.true_material_id);
+  return out;
+}
+
 template <class T>
 std::pair<std::type_index, std::function<std::string(const Packet&)>> describer(std::string (*f)(const T&)) {
   return {typeid(T), [f](const Packet& p) { return f(p.get<T>()); }};
@@ -67,7 +78,8 @@ std::pair<std::type_index, std::function<std::string(const Packet&)>> describer(
 
 std::optional<std::string> describe(const Packet& packet) {
   static const std::map<std::type_index, std::function<std::string(const Packet&)>> describers = {
-      describer(&corners_2d), describer(&corners_3d), describer(&grasps), describer(&image)};
+      describer(&corners_2d), describer(&corners_3d), describer(&grasps), describer(&image),
+      describer(&fabric)};
   auto it = describers.find(packet.type());
   if (it == describers.end()) return std::nullopt;
   return it->second(packet);
