@@ -100,6 +100,13 @@ target_include_directories(graspflow_tactile PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(graspflow_tactile SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(graspflow_tactile PUBLIC graspflow_engine graspflow_msgs ${OpenCV_LIBS} Boost::headers)
 
+# The towel-folding procedure of source 000 (section IV, Fig. 2): its state machine, declared
+# once, and the ground-truth judge of a fold (docs/folding.md).
+add_library(graspflow_fold STATIC fold/procedure.cc fold/judge.cc fold/messages.cc)
+target_include_directories(graspflow_fold PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(graspflow_fold SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(graspflow_fold PUBLIC graspflow_msgs ${OpenCV_LIBS})
+
 # LCM: the shared connections, command signing, the statistics channel.
 add_library(graspflow_bus STATIC
   bus/bus.cc
@@ -157,8 +164,9 @@ add_executable(graspflow
   cli/eval.cc
   cli/lcm_tools.cc
   cli/tactile.cc
+  cli/fold.cc
 )
-target_link_libraries(graspflow PRIVATE graspflow_stages graspflow_tactile graspflow_eval graspflow_sim graspflow_bus graspflow_engine
+target_link_libraries(graspflow PRIVATE graspflow_stages graspflow_tactile graspflow_fold graspflow_eval graspflow_sim graspflow_bus graspflow_engine
                       CLI11::CLI11)
 # Where `graspflow spy` finds the jar of our types (GRASPFLOW_MSGS_JAR in the environment wins).
 target_compile_definitions(graspflow PRIVATE GRASPFLOW_MSGS_JAR="${GRASPFLOW_MSGS_JAR}"

@@ -19,3 +19,8 @@ add_dependencies(lcm_bench graspflow-arm-driver graspflow-gripper-driver)
 add_executable(world_bench world_bench.cc)
 target_link_libraries(world_bench PRIVATE graspflow_world nlohmann_json::nlohmann_json)
 target_include_directories(world_bench PRIVATE ${PROJECT_SOURCE_DIR})
+
+add_executable(tactile_bench tactile_bench.cc)
+target_link_libraries(tactile_bench PRIVATE graspflow_tactile graspflow_engine nlohmann_json::nlohmann_json)
+target_include_directories(tactile_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(tactile_bench PRIVATE GRASPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -27,6 +27,7 @@
 #include "graspflow_msgs/heartbeat_t.hpp"
 #include "graspflow_msgs/image_t.hpp"
 #include "graspflow_msgs/pipeline_stats_t.hpp"
+#include "graspflow_msgs/procedure_state_t.hpp"
 #include "graspflow_msgs/rejection_t.hpp"
 #include "graspflow_msgs/tactile_t.hpp"
 #include "graspflow_msgs/world_request_t.hpp"
@@ -124,6 +125,12 @@ inline Status within_limits(const graspflow_msgs::fabric_class_t& m) {
                         limits::text(m.material, 64, "material"),
                         limits::items(m.class_names, kMaxFabricClasses, "class_names"),
                         limits::each(m.class_names, [](const std::string& n) { return limits::text(n, 64, "class_names[]"); })});
+}
+
+inline Status within_limits(const graspflow_msgs::procedure_state_t& m) {
+  return limits::first({within_limits(m.header), limits::text(m.procedure, 64, "procedure"),
+                        limits::text(m.state, 32, "state"), limits::text(m.previous_state, 32, "previous_state"),
+                        limits::text(m.event, 32, "event"), limits::text(m.reason, 512, "reason")});
 }
 
 inline Status within_limits(const graspflow_msgs::corners2d_t& m) {

@@ -5,6 +5,7 @@
 
 #include "bus/bus.h"
 #include "cli/commands.h"
+#include "cli/fold.h"
 #include "cli/synth.h"
 #include "cli/tactile.h"
 #include "engine/allocator.h"
@@ -122,6 +123,11 @@ int main(int argc, char** argv) {
   tactile_eval_cmd->add_option("--confusion-png", tactile_eval.confusion_png, "Also draw the confusion matrix to FILE");
   tactile_eval_cmd->add_option("--threads", tactile_eval.threads, "Threads (0: one per core)")->capture_default_str();
 
+  bool fold_dot = false;
+  auto* fold_states_cmd = app.add_subcommand(
+      "fold-states", "Print the towel-folding procedure's state machine (source 000, Fig. 2) as declared");
+  fold_states_cmd->add_flag("--dot", fold_dot, "As Graphviz DOT: graspflow fold-states --dot | dot -Tpng -o fig2.png");
+
   std::string key_path;
   auto* keygen_cmd = app.add_subcommand("keygen", "Write a fresh key for signing arm and gripper commands");
   keygen_cmd->add_option("file", key_path, "The key file to create (never overwritten)")->required();
@@ -130,7 +136,7 @@ int main(int argc, char** argv) {
   auto* spy_cmd = app.add_subcommand("spy", "Start lcm-spy with every graspflow message type decoded");
   spy_cmd->add_option("--lcm-url", spy_url, std::string("LCM URL (default: ") + graspflow::bus::kDefaultUrl + ")");
 
-  // CLI11 would answer `graspflow tactile --help` with the main help and exit 0: a word that
+  // CLI11 would answer `graspflow frobnicate --help` with the main help and exit 0: a word that
   // names no subcommand is a usage error before any flag is read.
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;
@@ -156,6 +162,7 @@ int main(int argc, char** argv) {
   if (*eval_cmd) return graspflow::cli::evaluate(eval);
   if (*tactile_train_cmd) return graspflow::cli::tactile_train(tactile_train);
   if (*tactile_eval_cmd) return graspflow::cli::tactile_eval(tactile_eval);
+  if (*fold_states_cmd) return graspflow::cli::fold_states(fold_dot);
   if (*keygen_cmd) return graspflow::cli::keygen(key_path);
   if (*spy_cmd) return graspflow::cli::spy(spy_url);
   return 2;

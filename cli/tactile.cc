@@ -43,9 +43,10 @@ cv::Mat draw_confusion(const tactile::Evaluation& e) {
     for (int c = 0; c < columns; ++c) {
       const int count = e.confusion[r][c];
       const double share = row_total ? double(count) / row_total : 0.0;
+      const double mistake = 0.4 + 0.6 * share;  // a single mistake still shows
       const cv::Rect box(left + c * cell, top + r * cell, cell - 1, cell - 1);
       const cv::Scalar colour = c == r ? cv::Scalar(255 - 155 * share, 255 - 90 * share, 255 - 205 * share)
-                                       : cv::Scalar(255 - 200 * share, 255 - 200 * share, 255);
+                                       : cv::Scalar(255 - 200 * mistake, 255 - 200 * mistake, 255);
       cv::rectangle(img, box, count ? colour : cv::Scalar(245, 245, 245), cv::FILLED);
       if (count) {
         const std::string text = std::to_string(count);

@@ -46,6 +46,13 @@ target_include_directories(tactile_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(tactile_tests PRIVATE GRASPFLOW_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 gtest_discover_tests(tactile_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS tactile TIMEOUT 300)
 
+# The folding procedure (source 000, Fig. 2): its state machine on scripted outcomes, and the
+# ground-truth judge of a fold on hand-made cloth states.
+add_executable(fold_tests fold/procedure_test.cc fold/judge_test.cc)
+target_link_libraries(fold_tests PRIVATE graspflow_fold graspflow_bus GTest::gtest_main)
+target_include_directories(fold_tests PRIVATE ${PROJECT_SOURCE_DIR})
+gtest_discover_tests(fold_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS fold TIMEOUT 120)
+
 # The robot cell's physics: grasps, release, pull-taut, the cameras.
 add_executable(world_tests world/cell_test.cc)
 target_link_libraries(world_tests PRIVATE graspflow_world GTest::gtest_main)

@@ -140,9 +140,24 @@ TEST_F(CliTest, AFolderGivenAsTheGraphIsNamedAsOne) {
 }
 
 TEST_F(CliTest, AnUnknownSubcommandIsAUsageError) {
-  Output o = graspflow("tactile --help");
+  Output o = graspflow("frobnicate --help");
   EXPECT_EQ(o.status, 2) << o.text;
-  EXPECT_NE(o.text.find("tactile"), std::string::npos) << o.text;
+  EXPECT_NE(o.text.find("frobnicate"), std::string::npos) << o.text;
+}
+
+TEST_F(CliTest, TactileCommandsSayWhatIsMissing) {
+  Output bare = graspflow("tactile");
+  EXPECT_EQ(bare.status, 2) << bare.text;
+  Output no_data = graspflow("tactile train --data /nonexistent/recordings --out " + write("m.yml", ""));
+  EXPECT_EQ(no_data.status, 2) << no_data.text;
+  EXPECT_NE(no_data.text.find("/nonexistent/recordings: no such folder"), std::string::npos) << no_data.text;
+  Output no_model = graspflow("tactile eval --model /nonexistent/model.yml --data /tmp");
+  EXPECT_EQ(no_model.status, 2) << no_model.text;
+  EXPECT_NE(no_model.text.find("/nonexistent/model.yml"), std::string::npos) << no_model.text;
+  Output help = graspflow("tactile train --help");
+  EXPECT_EQ(help.status, 0);
+  for (const char* flag : {"--data", "--out", "--seed", "--train-fraction", "--per-material", "--first-s"})
+    EXPECT_NE(help.text.find(flag), std::string::npos) << flag << " missing from\n" << help.text;
 }
 
 TEST_F(CliTest, CheckReportsEveryErrorWithFileLineAndColumnAndExits2) {

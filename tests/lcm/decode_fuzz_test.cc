@@ -17,6 +17,7 @@
 #include "graspflow_msgs/image_t.hpp"
 #include "graspflow_msgs/rejection_t.hpp"
 #include "tests/lcm/eventually.h"
+#include "graspflow_msgs/tactile_t.hpp"
 #include "tests/lcm/fuzz.h"
 #include "tests/lcm/lcm_test_support.h"
 
@@ -104,12 +105,31 @@ struct Valid<graspflow_msgs::image_t> {
   }
 };
 
+template <>
+struct Valid<graspflow_msgs::tactile_t> {
+  static graspflow_msgs::tactile_t make() {
+    graspflow_msgs::tactile_t m{};
+    m.header = header();
+    m.sensor = "fuzz/fingertip";
+    m.row_hz = 100;
+    m.material = -1;
+    m.trial = -1;
+    m.rows = 3;
+    m.pdc = m.tdc = m.tac = {1, 2, 3};
+    m.pac.assign(66, 7);
+    m.pac_count = 66;
+    m.electrodes.assign(57, 9);
+    m.electrode_count = 57;
+    return m;
+  }
+};
+
 template <class T>
 class DecodeFuzz : public ::testing::Test {};
 using Subscribed = ::testing::Types<graspflow_msgs::arm_command_t, graspflow_msgs::gripper_command_t,
                                     graspflow_msgs::heartbeat_t, graspflow_msgs::arm_status_t,
                                     graspflow_msgs::gripper_status_t, graspflow_msgs::rejection_t,
-                                    graspflow_msgs::image_t>;
+                                    graspflow_msgs::image_t, graspflow_msgs::tactile_t>;
 TYPED_TEST_SUITE(DecodeFuzz, Subscribed);
 
 TYPED_TEST(DecodeFuzz, NoMalformedPacketEscapesAndTrailingBytesAreRefused) {

@@ -65,6 +65,28 @@ TEST(FieldLimits, EachStringAndArrayIsTakenAtItsLimitAndRefusedPastIt) {
         m.num_grippers = static_cast<int32_t>(n);
       },
       8, "grippers");
+  expect_limit(graspflow_msgs::tactile_t{}, [&](auto& m, size_t n) { text(m.sensor, n); }, 256, "sensor");
+  expect_limit(
+      graspflow_msgs::tactile_t{},
+      [](auto& m, size_t n) {
+        m.rows = static_cast<int32_t>(n);
+        m.pdc.assign(n, 0);
+        m.tdc.assign(n, 0);
+        m.tac.assign(n, 0);
+      },
+      6000, "pdc");
+  expect_limit(
+      graspflow_msgs::fabric_class_t{},
+      [&](auto& m, size_t n) {
+        m.classes = 1;
+        m.class_names = {""};
+        m.class_ids = {0};
+        m.votes = {0};
+        m.margins = {0};
+        text(m.class_names[0], n);
+      },
+      64, "class_names[]");
+  expect_limit(graspflow_msgs::fabric_class_t{}, [&](auto& m, size_t n) { text(m.why, n); }, 512, "why");
 }
 
 TEST(FieldLimits, AnImageOverItsBytesIsRefusedBeforeItsPixelsAreUsed) {

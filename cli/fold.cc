@@ -1,0 +1,28 @@
+// graspflow fold-states (docs/folding.md).
+#include "cli/fold.h"
+
+#include <cstdio>
+#include <string>
+
+#include "fold/procedure.h"
+
+namespace graspflow::cli {
+
+int fold_states(bool dot) {
+  if (dot) {
+    std::fputs(fold::to_dot().c_str(), stdout);
+    return 0;
+  }
+  std::printf("%-14s %-20s %-14s %-9s %-6s %-10s %s\n", "from", "event", "to", "kind", "fig. 2", "source 000",
+              "what happens");
+  for (const fold::Transition& t : fold::transitions())
+    std::printf("%-14s %-20s %-14s %-9s %-6s %-10s %s\n", std::string(fold::name(t.from)).c_str(),
+                std::string(fold::name(t.on)).c_str(), std::string(fold::name(t.to)).c_str(),
+                t.recovery ? "recovery" : "normal", *t.figure ? t.figure : "-", *t.section ? t.section : "-", t.what);
+  std::printf("\nattempt limits:\n");
+  for (const fold::AttemptLimit& l : fold::attempt_limits())
+    std::printf("  %-14s %d  (%s)\n", std::string(fold::name(l.state)).c_str(), l.attempts, l.why);
+  return 0;
+}
+
+}  // namespace graspflow::cli
