@@ -2,7 +2,7 @@
 // bar: under 5 ms). A model is trained on 60 % of ../shared/data/biotac-slide (seed 1) with the
 // settings cross-validation picks there (k 32, redundancy 0.9, C 30, gamma 0.25 / k), so the
 // setup takes seconds rather than the full search's half minute; every held-out recording is
-// then read, cut to its steady slide, turned into features and voted on, each step timed.
+// then read, mended and cut to its steady slide, turned into features and voted on, each step timed.
 //
 //   tactile_bench [--repeats N] [--data DIR] [--json FILE] [--markdown FILE]
 #include <chrono>
@@ -69,9 +69,10 @@ int main(int argc, char** argv) {
       read_ms.push_back(ms_since(t));
       if (!w) continue;
       t = Clock::now();
-      const tactile::ContactSpan span = tactile::find_contact(*w, model->contact);
+      tactile::ContactSpan span;
+      const tactile::TactileWindow slide = tactile::steady_slide(*w, model->contact, span);
       if (!span.found) continue;
-      const std::vector<float> f = tactile::features(w->slice(span.begin, span.end));
+      const std::vector<float> f = tactile::features(slide);
       feature_ms.push_back(ms_since(t));
       const auto t_vote = Clock::now();
       const tactile::Vote v = model->classifier.classify(f);
@@ -84,7 +85,7 @@ int main(int argc, char** argv) {
                    " held-out recordings, 20 materials, 190 pairs)\n\n| step | ms per recording (median) | min | max |\n"
                    "|---|---:|---:|---:|\n";
   char line[200];
-  for (auto [name, v] : {std::pair{"reading the CSV", &read_ms}, std::pair{"contact and features", &feature_ms},
+  for (auto [name, v] : {std::pair{"reading the CSV", &read_ms}, std::pair{"glitches, contact and features", &feature_ms},
                          std::pair{"190 SVMs voting", &vote_ms}, std::pair{"classifying (features + votes)", &classify_ms}}) {
     const bench::Spread s = bench::spread(*v);
     std::snprintf(line, sizeof line, "| %s | %.3f | %.3f | %.3f |\n", name, s.median, s.min, s.max);

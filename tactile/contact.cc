@@ -70,4 +70,41 @@ ContactSpan find_contact(const TactileWindow& w, const ContactSettings& s) {
   return span;
 }
 
+namespace {
+// One channel of `rows` samples, `stride` apart from `first`.
+int mend_channel(std::vector<float>& v, size_t first, size_t stride, int rows, double limit) {
+  int mended = 0;
+  std::vector<float> original(rows);
+  for (int r = 0; r < rows; ++r) original[r] = v[first + r * stride];
+  for (int r = 0; r < rows; ++r) {
+    float around[5];
+    int n = 0;
+    for (int k = std::max(0, r - 2); k <= std::min(rows - 1, r + 2); ++k) around[n++] = original[k];
+    std::nth_element(around, around + n / 2, around + n);
+    const float median = around[n / 2];
+    if (std::abs(original[r] - median) > limit) {
+      v[first + r * stride] = median;
+      ++mended;
+    }
+  }
+  return mended;
+}
+}  // namespace
+
+int mend_glitches(TactileWindow& w, double glitch_counts) {
+  if (!(glitch_counts > 0)) return 0;
+  const int rows = w.rows();
+  int mended = 0;
+  for (std::vector<float>* channel : {&w.pdc, &w.tdc, &w.tac}) mended += mend_channel(*channel, 0, 1, rows, glitch_counts);
+  for (int e = 0; e < kElectrodes; ++e) mended += mend_channel(w.electrodes, e, kElectrodes, rows, glitch_counts);
+  return mended;
+}
+
+TactileWindow steady_slide(const TactileWindow& w, const ContactSettings& s, ContactSpan& span) {
+  TactileWindow mended = w;
+  mend_glitches(mended, s.glitch_counts);
+  span = find_contact(mended, s);
+  return span.found ? mended.slice(span.begin, span.end) : TactileWindow{};
+}
+
 }  // namespace graspflow::tactile

@@ -20,13 +20,14 @@ constexpr const char* kFormat = "graspflow tactile model 1";
 Sample sample_of(const RecordingFile& file, const TactileWindow& w, const ContactSettings& contact) {
   Sample s;
   s.file = file;
-  const ContactSpan span = find_contact(w, contact);
+  ContactSpan span;
+  const TactileWindow slide = steady_slide(w, contact, span);
   if (!span.found) {
     s.why = span.why;
     return s;
   }
   s.contact = true;
-  s.features = features(w.slice(span.begin, span.end));
+  s.features = features(slide);
   return s;
 }
 
@@ -227,9 +228,10 @@ Result<Model> train_model(const std::vector<Sample>& samples, const Split& split
 }
 
 Result<Vote> Model::classify(const TactileWindow& w) const {
-  const ContactSpan span = find_contact(w, contact);
+  ContactSpan span;
+  const TactileWindow slide = steady_slide(w, contact, span);
   if (!span.found) return Status::error(w.source + ": no steady slide to classify: " + span.why);
-  return classifier.classify(features(w.slice(span.begin, span.end)));
+  return classifier.classify(features(slide));
 }
 
 Status Model::save(const std::string& path) const {
@@ -242,7 +244,7 @@ Status Model::save(const std::string& path) const {
   fs << "format" << kFormat;
   fs << "contact" << "{" << "press_counts" << contact.press_counts << "transient_ratio" << contact.transient_ratio
      << "smooth_rows" << contact.smooth_rows << "max_transient_s" << contact.max_transient_s << "first_s"
-     << contact.first_s << "min_s" << contact.min_s << "}";
+     << contact.first_s << "min_s" << contact.min_s << "glitch_counts" << contact.glitch_counts << "}";
   fs << "features" << feature_names();
   fs << "class_ids" << class_ids;
   fs << "seed" << static_cast<double>(seed) << "train_fraction" << train_fraction << "cv_accuracy" << cv_accuracy;
@@ -282,6 +284,7 @@ Result<Model> Model::load(const std::string& path) {
     c["max_transient_s"] >> m.contact.max_transient_s;
     c["first_s"] >> m.contact.first_s;
     c["min_s"] >> m.contact.min_s;
+    c["glitch_counts"] >> m.contact.glitch_counts;
     fs["class_ids"] >> m.class_ids;
     double seed = 0;
     fs["seed"] >> seed;

@@ -127,6 +127,20 @@ TEST(TactileContact, CutsApproachTransientAndLiftOff) {
   EXPECT_NE(none.why.find("never presses"), std::string::npos);
 }
 
+TEST(TactileContact, ASingleRowGlitchIsMendedAndARealStepKept) {
+  TactileWindow w = synthetic_window(200, 0, 200, 0);
+  // A read error: one row where nine electrodes jump by about 3000 counts (as in cotton's 10).
+  for (int e = 6; e < 15; ++e) w.electrodes[100 * kElectrodes + e] = 3100;
+  // A real change: electrode 0 steps up by 500 counts and stays there.
+  for (int r = 120; r < 200; ++r) w.electrodes[r * kElectrodes] += 500;
+  const float pac_before = w.pac[100 * kPacPerRow];
+  EXPECT_EQ(mend_glitches(w, 400), 9);
+  for (int e = 6; e < 15; ++e) EXPECT_FLOAT_EQ(w.electrode(100, e), 30.f + e);
+  EXPECT_FLOAT_EQ(w.electrode(150, 0), 530.f);
+  EXPECT_EQ(w.pac[100 * kPacPerRow], pac_before) << "the vibration is not touched";
+  EXPECT_EQ(mend_glitches(w, 0), 0) << "0: off";
+}
+
 TEST(TactileRanking, KruskalWallisOfATinyExample) {
   // Two groups {1,2,3} and {4,5,6}: rank sums 6 and 15, H = 12/42 (36/3 + 225/3) - 21 = 27/7.
   const FeatureRank r = kruskal_wallis({1, 2, 3, 4, 5, 6}, {0, 0, 0, 1, 1, 1}, 2);
