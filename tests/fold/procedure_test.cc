@@ -113,12 +113,18 @@ TEST(FoldProcedure, AttemptsStartAgainWhenACornerStateIsEnteredAfresh) {
   ASSERT_TRUE(p.on(E::MisGrasp));
   EXPECT_EQ(p.state(), S::FirstCorner);
   EXPECT_EQ(p.attempt(), 1);
-  // The table fold's search for the corners on the table: three spreads at most.
+}
+
+TEST(FoldProcedure, ThreeSpreadsWithoutTheTablesCornersDropTheTowel) {
   Procedure f = at(S::FirstFold);
   ASSERT_TRUE(f.on(E::CornersNotFound));
-  EXPECT_EQ(f.state(), S::Spread);
-  ASSERT_TRUE(f.on(E::Spread));
-  EXPECT_EQ(f.attempt(), 1) << "spread again: a fresh entry into first_fold";
+  ASSERT_TRUE(f.on(E::CornersNotFound));
+  EXPECT_EQ(f.state(), S::FirstFold);
+  EXPECT_EQ(f.attempt(), 3);
+  const auto third = f.on(E::CornersNotFound);
+  ASSERT_TRUE(third);
+  EXPECT_EQ(third->event, E::AttemptsExhausted);
+  EXPECT_EQ(f.state(), S::DropToPile);
 }
 
 TEST(FoldProcedure, AnUndeclaredEventChangesNothing) {

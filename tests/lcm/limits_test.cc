@@ -87,6 +87,8 @@ TEST(FieldLimits, EachStringAndArrayIsTakenAtItsLimitAndRefusedPastIt) {
       },
       64, "class_names[]");
   expect_limit(graspflow_msgs::fabric_class_t{}, [&](auto& m, size_t n) { text(m.why, n); }, 512, "why");
+  expect_limit(graspflow_msgs::procedure_state_t{}, [&](auto& m, size_t n) { text(m.state, n); }, 32, "state");
+  expect_limit(graspflow_msgs::procedure_state_t{}, [&](auto& m, size_t n) { text(m.reason, n); }, 512, "reason");
 }
 
 TEST(FieldLimits, AnImageOverItsBytesIsRefusedBeforeItsPixelsAreUsed) {
