@@ -169,6 +169,7 @@ int main(int argc, char** argv) {
           publish_status();
           return;
         }
+        rubbing.reset();  // opening or closing again ends a rub before its readings are whole
         last_action = c.action;
         gripper.move_to(c.action == "open" ? c.width_m : std::min(c.width_m, max_width), c.force_n, c.speed);
         publish_status();

@@ -229,19 +229,28 @@ TEST_F(LcmIntegration, ForgedReplayedStaleOutOfWorkspaceAndNaNCommandsAreRejecte
     bus_->publish("GRASPFLOW_ARM_COMMAND", c);
     std::this_thread::sleep_for(20ms);
   }
-  graspflow_msgs::gripper_command_t squeeze{};
-  squeeze.header.utime = bus::now_utime();
-  squeeze.header.sender = "test planner";
-  squeeze.command_seq = 1;
-  squeeze.boot_id = gripper_boot_;
-  squeeze.action = "close";
-  squeeze.force_n = 400;
-  squeeze.speed = 0.05;
-  key_->sign(squeeze);
-  bus_->publish("GRASPFLOW_GRIPPER_COMMAND", squeeze);
-
-  ASSERT_TRUE(eventually([&] { return rejections.count() == 7 && gripper_rejections.count() == 1; }, 5s))
-      << rejections.count() << " arm rejections";
+  // The gripper driver may still be starting (ThreadSanitizer's start is slow): once its status
+  // names its boot, squeeze too hard until it has heard the planner too and refuses on the force.
+  ASSERT_TRUE(eventually([&] { return gripper_boot_ != 0; }, 10s)) << driver_logs();
+  int64_t squeeze_seq = 0;
+  const bool refused_on_force = eventually(
+      [&] {
+        graspflow_msgs::gripper_command_t squeeze{};
+        squeeze.header.utime = bus::now_utime();
+        squeeze.header.sender = "test planner";
+        squeeze.command_seq = ++squeeze_seq;
+        squeeze.boot_id = gripper_boot_;
+        squeeze.action = "close";
+        squeeze.force_n = 400;
+        squeeze.speed = 0.05;
+        key_->sign(squeeze);
+        bus_->publish("GRASPFLOW_GRIPPER_COMMAND", squeeze);
+        return eventually([&] { return gripper_rejections.count() > 0 && gripper_rejections.last()->reason == "force"; },
+                          300ms);
+      },
+      10s);
+  ASSERT_TRUE(refused_on_force) << driver_logs();
+  ASSERT_TRUE(eventually([&] { return rejections.count() == 7; }, 5s)) << rejections.count() << " arm rejections";
   std::vector<std::string> reasons;
   for (const auto& r : rejections.all()) reasons.push_back(r.reason + " " + std::to_string(r.command_seq));
   EXPECT_EQ(reasons, (std::vector<std::string>{"forged 101", "unsigned 102", "replayed 100", "stale 103",
