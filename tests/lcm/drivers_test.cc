@@ -48,6 +48,18 @@ using graspflow::testing::eventually;
 using graspflow::testing::Latest;
 using graspflow::testing::Process;
 
+const std::string kGraspGraph = std::string(GRASPFLOW_SOURCE_DIR) + "/graphs/towel_grasp.yaml";
+// These tests are about the command path, not perception: the grasp graph on 6 views of a
+// coarser cloth (20 nodes, not 30) has a feasible grasp by its 4th view and runs in a quarter
+// of the shipped graph's time, which under ThreadSanitizer is minutes a test. The shipped graph's
+// perception is tested in tests/stages/towel_corners_test.cc.
+constexpr int kSmallTowelViews = 6;
+std::vector<std::string> with_small_towel(std::vector<std::string> args) {
+  for (const std::string& s : {std::string("capture.views=") + std::to_string(kSmallTowelViews), std::string("capture.resolution=20")})
+    args.insert(args.end(), {"--set", s});
+  return args;
+}
+
 class LcmIntegration : public testing::ScratchTest {
  protected:
   LcmIntegration() : ScratchTest("graspflow_lcm") {}
@@ -98,8 +110,7 @@ class LcmIntegration : public testing::ScratchTest {
     arm_proc = arm_driver();
     gripper_proc = gripper_driver();
     if (!eventually([&] { return arm.count() > 0 && gripper.count() > 0; }, 10s)) return nullptr;
-    return graspflow_run(std::string(GRASPFLOW_SOURCE_DIR) + "/graphs/towel_grasp.yaml",
-                         {"--set", "act.key_file=" + key_path_, "--set", "act.resend_s=0.5"});
+    return graspflow_run(kGraspGraph, with_small_towel({"--set", "act.key_file=" + key_path_, "--set", "act.resend_s=0.5"}));
   }
   std::string write(const std::string& name, const std::string& text) {
     const auto path = dir_ / name;
@@ -127,8 +138,6 @@ class LcmIntegration : public testing::ScratchTest {
   std::vector<bus::LcmBus::Subscription> boots_;
 };
 
-const std::string kGraspGraph = std::string(GRASPFLOW_SOURCE_DIR) + "/graphs/towel_grasp.yaml";
-
 TEST_F(LcmIntegration, AGraspPlanBringsTheArmToItsGoalAndTheGripperClosed) {
   Latest<graspflow_msgs::arm_status_t> arm(*bus_, "GRASPFLOW_ARM_STATUS");
   Latest<graspflow_msgs::gripper_status_t> gripper(*bus_, "GRASPFLOW_GRIPPER_STATUS");
@@ -141,7 +150,7 @@ TEST_F(LcmIntegration, AGraspPlanBringsTheArmToItsGoalAndTheGripperClosed) {
       << "the drivers are silent\n" << driver_logs();
 
   Latest<graspflow_msgs::heartbeat_t> planner(*bus_, "GRASPFLOW_PLANNER_HEARTBEAT");
-  auto run = graspflow_run(kGraspGraph, {"--set", "act.key_file=" + key_path_});
+  auto run = graspflow_run(kGraspGraph, with_small_towel({"--set", "act.key_file=" + key_path_}));
   // Once act.grasp beats (it is open, so subscribed), 100,000 malformed packets on each channel
   // it reads (issue 21) while the graph runs: none may end the run or be believed, and the grasp
   // still completes. (A fixed sleep was too short under ThreadSanitizer: the flood went out
@@ -164,7 +173,7 @@ TEST_F(LcmIntegration, AGraspPlanBringsTheArmToItsGoalAndTheGripperClosed) {
     testing::flood(*bus_, channel, valid, testing::kLiveFuzzPackets, rng);
   const int status = run->wait(280s);
   ASSERT_EQ(status, 0) << run->log_text();
-  ASSERT_TRUE(eventually([&] { return stats.last() && stats.last()->completed == 16; }, 5s));
+  ASSERT_TRUE(eventually([&] { return stats.last() && stats.last()->completed == kSmallTowelViews; }, 5s));
   // What decoded of the flood, act.grasp did not believe (unsigned), and said so at the end.
   EXPECT_NE(run->log_text().find("driver messages not believed: unsigned"), std::string::npos) << run->log_text();
 
