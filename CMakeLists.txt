@@ -146,6 +146,7 @@ add_library(graspflow_stages OBJECT
   stages/lcm_codec.cc
   stages/publish/lcm.cc
   stages/capture/lcm.cc
+  stages/capture/lcm_stereo.cc
   stages/act/grasp.cc
   stages/report/results.cc
   stages/report/describe.cc
@@ -166,8 +167,8 @@ add_executable(graspflow
   cli/tactile.cc
   cli/fold.cc
 )
-target_link_libraries(graspflow PRIVATE graspflow_stages graspflow_tactile graspflow_fold graspflow_eval graspflow_sim graspflow_bus graspflow_engine
-                      CLI11::CLI11)
+target_link_libraries(graspflow PRIVATE graspflow_stages graspflow_tactile graspflow_fold graspflow_fold_cell graspflow_eval
+                      graspflow_sim graspflow_bus graspflow_engine CLI11::CLI11)
 # Where `graspflow spy` finds the jar of our types (GRASPFLOW_MSGS_JAR in the environment wins).
 target_compile_definitions(graspflow PRIVATE GRASPFLOW_MSGS_JAR="${GRASPFLOW_MSGS_JAR}"
                            GRASPFLOW_LCM_JAVA_JAR="${GRASPFLOW_LCM_JAVA_JAR}")
@@ -188,6 +189,11 @@ target_link_libraries(graspflow-gripper-driver PRIVATE graspflow_driver_common g
 # The simulated robot cell (docs/world.md): its physics and cameras, and the process around them.
 add_library(graspflow_world STATIC world/cell.cc world/messages.cc world/client.cc)
 target_link_libraries(graspflow_world PUBLIC graspflow_sim graspflow_bus)
+# A folding trial in the cell: the procedure's steps through the drivers, its eyes a graph.
+add_library(graspflow_fold_cell STATIC fold/cell_trial.cc)
+# Its stage helpers (image decoding, the tool pose of a grasp) come from graspflow_stages, which
+# the executable links whole.
+target_link_libraries(graspflow_fold_cell PUBLIC graspflow_fold graspflow_world graspflow_driver_common graspflow_engine)
 add_executable(graspflow-world world/main.cc)
 target_link_libraries(graspflow-world PRIVATE graspflow_world graspflow_driver_common)
 add_executable(graspflow-world-demo world/demo.cc)

@@ -1,9 +1,11 @@
-// graspflow fold-states (docs/folding.md).
+// graspflow fold-states and graspflow fold (docs/folding.md).
 #include "cli/fold.h"
 
 #include <cstdio>
+#include <fstream>
 #include <string>
 
+#include "engine/log.h"
 #include "fold/procedure.h"
 
 namespace graspflow::cli {
@@ -23,6 +25,23 @@ int fold_states(bool dot) {
   for (const fold::AttemptLimit& l : fold::attempt_limits())
     std::printf("  %-14s %d  (%s)\n", std::string(fold::name(l.state)).c_str(), l.attempts, l.why);
   return 0;
+}
+
+int fold_trial(const fold::TrialOptions& options, const std::string& report) {
+  fold::TrialResult result;
+  const int status = fold::run_trial(options, result);
+  if (status == 2) return 2;
+  const std::string text = fold::to_text(result);
+  std::fputs(text.c_str(), stdout);
+  if (!report.empty()) {
+    std::ofstream out(report);
+    out << text;
+    if (!out) {
+      log_note("cannot write " + report);
+      return 1;
+    }
+  }
+  return status;
 }
 
 }  // namespace graspflow::cli

@@ -128,6 +128,32 @@ int main(int argc, char** argv) {
       "fold-states", "Print the towel-folding procedure's state machine (source 000, Fig. 2) as declared");
   fold_states_cmd->add_flag("--dot", fold_dot, "As Graphviz DOT: graspflow fold-states --dot | dot -Tpng -o fig2.png");
 
+  graspflow::fold::TrialOptions fold_trial;
+  std::string fold_report;
+  auto* fold_cmd = app.add_subcommand(
+      "fold", "Run one towel-folding trial (source 000, section IV) in a running simulated cell (tools/run-cell)");
+  fold_cmd->add_option("--key-file", fold_trial.key_file, "The key the drivers check commands with")->required();
+  fold_cmd->add_option("--graph", fold_trial.graph, "The corner detector's graph, run live on the world's stereo pairs")
+      ->capture_default_str();
+  add_overrides(fold_cmd, fold_trial.graph_overrides);
+  fold_cmd->add_option("--trial", fold_trial.trial, "The trial's number, in procedure_state_t")->capture_default_str();
+  fold_cmd->add_option("--views", fold_trial.views, "Views a corner attempt (source 000: 16)")->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  fold_cmd->add_option("--turn-deg", fold_trial.turn_deg, "Degrees between views (source 000: 12)")
+      ->capture_default_str()->check(CLI::Range(1.0, 45.0));
+  fold_cmd->add_option("--speed", fold_trial.speed, "Arm speed between places (m/s)")->capture_default_str()
+      ->check(CLI::Range(0.01, 0.5));
+  fold_cmd->add_option("--world", fold_trial.world, "The world's channel prefix")->capture_default_str();
+  fold_cmd->add_option("--procedure-channel", fold_trial.procedure_channel,
+                       "Where each transition goes (graspflow_msgs.procedure_state_t)")->capture_default_str();
+  fold_cmd->add_option("--plan-channel", fold_trial.plan_channel, "Where the graph publishes its grasp plans")
+      ->capture_default_str();
+  fold_cmd->add_option("--report", fold_report, "Also write the trial's report to FILE");
+  std::string fold_until = "untwist";
+  fold_cmd->add_option("--until", fold_until, "End the trial on entering this state: second_corner (a corner held) or "
+                       "untwist (two held; the folds are not built yet)")
+      ->capture_default_str()->check(CLI::IsMember({"second_corner", "untwist"}));
+
   std::string key_path;
   auto* keygen_cmd = app.add_subcommand("keygen", "Write a fresh key for signing arm and gripper commands");
   keygen_cmd->add_option("file", key_path, "The key file to create (never overwritten)")->required();
@@ -163,6 +189,10 @@ int main(int argc, char** argv) {
   if (*tactile_train_cmd) return graspflow::cli::tactile_train(tactile_train);
   if (*tactile_eval_cmd) return graspflow::cli::tactile_eval(tactile_eval);
   if (*fold_states_cmd) return graspflow::cli::fold_states(fold_dot);
+  if (*fold_cmd) {
+    fold_trial.until = *graspflow::fold::state_named(fold_until);
+    return graspflow::cli::fold_trial(fold_trial, fold_report);
+  }
   if (*keygen_cmd) return graspflow::cli::keygen(key_path);
   if (*spy_cmd) return graspflow::cli::spy(spy_url);
   return 2;

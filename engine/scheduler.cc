@@ -181,6 +181,7 @@ RunResult Scheduler::run() {
     result.stats = stats_;
     return result;
   }
+  if (options_.on_opened) options_.on_opened();
 
   start_ticker();
   std::vector<std::thread> workers;

@@ -64,6 +64,10 @@ struct RunOptions {
   /// Called for every frame a stage fails on, with "stage 'S' failed on frame N: MESSAGE";
   /// never with the engine's lock held. Default: nothing (the count is in the stats).
   std::function<void(const std::string&)> on_failure;
+  /// Called once when every stage has opened, before the source's first frame: from then a
+  /// live source is listening (a procedure that feeds the graph waits for it). Not called when
+  /// a stage fails to open.
+  std::function<void()> on_opened;
 };
 
 /// A snapshot for a live progress display.

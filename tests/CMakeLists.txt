@@ -113,6 +113,7 @@ target_include_directories(world_integration_tests PRIVATE ${PROJECT_SOURCE_DIR}
 target_compile_definitions(world_integration_tests PRIVATE
   GRASPFLOW_BIN="$<TARGET_FILE:graspflow>"
   GRASPFLOW_WORLD="$<TARGET_FILE:graspflow-world>"
+  GRASPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   GRASPFLOW_WORLD_DEMO="$<TARGET_FILE:graspflow-world-demo>"
   GRASPFLOW_ARM_DRIVER="$<TARGET_FILE:graspflow-arm-driver>"
   GRASPFLOW_GRIPPER_DRIVER="$<TARGET_FILE:graspflow-gripper-driver>")

@@ -39,6 +39,11 @@ void append_placed_box(const cv::Vec3d& centre, const cv::Vec3d& half, Place pla
 
 }  // namespace
 
+cv::Vec3d optical_to_cell(const CameraSpec& c, const cv::Vec3d& p) {
+  const Optical o = optical_frame(c);
+  return o.rotation * p + o.position;
+}
+
 cv::Matx33d ToolPose::rotation() const { return sim::rpy_matrix(rpy[0], rpy[1], rpy[2]); }
 
 Box grasp_box(const FingerSpec& f, double opening_m) {
@@ -89,10 +94,11 @@ CellSpec CellSpec::standard() {
   s.grippers[1].name = "right";
   s.grippers[1].start.position = {0.45, -0.3, 1.25};
   s.grippers[1].start.rpy = {kPi, 0, 0};
-  // capture.synthetic_towel's rig: 1.3 m in front of the hanging area, 0.45 m below the grip.
+  // 1.3 m in front of the hanging area, 0.35 m below where graspflow fold turns a towel (1.65 m):
+  // a towel hung by a corner fits the view, and the tables stay at its bottom edge.
   CameraSpec stereo;
   stereo.name = "stereo";
-  stereo.position = {-0.6, 0.05, 1.0};  // the left eye; the pair's middle is at y = 0
+  stereo.position = {-0.6, 0.05, 1.3};  // the left eye; the pair's middle is at y = 0
   stereo.baseline_m = 0.1;
   CameraSpec top;
   top.name = "top";

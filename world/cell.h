@@ -110,6 +110,10 @@ struct CameraSpec {
   double min_depth_m = 0.5, max_depth_m = 4.0;
 };
 
+/// A point of camera `c`'s optical frame (x right, y down, z forward; metres) in the cell's
+/// frame: what a robot's calibration gives it.
+cv::Vec3d optical_to_cell(const CameraSpec& c, const cv::Vec3d& p);
+
 /// The depth image of an RGB-D camera from a rendering's true depth (metres, 0 where nothing):
 /// CV_16U millimetres, 0 where invalid. `seed` draws the noise.
 cv::Mat sensor_depth(const cv::Mat& true_depth, const CameraSpec& camera, uint64_t seed);

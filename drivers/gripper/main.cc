@@ -16,6 +16,7 @@
 #include "drivers/gripper/simulated_gripper.h"
 #include "graspflow_msgs/gripper_command_t.hpp"
 #include "graspflow_msgs/gripper_status_t.hpp"
+#include "graspflow_msgs/world_truth_t.hpp"
 #include "tactile/message.h"
 
 using namespace graspflow;
@@ -26,7 +27,7 @@ int main(int argc, char** argv) {
               planner_heartbeat = "GRASPFLOW_PLANNER_HEARTBEAT";
   double status_hz = 50, heartbeat_hz = 10, planner_timeout_s = 0.5, max_age_s = 0.5;
   double max_width = 0.10, max_force = 40, max_speed = 0.1, object_width = 0.004, world_wait_s = 3;
-  std::string world_truth, tool = "right", tactile_dir;
+  std::string world_truth, holding_world, tool = "right", tactile_dir;
   int tactile_material = 2;
   double rub_s = -1;
   CLI::App app{"graspflow-gripper-driver: checks signed gripper commands from LCM and carries them out on a "
@@ -52,6 +53,10 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(CLI::NonNegativeNumber);
   app.add_option("--start-from-world", world_truth,
                  "Simulation: start as open as this world truth channel (graspflow-world's WORLD_TRUTH) says --tool is");
+  app.add_option("--holding-from-world", holding_world,
+                 "Simulation: whether closed fingers hold cloth comes from this world truth channel (its --tool "
+                 "gripper's held nodes), not from --object-width alone: a grasp beside the cloth, or cloth that slid "
+                 "out, is not holding");
   app.add_option("--tool", tool, "Simulation: the world's name of this gripper (left, right)")->capture_default_str();
   app.add_option("--world-wait-s", world_wait_s, "Simulation: how long to wait for the world's truth at start")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
@@ -90,6 +95,21 @@ int main(int argc, char** argv) {
     }
   }
   SimulatedGripper gripper(start_width, object_width);
+  // --holding-from-world: what the world last said this tool holds (nothing until it speaks).
+  bool world_holds = false;
+  bus::LcmBus::Subscription world_sub;
+  if (!holding_world.empty())
+    world_sub = lcm->subscribe<graspflow_msgs::world_truth_t>(
+        holding_world, [&](const graspflow_msgs::world_truth_t& m, const bus::LcmBus::Received&) {
+          for (const auto& g : m.grippers)
+            if (g.name == tool) {
+              std::lock_guard lock(mutex);
+              world_holds = g.num_held > 0;
+            }
+        });
+  const auto holding = [&] {  // with `mutex` held
+    return gripper.state().holding && (holding_world.empty() || world_holds);
+  };
   std::optional<SimulatedFingertip> fingertip;
   if (!tactile_dir.empty()) {
     auto opened = SimulatedFingertip::open(tactile_dir, tactile_material);
@@ -116,7 +136,7 @@ int main(int argc, char** argv) {
     m.last_command_seq = last_seq;
     m.width_m = s.width_m;
     m.force_n = s.force_n;
-    m.holding = s.holding;
+    m.holding = holding();
     m.accepted = guard.accepted();
     m.rejected = guard.rejected();
     guard.sign(m);
@@ -130,7 +150,7 @@ int main(int argc, char** argv) {
     if (c.action == "rub") {
       if (!fingertip) return Status::refused("no_tactile", "this gripper has no tactile fingertip (--tactile-recordings)");
       std::lock_guard lock(mutex);
-      if (!gripper.state().holding) return Status::refused("not_holding", "a rub needs the fingers closed on something");
+      if (!holding()) return Status::refused("not_holding", "a rub needs the fingers closed on something");
       if (rubbing) return Status::refused("busy", "a rub is in progress");
     }
     if (!std::isfinite(c.width_m) || !std::isfinite(c.force_n) || !std::isfinite(c.speed))

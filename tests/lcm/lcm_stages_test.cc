@@ -1,10 +1,12 @@
 // publish.lcm, capture.lcm, the statistics channel and the lcm: section, over memq://.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <lcm/lcm-cpp.hpp>
 #include <mutex>
 #include <thread>
+#include <tuple>
 
 #include "bus/lcm_section.h"
 #include "bus/stats_publisher.h"
@@ -13,6 +15,7 @@
 #include "graspflow_msgs/image_t.hpp"
 #include "graspflow_msgs/pipeline_stats_t.hpp"
 #include "tests/engine/run_graph.h"
+#include "tests/engine/test_stages.h"
 #include "tests/lcm/eventually.h"
 #include "tests/lcm/lcm_test_support.h"
 
@@ -124,6 +127,58 @@ stages:
   ASSERT_EQ(failures.size(), 1u);
   EXPECT_NE(failures[0].find("images.lcmlog: event 9 on CAM is not a graspflow_msgs.image_t"), std::string::npos)
       << failures[0];
+}
+
+// capture.lcm_stereo pairs the eyes by frame number: a frame whose right image was lost, and
+// one whose left image was, are dropped and counted; the rest come in order, with the rig's
+// focal length scaled to the images' width. A pair whose eyes differ in size fails its frame,
+// named.
+TEST(CaptureLcmStereo, PairsTheEyesByFrameNumberAndDropsTheUnpaired) {
+  auto opened = bus::LcmBus::open("memq://");
+  ASSERT_TRUE(opened) << opened.message();
+  const std::shared_ptr<bus::LcmBus> bus = *opened;
+  const auto image = [](int64_t frame, int width, uint8_t grey) {
+    vision::Image im;
+    im.bgr = cv::Mat(48, width, CV_8UC3, cv::Scalar::all(grey));
+    graspflow_msgs::header_t h;
+    h.seq = frame;
+    h.sender = "test";
+    return vision::to_message(im, h, "bgr8");
+  };
+  std::atomic<bool> opened_stages{false};
+  RunOptions options;
+  options.on_opened = [&] { opened_stages = true; };
+  std::optional<RunResult> result;
+  std::thread run([&] {
+    result = testing::run_text(R"(
+graph: stereo_pairs
+pipeline: { depth: 2, workers: 1, mode: offline, on_error: drop_frame }
+lcm: { url: "memq://" }
+stages:
+  capture: { type: capture.lcm_stereo, params: { left_channel: L, right_channel: R, frames: 3, timeout_s: 5, focal_px: 1632 } }
+  keep_info: { type: test.keep, in: { in: capture.info }, params: { log: stereo_info } }
+  keep_rig:  { type: test.keep, in: { in: capture.rig }, params: { log: stereo_rig } }
+)", options);
+  });
+  ASSERT_TRUE(eventually([&] { return opened_stages.load(); }, 10s));
+  // frame 1 whole; 2 without its right; 3 without its left; 4 whole; 5 with eyes of two sizes; 6 whole
+  for (const auto& [channel, frame, width] : std::vector<std::tuple<std::string, int64_t, int>>{
+           {"L", 1, 64}, {"R", 1, 64}, {"L", 2, 64}, {"R", 3, 64}, {"L", 4, 64}, {"R", 4, 64},
+           {"L", 5, 64}, {"R", 5, 32}, {"L", 6, 64}, {"R", 6, 64}})
+    bus->publish(channel, image(frame, width, static_cast<uint8_t>(frame * 10)));
+  run.join();
+  ASSERT_TRUE(result.has_value());
+  ASSERT_TRUE(result->status.is_ok()) << result->status.message();
+  EXPECT_EQ(result->stats.frames_failed, 1u) << "frame 5's eyes differ in size";
+  std::vector<int> frames;
+  for (const Packet& p : testing::PacketLog::get().packets("stereo_info")) frames.push_back(p.get<vision::FrameInfo>().index);
+  EXPECT_EQ(frames, (std::vector<int>{1, 4, 6}));
+  const auto rigs = testing::PacketLog::get().packets("stereo_rig");
+  ASSERT_FALSE(rigs.empty());
+  const auto& rig = rigs.front().get<vision::StereoRig>();
+  EXPECT_DOUBLE_EQ(rig.focal_px, 64.0) << "1632 px at 1632 px width, scaled to 64";
+  EXPECT_DOUBLE_EQ(rig.cx, 32.0);
+  EXPECT_DOUBLE_EQ(rig.baseline_m, 0.1);
 }
 
 TEST(StatsChannel, CarriesTheEnginesFiguresPerStageAndEdge) {

@@ -87,8 +87,9 @@ class WorldCell : public testing::ScratchTest {
 
   std::unique_ptr<Process> world_process(const std::vector<std::string>& extra = {}) {
     std::vector<std::string> argv = {GRASPFLOW_WORLD, "--lcm-url", url_, "--key-file", key_path_, "--resolution",
-                                     "20", "--image-scale", "0.1", "--seed", "7"};
+                                     "20", "--seed", "7"};
     argv.insert(argv.end(), extra.begin(), extra.end());
+    if (std::find(extra.begin(), extra.end(), "--image-scale") == extra.end()) argv.insert(argv.end(), {"--image-scale", "0.1"});
     if (std::find(extra.begin(), extra.end(), "--crumple") == extra.end()) argv.insert(argv.end(), {"--crumple", "0"});
     return std::make_unique<Process>(argv, (dir_ / "world.log").string());
   }
@@ -97,6 +98,7 @@ class WorldCell : public testing::ScratchTest {
     std::transform(prefix.begin(), prefix.end(), prefix.begin(), ::toupper);
     std::vector<std::string> argv{exe, "--lcm-url", url_, "--key-file", key_path_, "--channel-prefix", prefix,
                                   "--start-from-world", "WORLD_TRUTH", "--tool", side};
+    if (what == "gripper") argv.insert(argv.end(), {"--holding-from-world", "WORLD_TRUTH"});
     if (what == "arm") argv.insert(argv.end(), {"--workspace", kCellWorkspace});
     return std::make_unique<Process>(argv, (dir_ / (side + "_" + what + ".log")).string());
   }
@@ -173,6 +175,7 @@ TEST_F(WorldCell, AGraspAtATrueCornerHoldsItAndReleaseDropsItOntoTheTable) {
   const auto lifted = settled();
   const auto& right = lifted.grippers[1];
   ASSERT_GT(right.num_held, 0) << "closed on the towel, holding nothing" << logs();
+  EXPECT_TRUE(eventually([&] { return right_jaws_->status()->holding; }, 3s)) << "the gripper does not feel the cloth";
   const cv::Vec2d corner_uv = node_uv(towel, towel.nx * towel.ny - 1);  // corner 2: (width, length)
   // By that corner: the held patch (the jaws' 8.5 cm and the pinched neighbours) around a
   // place 5 cm in from it.
@@ -215,6 +218,9 @@ TEST_F(WorldCell, AGraspBesideTheClothMisses) {
   const auto after = settled();
   EXPECT_TRUE(after.grippers[1].closed);
   EXPECT_EQ(after.grippers[1].num_held, 0) << "held " << after.grippers[1].num_held << " nodes beside the cloth";
+  // The driver, told by the world what lies between its fingers, says so: closed on nothing.
+  EXPECT_EQ(right_jaws_->status()->state, "closed");
+  EXPECT_FALSE(right_jaws_->status()->holding) << "a miss reported as holding";
   EXPECT_LT(highest(after.towels[0]), kTableTop + 0.06) << "the towel came up";
 }
 
