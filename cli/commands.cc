@@ -47,42 +47,31 @@ void block_watched_signals() {
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
 }
 
-namespace {
-
-/// Turns SIGINT and SIGTERM into a drain: the first asks the scheduler to stop after the frames
-/// in flight, a second SIGINT ends the process at once. The signals are blocked in every
-/// thread and taken by sigwait() here, so no work happens inside a signal handler.
-class SignalWatcher {
- public:
-  explicit SignalWatcher(Scheduler& scheduler) {
-    set_ = watched_signals();
-    thread_ = std::thread([this, &scheduler] {
-      bool stopping = false;
-      for (;;) {
-        int sig = 0;
-        if (sigwait(&set_, &sig) != 0 || sig == SIGUSR1) return;
-        if (stopping && sig == SIGINT) {
-          std::fprintf(stderr, "\ngraspflow: second interrupt, stopping at once\n");
-          std::_Exit(130);
-        }
-        stopping = true;
-        std::fprintf(stderr, "\ngraspflow: %s, draining the frames in flight (interrupt again to stop at once)\n",
-                     sig == SIGINT ? "interrupted" : "terminated");
-        scheduler.request_stop();
+SignalWatcher::SignalWatcher(std::function<void()> on_stop) {
+  set_ = watched_signals();
+  thread_ = std::thread([this, on_stop = std::move(on_stop)] {
+    bool stopping = false;
+    for (;;) {
+      int sig = 0;
+      if (sigwait(&set_, &sig) != 0 || sig == SIGUSR1) return;
+      if (stopping && sig == SIGINT) {
+        std::fprintf(stderr, "\ngraspflow: second interrupt, stopping at once\n");
+        std::_Exit(130);
       }
-    });
-  }
-  ~SignalWatcher() {
-    pthread_kill(thread_.native_handle(), SIGUSR1);
-    thread_.join();
-  }
-  SignalWatcher(const SignalWatcher&) = delete;
-  SignalWatcher& operator=(const SignalWatcher&) = delete;
+      stopping = true;
+      std::fprintf(stderr, "\ngraspflow: %s, stopping after the work in progress (interrupt again to stop at once)\n",
+                   sig == SIGINT ? "interrupted" : "terminated");
+      on_stop();
+    }
+  });
+}
 
- private:
-  sigset_t set_;
-  std::thread thread_;
-};
+SignalWatcher::~SignalWatcher() {
+  pthread_kill(thread_.native_handle(), SIGUSR1);
+  thread_.join();
+}
+
+namespace {
 
 std::string ms(double v) {
   char buf[32];
@@ -165,7 +154,7 @@ int run(const RunCommand& command) {
   }
   RunResult result;
   {
-    SignalWatcher signals(scheduler);
+    SignalWatcher signals([&scheduler] { scheduler.request_stop(); });
     std::optional<bus::StatsPublisher> stats;
     if (stats_bus) stats.emplace(scheduler, *graph, stats_bus, lcm.stats_channel, lcm.stats_hz);
     std::optional<ProgressLine> progress;

@@ -5,8 +5,10 @@
 #include <signal.h>
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
+#include <thread>
 
 #include "engine/graph_file.h"
 
@@ -27,6 +29,22 @@ struct RunCommand {
 /// watcher instead of killing the process.
 void block_watched_signals();
 sigset_t watched_signals();
+
+/// Turns SIGINT and SIGTERM into an orderly stop: the first calls `on_stop` (a run drains the
+/// frames in flight, a trial ends after its motion in progress), a second SIGINT ends the
+/// process at once. The signals are blocked in every thread and taken by sigwait() on a thread
+/// of its own, so no work happens inside a signal handler.
+class SignalWatcher {
+ public:
+  explicit SignalWatcher(std::function<void()> on_stop);
+  ~SignalWatcher();
+  SignalWatcher(const SignalWatcher&) = delete;
+  SignalWatcher& operator=(const SignalWatcher&) = delete;
+
+ private:
+  sigset_t set_;
+  std::thread thread_;
+};
 
 int run(const RunCommand& command);
 int check(const std::string& graph, const Overrides& overrides);

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <string>
 
+#include "cli/commands.h"
 #include "engine/log.h"
 #include "fold/procedure.h"
 
@@ -27,9 +28,15 @@ int fold_states(bool dot) {
   return 0;
 }
 
-int fold_trial(const fold::TrialOptions& options, const std::string& report) {
+int fold_trial(fold::TrialOptions options, const std::string& report) {
   fold::TrialResult result;
-  const int status = fold::run_trial(options, result);
+  std::atomic<bool> interrupted{false};
+  options.interrupted = &interrupted;
+  int status = 0;
+  {
+    SignalWatcher signals([&interrupted] { interrupted = true; });
+    status = fold::run_trial(options, result);
+  }
   if (status == 2) return 2;
   const std::string text = fold::to_text(result);
   std::fputs(text.c_str(), stdout);

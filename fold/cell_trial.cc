@@ -19,6 +19,7 @@
 #include "engine/registry.h"
 #include "engine/scheduler.h"
 #include "fold/messages.h"
+#include "graspflow_msgs/corners3d_t.hpp"
 #include "graspflow_msgs/grasp_plan_t.hpp"
 #include "graspflow_msgs/image_t.hpp"
 #include "sim/frames.h"
@@ -103,6 +104,11 @@ class Trial {
           std::lock_guard lock(mutex_);
           plans_[m.header.seq] = m;
         });
+    corners_sub_ = lcm_->subscribe<graspflow_msgs::corners3d_t>(
+        o.corners_channel, [this](const graspflow_msgs::corners3d_t& m, const bus::LcmBus::Received&) {
+          std::lock_guard lock(mutex_);
+          corners_[m.header.seq] = m;
+        });
     for (const char* eye : {"COLOR", "DEPTH"})
       rgbd_subs_.push_back(lcm_->subscribe<graspflow_msgs::image_t>(
           world::image_channel(o.world, "rgbd", eye),
@@ -163,6 +169,10 @@ class Trial {
     const double sim0 = simulated_now();
     while (static_cast<int>(procedure_.log().size()) < o_.max_transitions) {
       const State s = procedure_.state();
+      if (interrupted()) {
+        result_.stopped = "interrupted in " + std::string(name(s));
+        break;
+      }
       if (s == o_.until) {
         result_.stopped = "reached " + std::string(name(s)) +
                           (s == State::Untwist ? ": untwisting and folding are not built yet" : "");
@@ -193,6 +203,8 @@ class Trial {
   }
 
  private:
+  bool interrupted() const { return o_.interrupted && o_.interrupted->load(); }
+
   double simulated_now() const {
     const auto s = world_.status();
     return s ? s->simulated_s : 0;
@@ -348,7 +360,7 @@ class Trial {
     lowest_corner_z_ = 1e9;
     std::optional<Aim> aim;
     const int64_t first_view = static_cast<int64_t>(views_.size());
-    for (int i = 0; i < o_.views && !aim; ++i) {
+    for (int i = 0; i < o_.views && !aim && !interrupted(); ++i) {
       const double turned = i * o_.turn_deg * kPi / 180;
       if (Status s = turn_to(holder, hold_at, start, turned); !s.is_ok()) return fault(s);
       {
@@ -403,9 +415,15 @@ class Trial {
     }
     if (!second) {
       // The towel now hangs from the corner: the pickup grip lets go, and the corner is
-      // brought to the hanging place for the second corner.
+      // brought to the hanging place for the second corner, the fingers turned to point down
+      // (closing along the same level direction), so that the wrist is above the towel, not
+      // beside it in the camera's view.
+      cv::Vec3d level = aim->closing;
+      level[2] = 0;
+      const double yaw = cv::norm(level) > 1e-6 ? std::atan2(level[0], -level[1]) : 0.0;
+      const drivers::Vec3d down{kPi, 0, yaw};
       if (Status s = in_order({[&] { return holder.jaws.open(0.085); }, [&] { return park(holder); },
-                               [&] { return grasper.arm.move(v3(layout_.hanging), r, o_.speed, "hang"); },
+                               [&] { return grasper.arm.move(v3(layout_.hanging), down, o_.speed, "hang"); },
                                [&] { return world_.request(0.1, 3).status(); }});
           !s.is_ok())
         return fault(s);
@@ -429,8 +447,8 @@ class Trial {
     const cv::Vec3d hold_at = holder.at();
     for (auto it = plans_.lower_bound(first_view); it != plans_.end(); ++it) {
       const auto& plan = it->second;
-      for (const auto& c : plan.candidates)
-        if (c.feasible) lowest_corner_z_ = std::min(lowest_corner_z_, c.base_position[2]);
+      for (const auto& c : plan.candidates)  // every checked grasp is in the base frame, feasible or not
+        if (c.checked) lowest_corner_z_ = std::min(lowest_corner_z_, c.base_position[2]);
       for (const auto& c : plan.candidates) {
         if (!c.feasible) continue;
         const cv::Vec3d p = cv3(c.base_position);
@@ -444,12 +462,20 @@ class Trial {
     return best;
   }
 
-  // What the graph saw in this attempt's views, for the log: "grasps in 3 of 16 views: 5
-  // infeasible (collision 3, workspace 2), 1 at the held corner".
+  // What the graph saw in this attempt's views, for the log: "7 corners in 5 of 16 views, 4
+  // placed in 3-D (3 not planar); 4 grasps, 2 cloth, 1 at the held corner".
   std::string seen_since(int64_t first_view) {
     std::lock_guard lock(mutex_);
-    std::map<std::string, int> why;
-    int with = 0, grasps = 0, held = 0;
+    std::map<std::string, int> why, unplaced;
+    int with = 0, grasps = 0, held = 0, corners = 0, with_corners = 0, placed = 0;
+    for (auto it = corners_.lower_bound(first_view); it != corners_.end(); ++it) {
+      with_corners += it->second.num_corners > 0;
+      for (const auto& c : it->second.corners) {
+        ++corners;
+        if (c.accepted) ++placed;
+        else ++unplaced[c.rejected_because];
+      }
+    }
     for (auto it = plans_.lower_bound(first_view); it != plans_.end(); ++it) {
       with += it->second.num_candidates > 0;
       for (const auto& c : it->second.candidates) {
@@ -458,8 +484,11 @@ class Trial {
         else if (cv::norm(cv3(c.base_position) - hands_[static_cast<size_t>(holder_)].at()) < layout_.held_radius_m) ++held;
       }
     }
-    std::string out = std::to_string(grasps) + " grasps in " + std::to_string(with) + " of " +
-                      std::to_string(static_cast<int64_t>(views_.size()) - first_view) + " views";
+    std::string out = std::to_string(corners) + " corners in " + std::to_string(with_corners) + " of " +
+                      std::to_string(static_cast<int64_t>(views_.size()) - first_view) + " views, " +
+                      std::to_string(placed) + " placed in 3-D";
+    for (const auto& [reason, n] : unplaced) out += ", " + std::to_string(n) + " " + reason;
+    out += "; " + std::to_string(grasps) + " grasps in " + std::to_string(with) + " views";
     for (const auto& [reason, n] : why) out += ", " + std::to_string(n) + " " + reason;
     if (held) out += ", " + std::to_string(held) + " at the held corner";
     return out;
@@ -555,15 +584,35 @@ class Trial {
         }
   }
 
+  // The corner of `towel` gripper `g` holds, or -1: cloth it holds lies within 5 cm of the
+  // corner on the flat towel. (The world's own held_by wants the corner's node itself between
+  // the pads; source 000 grasps 5 cm in from the tip, as grasp.corner does, and a pinch there
+  // that reaches towards the corner holds it.)
+  static int corner_held(const graspflow_msgs::world_truth_t& truth, int towel_index, int g) {
+    const auto& towel = truth.towels.at(static_cast<size_t>(towel_index));
+    const auto& gripper = truth.grippers.at(static_cast<size_t>(g));
+    int best = -1;
+    double nearest = kCornerHeldM;
+    for (int k = 0; k < 4; ++k) {
+      // corner k in towel coordinates: (0, 0), (w, 0), (w, l), (0, l) (towel_truth_t)
+      const cv::Vec2d corner(k == 1 || k == 2 ? towel.width_m : 0.0, k >= 2 ? towel.length_m : 0.0);
+      for (int i = 0; i < gripper.num_held; ++i)
+        if (gripper.held_towel[static_cast<size_t>(i)] == towel_index)
+          if (const double d = cv::norm(world::node_uv(towel, gripper.held_node[static_cast<size_t>(i)]) - corner); d <= nearest)
+            nearest = d, best = k;
+    }
+    return best;
+  }
+  static constexpr double kCornerHeldM = 0.05;
+
   void score_grasp(const Hand& grasper) {
     auto truth = world_.request(0, 0);
     if (!truth) return;
-    for (const auto& towel : truth->towels)
-      for (int k = 0; k < 4; ++k)
-        if (towel.held_by[k] == grasper.index) {
-          ++result_.correct_grasps;
-          return;
-        }
+    for (int t = 0; t < truth->num_towels; ++t)
+      if (corner_held(*truth, t, grasper.index) >= 0) {
+        ++result_.correct_grasps;
+        return;
+      }
   }
 
   void judge() {
@@ -572,23 +621,22 @@ class Trial {
       result_.verdict = "no truth from the world: " + truth.message();
       return;
     }
-    for (const auto& towel : truth->towels)
-      for (int k = 0; k < 4; ++k) result_.corners_held += towel.held_by[k] >= 0;
-    for (const auto& towel : truth->towels) {
-      int by[2] = {-1, -1};
-      for (int k = 0; k < 4; ++k)
-        if (towel.held_by[k] == 0 || towel.held_by[k] == 1) by[towel.held_by[k]] = k;
-      if (by[0] >= 0 && by[1] >= 0) {
+    for (int t = 0; t < truth->num_towels; ++t) {
+      const int by[2] = {corner_held(*truth, t, 0), corner_held(*truth, t, 1)};
+      result_.corners_held += (by[0] >= 0) + (by[1] >= 0 && by[1] != by[0]);
+      if (by[0] >= 0 && by[1] >= 0 && by[0] != by[1]) {
         const bool adjacent = (by[0] + 1) % 4 == by[1] || (by[1] + 1) % 4 == by[0];
         result_.two_corners = adjacent;
         result_.verdict = "the left gripper holds corner " + std::to_string(by[0]) + ", the right corner " +
                           std::to_string(by[1]) + (adjacent ? ": adjacent corners" : ": opposite corners");
         return;
       }
+      for (int g = 0; g < 2; ++g)
+        if (by[g] >= 0) result_.verdict = "the " + truth->grippers[static_cast<size_t>(g)].name + " gripper holds corner " + std::to_string(by[g]) + "; ";
     }
     std::string held;
     for (const auto& g : truth->grippers) held += " " + g.name + " holds " + std::to_string(g.num_held) + " nodes;";
-    result_.verdict = std::to_string(result_.corners_held) + " corners held; no towel by a corner in each gripper:" + held;
+    result_.verdict += std::to_string(result_.corners_held) + " corners held; no towel by a corner in each gripper:" + held;
   }
 
   const TrialOptions& o_;
@@ -611,7 +659,8 @@ class Trial {
   std::map<int64_t, graspflow_msgs::grasp_plan_t> plans_;  ///< by the graph's frame number
   std::optional<graspflow_msgs::image_t> colour_, depth_;
   std::vector<View> views_;
-  bus::LcmBus::Subscription plan_sub_;
+  std::map<int64_t, graspflow_msgs::corners3d_t> corners_;  ///< the graph's 3-D corners, by frame
+  bus::LcmBus::Subscription plan_sub_, corners_sub_;
   std::vector<bus::LcmBus::Subscription> rgbd_subs_;
 
   std::unique_ptr<Scheduler> scheduler_;

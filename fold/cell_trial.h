@@ -14,6 +14,7 @@
 // see. The world's truth is read only to score the trial (detections, grasps, the end state).
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -33,6 +34,7 @@ struct TrialOptions {
   std::string left_gripper = "GRASPFLOW_LEFT_GRIPPER", right_gripper = "GRASPFLOW_RIGHT_GRIPPER";
   std::string procedure_channel = "GRASPFLOW_PROCEDURE";
   std::string plan_channel = "GRASPFLOW_GRASP_PLAN";  ///< where the graph's publish_plan sends
+  std::string corners_channel = "GRASPFLOW_CORNERS3D";  ///< its corners in 3-D, for the log
   int64_t trial = 1;
   int views = 16;          ///< views an attempt, source 000 section IV
   double turn_deg = 12;    ///< between views
@@ -42,6 +44,8 @@ struct TrialOptions {
   /// held) or untwist (two corners are held; the steps after it are not built yet).
   State until = State::Untwist;
   int max_transitions = 60;
+  /// Set from a signal watcher: the trial ends after the motion in progress, and says so.
+  const std::atomic<bool>* interrupted = nullptr;
 };
 
 /// Wall and simulated seconds, summed.
@@ -53,14 +57,14 @@ struct Durations {
 struct TrialResult {
   bool reached = false;       ///< the procedure entered TrialOptions::until, and the truth agrees:
   bool two_corners = false;   ///< by the world's truth: two adjacent corners, one in each gripper
-  int corners_held = 0;       ///< by the world's truth: corners held by a gripper
+  int corners_held = 0;       ///< by the world's truth: corners a gripper holds cloth within 5 cm of
   std::string verdict;        ///< what the truth says, in words
   std::string stopped;        ///< why the trial ended where it did
   std::vector<Step> log;
   // Source 000 section VI's measures, judged by the world's truth:
   int attempts = 0;             ///< corner grasps tried
   int correct_detections = 0;   ///< of them, aimed within 10 cm of a free true corner
-  int correct_grasps = 0;       ///< of them, holding a true corner after closing
+  int correct_grasps = 0;       ///< of them, holding cloth within 5 cm of a true corner after closing
   int misses = 0;               ///< found by the procedure itself (pulling taut)
   std::map<std::string, int> frames_per_corner;  ///< first_corner, second_corner: views processed
   std::map<std::string, Durations> steps;        ///< per state: occurrences, time spent

@@ -32,9 +32,14 @@ stages:
     type: stereo.sgbm
     in: { left: capture.left, right: capture.right, rig: capture.rig, corners: corners.corners }
     params: { min_disparity: 64, num_disparities: 128 }
+  # The plane fit allows twice the synthetic rig's tolerance: the cell's pair is 1.3 m from the
+  # towel, not 1.1 (stereo's depth error grows with the square of the distance), and a corner
+  # hanging from a corner curls more than one held by a point; at 4 mm and 10 % no corner of
+  # the second search was placed on seed 3.
   localize:
     type: localize.plane
     in: { corners: corners.corners, points: stereo.points, rig: capture.rig, image: capture.left }
+    params: { outlier_m: 0.008, max_outlier_fraction: 0.2 }
   grasp:
     type: grasp.corner
     in: { corners: localize.corners, foreground: segment.foreground, image: capture.left, rig: capture.rig }

@@ -19,6 +19,7 @@
 #include "graspflow_msgs/image_t.hpp"
 #include "graspflow_msgs/world_status_t.hpp"
 #include "graspflow_msgs/world_truth_t.hpp"
+#include "graspflow_msgs/procedure_state_t.hpp"
 #include "tests/lcm/eventually.h"
 #include "tests/lcm/fuzz.h"
 #include "tests/lcm/processes.h"
@@ -414,6 +415,33 @@ TEST_F(WorldCell, TheDemoClosesTheLoop) {
   EXPECT_EQ(left_corners, 1) << demo.log_text();
   EXPECT_GT(end.grippers[1].num_held, 0) << "the right gripper let go";
   EXPECT_GT(lowest(end.towels[0]), kTableTop) << "the towel is not in the air";
+}
+
+// A folding trial (graspflow fold) on the cell, with the corner graph on full-size stereo pairs
+// as its eyes: it picks the towel up where the RGB-D camera sees it, turns it, grasps a corner
+// it detected, and stops on entering the second corner. The world's truth, read here, says the
+// left gripper holds cloth within 5 cm of a corner and the right one let go; every transition
+// went out on GRASPFLOW_PROCEDURE.
+TEST_F(WorldCell, AFoldingTrialGraspsACornerItDetected) {
+  ASSERT_TRUE(start_cell({"--crumple", "0.6", "--image-scale", "1"}));
+  Latest<graspflow_msgs::procedure_state_t> states(*bus_, "GRASPFLOW_PROCEDURE");
+  Process fold({GRASPFLOW_BIN, "fold", "--lcm-url", url_, "--key-file", key_path_, "--graph",
+                std::string(GRASPFLOW_SOURCE_DIR) + "/graphs/fold_corners.yaml", "--until", "second_corner"},
+               (dir_ / "fold.log").string());
+  ASSERT_EQ(fold.wait(900s), 0) << fold.log_text() << logs();
+  const auto end = settled();
+  const auto& towel = end.towels[0];
+  const cv::Vec2d corners[4] = {{0, 0}, {towel.width_m, 0}, {towel.width_m, towel.length_m}, {0, towel.length_m}};
+  double nearest = 1e9;
+  for (int n : end.grippers[0].held_node)
+    for (const cv::Vec2d& c : corners) nearest = std::min(nearest, cv::norm(node_uv(towel, n) - c));
+  EXPECT_LE(nearest, 0.05) << "the left gripper's cloth is " << nearest << " m from the nearest corner\n" << fold.log_text();
+  EXPECT_EQ(end.grippers[1].num_held, 0) << "the pickup gripper did not let go";
+  EXPECT_GT(lowest(towel), kTableTop) << "the towel is not in the air";
+  ASSERT_TRUE(eventually([&] { return states.last() && states.last()->state == "second_corner"; }, 5s))
+      << fold.log_text();
+  EXPECT_EQ(static_cast<int64_t>(states.count()), states.last()->transitions) << "every transition published, once";
+  EXPECT_NE(fold.log_text().find("pickup -> first_corner on lifted"), std::string::npos) << fold.log_text();
 }
 
 }  // namespace
