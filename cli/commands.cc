@@ -47,9 +47,9 @@ void block_watched_signals() {
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
 }
 
-SignalWatcher::SignalWatcher(std::function<void()> on_stop) {
+SignalWatcher::SignalWatcher(std::function<void()> on_stop, std::string doing) {
   set_ = watched_signals();
-  thread_ = std::thread([this, on_stop = std::move(on_stop)] {
+  thread_ = std::thread([this, on_stop = std::move(on_stop), doing = std::move(doing)] {
     bool stopping = false;
     for (;;) {
       int sig = 0;
@@ -59,8 +59,8 @@ SignalWatcher::SignalWatcher(std::function<void()> on_stop) {
         std::_Exit(130);
       }
       stopping = true;
-      std::fprintf(stderr, "\ngraspflow: %s, stopping after the work in progress (interrupt again to stop at once)\n",
-                   sig == SIGINT ? "interrupted" : "terminated");
+      std::fprintf(stderr, "\ngraspflow: %s, %s (interrupt again to stop at once)\n",
+                   sig == SIGINT ? "interrupted" : "terminated", doing.c_str());
       on_stop();
     }
   });
@@ -154,7 +154,7 @@ int run(const RunCommand& command) {
   }
   RunResult result;
   {
-    SignalWatcher signals([&scheduler] { scheduler.request_stop(); });
+    SignalWatcher signals([&scheduler] { scheduler.request_stop(); }, "draining the frames in flight");
     std::optional<bus::StatsPublisher> stats;
     if (stats_bus) stats.emplace(scheduler, *graph, stats_bus, lcm.stats_channel, lcm.stats_hz);
     std::optional<ProgressLine> progress;

@@ -31,12 +31,12 @@ void block_watched_signals();
 sigset_t watched_signals();
 
 /// Turns SIGINT and SIGTERM into an orderly stop: the first calls `on_stop` (a run drains the
-/// frames in flight, a trial ends after its motion in progress), a second SIGINT ends the
-/// process at once. The signals are blocked in every thread and taken by sigwait() on a thread
+/// frames in flight, a trial ends after its motion in progress) and says `doing`, a second
+/// SIGINT ends the process at once. The signals are blocked in every thread and taken by sigwait() on a thread
 /// of its own, so no work happens inside a signal handler.
 class SignalWatcher {
  public:
-  explicit SignalWatcher(std::function<void()> on_stop);
+  SignalWatcher(std::function<void()> on_stop, std::string doing);
   ~SignalWatcher();
   SignalWatcher(const SignalWatcher&) = delete;
   SignalWatcher& operator=(const SignalWatcher&) = delete;

@@ -34,7 +34,7 @@ int fold_trial(fold::TrialOptions options, const std::string& report) {
   options.interrupted = &interrupted;
   int status = 0;
   {
-    SignalWatcher signals([&interrupted] { interrupted = true; });
+    SignalWatcher signals([&interrupted] { interrupted = true; }, "ending the trial after the motion in progress");
     status = fold::run_trial(options, result);
   }
   if (status == 2) return 2;

@@ -375,15 +375,25 @@ class Trial {
     result_.frames_per_corner[key] += frames_done() - first_view;
     if (!aim) return {Event::NotDetected, std::to_string(o_.views) + " views without a reachable corner (" + seen_since(first_view) + ")"};
 
-    // Back to the view the corner was seen in, so that the towel hangs as it did.
+    // Back to the view the corner was seen in, and one more look from there: cloth turned away
+    // and back does not hang quite as it did, so the corner is taken from the new view where
+    // the graph finds it again (within 10 cm), else from the old one.
     const View seen = views_.at(static_cast<size_t>(aim->view));
     if (Status s = turn_to(holder, hold_at, start, seen.turned); !s.is_ok()) return fault(s);
-    if (auto settled = world_.request(0.1, 3); !settled) return fault(settled.status());
+    {
+      std::lock_guard lock(mutex_);
+      views_.push_back(seen);
+    }
+    if (auto settled = world_.request(0.1, 3, "stereo"); !settled) return fault(settled.status());
+    const int64_t found_in = aim->view - first_view + 1;
+    const std::optional<Aim> again = look_again(*aim, holder, second);
+    if (again) aim = again;
+    const bool seen_again = again.has_value();
     ++result_.attempts;
     score_detection(*aim);
     char what[160];
-    std::snprintf(what, sizeof what, "view %lld's corner at (%.3f, %.3f, %.3f) by the %s gripper",
-                  static_cast<long long>(aim->view - first_view + 1), aim->position[0], aim->position[1],
+    std::snprintf(what, sizeof what, "view %lld's corner%s at (%.3f, %.3f, %.3f) by the %s gripper",
+                  static_cast<long long>(found_in), seen_again ? " (seen again)" : "", aim->position[0], aim->position[1],
                   aim->position[2], grasper.name.c_str());
     const cv::Vec3d rpy = vision::GraspActor::tool_rpy(aim->approach, aim->closing);
     const drivers::Vec3d r{rpy[0], rpy[1], rpy[2]};
@@ -437,11 +447,7 @@ class Trial {
   // bottommost corner (the lowest seen this attempt: hung by a corner, the opposite one hangs
   // lowest; the adjacent ones are what the second grasp wants).
   std::optional<Aim> best_aim(int64_t first_view, const Hand& holder, bool second, bool all) {
-    if (all) {
-      const int64_t last = static_cast<int64_t>(views_.size());
-      for (int i = 0; i < 600 && frames_done() < last; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));  // the last plan's packet
-    }
+    if (all) wait_for_frames(static_cast<int64_t>(views_.size()));
     std::lock_guard lock(mutex_);
     std::optional<Aim> best;
     const cv::Vec3d hold_at = holder.at();
@@ -450,12 +456,9 @@ class Trial {
       for (const auto& c : plan.candidates)  // every checked grasp is in the base frame, feasible or not
         if (c.checked) lowest_corner_z_ = std::min(lowest_corner_z_, c.base_position[2]);
       for (const auto& c : plan.candidates) {
-        if (!c.feasible) continue;
-        const cv::Vec3d p = cv3(c.base_position);
-        if (cv::norm(p - hold_at) < layout_.held_radius_m) continue;
-        if (second && p[2] < lowest_corner_z_ + 0.04) continue;
+        if (!usable(c, hold_at, second)) continue;
         if (!best || c.score > best->score)
-          best = Aim{it->first, p, cv::normalize(cv3(c.base_approach)), cv::normalize(cv3(c.base_closing)), c.score};
+          best = Aim{it->first, cv3(c.base_position), cv::normalize(cv3(c.base_approach)), cv::normalize(cv3(c.base_closing)), c.score};
       }
       if (best) break;  // the earliest view with a usable corner: grasped as soon as it is seen
     }
@@ -492,6 +495,36 @@ class Trial {
     for (const auto& [reason, n] : why) out += ", " + std::to_string(n) + " " + reason;
     if (held) out += ", " + std::to_string(held) + " at the held corner";
     return out;
+  }
+
+  // Feasible, not at the held corner, and for the second corner not the bottommost one.
+  bool usable(const graspflow_msgs::grasp_candidate_t& c, const cv::Vec3d& hold_at, bool second) const {
+    const cv::Vec3d p = cv3(c.base_position);
+    return c.feasible && cv::norm(p - hold_at) >= layout_.held_radius_m && !(second && p[2] < lowest_corner_z_ + 0.04);
+  }
+
+  // The latest view's usable grasp nearest `aim`, if within 10 cm of it.
+  std::optional<Aim> look_again(const Aim& aim, const Hand& holder, bool second) {
+    const int64_t view = static_cast<int64_t>(views_.size()) - 1;
+    wait_for_frames(view + 1);
+    std::lock_guard lock(mutex_);
+    const auto it = plans_.find(view);
+    if (it == plans_.end()) return std::nullopt;
+    std::optional<Aim> best;
+    const cv::Vec3d hold_at = holder.at();
+    for (const auto& c : it->second.candidates) {
+      const cv::Vec3d p = cv3(c.base_position);
+      if (usable(c, hold_at, second) && cv::norm(p - aim.position) < 0.10 && (!best || cv::norm(p - aim.position) < cv::norm(best->position - aim.position)))
+        best = Aim{view, p, cv::normalize(cv3(c.base_approach)), cv::normalize(cv3(c.base_closing)), c.score};
+    }
+    return best;
+  }
+
+  // Until the graph has finished `count` frames (at most 30 s), and the last one's plan has
+  // had its moment on the bus.
+  void wait_for_frames(int64_t count) const {
+    for (int i = 0; i < 600 && frames_done() < count; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
 
   int64_t frames_done() const {
