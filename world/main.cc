@@ -25,6 +25,7 @@
 #include "graspflow_msgs/gripper_status_t.hpp"
 #include "graspflow_msgs/world_request_t.hpp"
 #include "graspflow_msgs/world_status_t.hpp"
+#include "sim/catalogue.h"
 #include "world/cell.h"
 #include "world/messages.h"
 
@@ -44,6 +45,7 @@ struct Options {
   int towels = 1;
   uint64_t seed = 1;
   int resolution = 30;
+  uint64_t towel_seed = 0;
   double crumple = 0.6;
   std::array<std::string, 2> arm{"GRASPFLOW_LEFT_ARM", "GRASPFLOW_RIGHT_ARM"};
   std::array<std::string, 2> gripper{"GRASPFLOW_LEFT_GRIPPER", "GRASPFLOW_RIGHT_GRIPPER"};
@@ -93,8 +95,9 @@ class World {
 
   void run() {
     const double dt = cell_.spec().physics.time_step_s;
-    std::fprintf(stderr, "%s: scene %s, %d towel(s), seed %llu, boot %lld; status on %s_STATUS, truth on %s_TRUTH\n",
-                 kSender, o_.scene.c_str(), cell_.physics().cloths(),
+    const sim::TowelSpec& towel = cell_.spec().towel;
+    std::fprintf(stderr, "%s: scene %s, %d towel(s) of %.2f x %.2f m, seed %llu, boot %lld; status on %s_STATUS, truth on "
+                 "%s_TRUTH\n", kSender, o_.scene.c_str(), cell_.physics().cloths(), towel.width_m, towel.length_m,
                  static_cast<unsigned long long>(o_.seed), static_cast<long long>(boot_id_), o_.prefix.c_str(),
                  o_.prefix.c_str());
     publish_status("started");
@@ -300,6 +303,10 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(CLI::IsMember({"pile", "hanging"}));
   app.add_option("--towels", o.towels, "Towels in the pile")->capture_default_str()->check(CLI::Range(1, 10));
   app.add_option("--seed", o.seed, "The scene's random draw: each seed gives the same world")->capture_default_str();
+  app.add_option("--towel-seed", o.towel_seed,
+                 "Draw the towel as source 000 section V does (32 to 48 by 32 to 78 cm, stiffness, plain, striped or "
+                 "checked in two of ten colours, none green) from this seed; 0: the standard 40 x 60 cm towel")
+      ->capture_default_str();
   app.add_option("--resolution", o.resolution, "Cloth nodes along a towel's longer side")->capture_default_str()
       ->check(CLI::Range(4, 80));
   app.add_option("--crumple", o.crumple, "pile: the toss's random push (m/s); 0 drops each towel flat")
@@ -329,6 +336,7 @@ int main(int argc, char** argv) {
   parse_scene(o.scene, spec.scene);
   spec.towels = o.towels;
   spec.seed = o.seed;
+  if (o.towel_seed > 0) spec.towel = sim::random_towel(o.towel_seed);
   spec.towel.resolution = o.resolution;
   spec.crumple = o.crumple;
   for (CameraSpec& c : spec.cameras) {
