@@ -143,6 +143,9 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(CLI::Range(1.0, 45.0));
   fold_cmd->add_option("--speed", fold_trial.speed, "Arm speed between places (m/s)")->capture_default_str()
       ->check(CLI::Range(0.01, 0.5));
+  fold_cmd->add_option("--max-pickups", fold_trial.max_pickups,
+                       "Pickups a trial gets (the first and each after a drop to the pile) before it gives up")
+      ->capture_default_str()->check(CLI::Range(1, 100));
   fold_cmd->add_option("--world", fold_trial.world, "The world's channel prefix")->capture_default_str();
   fold_cmd->add_option("--procedure-channel", fold_trial.procedure_channel,
                        "Where each transition goes (graspflow_msgs.procedure_state_t)")->capture_default_str();

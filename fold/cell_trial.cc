@@ -190,7 +190,11 @@ class Trial {
       d.wall_s += std::chrono::duration<double>(Clock::now() - wall_before).count();
       d.simulated_s += simulated_now() - sim_before;
       if (faulted_) break;  // the cell failed: no outcome to feed the machine
-      if (!take(event, reason) || give_up_) break;
+      if (!take(event, reason)) break;
+      if (give_up_) {
+        result_.stopped = reason;
+        break;
+      }
     }
     if (result_.stopped.empty()) result_.stopped = "stopped after " + std::to_string(procedure_.log().size()) + " transitions";
     result_.wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
@@ -235,7 +239,8 @@ class Trial {
       case State::FirstCorner: return corner(false);
       case State::SecondCorner: return corner(true);
       case State::DropToPile: return drop_to_pile();
-      case State::DropExtras: return {Event::ExtrasDropped, "the extra towels are let fall (not simulated yet)"};
+      // Not reached yet: a pickup that lifts several towels is not told apart from one
+      // (source 000 drops the extras after the first corner grasp).
       default:
         return fault(Status::error("no step for state " + std::string(name(s))));
     }
@@ -315,7 +320,8 @@ class Trial {
   std::pair<Event, std::string> pickup() {
     if (++pickups_ > o_.max_pickups) {
       give_up_ = true;
-      return {Event::NothingLifted, std::to_string(o_.max_pickups) + " pickups lifted nothing: giving up"};
+      return {Event::NothingLifted, "giving up: " + std::to_string(o_.max_pickups) + " pickups did not get to " +
+                                        std::string(name(o_.until))};
     }
     Hand& hand = hands_[1];  // the right arm reaches the pile table (y < 0)
     if (Status s = in_order({[&] { return hands_[0].jaws.open(0.085); }, [&] { return hand.jaws.open(0.085); },

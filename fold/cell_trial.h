@@ -39,7 +39,9 @@ struct TrialOptions {
   int views = 16;          ///< views an attempt, source 000 section IV
   double turn_deg = 12;    ///< between views
   double speed = 0.3;      ///< arm speed between places, m/s
-  int max_pickups = 5;     ///< pickups that lift nothing before the trial gives up
+  /// Pickups a trial gets (the first and each after a drop to the pile) before it gives up:
+  /// source 000 starts again without end; a measured trial needs a bound.
+  int max_pickups = 3;
   /// The trial ends when the procedure enters this state: second_corner (the first corner is
   /// held) or untwist (two corners are held; the steps after it are not built yet).
   State until = State::Untwist;
