@@ -367,6 +367,9 @@ class Trial {
     std::optional<Aim> aim;
     const int64_t first_view = static_cast<int64_t>(views_.size());
     for (int i = 0; i < o_.views && !aim && !interrupted(); ++i) {
+      // Pipelined, but never more than the graph's depth ahead of it: a loaded machine slows the
+      // graph, and views it has not seen yet find no corner (nor should they pile up in its queue).
+      wait_for_frames(static_cast<int64_t>(views_.size()) - graph_.pipeline.depth);
       const double turned = i * o_.turn_deg * kPi / 180;
       if (Status s = turn_to(holder, hold_at, start, turned); !s.is_ok()) return fault(s);
       {
@@ -529,6 +532,7 @@ class Trial {
   // Until the graph has finished `count` frames (at most 30 s), and the last one's plan has
   // had its moment on the bus.
   void wait_for_frames(int64_t count) const {
+    if (frames_done() >= count) return;
     for (int i = 0; i < 600 && frames_done() < count; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }

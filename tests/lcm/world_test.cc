@@ -426,7 +426,8 @@ TEST_F(WorldCell, AFoldingTrialGraspsACornerItDetected) {
   ASSERT_TRUE(start_cell({"--crumple", "0.6", "--image-scale", "1"}));
   Latest<graspflow_msgs::procedure_state_t> states(*bus_, "GRASPFLOW_PROCEDURE");
   Process fold({GRASPFLOW_BIN, "fold", "--lcm-url", url_, "--key-file", key_path_, "--graph",
-                std::string(GRASPFLOW_SOURCE_DIR) + "/graphs/fold_corners.yaml", "--until", "second_corner"},
+                std::string(GRASPFLOW_SOURCE_DIR) + "/graphs/fold_corners.yaml", "--until", "second_corner",
+                "--max-pickups", "1"},
                (dir_ / "fold.log").string());
   ASSERT_EQ(fold.wait(900s), 0) << fold.log_text() << logs();
   const auto end = settled();
