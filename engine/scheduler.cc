@@ -12,6 +12,7 @@ namespace graspflow {
 
 struct Scheduler::FrameRecord {
   uint64_t seq = 0;
+  uint64_t source_seq = 0;  // the source's number for it (FrameContext::source_seq)
   Clock::time_point capture{};
   Clock::time_point admitted{};
   std::vector<Visit> visit;  // per stage
@@ -193,6 +194,7 @@ RunResult Scheduler::run() {
   }
   work_cv_.notify_all();
   for (auto& t : workers) t.join();
+  report_done();  // whatever the last worker retired
   const auto finished = Clock::now();
   drain_ticking_stages();
 
@@ -368,9 +370,11 @@ void Scheduler::source_loop() {
       if (!status.is_ok()) {
         ++stats_.frames_failed;  // never admitted, so no retirement counts it
         failures.push_back(record_failure(s, seq, status));
+        if (options_.on_frame_done) done_.push_back({seq, ctx.source_seq(), FrameDone::Outcome::Failed});
       } else {
         auto frame = std::make_unique<FrameRecord>();
         frame->seq = seq;
+        frame->source_seq = ctx.source_seq();
         frame->capture = ctx.capture_time();
         frame->visit.assign(graph_.stages.size(), Visit::Pending);
         frame->unpassed = static_cast<int>(graph_.stages.size());
@@ -380,6 +384,7 @@ void Scheduler::source_loop() {
           wake_workers(static_cast<int>(ready_.size()));
         } else if (realtime) {
           ++stats_.dropped_by_reason["admission"];
+          if (options_.on_frame_done) done_.push_back({seq, frame->source_seq, FrameDone::Outcome::Dropped});
         } else {
           // Offline: the frame waits at the gate, and whichever thread frees a slot admits it.
           // This thread makes up to `prefetch` frames ahead and then sleeps until half of them
@@ -397,6 +402,7 @@ void Scheduler::source_loop() {
     }
     if (options_.on_failure)
       for (const auto& f : failures) options_.on_failure(f);
+    report_done();
     if (!status.is_ok() && stop_.requested()) return;
   }
   // The frames still at the gate drain with the rest: wait until they are all admitted.
@@ -431,6 +437,7 @@ Scheduler::StepResult Scheduler::run_step(int stage, const FrameRecord& frame,
   r.stage = stage;
   r.ran = true;
   FrameContext ctx(graph_.stages[stage].type->contract, frame.seq, frame.capture, std::move(inputs), &stop_);
+  ctx.set_source_seq(frame.source_seq);
   r.begin = Clock::now();
   const uint64_t cpu_begin = options_.cpu_time ? thread_cpu_ns() : 0;
   {
@@ -491,8 +498,23 @@ void Scheduler::worker_loop(int worker) {
       lock.lock();
     }
     failures.clear();
+    if (!done_.empty()) {
+      lock.unlock();
+      report_done();
+      lock.lock();
+    }
   }
   work_cv_.notify_all();  // the others see the end too
+}
+
+void Scheduler::report_done() {
+  if (!options_.on_frame_done) return;
+  std::vector<FrameDone> done;
+  {
+    std::lock_guard lock(mutex_);
+    done.swap(done_);
+  }
+  for (const FrameDone& d : done) options_.on_frame_done(d);
 }
 
 void Scheduler::finish(Task& task, std::vector<StepResult>& steps, int track, std::vector<std::string>& failures) {
@@ -708,14 +730,22 @@ void Scheduler::retire_finished() {
         continue;
       }
       retired = true;
+      FrameDone::Outcome outcome = FrameDone::Outcome::Completed;
       switch (f.fate) {
         case Fate::Alive:
           ++stats_.frames_completed;
           stats_.frame_latency.record(nanos(now - f.admitted));
           break;
-        case Fate::Dropped: ++stats_.dropped_by_reason[f.reason]; break;
-        case Fate::Failed: ++stats_.frames_failed; break;
+        case Fate::Dropped:
+          ++stats_.dropped_by_reason[f.reason];
+          outcome = FrameDone::Outcome::Dropped;
+          break;
+        case Fate::Failed:
+          ++stats_.frames_failed;
+          outcome = FrameDone::Outcome::Failed;
+          break;
       }
+      if (options_.on_frame_done) done_.push_back({f.seq, f.source_seq, outcome});
     }
     alive_.resize(kept);
     if (!retired) break;

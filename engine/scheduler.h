@@ -55,6 +55,14 @@
 
 namespace graspflow {
 
+/// A frame the engine is done with, for RunOptions::on_frame_done.
+struct FrameDone {
+  enum class Outcome { Completed, Dropped, Failed };
+  uint64_t seq = 0;         ///< the engine's number
+  uint64_t source_seq = 0;  ///< the source's (FrameContext::source_seq)
+  Outcome outcome = Outcome::Completed;
+};
+
 struct RunOptions {
   uint64_t max_frames = 0;  ///< stop the source after this many frames; 0: when it ends
   bool trace = false;       ///< keep a slice per stage per frame for TraceRecorder::write
@@ -68,6 +76,11 @@ struct RunOptions {
   /// live source is listening (a procedure that feeds the graph waits for it). Not called when
   /// a stage fails to open.
   std::function<void()> on_opened;
+  /// Called once for every frame the source made, when the engine is done with it (completed,
+  /// dropped or failed), after whatever it published: a process that feeds the graph pictures
+  /// learns which of them have been dealt with. From any engine thread, possibly two at once
+  /// (it must be thread-safe), never with the engine's lock held, not necessarily in order.
+  std::function<void(const FrameDone&)> on_frame_done;
 };
 
 /// A snapshot for a live progress display.
@@ -175,6 +188,9 @@ class Scheduler {
   void kill(uint64_t seq, Fate fate, const std::string& reason);
   void pass(FrameRecord& frame, int stage);
   void retire_finished();
+  /// Hands the frames retired so far to on_frame_done; takes the lock itself, so call it
+  /// without.
+  void report_done();
   void prune_history(int edge);
   FrameRecord* find_frame(uint64_t seq);
   void wake_workers(int tasks);
@@ -195,6 +211,7 @@ class Scheduler {
   std::condition_variable work_cv_;  // workers: a task is ready, or the run is over
   std::condition_variable slot_cv_;  // the source: a frame retired
   std::vector<std::unique_ptr<FrameRecord>> alive_;  // sorted by seq
+  std::vector<FrameDone> done_;  // retired, for on_frame_done (only when it is set)
   std::vector<EdgeQueue> queues_;
   std::vector<Task> ready_;
   std::vector<bool> serial_busy_;

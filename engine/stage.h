@@ -53,12 +53,19 @@ class FrameContext {
                std::vector<std::vector<Packet>> inputs, StopSignal* stop)
       : contract_(contract),
         seq_(seq),
+        source_seq_(seq),
         capture_time_(capture_time),
         inputs_(std::move(inputs)),
         outputs_(contract.outputs.size()),
         stop_(stop) {}
 
+  /// The engine's number for the frame: 0, 1, 2... in the order the source made them.
   uint64_t seq() const { return seq_; }
+  /// The number the frame's source gave it (a camera's header.seq, which capture.lcm passes
+  /// on), else seq(). It is what the frame is called outside this process: publish.lcm stamps
+  /// it into header_t.seq, so that whoever took a picture can find its results, even when a
+  /// picture never reached the graph.
+  uint64_t source_seq() const { return source_seq_; }
   Clock::time_point capture_time() const { return capture_time_; }
 
   /// A required input's payload for this frame (for a window, the newest entry).
@@ -98,6 +105,8 @@ class FrameContext {
   void end_of_stream() { end_of_stream_ = true; }
   bool at_end_of_stream() const { return end_of_stream_; }
   void set_capture_time(Clock::time_point t) { capture_time_ = t; }
+  /// A source that reads numbered frames names each; the engine hands it on to every stage.
+  void set_source_seq(uint64_t n) { source_seq_ = n; }
   bool stop_requested() const { return stop_ && stop_->requested(); }
   /// Sleeps until `deadline` (a source pacing itself); false when the run is stopping.
   bool sleep_until(Clock::time_point deadline) { return stop_ ? stop_->sleep_until(deadline) : true; }
@@ -125,6 +134,7 @@ class FrameContext {
 
   const Contract& contract_;
   uint64_t seq_;
+  uint64_t source_seq_;
   Clock::time_point capture_time_;
   std::vector<std::vector<Packet>> inputs_;
   std::vector<Packet> outputs_;

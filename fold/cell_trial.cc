@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -69,13 +70,15 @@ struct Hand {
   bool holding() const { return jaws.status() && jaws.status()->holding; }
 };
 
-// A view the procedure took: the engine numbers the graph's frames in the order the stereo
-// pairs come, so the k-th view is the graph's frame k (capture.lcm_stereo pairs by the world's
-// frame number and the offline pipeline drops none).
+// A view the procedure took. The graph's plans carry the world's frame number for the stereo
+// pair they came from (publish.lcm stamps the source's number), so a view finds its plan by
+// `frame`, and a pair lost on the way (an image too big for a socket's buffer under load)
+// leaves that one view without a plan instead of shifting every later plan onto the wrong view.
 struct View {
   State corner;
   int attempt;
-  double turned;  ///< radians about the vertical since the attempt began
+  double turned;       ///< radians about the vertical since the attempt began
+  int64_t frame = -1;  ///< the world's frame number of its stereo pair
 };
 
 // What one corner attempt aims at: a feasible grasp of one view, in the arms' base frame.
@@ -137,6 +140,11 @@ class Trial {
     options.on_opened = [this] {
       std::lock_guard lock(mutex_);
       graph_opened_ = true;
+      changed_.notify_all();
+    };
+    options.on_frame_done = [this](const FrameDone& d) {  // by the world's frame number
+      std::lock_guard lock(mutex_);
+      done_frames_.insert(static_cast<int64_t>(d.source_seq));
       changed_.notify_all();
     };
     scheduler_ = std::make_unique<Scheduler>(graph_, options);
@@ -369,19 +377,14 @@ class Trial {
     for (int i = 0; i < o_.views && !aim && !interrupted(); ++i) {
       // Pipelined, but never more than the graph's depth ahead of it: a loaded machine slows the
       // graph, and views it has not seen yet find no corner (nor should they pile up in its queue).
-      wait_for_frames(static_cast<int64_t>(views_.size()) - graph_.pipeline.depth);
+      wait_for_view(static_cast<int64_t>(views_.size()) - graph_.pipeline.depth);
       const double turned = i * o_.turn_deg * kPi / 180;
       if (Status s = turn_to(holder, hold_at, start, turned); !s.is_ok()) return fault(s);
-      {
-        std::lock_guard lock(mutex_);
-        views_.push_back({state, procedure_.attempt(), turned});
-      }
-      auto truth = world_.request(0.1, 3, "stereo");
-      if (!truth) return fault(truth.status());
+      if (Status s = look(View{state, procedure_.attempt(), turned}); !s.is_ok()) return fault(s);
       aim = best_aim(first_view, holder, second, false);
     }
     if (!aim) aim = best_aim(first_view, holder, second, true);  // the views still in the pipeline
-    result_.frames_per_corner[key] += frames_done() - first_view;
+    result_.frames_per_corner[key] += views_processed(first_view);
     if (!aim) return {Event::NotDetected, std::to_string(o_.views) + " views without a reachable corner (" + seen_since(first_view) + ")"};
 
     // Back to the view the corner was seen in, and one more look from there: cloth turned away
@@ -389,11 +392,7 @@ class Trial {
     // the graph finds it again (within 10 cm), else from the old one.
     const View seen = views_.at(static_cast<size_t>(aim->view));
     if (Status s = turn_to(holder, hold_at, start, seen.turned); !s.is_ok()) return fault(s);
-    {
-      std::lock_guard lock(mutex_);
-      views_.push_back(seen);
-    }
-    if (auto settled = world_.request(0.1, 3, "stereo"); !settled) return fault(settled.status());
+    if (Status s = look(seen); !s.is_ok()) return fault(s);
     const int64_t found_in = aim->view - first_view + 1;
     const std::optional<Aim> again = look_again(*aim, holder, second);
     if (again) aim = again;
@@ -456,22 +455,41 @@ class Trial {
   // bottommost corner (the lowest seen this attempt: hung by a corner, the opposite one hangs
   // lowest; the adjacent ones are what the second grasp wants).
   std::optional<Aim> best_aim(int64_t first_view, const Hand& holder, bool second, bool all) {
-    if (all) wait_for_frames(static_cast<int64_t>(views_.size()));
+    if (all) wait_for_view(static_cast<int64_t>(views_.size()) - 1);
+    const cv::Vec3d hold_at = holder.at();
     std::lock_guard lock(mutex_);
     std::optional<Aim> best;
-    const cv::Vec3d hold_at = holder.at();
-    for (auto it = plans_.lower_bound(first_view); it != plans_.end(); ++it) {
+    for (int64_t v = first_view; v < static_cast<int64_t>(views_.size()) && !best; ++v) {
+      const auto it = plans_.find(views_[static_cast<size_t>(v)].frame);
+      if (it == plans_.end()) continue;  // not planned yet, or the pair never reached the graph
       const auto& plan = it->second;
       for (const auto& c : plan.candidates)  // every checked grasp is in the base frame, feasible or not
         if (c.checked) lowest_corner_z_ = std::min(lowest_corner_z_, c.base_position[2]);
       for (const auto& c : plan.candidates) {
         if (!usable(c, hold_at, second)) continue;
         if (!best || c.score > best->score)
-          best = Aim{it->first, cv3(c.base_position), cv::normalize(cv3(c.base_approach)), cv::normalize(cv3(c.base_closing)), c.score};
+          best = Aim{v, cv3(c.base_position), cv::normalize(cv3(c.base_approach)), cv::normalize(cv3(c.base_closing)), c.score};
       }
-      if (best) break;  // the earliest view with a usable corner: grasped as soon as it is seen
+      // the earliest view with a usable corner: grasped as soon as it is seen
     }
     return best;
+  }
+
+  // Takes a picture of `view` with the stereo pair, settled first, and notes its frame number.
+  Status look(View view) {
+    auto truth = world_.request(0.1, 3, "stereo");
+    if (!truth) return truth.status();
+    view.frame = truth->frame;
+    views_.push_back(view);
+    looked_at_ = Clock::now();
+    return Status::ok();
+  }
+
+  int views_processed(int64_t first_view) {
+    std::lock_guard lock(mutex_);
+    int n = 0;
+    for (size_t v = static_cast<size_t>(first_view); v < views_.size(); ++v) n += done_frames_.count(views_[v].frame) > 0;
+    return n;
   }
 
   // What the graph saw in this attempt's views, for the log: "7 corners in 5 of 16 views, 4
@@ -480,7 +498,10 @@ class Trial {
     std::lock_guard lock(mutex_);
     std::map<std::string, int> why, unplaced;
     int with = 0, grasps = 0, held = 0, corners = 0, with_corners = 0, placed = 0;
-    for (auto it = corners_.lower_bound(first_view); it != corners_.end(); ++it) {
+    int unseen = 0;
+    for (size_t v = static_cast<size_t>(first_view); v < views_.size(); ++v) {
+      const auto it = corners_.find(views_[v].frame);
+      if (it == corners_.end()) continue;
       with_corners += it->second.num_corners > 0;
       for (const auto& c : it->second.corners) {
         ++corners;
@@ -488,7 +509,10 @@ class Trial {
         else ++unplaced[c.rejected_because];
       }
     }
-    for (auto it = plans_.lower_bound(first_view); it != plans_.end(); ++it) {
+    for (size_t v = static_cast<size_t>(first_view); v < views_.size(); ++v) {
+      if (!done_frames_.count(views_[v].frame)) ++unseen;
+      const auto it = plans_.find(views_[v].frame);
+      if (it == plans_.end()) continue;
       with += it->second.num_candidates > 0;
       for (const auto& c : it->second.candidates) {
         ++grasps;
@@ -501,6 +525,7 @@ class Trial {
                       std::to_string(placed) + " placed in 3-D";
     for (const auto& [reason, n] : unplaced) out += ", " + std::to_string(n) + " " + reason;
     out += "; " + std::to_string(grasps) + " grasps in " + std::to_string(with) + " views";
+    if (unseen) out += "; " + std::to_string(unseen) + " views never reached the graph";
     for (const auto& [reason, n] : why) out += ", " + std::to_string(n) + " " + reason;
     if (held) out += ", " + std::to_string(held) + " at the held corner";
     return out;
@@ -515,9 +540,9 @@ class Trial {
   // The latest view's usable grasp nearest `aim`, if within 10 cm of it.
   std::optional<Aim> look_again(const Aim& aim, const Hand& holder, bool second) {
     const int64_t view = static_cast<int64_t>(views_.size()) - 1;
-    wait_for_frames(view + 1);
+    wait_for_view(view);
     std::lock_guard lock(mutex_);
-    const auto it = plans_.find(view);
+    const auto it = plans_.find(views_.back().frame);
     if (it == plans_.end()) return std::nullopt;
     std::optional<Aim> best;
     const cv::Vec3d hold_at = holder.at();
@@ -529,17 +554,34 @@ class Trial {
     return best;
   }
 
-  // Until the graph has finished `count` frames (at most 30 s), and the last one's plan has
-  // had its moment on the bus.
-  void wait_for_frames(int64_t count) const {
-    if (frames_done() >= count) return;
-    for (int i = 0; i < 600 && frames_done() < count; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-
-  int64_t frames_done() const {
-    const Progress p = scheduler_->progress();
-    return static_cast<int64_t>(p.completed + p.dropped + p.failed);
+  // Until the graph is done with view `v` (at most 30 s), as the engine tells
+  // (RunOptions::on_frame_done), and its plan, if it made one, has had its moment on the bus;
+  // or until its pair is known lost: the graph has finished every frame it got, and it got a
+  // later one (the capture makes frames in the world's order) or has been idle for a second
+  // since the picture. Views before the first are done.
+  void wait_for_view(int64_t v) {
+    if (v < 0) return;
+    const int64_t frame = views_.at(static_cast<size_t>(v)).frame;
+    const auto give_up = Clock::now() + std::chrono::seconds(30);
+    std::optional<Clock::time_point> idle_since;
+    while (Clock::now() < give_up) {
+      bool later_done = false;
+      {
+        std::unique_lock lock(mutex_);
+        if (done_frames_.count(frame)) {
+          lock.unlock();
+          std::this_thread::sleep_for(std::chrono::milliseconds(100));  // its plan, sent before, arrives
+          return;
+        }
+        later_done = !done_frames_.empty() && *done_frames_.rbegin() > frame;
+      }
+      const Progress p = scheduler_->progress();
+      const bool idle = p.admitted == p.completed + p.dropped + p.failed;
+      if (!idle) idle_since.reset();
+      else if (!idle_since) idle_since = Clock::now();
+      if (idle && (later_done || Clock::now() - std::max(*idle_since, looked_at_) > std::chrono::seconds(1))) return;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
   }
 
   // ---- recovery ----------------------------------------------------------------------------
@@ -699,9 +741,11 @@ class Trial {
 
   std::mutex mutex_;
   std::condition_variable changed_;
-  std::map<int64_t, graspflow_msgs::grasp_plan_t> plans_;  ///< by the graph's frame number
+  std::map<int64_t, graspflow_msgs::grasp_plan_t> plans_;  ///< by the world's frame number
   std::optional<graspflow_msgs::image_t> colour_, depth_;
-  std::vector<View> views_;
+  std::set<int64_t> done_frames_;     ///< the world's frames the graph is done with
+  std::vector<View> views_;           ///< the main thread's alone
+  Clock::time_point looked_at_{};     ///< when the last picture was taken
   std::map<int64_t, graspflow_msgs::corners3d_t> corners_;  ///< the graph's 3-D corners, by frame
   bus::LcmBus::Subscription plan_sub_, corners_sub_;
   std::vector<bus::LcmBus::Subscription> rgbd_subs_;

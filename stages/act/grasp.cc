@@ -236,7 +236,7 @@ Status GraspActor::process(FrameContext& frame) {
   step_seq_ = 0;
   failure_.clear();
   ++sequences_;
-  grasp_frame_ = frame.seq();
+  grasp_frame_ = frame.source_seq();  // as publish.lcm names it
   log_note("act.grasp: frame " + std::to_string(frame.seq()) + ": grasping at (" + std::to_string(best->base_position[0]) +
            ", " + std::to_string(best->base_position[1]) + ", " + std::to_string(best->base_position[2]) +
            ") m, base frame");

@@ -85,6 +85,7 @@ Status LcmCapture::process(FrameContext& frame) {
     return Status::ok();
   }
   frame.set_capture_time(Clock::now());
+  if (msg.header.seq >= 0) frame.set_source_seq(static_cast<uint64_t>(msg.header.seq));
   auto image = from_message(msg);
   if (!image)
     return Status::error((log_ ? settings_.log + ": event " + std::to_string(event_) : "channel " + settings_.channel) +

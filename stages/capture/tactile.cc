@@ -88,6 +88,7 @@ Status TactileCapture::process(FrameContext& frame) {
       return Status::ok();
     }
     frame.set_capture_time(Clock::now());
+    if (msg.header.seq >= 0) frame.set_source_seq(static_cast<uint64_t>(msg.header.seq));
     auto window = tactile::from_message(msg);
     if (!window)
       return Status::error("channel " + settings_.channel + ", window " + std::to_string(msg.header.seq) + " from '" +

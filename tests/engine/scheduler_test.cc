@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <map>
+#include <mutex>
 #include <thread>
 
 #include "tests/engine/run_graph.h"
@@ -265,6 +267,49 @@ stages:
   ASSERT_EQ(reported.size(), 2u);
   std::sort(reported.begin(), reported.end());
   EXPECT_EQ(reported[0], "stage 'fail' failed on frame 3: failing on purpose");
+}
+
+// on_frame_done hears of every frame the source made, once, with its fate: completed, failed
+// (drop_frame), or dropped at admission in real time.
+TEST_F(SchedulerTest, EveryFrameIsReportedDoneOnceWithItsOutcome) {
+  std::mutex m;
+  std::map<uint64_t, int> times;
+  std::map<FrameDone::Outcome, int> outcomes;
+  RunOptions options;
+  options.on_frame_done = [&](const FrameDone& d) {
+    std::lock_guard lock(m);
+    ++times[d.seq];
+    ++outcomes[d.outcome];
+    EXPECT_EQ(d.source_seq, d.seq) << "a source that does not number its frames: the engine's numbers";
+  };
+  RunResult r = run_text(R"(
+pipeline: { on_error: drop_frame, depth: 3, workers: 2 }
+stages:
+  src:  { type: debug.counter, params: { frames: 40 } }
+  fail: { type: debug.fail_on, in: { in: src.out }, params: { frames: "3,7" } }
+  rec:  { type: test.record, in: { in: fail.out }, params: { ms: 1, log: rec } }
+)",
+                         options);
+  ASSERT_TRUE(r.status.is_ok()) << r.status.message();
+  EXPECT_EQ(times.size(), 40u);
+  for (const auto& [seq, n] : times) EXPECT_EQ(n, 1) << "frame " << seq;
+  EXPECT_EQ(outcomes[FrameDone::Outcome::Failed], 2);
+  EXPECT_EQ(outcomes[FrameDone::Outcome::Completed], 38);
+
+  times.clear();
+  outcomes.clear();
+  RunResult live = run_text(R"(
+pipeline: { mode: realtime, depth: 2 }
+stages:
+  src:  { type: debug.counter, params: { frames: 100, rate: 2000 } }
+  slow: { type: test.record, in: { in: src.out }, params: { serial: true, ms: 2, log: slow } }
+)",
+                            options);
+  ASSERT_TRUE(live.status.is_ok());
+  EXPECT_EQ(times.size(), 100u);
+  EXPECT_EQ(static_cast<uint64_t>(outcomes[FrameDone::Outcome::Dropped]), live.stats.dropped_by_reason["admission"]);
+  EXPECT_GT(outcomes[FrameDone::Outcome::Dropped], 0);
+  EXPECT_EQ(static_cast<uint64_t>(outcomes[FrameDone::Outcome::Completed]), live.stats.frames_completed);
 }
 
 TEST_F(SchedulerTest, StopPolicyDrainsAndFailsTheRunNamingStageAndFrame) {

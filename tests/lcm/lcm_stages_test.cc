@@ -1,6 +1,7 @@
 // publish.lcm, capture.lcm, the statistics channel and the lcm: section, over memq://.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <lcm/lcm-cpp.hpp>
@@ -132,11 +133,18 @@ stages:
 // capture.lcm_stereo pairs the eyes by frame number: a frame whose right image was lost, and
 // one whose left image was, are dropped and counted; the rest come in order, with the rig's
 // focal length scaled to the images' width. A pair whose eyes differ in size fails its frame,
-// named.
+// named. What the graph publishes of a frame keeps the camera's number for it, gaps and all.
 TEST(CaptureLcmStereo, PairsTheEyesByFrameNumberAndDropsTheUnpaired) {
   auto opened = bus::LcmBus::open("memq://");
   ASSERT_TRUE(opened) << opened.message();
   const std::shared_ptr<bus::LcmBus> bus = *opened;
+  std::mutex m;
+  std::vector<int64_t> published;
+  auto sub = bus->subscribe<graspflow_msgs::image_t>(
+      "SEEN_LEFT", [&](const graspflow_msgs::image_t& msg, const bus::LcmBus::Received&) {
+        std::lock_guard lock(m);
+        published.push_back(msg.header.seq);
+      });
   const auto image = [](int64_t frame, int width, uint8_t grey) {
     vision::Image im;
     im.bgr = cv::Mat(48, width, CV_8UC3, cv::Scalar::all(grey));
@@ -148,6 +156,11 @@ TEST(CaptureLcmStereo, PairsTheEyesByFrameNumberAndDropsTheUnpaired) {
   std::atomic<bool> opened_stages{false};
   RunOptions options;
   options.on_opened = [&] { opened_stages = true; };
+  std::vector<std::pair<uint64_t, FrameDone::Outcome>> done;
+  options.on_frame_done = [&](const FrameDone& d) {
+    std::lock_guard lock(m);
+    done.emplace_back(d.source_seq, d.outcome);
+  };
   std::optional<RunResult> result;
   std::thread run([&] {
     result = testing::run_text(R"(
@@ -158,6 +171,7 @@ stages:
   capture: { type: capture.lcm_stereo, params: { left_channel: L, right_channel: R, frames: 3, timeout_s: 5, focal_px: 1632 } }
   keep_info: { type: test.keep, in: { in: capture.info }, params: { log: stereo_info } }
   keep_rig:  { type: test.keep, in: { in: capture.rig }, params: { log: stereo_rig } }
+  publish:   { type: publish.lcm, in: { in: capture.left }, params: { channel: SEEN_LEFT, encoding: bgr8 } }
 )", options);
   });
   ASSERT_TRUE(eventually([&] { return opened_stages.load(); }, 10s));
@@ -173,6 +187,17 @@ stages:
   std::vector<int> frames;
   for (const Packet& p : testing::PacketLog::get().packets("stereo_info")) frames.push_back(p.get<vision::FrameInfo>().index);
   EXPECT_EQ(frames, (std::vector<int>{1, 4, 6}));
+  EXPECT_TRUE(eventually([&] {
+    std::lock_guard lock(m);
+    return published == std::vector<int64_t>{1, 4, 6};
+  }, 5s)) << "published as the camera's frames 1, 4 and 6, not as the graph's 0, 1 and 2";
+  {
+    std::lock_guard lock(m);
+    std::sort(done.begin(), done.end());
+    using O = FrameDone::Outcome;
+    EXPECT_EQ(done, (std::vector<std::pair<uint64_t, O>>{{1, O::Completed}, {4, O::Completed}, {5, O::Failed}, {6, O::Completed}}))
+        << "every pair the graph made, once, by the camera's number";
+  }
   const auto rigs = testing::PacketLog::get().packets("stereo_rig");
   ASSERT_FALSE(rigs.empty());
   const auto& rig = rigs.front().get<vision::StereoRig>();

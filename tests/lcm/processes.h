@@ -123,11 +123,15 @@ class Latest {
 /// drops image fragments and fuzz packets), a fresh key in the folder, and the bus on that port.
 class ScratchTest : public ::testing::Test {
  protected:
-  explicit ScratchTest(std::string name) : name_(std::move(name)) {}
+  /// `recv_buf_bytes`: the LCM receive buffer on every socket of the test's URL (the kernel
+  /// caps it at net.core.rmem_max, which tools/lcm-loopback raises to 32 MiB).
+  explicit ScratchTest(std::string name, int recv_buf_bytes = 4 << 20)
+      : name_(std::move(name)), recv_buf_bytes_(recv_buf_bytes) {}
   void SetUp() override {
     dir_ = std::filesystem::temp_directory_path() / (name_ + "_" + std::to_string(getpid()));
     std::filesystem::create_directories(dir_);
-    url_ = "udpm://239.255.76.67:" + std::to_string(20000 + getpid() % 30000) + "?ttl=0&recv_buf_size=4194304";
+    url_ = "udpm://239.255.76.67:" + std::to_string(20000 + getpid() % 30000) + "?ttl=0&recv_buf_size=" +
+           std::to_string(recv_buf_bytes_);
     key_path_ = (dir_ / "test.key").string();
     std::ofstream(key_path_) << *bus::CommandKey::generate_file_text();
     auto key = bus::CommandKey::load(key_path_);
@@ -140,6 +144,7 @@ class ScratchTest : public ::testing::Test {
   void TearDown() override { std::filesystem::remove_all(dir_); }
 
   std::string name_;
+  int recv_buf_bytes_;
   std::filesystem::path dir_;
   std::string url_, key_path_;
   std::optional<bus::CommandKey> key_;

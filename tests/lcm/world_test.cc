@@ -77,7 +77,9 @@ cv::Vec3d tool_of(const graspflow_msgs::world_truth_t& t, int g) {
 
 class WorldCell : public testing::ScratchTest {
  protected:
-  WorldCell() : ScratchTest("graspflow_world") {}
+  // A full-size stereo pair is two 6 MB images at once: a 4 MiB buffer loses an eye under
+  // load (the folding trial's graph then misses views), so the cell's sockets get 32 MiB.
+  WorldCell() : ScratchTest("graspflow_world", 32 << 20) {}
   void TearDown() override {
     for (auto& p : processes_)
       if (p && p->running()) p->signal(SIGINT);
@@ -429,7 +431,14 @@ TEST_F(WorldCell, AFoldingTrialGraspsACornerItDetected) {
                 std::string(GRASPFLOW_SOURCE_DIR) + "/graphs/fold_corners.yaml", "--until", "second_corner",
                 "--max-pickups", "1"},
                (dir_ / "fold.log").string());
-  ASSERT_EQ(fold.wait(900s), 0) << fold.log_text() << logs();
+  // Inside the test's 400 s: one attempt takes about 25 s here, five (the most a pickup gets)
+  // 150 to 250 s. Past 330 s the trial is stopped (it then reports where it was) and its log shown.
+  int status = fold.wait(330s);
+  if (status < 0) {
+    fold.signal(SIGINT);
+    status = fold.wait(20s);
+  }
+  ASSERT_EQ(status, 0) << fold.log_text() << logs();
   const auto end = settled();
   const auto& towel = end.towels[0];
   const cv::Vec2d corners[4] = {{0, 0}, {towel.width_m, 0}, {towel.width_m, towel.length_m}, {0, towel.length_m}};
