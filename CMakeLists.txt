@@ -55,6 +55,7 @@ add_library(graspflow_engine STATIC
   engine/graph_file.cc
   engine/graph.cc
   engine/metrics.cc
+  engine/predict.cc
   engine/trace.cc
   engine/scheduler.cc
 )

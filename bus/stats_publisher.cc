@@ -27,6 +27,7 @@ graspflow_msgs::pipeline_stats_t to_message(const RunStats& s, const Graph& grap
     st.type = i < graph.stages.size() ? graph.stages[i].type->contract.type : "";
     st.frames = static_cast<int64_t>(s.stages[i].frames);
     st.skipped = static_cast<int64_t>(s.stages[i].skipped);
+    st.superseded = static_cast<int64_t>(s.stages[i].superseded);
     st.failed = static_cast<int64_t>(s.stages[i].failed);
     st.busy_s = static_cast<double>(s.stages[i].busy_ns) / 1e9;
     st.p50_ms = static_cast<double>(s.stages[i].latency.quantile_ns(0.5)) / 1e6;

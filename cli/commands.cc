@@ -3,6 +3,7 @@
 #include <pthread.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
 #include <cstdio>
 #include <fstream>
@@ -14,6 +15,7 @@
 #include "cli/progress.h"
 #include "engine/graph.h"
 #include "engine/log.h"
+#include "engine/predict.h"
 #include "engine/registry.h"
 #include "engine/scheduler.h"
 
@@ -96,6 +98,8 @@ void print_summary(const RunStats& s) {
               ms(fl["p99"]).c_str(), ms(fl["max"]).c_str());
   std::printf("  %-20s %8s %8s %7s %10s %9s %9s\n", "stage", "frames", "skipped", "failed", "busy_s", "p50_ms",
               "p99_ms");
+  const bool any_superseded =
+      std::any_of(s.stages.begin(), s.stages.end(), [](const StageStats& st) { return st.superseded > 0; });
   for (size_t i = 0; i < s.stages.size(); ++i) {
     const StageStats& st = s.stages[i];
     std::printf("  %-20s %8llu %8llu %7llu %10.3f %9s %9s\n", s.stage_names[i].c_str(),
@@ -104,6 +108,11 @@ void print_summary(const RunStats& s) {
                 ms(static_cast<double>(st.latency.quantile_ns(0.5)) / 1e6).c_str(),
                 ms(static_cast<double>(st.latency.quantile_ns(0.99)) / 1e6).c_str());
   }
+  if (any_superseded)  // a column only graphs with `supersede` need
+    for (size_t i = 0; i < s.stages.size(); ++i)
+      if (s.stages[i].superseded)
+        std::printf("  superseded at %s: %llu frames (a newer one was ready)\n", s.stage_names[i].c_str(),
+                    static_cast<unsigned long long>(s.stages[i].superseded));
   std::printf("  %-40s %8s %9s %6s\n", "edge", "packets", "queue_max", "drops");
   for (size_t i = 0; i < s.edges.size(); ++i)
     std::printf("  %-40s %8llu %9llu %6llu\n", s.edge_names[i].c_str(),
@@ -189,12 +198,37 @@ int run(const RunCommand& command) {
   return status;
 }
 
-int check(const std::string& path, const Overrides& overrides) {
+int check(const std::string& path, const Overrides& overrides, const PredictOptions& predict) {
   auto graph = load_or_report(path, overrides);
   if (!graph) return 2;
   std::printf("%s: ok: graph '%s', %zu stages, %zu edges, depth %d, %d workers, %s\n", path.c_str(),
               graph->name.c_str(), graph->stages.size(), graph->edges.size(), graph->pipeline.depth,
               graph->pipeline.workers, to_string(graph->pipeline.mode));
+  if (predict.profile.empty()) return 0;
+  auto profile = read_profile(predict.profile);
+  if (!profile) {
+    std::fprintf(stderr, "graspflow check: %s\n", profile.message().c_str());
+    return 2;
+  }
+  const int cores = predict.cores > 0 ? predict.cores : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const std::vector<int> depths = predict.depths.empty() ? std::vector<int>{graph->pipeline.depth} : predict.depths;
+  const std::vector<int> workers = predict.workers.empty() ? std::vector<int>{graph->pipeline.workers} : predict.workers;
+  const int frames = predict.frames > 0 ? predict.frames : static_cast<int>(std::min<uint64_t>(profile->frames, 100000));
+  std::printf("predicted from %s (graph '%s' at depth %d, %d workers, %llu frames) for a run of %d frames on %d "
+              "cores, offline:\n",
+              predict.profile.c_str(), profile->graph.c_str(), profile->depth, profile->workers,
+              static_cast<unsigned long long>(profile->frames), frames, cores);
+  std::printf("  %5s %7s %10s %11s  %s\n", "depth", "workers", "frames/s", "latency_ms", "bottleneck (busy)");
+  for (int w : workers)
+    for (int d : depths) {
+      auto p = graspflow::predict(*graph, *profile, d, w, cores, frames);
+      if (!p) {
+        std::fprintf(stderr, "graspflow check: %s\n", p.message().c_str());
+        return 2;
+      }
+      std::printf("  %5d %7d %10.2f %11.1f  %s (%.0f %%)\n", d, w, p->frames_per_second, p->latency_ms,
+                  p->bottleneck.c_str(), 100 * p->bottleneck_use);
+    }
   return 0;
 }
 
@@ -280,6 +314,7 @@ int dot(const std::string& path, const Overrides& overrides) {
     if (e.window > 1) label += kDotNewline + "window " + std::to_string(e.window);
     if (e.capacity != graph->pipeline.depth || e.policy != QueuePolicy::Block)
       label += kDotNewline + std::to_string(e.capacity) + ", " + to_string(e.policy);
+    if (e.supersede) label += kDotNewline + "supersede";
     std::cout << "  " << dot_id(from.name) << " -> " << dot_id(to.name) << " [label=" << dot_id(label) << "];\n";
   }
   std::cout << "}\n";

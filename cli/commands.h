@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "engine/graph_file.h"
 
@@ -47,7 +48,15 @@ class SignalWatcher {
 };
 
 int run(const RunCommand& command);
-int check(const std::string& graph, const Overrides& overrides);
+/// `graspflow check --predict`: what to predict (docs/cli.md).
+struct PredictOptions {
+  std::string profile;  ///< empty: no prediction
+  std::vector<int> depths, workers;
+  int cores = 0;   ///< 0: std::thread::hardware_concurrency()
+  int frames = 0;  ///< a run of this many frames; 0: as many as the profile's run
+};
+
+int check(const std::string& graph, const Overrides& overrides, const PredictOptions& predict = {});
 int list_stages(const std::string& only_type, bool markdown);
 int dot(const std::string& graph, const Overrides& overrides);
 

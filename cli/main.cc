@@ -50,9 +50,22 @@ int main(int argc, char** argv) {
 
   std::string check_graph;
   graspflow::Overrides check_overrides;
+  graspflow::cli::PredictOptions predict;
   auto* check_cmd = app.add_subcommand("check", "Validate a graph file without running it (exit 2 on errors)");
   check_cmd->add_option("graph", check_graph, "The graph file (YAML)")->required();
   add_overrides(check_cmd, check_overrides);
+  check_cmd->add_option("--predict", predict.profile,
+                        "Predict throughput, latency and bottleneck from the per-stage costs of an earlier run's "
+                        "--stats-json (best profiled at --depth 1 --workers 1 --cpu-time)")
+      ->check(CLI::ExistingFile);
+  check_cmd->add_option("--predict-depths", predict.depths, "Depths to predict at (default: the graph's)")
+      ->delimiter(',')->check(CLI::Range(1, 64));
+  check_cmd->add_option("--predict-workers", predict.workers, "Worker counts to predict with (default: the graph's)")
+      ->delimiter(',')->check(CLI::Range(1, 64));
+  check_cmd->add_option("--predict-frames", predict.frames, "A run of this many frames (default: the profile's)")
+      ->check(CLI::Range(1, 100000));
+  check_cmd->add_option("--cores", predict.cores, "Cores the source and the workers share (default: this machine's)")
+      ->check(CLI::Range(1, 1024));
 
   std::string stage_type;
   bool markdown = false;
@@ -184,7 +197,7 @@ int main(int argc, char** argv) {
   }
 
   if (*run_cmd) return graspflow::cli::run(run);
-  if (*check_cmd) return graspflow::cli::check(check_graph, check_overrides);
+  if (*check_cmd) return graspflow::cli::check(check_graph, check_overrides, predict);
   if (*stages_cmd) return graspflow::cli::list_stages(stage_type, markdown);
   if (*dot_cmd) return graspflow::cli::dot(dot_graph, dot_overrides);
   if (*synth_cmd) return graspflow::cli::synth(synth);

@@ -50,6 +50,9 @@ void EdgeSettings::declare(SettingList<EdgeSettings>& s) {
   s.add_choice(&EdgeSettings::policy, "policy", "what a full queue does",
                {{"block", QueuePolicy::Block}, {"drop_oldest", QueuePolicy::DropOldest},
                 {"drop_newest", QueuePolicy::DropNewest}});
+  s.add(&EdgeSettings::supersede, "supersede", "",
+        "real-time mode: when a newer frame is ready for the consumer, it passes the older ones here without a call "
+        "(counted superseded)");
 }
 
 namespace {
@@ -218,6 +221,7 @@ void connect(const GraphFile& file, std::vector<StageNode>& nodes, Graph& g, Dia
       e.window = queue.window;
       e.capacity = queue.capacity < 1 ? g.pipeline.depth : queue.capacity;
       e.policy = queue.policy;
+      e.supersede = queue.supersede;
       if (!to || !from) continue;
       e.from_stage = producer_it->second;
       e.from_port = producer.type->contract.output_index(in.from_port);

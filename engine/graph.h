@@ -47,6 +47,9 @@ struct Edge {
   int capacity = 1;  ///< packets held at most
   QueuePolicy policy = QueuePolicy::Block;
   int window = 1;  ///< the consumer reads this many most recent packets of the stream
+  /// Real-time mode: a newer frame's packet waiting here supersedes the older frames' work at
+  /// the consumer, which passes them without a call (StageStats::superseded).
+  bool supersede = false;
 };
 
 struct StageNode {
@@ -74,6 +77,7 @@ struct EdgeSettings {
   int window = 1;
   int capacity = 0;  ///< 0: the pipeline depth
   QueuePolicy policy = QueuePolicy::Block;
+  bool supersede = false;
   static void declare(SettingList<EdgeSettings>& s);
 };
 

@@ -77,6 +77,7 @@ nlohmann::json RunStats::to_json() const {
     const StageStats& s = stages[i];
     j["stages"][stage_names[i]] = {{"frames", s.frames},
                                    {"skipped", s.skipped},
+                                   {"superseded", s.superseded},
                                    {"failed", s.failed},
                                    {"busy_seconds", static_cast<double>(s.busy_ns) / 1e9},
                                    {"latency_ms", s.latency.summary_ms()}};

@@ -44,6 +44,9 @@ class LatencyHistogram {
 struct StageStats {
   uint64_t frames = 0;   ///< process() calls that returned
   uint64_t skipped = 0;  ///< frames passed without a call: a required input carried nothing
+  /// Frames passed without a call because a newer one was ready (an input with `supersede`,
+  /// real-time mode); their outputs carry nothing, so the stages after skip them.
+  uint64_t superseded = 0;
   uint64_t failed = 0;   ///< process() calls that returned an error or threw
   uint64_t busy_ns = 0;  ///< wall time inside process(), summed
   uint64_t cpu_ns = 0;   ///< the calling thread's CPU time inside process(), summed: below busy_ns

@@ -73,6 +73,9 @@ Scheduler::Scheduler(const Graph& graph, RunOptions options)
   // and none of c's own queues can hold c back (a block queue smaller than the depth would need
   // a reservation when c starts; a fused stage starts without the lock).
   fused_edge_.assign(graph_.stages.size(), -1);
+  supersedes_.assign(graph_.stages.size(), false);
+  for (const Edge& e : graph_.edges)
+    if (e.supersede) supersedes_[e.to_stage] = true;
   const auto queues_never_block = [&](const StageNode& n) {
     for (const auto& port : n.output_edges)
       for (int e : port)
@@ -92,7 +95,8 @@ Scheduler::Scheduler(const Graph& graph, RunOptions options)
     const Edge& link = graph_.edges[e];
     const StageNode& c = graph_.stages[link.to_stage];
     const auto connected = std::count_if(c.input_edge.begin(), c.input_edge.end(), [](int i) { return i >= 0; });
-    if (link.window == 1 && c.concurrency == Concurrency::Parallel && connected == 1 && queues_never_block(c))
+    if (link.window == 1 && !link.supersede && c.concurrency == Concurrency::Parallel && connected == 1 &&
+        queues_never_block(c))
       fused_edge_[s] = e;
   }
 }
@@ -597,6 +601,9 @@ bool Scheduler::try_start(int s, FrameRecord& f, const EarlierFrames& earlier) {
   // Room on every block queue for this frame and for each earlier frame still pending here.
   if (!block_queues_have_room(s, earlier.pending[s])) return false;
 
+  // Superseded: a newer frame is ready here too, and an input says the newest is what counts.
+  const bool superseded = newer_frame_ready(s, f);
+
   // Take the inputs.
   std::vector<std::vector<Packet>> inputs(node.input_edge.size());
   bool skip = false;
@@ -622,8 +629,8 @@ bool Scheduler::try_start(int s, FrameRecord& f, const EarlierFrames& earlier) {
     inputs[p].push_back(std::move(current));
   }
 
-  if (skip) {
-    ++stats_.stages[s].skipped;
+  if (skip || superseded) {
+    ++(superseded ? stats_.stages[s].superseded : stats_.stages[s].skipped);
     push_outputs(s, f, nullptr);
     pass(f, s);
     prune_windows(s);
@@ -643,6 +650,21 @@ bool Scheduler::try_start(int s, FrameRecord& f, const EarlierFrames& earlier) {
   }
   ready_.push_back(std::move(task));
   return true;
+}
+
+bool Scheduler::newer_frame_ready(int s, const FrameRecord& f) const {
+  if (!supersedes_[s] || graph_.pipeline.mode != RunMode::Realtime) return false;
+  const StageNode& node = graph_.stages[s];
+  for (const auto& g : alive_) {
+    if (g->seq <= f.seq || g->fate != Fate::Alive || g->visit[s] != Visit::Pending) continue;
+    const bool ready = std::all_of(node.input_edge.begin(), node.input_edge.end(), [&](int e) {
+      if (e < 0) return true;
+      const auto& items = queues_[e].items;
+      return std::any_of(items.begin(), items.end(), [&](const Item& i) { return i.seq == g->seq; });
+    });
+    if (ready) return true;
+  }
+  return false;
 }
 
 void Scheduler::push(int e, uint64_t seq, const Packet& packet) {

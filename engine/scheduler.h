@@ -188,6 +188,9 @@ class Scheduler {
   void kill(uint64_t seq, Fate fate, const std::string& reason);
   void pass(FrameRecord& frame, int stage);
   void retire_finished();
+  /// Whether stage `s` supersedes frame `f`: real-time mode, an input of `s` with supersede,
+  /// and a later live frame with every input of `s` there.
+  bool newer_frame_ready(int s, const FrameRecord& f) const;
   /// Hands the frames retired so far to on_frame_done; takes the lock itself, so call it
   /// without.
   void report_done();
@@ -218,6 +221,7 @@ class Scheduler {
   /// Per stage: its one out-edge when that link is fused (its consumer runs right after it, on
   /// the same worker, with no bookkeeping between), or -1. See the constructor for when.
   std::vector<int> fused_edge_;
+  std::vector<bool> supersedes_;  // per stage: an input with `supersede`
   EarlierFrames earlier_;
   bool rescan_ = false;  // schedule(): a start may have enabled a frame already passed over
   std::deque<GateFrame> gate_;  // at most pipeline.prefetch frames

@@ -10,6 +10,7 @@ add_executable(engine_tests
   engine/graph_file_test.cc
   engine/scheduler_test.cc
   engine/metrics_test.cc
+  engine/predict_test.cc
 )
 target_link_libraries(engine_tests PRIVATE graspflow_test_stages graspflow_stages graspflow_engine GTest::gtest_main)
 gtest_discover_tests(engine_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS engine TIMEOUT 120)

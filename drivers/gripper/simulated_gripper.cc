@@ -5,6 +5,11 @@
 
 namespace graspflow::drivers {
 
+// Within this of where they stop, the fingers are there: a step that ends so near snaps to
+// it, and state() says they are not moving. One tolerance for both, else a step shorter than it (a loop that came
+// round fast) left the fingers "not moving" a hair short of the cloth, and not holding.
+constexpr double kThere = 1e-6;
+
 void SimulatedGripper::move_to(double width_m, double force_n, double speed) {
   target_ = width_m;
   commanded_force_ = force_n;
@@ -22,6 +27,7 @@ void SimulatedGripper::step(double dt) {
     width_ = stop;
   } else {
     width_ += stop > width_ ? step : -step;
+    if (std::abs(stop - width_) <= kThere) width_ = stop;
   }
   if (width_ == object_ && target_ < object_ && object_ > 0) {
     holding_ = true;
@@ -35,7 +41,7 @@ GripperState SimulatedGripper::state() const {
   s.force_n = force_;
   s.holding = holding_;
   const double stop = target_ < object_ && object_ > 0 ? object_ : target_;
-  s.moving = std::abs(width_ - stop) > 1e-6;
+  s.moving = std::abs(width_ - stop) > kThere;
   return s;
 }
 

@@ -101,6 +101,21 @@ TEST_F(CliTest, RunWritesStatsJsonWithTheDocumentedKeysAndBalancedCounts) {
   EXPECT_EQ(j["edges"]["work8.out->check.in"]["drops"], 0);
 }
 
+// graphs/supersede.yaml: the frames the planner passed for a newer one are counted apart, in
+// the summary and in the stats, and every completed frame was planned or superseded.
+TEST_F(CliTest, SupersededFramesAreCountedApartFromDropsAndSkips) {
+  const std::string stats = (dir_ / "stats.json").string();
+  Output o = graspflow("run " + kGraphs + "supersede.yaml --set camera.frames=150 --stats-json " + stats);
+  ASSERT_EQ(o.status, 0) << o.text;
+  EXPECT_NE(o.text.find("superseded at plan: "), std::string::npos) << o.text;
+  auto j = read_json(stats);
+  const int planned = j["stages"]["plan"]["frames"], superseded = j["stages"]["plan"]["superseded"];
+  EXPECT_GT(superseded, 0);
+  EXPECT_EQ(planned + superseded, j["frames_completed"].get<int>());
+  EXPECT_EQ(j["stages"]["check"]["skipped"].get<int>(), superseded) << "what the planner passed, the check skips";
+  EXPECT_EQ(j["frames_failed"], 0);
+}
+
 TEST_F(CliTest, TraceIsChromeTraceJsonWithASlicePerStagePerFrameAndATrackPerWorker) {
   const std::string trace = (dir_ / "trace.json").string();
   Output o = graspflow("run " + kGraphs + "busy_chain.yaml --frames 10 --quiet --trace " + trace);

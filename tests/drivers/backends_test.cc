@@ -61,6 +61,17 @@ TEST(SimulatedGripper, ClosingOnClothHoldsItWithTheCommandedForce) {
   EXPECT_FALSE(s.holding);
   EXPECT_NEAR(s.width_m, 0.06, 1e-9);
 
+  // Steps shorter than the fingers' tolerance (a driver loop that came round fast): at no
+  // step do they say they stopped before they hold.
+  drivers::SimulatedGripper fine(0.01, 0.004);
+  fine.move_to(0.0, 15, 0.05);
+  for (int i = 0; i < 20000; ++i) {
+    fine.step(1e-5);  // 0.5 um a step
+    const auto st = fine.state();
+    ASSERT_TRUE(st.moving || st.holding) << "step " << i << ": stopped at " << st.width_m << " m, not holding";
+  }
+  EXPECT_TRUE(fine.state().holding);
+
   drivers::SimulatedGripper empty(0.08, 0.0);
   empty.move_to(0.0, 15, 0.05);
   for (int i = 0; i < 1000; ++i) empty.step(0.002);

@@ -27,7 +27,7 @@ pipeline: { depth: 3, workers: 2, mode: offline, on_error: drop_frame }
 stages:
   src:  { type: debug.counter, params: { frames: 10 } }
   work: { type: debug.busy, in: { in: src.out }, params: { ms: 0.5 } }
-  sink: { type: debug.check_order, in: { in: { from: work.out, capacity: 2, policy: drop_oldest } } }
+  sink: { type: debug.check_order, in: { in: { from: work.out, capacity: 2, policy: drop_oldest, supersede: true } } }
 )";
 
 TEST(GraphFile, GoodFileLoadsInTopologicalOrderWithSettings) {
@@ -45,6 +45,8 @@ TEST(GraphFile, GoodFileLoadsInTopologicalOrderWithSettings) {
   EXPECT_EQ(g->edges[0].policy, QueuePolicy::Block);
   EXPECT_EQ(g->edges[1].capacity, 2);
   EXPECT_EQ(g->edges[1].policy, QueuePolicy::DropOldest);
+  EXPECT_FALSE(g->edges[0].supersede);
+  EXPECT_TRUE(g->edges[1].supersede);
 }
 
 TEST(GraphFile, StagesWrittenOutOfOrderAreSortedTopologically) {
@@ -160,6 +162,12 @@ TEST(GraphFileErrors, BadQueuePolicy) {
   expect_error("stages:\n  src: { type: debug.counter }\n  w: { type: debug.busy, in: { in: { from: src.out, policy: "
                "lose } } }\n",
                3, 61, "policy' must be one of block|drop_oldest|drop_newest, got 'lose'");
+}
+
+TEST(GraphFileErrors, SupersedeIsABool) {
+  expect_error("stages:\n  src: { type: debug.counter }\n  w: { type: debug.busy, in: { in: { from: src.out, supersede: "
+               "often } } }\n",
+               3, 64, "expects true or false, got 'often'");
 }
 
 TEST(GraphFileErrors, FromIsNotStageDotPort) {

@@ -312,6 +312,55 @@ stages:
   EXPECT_EQ(static_cast<uint64_t>(outcomes[FrameDone::Outcome::Completed]), live.stats.frames_completed);
 }
 
+// A slow serial planner behind a fast real-time source: with `supersede` on its input it takes
+// the newest frame ready each time and passes the older ones (counted superseded, not dropped
+// or failed), so the frames it plans have waited far less since capture than when it plans
+// every frame it gets in order. Offline, supersede changes nothing: every frame is planned.
+TEST_F(SchedulerTest, ANewerFrameSupersedesTheOlderOnesWaitingAtAStage) {
+  const auto graph = [](bool supersede, const std::string& mode, double ms) {
+    return "pipeline: { mode: " + mode + R"(, depth: 4, workers: 2 }
+stages:
+  src:  { type: debug.counter, params: { frames: 120, rate: 200 } }
+  plan: { type: test.record, in: { in: { from: src.out, supersede: )" + (supersede ? "true" : "false") +
+           " } }, params: { serial: true, ms: " + std::to_string(ms) + R"(, log: plan } }
+)";
+  };
+  const auto median_wait_ms = [] {
+    std::vector<uint64_t> us;
+    for (const auto& e : ProbeLog::get().entries("plan")) us.push_back(e[1]);
+    std::sort(us.begin(), us.end());
+    return us.empty() ? 0.0 : static_cast<double>(us[us.size() / 2]) / 1000;
+  };
+  RunResult in_order = run_text(graph(false, "realtime", 20));
+  ASSERT_TRUE(in_order.status.is_ok()) << in_order.status.message();
+  const double in_order_ms = median_wait_ms();
+  EXPECT_EQ(in_order.stats.stages[1].superseded, 0u);
+
+  ProbeLog::get().clear();
+  RunResult newest = run_text(graph(true, "realtime", 20));
+  ASSERT_TRUE(newest.status.is_ok()) << newest.status.message();
+  const double newest_ms = median_wait_ms();
+  const auto planned = seqs("plan");
+  const StageStats& plan = newest.stats.stages[1];
+  EXPECT_GT(plan.superseded, 10u);
+  EXPECT_EQ(plan.frames + plan.superseded, newest.stats.frames_completed)
+      << "every frame admitted is planned or superseded: none is dropped or failed for it";
+  EXPECT_EQ(newest.stats.frames_failed, 0u);
+  EXPECT_TRUE(newest.stats.balanced());
+  EXPECT_TRUE(std::is_sorted(planned.begin(), planned.end()));
+  EXPECT_EQ(planned.back(), 119u) << "the newest frame is never superseded";
+  RecordProperty("median_wait_ms_in_order", std::to_string(in_order_ms));
+  RecordProperty("median_wait_ms_superseding", std::to_string(newest_ms));
+  EXPECT_LT(newest_ms, in_order_ms / 2) << "median wait from capture to planning: " << newest_ms << " ms with supersede, "
+                                        << in_order_ms << " ms in order";
+
+  ProbeLog::get().clear();
+  RunResult offline = run_text(graph(true, "offline", 1));
+  ASSERT_TRUE(offline.status.is_ok());
+  EXPECT_EQ(offline.stats.stages[1].superseded, 0u);
+  EXPECT_EQ(seqs("plan"), iota(120));
+}
+
 TEST_F(SchedulerTest, StopPolicyDrainsAndFailsTheRunNamingStageAndFrame) {
   RunResult r = run_text(R"(
 pipeline: { on_error: stop, depth: 4 }

@@ -192,8 +192,9 @@ class WindowProbe : public Stage {
   std::string log_;
 };
 
-/// test.record: a sink that records each frame it sees and how many of its kind run at once;
-/// `serial` makes it serial, `ms` holds it (sleeping) per frame.
+/// test.record: a sink that records each frame it sees ({seq, microseconds from its capture to
+/// this call}) and how many of its kind run at once; `serial` makes it serial, `ms` holds it
+/// (sleeping) per frame.
 class Record : public Stage {
  public:
   struct Settings {
@@ -220,9 +221,10 @@ class Record : public Stage {
     return Status::ok();
   }
   Status process(FrameContext& f) override {
+    const auto waited = std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - f.capture_time());
     ProbeLog::get().enter(log_);
     if (ms_ > 0) std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(ms_));
-    ProbeLog::get().record(log_, {f.seq()});
+    ProbeLog::get().record(log_, {f.seq(), static_cast<uint64_t>(std::max<int64_t>(0, waited.count()))});
     ProbeLog::get().leave(log_);
     return Status::ok();
   }
