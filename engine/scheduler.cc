@@ -591,12 +591,9 @@ bool Scheduler::try_start(int s, FrameRecord& f, const EarlierFrames& earlier) {
 
   // Every connected input has this frame's item; a window also needs its producer to have
   // passed every earlier frame, so that the window is final.
-  for (int e : node.input_edge) {
-    if (e < 0) continue;
-    const auto& items = queues_[e].items;
-    if (!std::any_of(items.begin(), items.end(), [&](const Item& i) { return i.seq == f.seq; })) return false;
-    if (graph_.edges[e].window > 1 && earlier.not_passed[graph_.edges[e].from_stage] > 0) return false;
-  }
+  if (!inputs_here(s, f.seq)) return false;
+  for (int e : node.input_edge)
+    if (e >= 0 && graph_.edges[e].window > 1 && earlier.not_passed[graph_.edges[e].from_stage] > 0) return false;
 
   // Room on every block queue for this frame and for each earlier frame still pending here.
   if (!block_queues_have_room(s, earlier.pending[s])) return false;
@@ -652,18 +649,19 @@ bool Scheduler::try_start(int s, FrameRecord& f, const EarlierFrames& earlier) {
   return true;
 }
 
+bool Scheduler::inputs_here(int s, uint64_t seq) const {
+  for (int e : graph_.stages[s].input_edge) {
+    if (e < 0) continue;
+    const auto& items = queues_[e].items;
+    if (!std::any_of(items.begin(), items.end(), [&](const Item& i) { return i.seq == seq; })) return false;
+  }
+  return true;
+}
+
 bool Scheduler::newer_frame_ready(int s, const FrameRecord& f) const {
   if (!supersedes_[s] || graph_.pipeline.mode != RunMode::Realtime) return false;
-  const StageNode& node = graph_.stages[s];
-  for (const auto& g : alive_) {
-    if (g->seq <= f.seq || g->fate != Fate::Alive || g->visit[s] != Visit::Pending) continue;
-    const bool ready = std::all_of(node.input_edge.begin(), node.input_edge.end(), [&](int e) {
-      if (e < 0) return true;
-      const auto& items = queues_[e].items;
-      return std::any_of(items.begin(), items.end(), [&](const Item& i) { return i.seq == g->seq; });
-    });
-    if (ready) return true;
-  }
+  for (const auto& g : alive_)
+    if (g->seq > f.seq && g->fate == Fate::Alive && g->visit[s] == Visit::Pending && inputs_here(s, g->seq)) return true;
   return false;
 }
 

@@ -188,6 +188,8 @@ class Scheduler {
   void kill(uint64_t seq, Fate fate, const std::string& reason);
   void pass(FrameRecord& frame, int stage);
   void retire_finished();
+  /// Whether every connected input of stage `s` has frame `seq`'s item.
+  bool inputs_here(int s, uint64_t seq) const;
   /// Whether stage `s` supersedes frame `f`: real-time mode, an input of `s` with supersede,
   /// and a later live frame with every input of `s` there.
   bool newer_frame_ready(int s, const FrameRecord& f) const;
