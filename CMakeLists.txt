@@ -132,6 +132,7 @@ add_library(graspflow_stages OBJECT
   stages/capture/flat_towel.cc
   stages/capture/synthetic_towel.cc
   stages/segment/chroma_key.cc
+  stages/segment/background.cc
   stages/flow/two_way.cc
   stages/flow/dis.cc
   stages/flow/farneback.cc

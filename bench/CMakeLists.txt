@@ -24,3 +24,8 @@ add_executable(tactile_bench tactile_bench.cc)
 target_link_libraries(tactile_bench PRIVATE graspflow_tactile graspflow_engine nlohmann_json::nlohmann_json)
 target_include_directories(tactile_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(tactile_bench PRIVATE GRASPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(segment_bench segment_bench.cc)
+target_link_libraries(segment_bench PRIVATE graspflow_stages graspflow_engine nlohmann_json::nlohmann_json)
+target_include_directories(segment_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(segment_bench PRIVATE GRASPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -81,6 +81,26 @@ std::string ms(double v) {
   return buf;
 }
 
+/// The outputs that carried nothing on some of the frames that reached their stage: a graph
+/// whose corner stage found nothing reads "corners.corners  0 of 30 frames", not only
+/// "30 completed".
+void print_outputs_carried(const RunStats& s) {
+  if (s.frames_admitted == 0) return;
+  bool header = false;
+  for (size_t i = 0; i < s.stages.size(); ++i) {
+    const StageStats& st = s.stages[i];
+    for (const OutputCount& o : st.outputs) {
+      if (o.carried == st.frames_reached()) continue;
+      if (!header) std::printf("  outputs that carried nothing on some frames (the others carried something on every one):\n");
+      header = true;
+      const std::string name = s.stage_names[i] + "." + o.port;
+      std::printf("    %-38s %llu of %llu frames%s\n", name.c_str(), static_cast<unsigned long long>(o.carried),
+                  static_cast<unsigned long long>(st.frames_reached()), o.carried == 0 ? ": nothing on any" : "");
+    }
+  }
+  if (!header) std::printf("  every output carried something on every frame that reached its stage\n");
+}
+
 void print_summary(const RunStats& s) {
   const auto j = s.to_json();
   std::printf("graph %s: %llu frames completed in %.2f s (%.1f frames/s), after %.2f s opening the stages; "
@@ -113,6 +133,7 @@ void print_summary(const RunStats& s) {
       if (s.stages[i].superseded)
         std::printf("  superseded at %s: %llu frames (a newer one was ready)\n", s.stage_names[i].c_str(),
                     static_cast<unsigned long long>(s.stages[i].superseded));
+  print_outputs_carried(s);
   std::printf("  %-40s %8s %9s %6s\n", "edge", "packets", "queue_max", "drops");
   for (size_t i = 0; i < s.edges.size(); ++i)
     std::printf("  %-40s %8llu %9llu %6llu\n", s.edge_names[i].c_str(),

@@ -82,6 +82,8 @@ nlohmann::json RunStats::to_json() const {
                                    {"busy_seconds", static_cast<double>(s.busy_ns) / 1e9},
                                    {"latency_ms", s.latency.summary_ms()}};
     if (cpu_time_measured) j["stages"][stage_names[i]]["cpu_seconds"] = static_cast<double>(s.cpu_ns) / 1e9;
+    auto& carried = j["stages"][stage_names[i]]["outputs_carried"] = nlohmann::json::object();
+    for (const OutputCount& o : s.outputs) carried[o.port] = o.carried;
   }
   j["edges"] = nlohmann::json::object();
   for (size_t i = 0; i < edges.size(); ++i)

@@ -41,6 +41,14 @@ class LatencyHistogram {
   uint64_t max_ = 0;
 };
 
+/// One declared output of a stage: on how many frames it carried something. An output that a
+/// stage leaves unwritten carries nothing (no corner found, no grasp planned), and a run's
+/// figures say so: "0 of 30 frames" must be read, not hidden behind "30 completed".
+struct OutputCount {
+  std::string port;
+  uint64_t carried = 0;  ///< successful calls that wrote it
+};
+
 struct StageStats {
   uint64_t frames = 0;   ///< process() calls that returned
   uint64_t skipped = 0;  ///< frames passed without a call: a required input carried nothing
@@ -52,6 +60,9 @@ struct StageStats {
   uint64_t cpu_ns = 0;   ///< the calling thread's CPU time inside process(), summed: below busy_ns
                          ///< when the thread waited (for a core, for I/O, sleeping)
   LatencyHistogram latency;  ///< time inside process(), per call
+  std::vector<OutputCount> outputs;  ///< in the contract's order
+  /// Frames that reached the stage: called, skipped or superseded.
+  uint64_t frames_reached() const { return frames + skipped + superseded; }
 };
 
 struct EdgeStats {

@@ -66,6 +66,8 @@ Scheduler::Scheduler(const Graph& graph, RunOptions options)
   stats_.cpu_time_measured = options_.cpu_time;
   for (const auto& s : graph_.stages) stats_.stage_names.push_back(s.name);
   stats_.stages.resize(graph_.stages.size());
+  for (size_t i = 0; i < graph_.stages.size(); ++i)
+    for (const auto& port : graph_.stages[i].type->contract.outputs) stats_.stages[i].outputs.push_back({port.name});
   for (const auto& e : graph_.edges) stats_.edge_names.push_back(e.name);
 
   // A link s -> c is fused when s is a parallel stage (not the source) with exactly one edge
@@ -314,9 +316,12 @@ bool Scheduler::block_queues_have_room(int s, size_t also_pending) const {
 }
 
 void Scheduler::record_call(int s, uint64_t seq, int track, Clock::time_point begin, Clock::time_point end,
-                            uint64_t cpu_ns) {
+                            uint64_t cpu_ns, const Status& status, const std::vector<Packet>& outputs) {
   StageStats& st = stats_.stages[s];
   ++st.frames;
+  if (status.is_ok())  // a failed call's outputs are thrown away with its frame
+    for (size_t p = 0; p < outputs.size() && p < st.outputs.size(); ++p)
+      if (!outputs[p].empty()) ++st.outputs[p].carried;
   st.busy_ns += nanos(end - begin);
   st.cpu_ns += cpu_ns;
   st.latency.record(nanos(end - begin));
@@ -369,7 +374,7 @@ void Scheduler::source_loop() {
     std::vector<std::string> failures;
     {
       std::unique_lock lock(mutex_);
-      record_call(s, seq, TraceRecorder::kSourceTrack, begin, end, cpu);
+      record_call(s, seq, TraceRecorder::kSourceTrack, begin, end, cpu, status, ctx.outputs());
       ++stats_.frames_admitted;
       if (!status.is_ok()) {
         ++stats_.frames_failed;  // never admitted, so no retirement counts it
@@ -531,7 +536,7 @@ void Scheduler::finish(Task& task, std::vector<StepResult>& steps, int track, st
     StepResult& r = steps[i];
     const int s = r.stage;
     if (r.ran) {
-      record_call(s, f.seq, track, r.begin, r.end, r.cpu_ns);
+      record_call(s, f.seq, track, r.begin, r.end, r.cpu_ns, r.status, r.outputs);
       if (!r.status.is_ok()) {
         failures.push_back(record_failure(s, f.seq, r.status));
         kill(f.seq, Fate::Failed, failures.back());

@@ -178,9 +178,9 @@ class Scheduler {
   void push_outputs(int stage, FrameRecord& frame, const std::vector<Packet>* outputs);
   /// Room on every block queue out of `stage` for one more frame beyond `also_pending`.
   bool block_queues_have_room(int stage, size_t also_pending) const;
-  /// One call's figures: frames, busy and CPU time, latency, the trace slice.
+  /// One call's figures: frames, busy and CPU time, latency, the outputs it wrote, the trace slice.
   void record_call(int stage, uint64_t seq, int track, Clock::time_point begin, Clock::time_point end,
-                   uint64_t cpu_ns);
+                   uint64_t cpu_ns, const Status& status, const std::vector<Packet>& outputs);
   /// A call that failed: counted, and under on_error: stop the run's error; returns the message.
   std::string record_failure(int stage, uint64_t seq, const Status& status);
   /// The windowed inputs of `stage` keep only what a frame not yet started there needs.

@@ -26,6 +26,7 @@ add_executable(stage_tests
   stages/segment_test.cc
   stages/localize_grasp_test.cc
   stages/video_test.cc
+  stages/background_segment_test.cc
   stages/report_test.cc
 )
 target_link_libraries(stage_tests PRIVATE graspflow_test_stages graspflow_stages graspflow_engine GTest::gtest_main)
@@ -61,7 +62,7 @@ gtest_discover_tests(world_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS world TI
 
 # The graspflow command as a user runs it: a real process, real files, real signals.
 add_executable(cli_tests cli/cli_test.cc)
-target_link_libraries(cli_tests PRIVATE nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs GTest::gtest_main)
+target_link_libraries(cli_tests PRIVATE nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs opencv_videoio GTest::gtest_main)
 target_include_directories(cli_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(cli_tests PRIVATE
   GRASPFLOW_BIN="$<TARGET_FILE:graspflow>"

@@ -1,6 +1,11 @@
 #include "stages/capture/video.h"
 
+#include <cmath>
+#include <cstdlib>
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include <opencv2/imgproc.hpp>
 
@@ -11,11 +16,12 @@
 namespace graspflow::vision {
 
 Contract VideoSource::contract() {
-  Contract c("capture.video", "The frames of a video file, one camera: stereo stages are skipped");
+  Contract c("capture.video",
+             "The frames of a video file, one camera: stereo stages are skipped; a file cut short fails");
   c.output<Image>("left", "the frame");
   c.output<Image>("right", "carries nothing: one camera");
   c.output<StereoRig>("rig", "carries nothing: one camera");
-  c.output<FrameInfo>("info", "the frame's index");
+  c.output<FrameInfo>("info", "the frame's number in the file, and the grip from `grips` when given");
   c.settings<Settings>();
   return c;
 }
@@ -23,28 +29,131 @@ Contract VideoSource::contract() {
 void VideoSource::Settings::declare(SettingList<Settings>& s) {
   s.add(&Settings::path, "path", "", "the video file (required)");
   s.add(&Settings::frames, "frames", "frames", "at most this many frames; 0 for all").at_least(0);
+  s.add(&Settings::start_frame, "start_frame", "frames", "the first frame to send, counted from 0").at_least(0);
+  s.add(&Settings::start_s, "start_s", "s", "or the first frame at this time in the video; -1: unset").at_least(-1);
+  s.add(&Settings::allow_truncated, "allow_truncated", "",
+        "end with a warning, not an error, when the file holds fewer frames than it declares");
+  s.add(&Settings::grips, "grips", "", "a grip track file: where the robot holds the cloth, per frame (docs/stages.md)");
+}
+
+Result<GripTrack> GripTrack::read(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return Status::error(path + ": cannot read the grip track");
+  GripTrack track;
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    if (const auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
+    std::istringstream words(line);
+    std::string frame_word, x_word, y_word, extra;
+    if (!(words >> frame_word)) continue;
+    const std::string where = path + ":" + std::to_string(number) + ": ";
+    Key key{};
+    try {
+      size_t used = 0;
+      key.frame = std::stoll(frame_word, &used);
+      if (used != frame_word.size() || key.frame < 0) throw std::invalid_argument("frame");
+      if (!(words >> x_word)) return Status::error(where + "expected 'FRAME X_PX Y_PX' or 'FRAME -'");
+      if (x_word != "-") {
+        if (!(words >> y_word)) return Status::error(where + "expected 'FRAME X_PX Y_PX' or 'FRAME -'");
+        size_t ux = 0, uy = 0;
+        const float x = std::stof(x_word, &ux), y = std::stof(y_word, &uy);
+        if (ux != x_word.size() || uy != y_word.size()) throw std::invalid_argument("position");
+        key.grip = cv::Point2f(x, y);
+      }
+    } catch (const std::exception&) {
+      return Status::error(where + "'" + line + "' is not 'FRAME X_PX Y_PX' or 'FRAME -'");
+    }
+    if (words >> extra) return Status::error(where + "unexpected '" + extra + "' after the grip");
+    if (!track.keys_.empty() && key.frame <= track.keys_.back().frame)
+      return Status::error(where + "frame " + std::to_string(key.frame) + " does not follow frame " +
+                           std::to_string(track.keys_.back().frame) + ": the lines must be in increasing frame order");
+    track.keys_.push_back(key);
+  }
+  if (track.keys_.empty()) return Status::error(path + ": the grip track has no line");
+  return track;
+}
+
+std::optional<cv::Point2f> GripTrack::at(int64_t frame) const {
+  auto next = std::upper_bound(keys_.begin(), keys_.end(), frame, [](int64_t f, const Key& k) { return f < k.frame; });
+  if (next == keys_.begin()) return std::nullopt;
+  const Key& key = *std::prev(next);
+  if (!key.grip || next == keys_.end() || !next->grip) return key.grip;
+  const float t = static_cast<float>(frame - key.frame) / static_cast<float>(next->frame - key.frame);
+  return *key.grip + t * (*next->grip - *key.grip);
 }
 
 Status VideoSource::open(const Params& p) {
   settings_ = read_settings<Settings>(p);
-  if (settings_.path.empty()) return Status::error("parameter 'path' is required: the video file");
-  if (!std::filesystem::exists(settings_.path)) return Status::error(settings_.path + ": no such file");
-  if (!video_.open(settings_.path)) return Status::error(settings_.path + ": OpenCV cannot open it as a video");
-  log_note("capture.video: " + settings_.path + " is one camera; the stages that need the stereo pair are skipped on every frame");
+  const std::string& path = settings_.path;
+  if (path.empty()) return Status::error("parameter 'path' is required: the video file");
+  if (!std::filesystem::exists(path)) return Status::error(path + ": no such file");
+  if (settings_.start_s >= 0 && settings_.start_frame > 0)
+    return Status::error("start_frame and start_s both given: say where to begin once");
+  if (!settings_.grips.empty()) {
+    auto track = GripTrack::read(settings_.grips);
+    if (!track) return track.status();
+    grips_ = std::move(*track);
+  }
+  // FFmpeg's decoder messages ("[hevc @ 0x...] Invalid NAL unit size") are not what a user
+  // should read first; the stage says what went wrong. A user who wants them sets the variable.
+  setenv("OPENCV_FFMPEG_LOGLEVEL", "-8", /*overwrite=*/0);
+  // FFmpeg only: the other backends' fallbacks on a file FFmpeg refused print their own noise.
+  if (!video_.open(path, cv::CAP_FFMPEG))
+    return Status::error(path + ": FFmpeg cannot read it as a video (not a video, or cut short before its index: "
+                                "an MP4 written without 'faststart' keeps its index at the end)");
+  declared_ = std::max<int64_t>(0, std::llround(video_.get(cv::CAP_PROP_FRAME_COUNT)));
+  start_ = settings_.start_frame;
+  if (settings_.start_s >= 0) {
+    const double fps = video_.get(cv::CAP_PROP_FPS);
+    if (!(fps > 0)) return Status::error(path + ": start_s needs the frame rate, and the file declares none");
+    start_ = std::llround(settings_.start_s * fps);
+  }
+  if (declared_ > 0 && start_ >= declared_)
+    return Status::error(path + ": starts at frame " + std::to_string(start_) + ", past its end: it declares " +
+                         std::to_string(declared_) + " frames (0 to " + std::to_string(declared_ - 1) + ")");
+  // Skipped by reading, not seeking: a seek lands on a key frame, and the count of frames read
+  // is then exact for the truncation check.
+  for (; next_ < start_; ++next_)
+    if (!video_.grab())
+      return Status::error(path + ": read " + std::to_string(next_) + " of " + std::to_string(declared_) +
+                           " frames before start frame " + std::to_string(start_) +
+                           ": the file is truncated or corrupt at frame " + std::to_string(next_));
+  log_note("capture.video: " + path + " is one camera; the stages that need the stereo pair are skipped on every frame");
   return Status::ok();
 }
 
 Status VideoSource::process(FrameContext& frame) {
-  cv::Mat image;
-  if ((settings_.frames > 0 && produced_ >= settings_.frames) || !video_.read(image) || image.empty()) {
+  if (ended_ || (settings_.frames > 0 && produced_ >= settings_.frames)) {
     frame.end_of_stream();
     return Status::ok();
   }
+  cv::Mat image;
+  if (!video_.read(image) || image.empty()) return end_of_file(frame);
   if (image.channels() == 1) cv::cvtColor(image, image, cv::COLOR_GRAY2BGR);
-  frame.out("left", Image{image, settings_.path + "#" + std::to_string(produced_)});
+  frame.set_source_seq(static_cast<uint64_t>(next_));
+  frame.out("left", Image{image, settings_.path + "#" + std::to_string(next_)});
   FrameInfo info;
-  info.index = static_cast<int>(produced_++);
+  info.index = static_cast<int>(next_);
+  if (grips_)
+    if (auto grip = grips_->at(next_)) info.grips.push_back(*grip);
   frame.out("info", info);
+  ++next_;
+  ++produced_;
+  return Status::ok();
+}
+
+Status VideoSource::end_of_file(FrameContext& frame) {
+  ended_ = true;  // a graph that goes on after errors ends here, not on a second read
+  if (declared_ == 0 || next_ >= declared_) {
+    if (produced_ == 0) return Status::error(settings_.path + ": no frame could be read");
+    frame.end_of_stream();
+    return Status::ok();
+  }
+  const std::string message = settings_.path + ": read " + std::to_string(next_) + " of " + std::to_string(declared_) +
+                              " frames: the file is truncated or corrupt at frame " + std::to_string(next_);
+  if (!settings_.allow_truncated) return Status::error(message);
+  log_note("capture.video: " + message + " (allow_truncated: ending there)");
+  frame.end_of_stream();
   return Status::ok();
 }
 

@@ -1,13 +1,32 @@
-// capture.video: the frames of a video file (or a camera index) through OpenCV's videoio.
+// capture.video: the frames of a video file through OpenCV's FFmpeg backend.
 //
 // One camera only: `left` carries each frame, while `right` and `rig` carry nothing, so every
 // stage that needs the stereo pair is skipped on every frame; the stage says so once when it
 // opens. Ports match capture.stereo_dir, so the same graph runs on either.
 //
+// A video that ends before the frame count its container declares was cut short or is corrupt
+// there: the stage fails on that frame ("read 269 of 1049 frames: the file is truncated or
+// corrupt at frame 269"), after the frames before it have gone through the graph, unless
+// `allow_truncated` says to end there with a warning. FFmpeg's own messages are silenced
+// (OPENCV_FFMPEG_LOGLEVEL, unless the user set it), so the stage's message is what one reads.
+//
 // Parameters:
-//   path    string, the video file (required)
-//   frames  int, at most this many frames; 0 for all (default 0)
+//   path             string, the video file (required)
+//   frames           int, at most this many frames; 0 for all (default 0)
+//   start_frame      int, the first frame to send, counted from 0 (default 0)
+//   start_s          double, or the first frame at this time in seconds; -1: unset (default -1)
+//   allow_truncated  bool, end with a warning, not an error, when the file holds fewer frames
+//                    than declared (default false)
+//   grips            string, a grip track: where the robot holds the cloth in the image, per
+//                    frame, for FrameInfo.grips (default "": unknown)
+//
+// A grip track is a text file of lines `FRAME X_PX Y_PX` (the grip from that frame on, moving
+// linearly to the next such line) or `FRAME -` (nothing held in view from that frame on), in
+// increasing frame order; `#` starts a comment. Before its first line nothing is held.
 #pragma once
+
+#include <optional>
+#include <vector>
 
 #include <opencv2/videoio.hpp>
 
@@ -15,11 +34,31 @@
 
 namespace graspflow::vision {
 
+/// Where a robot holds the cloth in a video, per frame, from a grip track file.
+class GripTrack {
+ public:
+  /// Reads PATH; an error names the file and line.
+  static Result<GripTrack> read(const std::string& path);
+  /// The grip on frame `frame`, or nothing when none is held in view.
+  std::optional<cv::Point2f> at(int64_t frame) const;
+
+ private:
+  struct Key {
+    int64_t frame;
+    std::optional<cv::Point2f> grip;
+  };
+  std::vector<Key> keys_;
+};
+
 class VideoSource : public Stage {
  public:
   struct Settings {
     std::string path = "";
     int64_t frames = 0;
+    int64_t start_frame = 0;
+    double start_s = -1;
+    bool allow_truncated = false;
+    std::string grips;
     static void declare(SettingList<Settings>& s);
   };
   static Contract contract();
@@ -28,9 +67,17 @@ class VideoSource : public Stage {
   Status close() override;
 
  private:
+  /// The end of the file: an error when it came before the declared count.
+  Status end_of_file(FrameContext& frame);
+
   Settings settings_;
+  std::optional<GripTrack> grips_;
   cv::VideoCapture video_;
+  int64_t declared_ = 0;  // frames the container declares; 0 when it says none
+  int64_t start_ = 0;     // the first frame sent
+  int64_t next_ = 0;      // the file's number of the next frame read
   int64_t produced_ = 0;
+  bool ended_ = false;
 };
 
 }  // namespace graspflow::vision

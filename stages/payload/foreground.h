@@ -20,6 +20,10 @@ struct Foreground {
   cv::Mat mask;                  ///< CV_8U, 255 on the foreground, 0 elsewhere
   cv::Rect box;                  ///< the mask's bounding box (empty when nothing was found)
   std::vector<EdgePoint> edges;  ///< E_t, in contour order
+  double share = 0;              ///< the mask's share of the image, 0..1
+  /// How sure the segmentation is of its mask, 0..1 (each stage says how it judges it); 1 for
+  /// masks that are given (chroma key on its known colour, masks read from files).
+  double confidence = 1;
 };
 
 }  // namespace graspflow::vision

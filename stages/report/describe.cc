@@ -6,6 +6,7 @@
 #include <typeindex>
 
 #include "stages/payload/corners.h"
+#include "stages/payload/foreground.h"
 #include "stages/payload/image.h"
 #include "stages/payload/tactile.h"
 
@@ -59,6 +60,11 @@ std::string image(const vision::Image& im) {
   return format("a %.0fx%.0f image", im.bgr.cols, im.bgr.rows) + (im.source.empty() ? "" : " from " + im.source);
 }
 
+std::string foreground(const vision::Foreground& f) {
+  return format("a mask of %.1f %% of the image, box %.0fx%.0f px at (%.0f, %.0f), confidence %.2f", 100 * f.share,
+                f.box.width, f.box.height, f.box.x, f.box.y, f.confidence);
+}
+
 std::string fabric(const tactile::FabricClass& f) {
   if (!f.classified) return "not classified: " + f.why;
   std::string out = f.material + " (" + std::to_string(f.votes[f.winner]) + " of " +
@@ -79,7 +85,7 @@ std::pair<std::type_index, std::function<std::string(const Packet&)>> describer(
 std::optional<std::string> describe(const Packet& packet) {
   static const std::map<std::type_index, std::function<std::string(const Packet&)>> describers = {
       describer(&corners_2d), describer(&corners_3d), describer(&grasps), describer(&image),
-      describer(&fabric)};
+      describer(&foreground), describer(&fabric)};
   auto it = describers.find(packet.type());
   if (it == describers.end()) return std::nullopt;
   return it->second(packet);

@@ -26,7 +26,7 @@ Status ResultsReport::open(const Params& p) {
 Status ResultsReport::process(FrameContext& frame) {
   ++frames_;
   if (const Packet* packet = frame.packet_optional("in"))
-    found_.emplace_back(frame.seq(), describe(*packet).value_or("(a payload this report cannot describe)"));
+    found_.emplace_back(frame.source_seq(), describe(*packet).value_or("(a payload this report cannot describe)"));
   return Status::ok();
 }
 

@@ -1,6 +1,7 @@
 // report.results: a declared result sink. It takes one output of the graph (any type) and,
 // after the run, says what that output carried: on how many frames it carried something, and
-// one line for each such frame (payload types describe themselves in stages/report/describe.h:
+// one line for each such frame, by the source's own number (a video's frame, a sender's header.seq; the
+// engine's number where the source has none) (payload types describe themselves in stages/report/describe.h:
 // corners by their tips, grasps by their 3-D position and approach).
 //
 // A run whose output carried nothing on every frame says so; with `require: true` it also fails

@@ -117,7 +117,10 @@ Status ChromaKeySegment::process(FrameContext& frame) {
   std::sort(order.begin(), order.end(), [&](int a, int b) {
     return stats.at<int>(a, cv::CC_STAT_AREA) > stats.at<int>(b, cv::CC_STAT_AREA);
   });
-  if (order.empty()) return Status::ok();  // no foreground: the output carries nothing
+  if (order.empty()) {  // no foreground: the output carries nothing
+    plausibility_.check(frame.seq(), 0, "every pixel has the background's colour");
+    return Status::ok();
+  }
   std::vector<uchar> keep(n, 0);
   for (int k = 0; k < std::min<int>(settings_.components, static_cast<int>(order.size())); ++k) keep[order[k]] = 255;
   Foreground fg;
@@ -128,6 +131,8 @@ Status ChromaKeySegment::process(FrameContext& frame) {
     for (int x = 0; x < mask.cols; ++x) m[x] = keep[l[x]];
   }
   fg.box = cv::boundingRect(fg.mask);
+  fg.share = static_cast<double>(cv::countNonZero(fg.mask)) / static_cast<double>(fg.mask.total());
+  plausibility_.check(frame.seq(), fg.share);
   const double sigma = paper_pixels(settings_.smooth_px, mask.size());
   fg.edges = boundary(fg.mask, sigma, static_cast<int>(8 * sigma));
   debug_.png("mask", frame.seq(), fg.mask);

@@ -11,12 +11,16 @@
 // With `mask_dir` set, the mask is read from the file of the same name as the image in that
 // folder instead (for data that comes with masks); its boundary is found the same way.
 //
+// A mask over half the image, or none, is implausible for a held cloth (the background is not
+// the colour keyed: a real lab's shelves), and the stage warns once (plausibility.h).
+//
 // Lengths in px are at 3312x4416 and scale with the image (stages/paper_scale.h).
 #pragma once
 
 #include "engine/stage.h"
 #include "stages/debug_images.h"
 #include "stages/payload/foreground.h"
+#include "stages/segment/plausibility.h"
 
 namespace graspflow::vision {
 
@@ -44,6 +48,7 @@ class ChromaKeySegment : public Stage {
  private:
   Settings settings_;
   cv::Scalar low_, high_;
+  MaskPlausibility plausibility_{"segment.chroma_key"};
   DebugImages debug_;
 };
 

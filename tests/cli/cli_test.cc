@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 
 namespace {
 
@@ -207,6 +208,68 @@ stages:
   EXPECT_EQ(o.status, 1);
   EXPECT_NE(o.text.find("run failed: stage 'fail' failed on frame 4: failing on purpose"), std::string::npos)
       << o.text;
+}
+
+// A video cut short: the frames before the cut go through the graph, then the run fails with
+// exit 1 naming the file and the frame; the summary's figures come first.
+TEST_F(CliTest, ATruncatedVideoEndsTheRunWithExit1NamingTheFrameWhereItEnds) {
+  const std::string whole = (dir_ / "whole.avi").string(), cut = (dir_ / "cut.avi").string();
+  {
+    cv::VideoWriter out(whole, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10, cv::Size(160, 120));
+    ASSERT_TRUE(out.isOpened());
+    for (int i = 0; i < 40; ++i) out.write(cv::Mat(120, 160, CV_8UC3, cv::Scalar(i * 5, 100, 50)));
+  }
+  const auto size = fs::file_size(whole);
+  fs::copy_file(whole, cut);
+  fs::resize_file(cut, size / 2);
+  const std::string g = write("video.yaml", R"(
+stages:
+  capture: { type: capture.video }
+  segment: { type: segment.chroma_key, in: { image: capture.left } }
+)");
+  Output o = graspflow("run " + g + " --set capture.path=" + cut);
+  EXPECT_EQ(o.status, 1) << o.text;
+  const auto at = o.text.find(": the file is truncated or corrupt at frame ");
+  ASSERT_NE(at, std::string::npos) << o.text;
+  const int n = std::stoi(o.text.substr(at + 44));
+  EXPECT_GT(n, 5);
+  EXPECT_LT(n, 40);
+  EXPECT_NE(o.text.find("run failed: stage 'capture' failed on frame " + std::to_string(n) + ": " + cut + ": read " +
+                        std::to_string(n) + " of 40 frames"),
+            std::string::npos)
+      << o.text;
+  EXPECT_NE(o.text.find(std::to_string(n) + " frames completed"), std::string::npos) << o.text;
+  EXPECT_EQ(o.text.find("[mjpeg @"), std::string::npos) << "FFmpeg's own messages are silenced: " << o.text;
+
+  Output whole_run = graspflow("run " + g + " --set capture.path=" + whole + " --set capture.start_frame=35");
+  EXPECT_EQ(whole_run.status, 0) << whole_run.text;
+  EXPECT_NE(whole_run.text.find("5 frames completed"), std::string::npos) << whole_run.text;
+  Output tolerated = graspflow("run " + g + " --set capture.path=" + cut + " --set capture.allow_truncated=true");
+  EXPECT_EQ(tolerated.status, 0) << tolerated.text;
+  EXPECT_NE(tolerated.text.find("(allow_truncated: ending there)"), std::string::npos) << tolerated.text;
+}
+
+// An output that carried nothing on some frames is named with its count in the summary and in
+// --stats-json, so that a detector that found nothing is not hidden behind "completed".
+TEST_F(CliTest, TheSummaryCountsTheFramesOnWhichEachOutputCarriedSomething) {
+  const std::string g = write("silent.yaml", R"(
+stages:
+  src:    { type: debug.counter, params: { frames: 10 } }
+  finder: { type: debug.fail_on, in: { in: src.out }, params: { silent: "0,3,4,9" } }
+  never:  { type: debug.fail_on, in: { in: src.out }, params: { silent: "0,1,2,3,4,5,6,7,8,9" } }
+)");
+  const std::string stats = (dir_ / "stats.json").string();
+  Output o = graspflow("run " + g + " --stats-json " + stats);
+  ASSERT_EQ(o.status, 0) << o.text;
+  EXPECT_NE(o.text.find("10 frames completed"), std::string::npos) << o.text;
+  EXPECT_NE(o.text.find("finder.out                             6 of 10 frames\n"), std::string::npos) << o.text;
+  EXPECT_NE(o.text.find("never.out                              0 of 10 frames: nothing on any"), std::string::npos)
+      << o.text;
+  EXPECT_EQ(o.text.find("src.out "), std::string::npos) << "an output that carried something on every frame: " << o.text;
+  auto j = read_json(stats);
+  EXPECT_EQ(j["stages"]["finder"]["outputs_carried"]["out"], 6);
+  EXPECT_EQ(j["stages"]["never"]["outputs_carried"]["out"], 0);
+  EXPECT_EQ(j["stages"]["src"]["outputs_carried"]["out"], 10);
 }
 
 TEST_F(CliTest, StagesListsEveryTypeWithPortsParamsAndConcurrency) {
