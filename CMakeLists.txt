@@ -68,6 +68,7 @@ add_library(graspflow_sim STATIC
   sim/cloth_world.cc
   sim/render.cc
   sim/noise.cc
+  sim/depth_sensor.cc
   sim/scene.cc
   sim/catalogue.cc
 )
@@ -129,10 +130,13 @@ add_library(graspflow_stages OBJECT
   stages/debug_images.cc
   stages/capture/stereo_dir.cc
   stages/capture/video.cc
+  stages/capture/grip_track.cc
+  stages/capture/rgbd_dir.cc
   stages/capture/flat_towel.cc
   stages/capture/synthetic_towel.cc
   stages/segment/chroma_key.cc
   stages/segment/background.cc
+  stages/segment/depth_cone.cc
   stages/flow/two_way.cc
   stages/flow/dis.cc
   stages/flow/farneback.cc

@@ -144,6 +144,32 @@ Status StereoDirSource::read_calibration(const std::string& path, StereoRig& rig
   return Status::ok();
 }
 
+Status StereoDirSource::read_frame_info(const std::string& meta, size_t count, std::vector<FrameInfo>& info) {
+  info.assign(count, FrameInfo{});
+  for (size_t i = 0; i < info.size(); ++i) info[i].index = static_cast<int>(i);
+  if (!fs::exists(meta)) return Status::ok();
+  cv::FileStorage in(meta, cv::FileStorage::READ);
+  cv::FileNode frames = in["frames"];
+  if (!frames.isSeq()) return Status::error(meta + ": expected 'frames:' with a list");
+  for (const auto& node : frames) {
+    int index = -1;
+    node["index"] >> index;
+    if (index < 0 || index >= static_cast<int>(info.size()))
+      return Status::error(meta + ": frame index " + std::to_string(index) + " has no images");
+    if (!node["rotation_deg"].empty()) {
+      node["rotation_deg"] >> info[index].rotation_deg;
+      info[index].has_rotation = true;
+    }
+    if (!node["grips"].empty()) {
+      std::vector<float> xy;
+      node["grips"] >> xy;
+      if (xy.size() % 2 != 0) return Status::error(meta + ": frame " + std::to_string(index) + ": grips must be x, y pairs");
+      for (size_t g = 0; g + 1 < xy.size(); g += 2) info[index].grips.emplace_back(xy[g], xy[g + 1]);
+    }
+  }
+  return Status::ok();
+}
+
 Status StereoDirSource::open(const Params& params) {
   settings_ = read_settings<Settings>(params);
   if (settings_.dir.empty()) return Status::error("parameter 'dir' is required: the sequence's folder");
@@ -167,31 +193,8 @@ Status StereoDirSource::open(const Params& params) {
   }
   if (!calibrated.is_ok()) return calibrated;
 
-  info_.assign(left_.size(), FrameInfo{});
-  for (size_t i = 0; i < info_.size(); ++i) info_[i].index = static_cast<int>(i);
-  const std::string meta = (fs::path(settings_.dir) / "frames.yml").string();
-  if (fs::exists(meta)) {
-    cv::FileStorage in(meta, cv::FileStorage::READ);
-    cv::FileNode frames = in["frames"];
-    if (!frames.isSeq()) return Status::error(meta + ": expected 'frames:' with a list");
-    for (const auto& node : frames) {
-      int index = -1;
-      node["index"] >> index;
-      if (index < 0 || index >= static_cast<int>(info_.size()))
-        return Status::error(meta + ": frame index " + std::to_string(index) + " has no images");
-      if (!node["rotation_deg"].empty()) {
-        node["rotation_deg"] >> info_[index].rotation_deg;
-        info_[index].has_rotation = true;
-      }
-      if (!node["grips"].empty()) {
-        std::vector<float> xy;
-        node["grips"] >> xy;
-        if (xy.size() % 2 != 0)
-          return Status::error(meta + ": frame " + std::to_string(index) + ": grips must be x, y pairs");
-        for (size_t g = 0; g + 1 < xy.size(); g += 2) info_[index].grips.emplace_back(xy[g], xy[g + 1]);
-      }
-    }
-  }
+  if (Status s = read_frame_info((fs::path(settings_.dir) / "frames.yml").string(), left_.size(), info_); !s.is_ok())
+    return s;
   const auto limit = static_cast<size_t>(settings_.frames);
   count_ = limit == 0 ? left_.size() : std::min(limit, left_.size());
   return Status::ok();

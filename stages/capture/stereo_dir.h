@@ -45,6 +45,8 @@ class StereoDirSource : public Stage {
   static Status read_calibration(const std::string& path, StereoRig& rig, cv::Mat maps[4]);
   /// The image files of one camera's folder, sorted by their number; an error names the file.
   static Status list_images(const std::string& dir, std::vector<std::string>& files, std::vector<long>& numbers);
+  /// The frames' info: their index, and from META (frames.yml, when it exists) rotations and grips.
+  static Status read_frame_info(const std::string& meta, size_t count, std::vector<FrameInfo>& info);
   /// False (with why) for a PNG without its IEND chunk or a JPEG without its end marker.
   static bool complete_image_file(const std::string& path, std::string& why);
 
