@@ -149,6 +149,7 @@ add_library(graspflow_stages OBJECT
   stages/grasp/corner.cc
   stages/grasp/collision.cc
   stages/grasp/filter.cc
+  stages/grasp/lowest_point.cc
   stages/lcm_codec.cc
   stages/publish/lcm.cc
   stages/capture/lcm.cc

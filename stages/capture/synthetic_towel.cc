@@ -7,6 +7,8 @@
 #include "engine/registry.h"
 #include "sim/catalogue.h"
 #include "stages/opencv_threads.h"
+#include "sim/depth_sensor.h"
+#include "stages/payload/depth.h"
 #include "stages/payload/truth.h"
 
 namespace graspflow::vision {
@@ -19,7 +21,8 @@ Contract SyntheticTowelSource::contract() {
   c.output<Image>("right", "the right image, rectified");
   c.output<StereoRig>("rig", "the rectified stereo geometry");
   c.output<FrameInfo>("info", "the view's index, rotation and where the gripper holds the towel");
-  c.output<TowelTruth>("truth", "corners in 3-D and both images, held and visible labels, depth");
+  c.output<TowelTruth>("truth", "corners in 3-D and both images, held and visible labels, depth, lowest point");
+  c.output<DepthImage>("depth", "with depth_camera: a Kinect-like depth image registered to the left camera");
   c.settings<Settings>();
   return c;
 }
@@ -58,6 +61,8 @@ void SyntheticTowelSource::Settings::declare(SettingList<Settings>& s) {
   s.add(&Settings::gripper, "gripper", "", "draw the gripper's fingers and wrist");
   s.add(&Settings::seed, "seed", "", "seed of the drop, the texture and the noise").at_least(0);
   s.add(&Settings::rate, "rate", "frames/s", "pace of the views, as a camera's; 0 for as fast as admitted").range(0, 1000);
+  s.add(&Settings::depth_camera, "depth_camera", "",
+        "also give a Kinect-like depth image registered to the left camera (sim/depth_sensor.h)");
 }
 
 Result<sim::SceneSpec> SyntheticTowelSource::scene_spec(const Settings& settings) {
@@ -117,8 +122,16 @@ StereoRig rig_of(const sim::Scene& scene) {
   return rig;
 }
 
-TowelTruth truth_of(const sim::View& view) {
+TowelTruth truth_of(const sim::View& view, const sim::Pose& pose) {
   TowelTruth truth;
+  // The lowest node: furthest along the camera's y, which points down (the cameras look level).
+  for (const cv::Vec3d& p : pose.mesh.positions)
+    if (!truth.has_lowest || p[1] > truth.lowest_point[1]) {
+      truth.lowest_point = p;
+      truth.has_lowest = true;
+    }
+  for (const cv::Vec3d& p : pose.mesh.positions)
+    if (p[1] >= truth.lowest_point[1] - 0.01) truth.lowest_points.push_back(p);
   truth.rotation_deg = view.truth.rotation_deg;
   truth.depth = view.truth.depth;
   for (const sim::CornerTruth& c : view.truth.corners) {
@@ -142,7 +155,7 @@ std::shared_ptr<const std::vector<sim::Pose>> simulated_poses(const Params& p, c
   static std::map<std::string, std::shared_ptr<const std::vector<sim::Pose>>> cache;
   std::string key;
   for (const auto& [name, value] : p.values())
-    if (name != "rate") key += name + "=" + format_param(value) + ";";
+    if (name != "rate" && name != "depth_camera") key += name + "=" + format_param(value) + ";";
   {
     std::lock_guard lock(mutex);
     if (auto it = cache.find(key); it != cache.end()) return it->second;
@@ -172,6 +185,8 @@ Status SyntheticTowelSource::open(const Params& p) {
   scene_ = std::make_unique<sim::Scene>(*spec);
   rig_ = rig_of(*scene_);
   poses_ = simulated_poses(p, settings, *scene_);
+  depth_camera_ = settings.depth_camera;
+  seed_ = static_cast<uint64_t>(settings.seed);
   produced_ = 0;
   return Status::ok();
 }
@@ -192,7 +207,15 @@ Status SyntheticTowelSource::process(FrameContext& frame) {
   info.has_rotation = true;
   for (const cv::Point2d& g : view.grips_left) info.grips.emplace_back(g);
   frame.out("info", info);
-  frame.out("truth", truth_of(view));
+  frame.out("truth", truth_of(view, (*poses_)[static_cast<size_t>(k)]));
+  if (depth_camera_) {
+    DepthImage depth;
+    depth.metres = sim::DepthSensorModel{}.measure(view.truth.depth, seed_ * 1000003 + static_cast<uint64_t>(k));
+    depth.fx = depth.fy = rig_.focal_px;
+    depth.cx = rig_.cx;
+    depth.cy = rig_.cy;
+    frame.out("depth", std::move(depth));
+  }
   return Status::ok();
 }
 

@@ -10,7 +10,9 @@
 // when an arm driver reports that it has turned can drive the same scene.
 //
 // Ports match capture.stereo_dir, plus `truth` (corners in 3-D and in both images, held and
-// visible-against-background labels, the depth map).
+// visible-against-background labels, the depth map, the towel's lowest point), and with
+// `depth_camera: true` a Kinect-like depth image registered to the left camera (`depth`: the
+// true depth through sim/depth_sensor.h's noise, holes and millimetres).
 #pragma once
 
 #include <memory>
@@ -57,6 +59,7 @@ class SyntheticTowelSource : public Stage {
     bool gripper = true;
     int64_t seed = 1;
     double rate = 0;
+    bool depth_camera = false;
     static void declare(SettingList<Settings>& s);
   };
   static Contract contract();
@@ -73,12 +76,14 @@ class SyntheticTowelSource : public Stage {
   std::shared_ptr<const std::vector<sim::Pose>> poses_;  // shared with runs of the same scene
   StereoRig rig_;
   int produced_ = 0;
+  bool depth_camera_ = false;
+  uint64_t seed_ = 1;
   SourcePacer pacer_;
 };
 
 /// The rectified rig of a simulated scene, as capture.stereo_dir would read it.
 StereoRig rig_of(const sim::Scene& scene);
-/// A rendered view's ground truth as the `truth` port carries it.
-TowelTruth truth_of(const sim::View& view);
+/// A rendered view's ground truth as the `truth` port carries it; the pose gives the lowest point.
+TowelTruth truth_of(const sim::View& view, const sim::Pose& pose);
 
 }  // namespace graspflow::vision

@@ -20,6 +20,12 @@ struct TowelTruth {
   std::vector<bool> held;  ///< in the gripper's fingers (empty if nothing holds it)
   double rotation_deg = 0;
   cv::Mat depth;  ///< CV_32F depth of the left image, metres, 0 on the background; may be empty
+  /// The towel's lowest point (the cloth mesh's node furthest down), left camera frame;
+  /// meaningful when has_lowest. A towel hanging level has many: `lowest_points` are the nodes
+  /// within 1 cm of its height (a hem hanging level is a lowest point all along).
+  cv::Vec3d lowest_point;
+  bool has_lowest = false;
+  std::vector<cv::Vec3d> lowest_points;
 };
 
 }  // namespace graspflow::vision

@@ -50,7 +50,7 @@ std::string grasps(const vision::GraspCandidates& grasps) {
     const cv::Vec3d& a = base ? g.base_approach : g.approach;
     out += format(" at (%.3f, %.3f, %.3f) m, approach (%.2f, %.2f, %.2f)", p[0], p[1], p[2], a[0], a[1], a[2]);
     out += base ? (g.feasible ? " in the base frame, feasible;" : " in the base frame, infeasible: " + g.rejected_because + ";")
-                : " in the camera frame;";
+                : " in the camera frame" + (g.rejected_because.empty() ? std::string(";") : ", " + g.rejected_because + ";");
   }
   out.pop_back();
   return out;

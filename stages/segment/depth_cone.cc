@@ -39,16 +39,18 @@ void DepthConeSegment::Settings::declare(SettingList<Settings>& s) {
   s.rule([](const Settings& settings) { return settings.down_vector().status(); });
 }
 
-Result<cv::Vec3f> DepthConeSegment::Settings::down_vector() const {
-  std::istringstream in(down);
+Result<cv::Vec3f> parse_direction(const std::string& text, const std::string& name) {
+  std::istringstream in(text);
   cv::Vec3f v;
   char comma1 = 0, comma2 = 0;
   if (!(in >> v[0] >> comma1 >> v[1] >> comma2 >> v[2]) || comma1 != ',' || comma2 != ',' || !(in >> std::ws).eof())
-    return Status::error("parameter 'down': '" + down + "' is not three numbers \"x,y,z\"");
+    return Status::error("parameter '" + name + "': '" + text + "' is not three numbers \"x,y,z\"");
   const double n = cv::norm(v);
-  if (!(n > 1e-6)) return Status::error("parameter 'down': '" + down + "' has no direction");
+  if (!(n > 1e-6)) return Status::error("parameter '" + name + "': '" + text + "' has no direction");
   return cv::Vec3f(v * static_cast<float>(1.0 / n));
 }
+
+Result<cv::Vec3f> DepthConeSegment::Settings::down_vector() const { return parse_direction(down, "down"); }
 
 Status DepthConeSegment::open(const Params& p) {
   settings_ = read_settings<Settings>(p);

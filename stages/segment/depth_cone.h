@@ -35,6 +35,9 @@
 
 namespace graspflow::vision {
 
+/// A direction given as text "x,y,z" (the parameter `name`), as a unit vector, or why not.
+Result<cv::Vec3f> parse_direction(const std::string& text, const std::string& name);
+
 class DepthConeSegment : public Stage {
  public:
   struct Settings {
