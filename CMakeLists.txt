@@ -129,6 +129,7 @@ add_library(graspflow_stages OBJECT
   stages/debug/fail_on.cc
   stages/debug_images.cc
   stages/capture/stereo_dir.cc
+  stages/capture/stereo_calibration.cc
   stages/capture/video.cc
   stages/capture/grip_track.cc
   stages/capture/rgbd_dir.cc

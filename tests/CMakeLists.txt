@@ -29,6 +29,7 @@ add_executable(stage_tests
   stages/background_segment_test.cc
   stages/depth_test.cc
   stages/lowest_point_test.cc
+  stages/stereo_calibration_test.cc
   stages/report_test.cc
 )
 target_link_libraries(stage_tests PRIVATE graspflow_test_stages graspflow_stages graspflow_engine GTest::gtest_main)

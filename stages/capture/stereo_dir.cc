@@ -4,12 +4,14 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <sstream>
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "engine/registry.h"
+#include "stages/capture/stereo_calibration.h"
 
 namespace graspflow::vision {
 
@@ -28,7 +30,8 @@ Contract StereoDirSource::contract() {
 
 void StereoDirSource::Settings::declare(SettingList<Settings>& s) {
   s.add(&Settings::dir, "dir", "", "the sequence's folder (required)");
-  s.add(&Settings::calibration, "calibration", "", "the calibration file, relative to dir");
+  s.add(&Settings::calibration, "calibration", "",
+        "the calibration, relative to dir: OpenCV .yml, a ZED .conf, or a ROS pair \"left.yaml,right.yaml\"");
   s.add(&Settings::frames, "frames", "frames", "at most this many frames; 0 for all").at_least(0);
 }
 
@@ -82,68 +85,6 @@ Status StereoDirSource::list_images(const std::string& dir, std::vector<std::str
   return Status::ok();
 }
 
-Status StereoDirSource::read_calibration(const std::string& path, StereoRig& rig, cv::Mat maps[4]) {
-  cv::FileStorage fs_in;
-  try {
-    if (!fs_in.open(path, cv::FileStorage::READ)) return Status::error(path + ": cannot open the calibration");
-  } catch (const cv::Exception& e) {
-    return Status::error(path + ": not an OpenCV FileStorage file: " + e.msg);
-  }
-  const auto mat = [&](const char* key, int rows, int cols, cv::Mat& out) -> Status {
-    fs_in[key] >> out;
-    if (out.empty()) return Status::error(path + ": missing '" + key + "'");
-    if (out.rows != rows || out.cols != cols)
-      return Status::error(path + ": '" + key + "' must be " + std::to_string(rows) + "x" + std::to_string(cols) +
-                           ", is " + std::to_string(out.rows) + "x" + std::to_string(out.cols));
-    out.convertTo(out, CV_64F);
-    if (!cv::checkRange(out)) return Status::error(path + ": '" + key + "' has a non-finite value");
-    return Status::ok();
-  };
-  int width = 0, height = 0;
-  fs_in["image_width"] >> width;
-  fs_in["image_height"] >> height;
-  if (width <= 0 || height <= 0) return Status::error(path + ": missing or bad 'image_width' / 'image_height'");
-  rig.size = cv::Size(width, height);
-
-  if (!fs_in["P1"].empty()) {
-    // Already rectified: the geometry follows from the projection matrices.
-    cv::Mat P1, P2;
-    for (auto [key, m] : {std::pair{"P1", &P1}, std::pair{"P2", &P2}})
-      if (Status s = mat(key, 3, 4, *m); !s.is_ok()) return s;
-    rig.focal_px = P1.at<double>(0, 0);
-    rig.cx = P1.at<double>(0, 2);
-    rig.cy = P1.at<double>(1, 2);
-    rig.baseline_m = -P2.at<double>(0, 3) / P2.at<double>(0, 0);
-    for (int i = 0; i < 4; ++i) maps[i].release();
-  } else {
-    cv::Mat K1, D1, K2, D2, R, T;
-    for (auto [key, m, rows, cols] : {std::tuple{"K1", &K1, 3, 3}, std::tuple{"K2", &K2, 3, 3},
-                                      std::tuple{"R", &R, 3, 3}, std::tuple{"T", &T, 3, 1}})
-      if (Status s = mat(key, rows, cols, *m); !s.is_ok()) return s;
-    for (auto [key, m] : {std::pair{"D1", &D1}, std::pair{"D2", &D2}}) {
-      fs_in[key] >> *m;
-      if (m->empty()) return Status::error(path + ": missing '" + key + "'");
-      m->convertTo(*m, CV_64F);
-    }
-    cv::Mat R1, R2, P1, P2, Q;
-    try {
-      cv::stereoRectify(K1, D1, K2, D2, rig.size, R, T, R1, R2, P1, P2, Q, cv::CALIB_ZERO_DISPARITY, 0);
-      cv::initUndistortRectifyMap(K1, D1, R1, P1, rig.size, CV_32FC1, maps[0], maps[1]);
-      cv::initUndistortRectifyMap(K2, D2, R2, P2, rig.size, CV_32FC1, maps[2], maps[3]);
-    } catch (const cv::Exception& e) {
-      return Status::error(path + ": the calibration cannot be rectified: " + e.msg);
-    }
-    rig.focal_px = P1.at<double>(0, 0);
-    rig.cx = P1.at<double>(0, 2);
-    rig.cy = P1.at<double>(1, 2);
-    rig.baseline_m = -P2.at<double>(0, 3) / P2.at<double>(0, 0);
-  }
-  if (!(rig.focal_px > 0) || !(rig.baseline_m > 0))
-    return Status::error(path + ": the focal length and baseline must be positive (left camera first)");
-  rig.set_q_from_geometry();
-  return Status::ok();
-}
-
 Status StereoDirSource::read_frame_info(const std::string& meta, size_t count, std::vector<FrameInfo>& info) {
   info.assign(count, FrameInfo{});
   for (size_t i = 0; i < info.size(); ++i) info[i].index = static_cast<int>(i);
@@ -183,15 +124,16 @@ Status StereoDirSource::open(const Params& params) {
   if (left_.size() != right_.size())
     return Status::error(settings_.dir + ": " + std::to_string(left_.size()) + " left images but " +
                          std::to_string(right_.size()) + " right images");
-  const std::string calibration = (fs::path(settings_.dir) / settings_.calibration).string();
-  // A cut-short or malformed matrix makes OpenCV's reader assert; say which file it was.
-  Status calibrated = Status::ok();
-  try {
-    calibrated = read_calibration(calibration, rig_, maps_);
-  } catch (const cv::Exception& e) {
-    calibrated = Status::error(calibration + ": a value OpenCV cannot read (a matrix cut short?): " + e.err);
-  }
-  if (!calibrated.is_ok()) return calibrated;
+  // The calibration, relative to dir; a ROS pair names two files.
+  std::string calibration;
+  std::stringstream names(settings_.calibration);
+  for (std::string name; std::getline(names, name, ',');)
+    calibration += (calibration.empty() ? "" : ",") + (fs::path(settings_.dir) / name).string();
+  // A ZED calibration holds every resolution: the images say which.
+  const cv::Size size = settings_.calibration.size() > 5 && settings_.calibration.rfind(".conf") == settings_.calibration.size() - 5
+                            ? cv::imread(left_.front(), cv::IMREAD_COLOR).size()
+                            : cv::Size();
+  if (Status s = read_stereo_calibration(calibration, size, rig_, maps_); !s.is_ok()) return s;
 
   if (Status s = read_frame_info((fs::path(settings_.dir) / "frames.yml").string(), left_.size(), info_); !s.is_ok())
     return s;

@@ -5,7 +5,9 @@
 //   DIR/right/NAME_0000.png ...  the name, and left and right must carry the same numbers
 //   DIR/calibration.yml          OpenCV FileStorage: either K1 D1 K2 D2 R T (+ image_width,
 //                                image_height), rectified here once, or P1 P2 of images
-//                                that are rectified already
+//                                that are rectified already; or a ZED's SN<serial>.conf, or a
+//                                ROS camera_info pair "left.yaml,right.yaml"
+//                                (stages/capture/stereo_calibration.h)
 //   DIR/frames.yml               optional: `frames: [{ index: 0, rotation_deg: 12, grips: [x, y] }, ...]`
 //                                (grips: where the gripper holds the cloth in the left image, px)
 //
@@ -15,7 +17,8 @@
 //
 // Parameters:
 //   dir          string, the sequence's folder (required)
-//   calibration  string, the calibration file, relative to dir (default calibration.yml)
+//   calibration  string, the calibration file, relative to dir (default calibration.yml); a ROS
+//                pair as "left.yaml,right.yaml"
 //   frames       int, at most this many frames; 0 for all (default 0)
 #pragma once
 
@@ -41,8 +44,6 @@ class StereoDirSource : public Stage {
   Status open(const Params& params) override;
   Status process(FrameContext& frame) override;
 
-  /// Reads a calibration file into the rectified rig and, for unrectified input, the maps.
-  static Status read_calibration(const std::string& path, StereoRig& rig, cv::Mat maps[4]);
   /// The image files of one camera's folder, sorted by their number; an error names the file.
   static Status list_images(const std::string& dir, std::vector<std::string>& files, std::vector<long>& numbers);
   /// The frames' info: their index, and from META (frames.yml, when it exists) rotations and grips.

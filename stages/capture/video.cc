@@ -11,6 +11,7 @@
 
 #include "engine/log.h"
 #include "engine/registry.h"
+#include "stages/capture/stereo_calibration.h"
 #include "stages/payload/image.h"
 
 namespace graspflow::vision {
@@ -19,8 +20,8 @@ Contract VideoSource::contract() {
   Contract c("capture.video",
              "The frames of a video file, one camera: stereo stages are skipped; a file cut short fails");
   c.output<Image>("left", "the frame");
-  c.output<Image>("right", "carries nothing: one camera");
-  c.output<StereoRig>("rig", "carries nothing: one camera");
+  c.output<Image>("right", "side by side: the right image; else nothing (one camera)");
+  c.output<StereoRig>("rig", "side by side: the rectified rig; else nothing (one camera)");
   c.output<FrameInfo>("info", "the frame's number in the file, and the grip from `grips` when given");
   c.settings<Settings>();
   return c;
@@ -33,6 +34,9 @@ void VideoSource::Settings::declare(SettingList<Settings>& s) {
   s.add(&Settings::start_s, "start_s", "s", "or the first frame at this time in the video; -1: unset").at_least(-1);
   s.add(&Settings::allow_truncated, "allow_truncated", "",
         "end with a warning, not an error, when the file holds fewer frames than it declares");
+  s.add(&Settings::side_by_side, "side_by_side", "", "each frame holds the left and right images side by side");
+  s.add(&Settings::calibration, "calibration", "",
+        "the stereo calibration of a side-by-side video: OpenCV .yml, a ZED .conf, or a ROS pair \"left.yaml,right.yaml\"");
   s.add(&Settings::grips, "grips", "", "a grip track file: where the robot holds the cloth, per frame (docs/stages.md)");
 }
 
@@ -72,7 +76,23 @@ Status VideoSource::open(const Params& p) {
       return Status::error(path + ": read " + std::to_string(next_) + " of " + std::to_string(declared_) +
                            " frames before start frame " + std::to_string(start_) +
                            ": the file is truncated or corrupt at frame " + std::to_string(next_));
-  log_note("capture.video: " + path + " is one camera; the stages that need the stereo pair are skipped on every frame");
+  if (settings_.side_by_side) {
+    if (settings_.calibration.empty())
+      return Status::error("side_by_side needs a calibration: the stereo pair's, OpenCV .yml, a ZED .conf or a ROS pair");
+    const int width = static_cast<int>(video_.get(cv::CAP_PROP_FRAME_WIDTH));
+    const int height = static_cast<int>(video_.get(cv::CAP_PROP_FRAME_HEIGHT));
+    if (width % 2 != 0) return Status::error(path + ": is " + std::to_string(width) + " px wide: side by side needs an even width");
+    if (Status s = read_stereo_calibration(settings_.calibration, cv::Size(width / 2, height), rig_, maps_); !s.is_ok())
+      return s;
+    if (rig_.size != cv::Size(width / 2, height))
+      return Status::error(settings_.calibration + ": is for " + std::to_string(rig_.size.width) + "x" +
+                           std::to_string(rig_.size.height) + " images, but each half of " + path + " is " +
+                           std::to_string(width / 2) + "x" + std::to_string(height));
+  } else if (!settings_.calibration.empty()) {
+    return Status::error("a calibration is for a side-by-side video: set side_by_side: true, or leave calibration out");
+  } else {
+    log_note("capture.video: " + path + " is one camera; the stages that need the stereo pair are skipped on every frame");
+  }
   return Status::ok();
 }
 
@@ -85,7 +105,22 @@ Status VideoSource::process(FrameContext& frame) {
   if (!video_.read(image) || image.empty()) return end_of_file(frame);
   if (image.channels() == 1) cv::cvtColor(image, image, cv::COLOR_GRAY2BGR);
   frame.set_source_seq(static_cast<uint64_t>(next_));
-  frame.out("left", Image{image, settings_.path + "#" + std::to_string(next_)});
+  const std::string name = settings_.path + "#" + std::to_string(next_);
+  if (settings_.side_by_side) {
+    const int half = image.cols / 2;
+    cv::Mat left = image(cv::Rect(0, 0, half, image.rows)).clone(), right = image(cv::Rect(half, 0, half, image.rows)).clone();
+    if (!maps_[0].empty()) {
+      cv::Mat l, r;
+      cv::remap(left, l, maps_[0], maps_[1], cv::INTER_LINEAR);
+      cv::remap(right, r, maps_[2], maps_[3], cv::INTER_LINEAR);
+      left = l;
+      right = r;
+    }
+    image = left;
+    frame.out("right", Image{right, name + " right"});
+    frame.out("rig", rig_);
+  }
+  frame.out("left", Image{image, name});
   FrameInfo info;
   info.index = static_cast<int>(next_);
   if (grips_)

@@ -1,8 +1,11 @@
 // capture.video: the frames of a video file through OpenCV's FFmpeg backend.
 //
-// One camera only: `left` carries each frame, while `right` and `rig` carry nothing, so every
-// stage that needs the stereo pair is skipped on every frame; the stage says so once when it
-// opens. Ports match capture.stereo_dir, so the same graph runs on either.
+// One camera: `left` carries each frame, while `right` and `rig` carry nothing, so every stage
+// that needs the stereo pair is skipped on every frame; the stage says so once when it opens.
+// A side-by-side stereo video (a ZED's, left eye on the left half): `side_by_side: true` with
+// a `calibration` (stages/capture/stereo_calibration.h: OpenCV, ZED .conf or a ROS pair)
+// splits each frame, rectifies both halves and gives `right` and `rig` too. Ports match
+// capture.stereo_dir, so the same graph runs on either.
 //
 // A video that ends before the frame count its container declares was cut short or is corrupt
 // there: the stage fails on that frame ("read 269 of 1049 frames: the file is truncated or
@@ -17,6 +20,8 @@
 //   start_s          double, or the first frame at this time in seconds; -1: unset (default -1)
 //   allow_truncated  bool, end with a warning, not an error, when the file holds fewer frames
 //                    than declared (default false)
+//   side_by_side     bool, each frame holds the left and right images side by side (default false)
+//   calibration      string, the stereo calibration of a side-by-side video (default "")
 //   grips            string, a grip track: where the robot holds the cloth in the image, per
 //                    frame, for FrameInfo.grips (default "": unknown)
 //                    (stages/capture/grip_track.h)
@@ -29,6 +34,7 @@
 
 #include "engine/stage.h"
 #include "stages/capture/grip_track.h"
+#include "stages/payload/image.h"
 
 namespace graspflow::vision {
 
@@ -40,6 +46,8 @@ class VideoSource : public Stage {
     int64_t start_frame = 0;
     double start_s = -1;
     bool allow_truncated = false;
+    bool side_by_side = false;
+    std::string calibration;
     std::string grips;
     static void declare(SettingList<Settings>& s);
   };
@@ -54,6 +62,8 @@ class VideoSource : public Stage {
 
   Settings settings_;
   std::optional<GripTrack> grips_;
+  StereoRig rig_;     // side by side only
+  cv::Mat maps_[4];   // rectification of the two halves; empty when rectified already
   cv::VideoCapture video_;
   int64_t declared_ = 0;  // frames the container declares; 0 when it says none
   int64_t start_ = 0;     // the first frame sent
