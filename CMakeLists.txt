@@ -30,7 +30,7 @@ find_package(Threads REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video calib3d ximgproc optflow ml)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio video calib3d ximgproc optflow ml flann)
 # Boost.Math (header-only): the chi-squared distribution behind the tactile features' p-values.
 find_package(Boost 1.74 REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
@@ -151,6 +151,7 @@ add_library(graspflow_stages OBJECT
   stages/grasp/collision.cc
   stages/grasp/filter.cc
   stages/grasp/lowest_point.cc
+  stages/grasp/graspability.cc
   stages/lcm_codec.cc
   stages/publish/lcm.cc
   stages/capture/lcm.cc

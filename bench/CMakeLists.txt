@@ -29,3 +29,7 @@ add_executable(segment_bench segment_bench.cc)
 target_link_libraries(segment_bench PRIVATE graspflow_stages graspflow_engine nlohmann_json::nlohmann_json)
 target_include_directories(segment_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(segment_bench PRIVATE GRASPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(hanging_bench hanging_bench.cc)
+target_link_libraries(hanging_bench PRIVATE graspflow_stages graspflow_engine nlohmann_json::nlohmann_json)
+target_include_directories(hanging_bench PRIVATE ${PROJECT_SOURCE_DIR})

@@ -30,6 +30,7 @@ add_executable(stage_tests
   stages/depth_test.cc
   stages/lowest_point_test.cc
   stages/stereo_calibration_test.cc
+  stages/graspability_test.cc
   stages/report_test.cc
 )
 target_link_libraries(stage_tests PRIVATE graspflow_test_stages graspflow_stages graspflow_engine GTest::gtest_main)
