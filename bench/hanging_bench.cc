@@ -61,23 +61,29 @@ int main(int argc, char** argv) {
   const double build_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - build_begin).count();
   std::vector<double> ms;
-  std::optional<GraspTrial> best;
+  GraspTrial best;
+  bool found = false;
   for (int r = 0; r < repeats; ++r) {
     const auto begin = std::chrono::steady_clock::now();
-    best = graspability.check(VirtualGripper{}, lowest->grasp.position, lowest->grasp.approach.cross(lowest->grasp.closing));
+    const auto checked = graspability.check(VirtualGripper{}, lowest->grasp.position, lowest->grasp.approach.cross(lowest->grasp.closing));
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - begin).count());
+    found = checked.has_value();
+    if (found) best = *checked;
   }
   const bench::Spread s = bench::spread(ms);
   std::printf("hanging_bench: %zu cloth points; the k-d tree built in %.1f ms\n", cloud.size(), build_ms);
   std::printf("  graspability check (4 points x %zu orientations): %.1f ms per candidate (min %.1f, max %.1f), "
               "one core; source 003: 5600 ms; goal < 500 ms: %s\n",
               Graspability::orientations(18).size(), s.median, s.min, s.max, s.median < 500 ? "met" : "NOT met");
-  std::printf("  best: %s", best ? "" : "no free orientation\n");
-  if (best) std::printf("cost %.3f, md %.1f mm, %d of %d points in the grasp area\n", best->cost, best->md * 1000, best->ga, best->fp);
+  if (found)
+    std::printf("  best: cost %.3f, md %.1f mm, %d of %d points in the grasp area\n", best.cost, best.md * 1000, best.ga,
+                best.fp);
+  else
+    std::printf("  best: no free orientation\n");
   if (!json_path.empty())
     std::ofstream(json_path) << nlohmann::json{{"cloud_points", cloud.size()},
                                                {"check_ms", {{"median", s.median}, {"min", s.min}, {"max", s.max}}},
-                                               {"free", best.has_value()}}
+                                               {"free", found}}
                                     .dump(2)
                              << "\n";
   return s.median < 500 ? 0 : 1;

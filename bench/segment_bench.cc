@@ -70,12 +70,15 @@ int main(int argc, char** argv) {
   for (int i = 0; i <= 720 && capture.read(image); ++i) {
     if (i == 720) judged = image.clone();
     if (i < 60 || i > 220 || i % 10) continue;  // learn as graphs/real_hanging_cloth.yaml does
+    FrameInfo without_grip;
+    without_grip.index = i;
     std::vector<std::vector<Packet>> in = {{Packet::make<Image>(Image{image.clone(), video}, i, Clock::now())},
-                                           {Packet::make<FrameInfo>(FrameInfo{i}, i, Clock::now())}};
+                                           {Packet::make<FrameInfo>(without_grip, i, Clock::now())}};
     FrameContext ctx(bg_contract, static_cast<uint64_t>(i), Clock::now(), std::move(in), nullptr);
     (void)background.process(ctx);
   }
-  FrameInfo info{720};
+  FrameInfo info;
+  info.index = 720;
   info.grips.push_back({1122, 180});
   const std::vector<std::vector<Packet>> bg_in = {{Packet::make<Image>(Image{judged, video}, 0, Clock::now())},
                                                   {Packet::make<FrameInfo>(info, 0, Clock::now())}};

@@ -6,6 +6,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "engine/registry.h"
+#include "stages/capture/stereo_calibration.h"
 #include "stages/capture/stereo_dir.h"
 
 namespace graspflow::vision {
@@ -22,14 +23,19 @@ Result<Intrinsics> Intrinsics::read(const std::string& path) {
     return Status::error(path + ":" + std::to_string(e.mark.line + 1) + ": not YAML or JSON: " + e.msg);
   }
   Intrinsics k;
+  if (root["camera_matrix"] || root["K"] || root["k"]) {  // ROS camera_calibration's file, or a CameraInfo
+    CameraInfo info;
+    if (Status s = read_camera_info(path, info); !s.is_ok()) return s;
+    k.fx = info.K.at<double>(0, 0);
+    k.cx = info.K.at<double>(0, 2);
+    k.fy = info.K.at<double>(1, 1);
+    k.cy = info.K.at<double>(1, 2);
+    k.width = info.size.width;
+    k.height = info.size.height;
+    if (!(k.fx > 0) || !(k.fy > 0)) return Status::error(path + ": the focal lengths must be positive");
+    return k;
+  }
   try {
-    auto matrix = [&](const YAML::Node& m) {
-      if (!m.IsSequence() || m.size() != 9) throw std::runtime_error("a camera matrix needs 9 numbers");
-      k.fx = m[0].as<double>();
-      k.cx = m[2].as<double>();
-      k.fy = m[4].as<double>();
-      k.cy = m[5].as<double>();
-    };
     auto size = [&](const char* w, const char* h) {
       if (root[w] && root[h]) {
         k.width = root[w].as<int>();
@@ -41,12 +47,6 @@ Result<Intrinsics> Intrinsics::read(const std::string& path) {
       k.fy = root["fy"].as<double>();
       k.cx = root["cx"].as<double>();
       k.cy = root["cy"].as<double>();
-      size("width", "height");
-    } else if (root["camera_matrix"]) {  // ROS camera_calibration's file
-      matrix(root["camera_matrix"]["data"]);
-      size("image_width", "image_height");
-    } else if (root["K"] || root["k"]) {  // a ROS (1 or 2) CameraInfo message
-      matrix(root["K"] ? root["K"] : root["k"]);
       size("width", "height");
     } else if (root["focal_lengths_in_pixels"]) {  // the ICRA 2024 cloth competition's
       k.fx = root["focal_lengths_in_pixels"]["fx"].as<double>();

@@ -140,13 +140,9 @@ Status read_zed(const std::string& path, cv::Size size, StereoRig& rig, cv::Mat 
   return rectify(path, K1, D1, K2, D2, R, T, rig, maps);
 }
 
-/// One camera of a ROS camera_info pair.
-struct RosCamera {
-  cv::Mat K, D, R, P;
-  cv::Size size;
-};
+}  // namespace
 
-Status read_ros_camera(const std::string& path, RosCamera& cam) {
+Status read_camera_info(const std::string& path, CameraInfo& cam) {
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);
@@ -169,11 +165,13 @@ Status read_ros_camera(const std::string& path, RosCamera& cam) {
     return Status::error(path + ": missing '" + std::string(keys.front()) + "'");
   };
   try {
-    for (auto [keys, m, rows, cols] :
-         {std::tuple{std::vector<const char*>{"camera_matrix", "K", "k"}, &cam.K, 3, 3},
-          std::tuple{std::vector<const char*>{"rectification_matrix", "R", "r"}, &cam.R, 3, 3},
-          std::tuple{std::vector<const char*>{"projection_matrix", "P", "p"}, &cam.P, 3, 4}})
-      if (Status s = matrix(keys, rows, cols, *m); !s.is_ok()) return s;
+    if (Status s = matrix({"camera_matrix", "K", "k"}, 3, 3, cam.K); !s.is_ok()) return s;
+    const bool has_r = root["rectification_matrix"] || root["R"] || root["r"];
+    const bool has_p = root["projection_matrix"] || root["P"] || root["p"];
+    if (Status s = has_r ? matrix({"rectification_matrix", "R", "r"}, 3, 3, cam.R) : Status::ok(); !s.is_ok()) return s;
+    if (Status s = has_p ? matrix({"projection_matrix", "P", "p"}, 3, 4, cam.P) : Status::ok(); !s.is_ok()) return s;
+    if (!has_r) cam.R = cv::Mat::eye(3, 3, CV_64F);
+    if (!has_p) cv::hconcat(cam.K, cv::Mat::zeros(3, 1, CV_64F), cam.P);
     YAML::Node d = root["distortion_coefficients"] ? root["distortion_coefficients"]["data"]
                                                    : (root["D"] ? root["D"] : root["d"]);
     cam.D = cv::Mat::zeros(1, 5, CV_64F);
@@ -191,10 +189,12 @@ Status read_ros_camera(const std::string& path, RosCamera& cam) {
   return Status::ok();
 }
 
+namespace {
+
 Status read_ros_pair(const std::string& left_path, const std::string& right_path, StereoRig& rig, cv::Mat maps[4]) {
-  RosCamera left, right;
-  if (Status s = read_ros_camera(left_path, left); !s.is_ok()) return s;
-  if (Status s = read_ros_camera(right_path, right); !s.is_ok()) return s;
+  CameraInfo left, right;
+  if (Status s = read_camera_info(left_path, left); !s.is_ok()) return s;
+  if (Status s = read_camera_info(right_path, right); !s.is_ok()) return s;
   if (left.size != right.size) return Status::error(right_path + ": its image size differs from " + left_path + "'s");
   rig.size = left.size;
   try {

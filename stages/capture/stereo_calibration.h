@@ -28,6 +28,16 @@
 
 namespace graspflow::vision {
 
+/// One camera of a ROS camera_info (camera_calibration's file, or a CameraInfo message as YAML,
+/// ROS 1's K D R P or ROS 2's k d r p). R defaults to the identity and P to [K | 0] where a
+/// file leaves them out (a colour camera's intrinsics alone).
+struct CameraInfo {
+  cv::Mat K, D, R, P;  // CV_64F: 3x3, 1xN, 3x3, 3x4
+  cv::Size size;
+};
+/// Reads a ROS camera_info file; an error names the file (and the line, for bad YAML).
+Status read_camera_info(const std::string& path, CameraInfo& camera);
+
 /// Reads `path` into `rig` and `maps` (left x, left y, right x, right y; released when the
 /// images are rectified already). `image_size` is the size of one camera's images, needed by
 /// the formats that do not say it (ZED's holds every resolution); empty when unknown.

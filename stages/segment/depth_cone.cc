@@ -142,10 +142,9 @@ Status DepthConeSegment::process(FrameContext& frame) {
   Foreground fg;
   fg.mask = segment(xyz, info.grips.front(), settings_, down_, &fg.confidence);
   if (fg.mask.empty()) {
-    if (!said_no_grip_reading_)
+    if (!said_no_grip_reading_.exchange(true))
       log_note("segment.depth_cone: frame " + std::to_string(frame.seq()) + ": no depth reading within " +
                std::to_string(settings_.grip_window_px) + " px of the grip, so no cone (said once)");
-    said_no_grip_reading_ = true;
     return Status::ok();
   }
   const int area = cv::countNonZero(fg.mask);

@@ -26,6 +26,8 @@
 //   morph_px        int, the closing that fills the sensor's holes (default 5)
 #pragma once
 
+#include <atomic>
+
 #include "engine/stage.h"
 #include "stages/payload/depth.h"
 #include "stages/payload/foreground.h"
@@ -70,7 +72,7 @@ class DepthConeSegment : public Stage {
   Settings settings_;
   cv::Vec3f down_;
   MaskPlausibility plausibility_{"segment.depth_cone"};
-  bool said_no_grip_reading_ = false;
+  std::atomic<bool> said_no_grip_reading_{false};  // a parallel stage: several workers may say it
 };
 
 }  // namespace graspflow::vision

@@ -2,8 +2,10 @@
 // means the stage's model of the scene does not fit (a chroma key on a real lab's background
 // keys out nothing and marks the whole frame as foreground). Said once per stage, with the
 // frame, so the run's log does not fill with it; the frames are still counted by the engine.
+// A parallel stage checks from several workers at once: the flag is atomic.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <string>
 
@@ -18,15 +20,15 @@ class MaskPlausibility {
 
   /// Checks one frame's mask share (0 when the stage found nothing); warns the first time only.
   void check(uint64_t frame, double share, const std::string& why_nothing = "") {
-    if (warned_) return;
+    if (warned_.load(std::memory_order_relaxed)) return;
     if (share > most_) {
-      warned_ = true;
+      if (warned_.exchange(true)) return;
       log_note(stage_ + ": frame " + std::to_string(frame) + ": the mask covers " +
                std::to_string(static_cast<int>(share * 100 + 0.5)) +
                " % of the image, which is implausible for a held cloth: the background is not what this stage "
                "expects (said once)");
     } else if (share <= 0) {
-      warned_ = true;
+      if (warned_.exchange(true)) return;
       log_note(stage_ + ": frame " + std::to_string(frame) + ": the mask is empty" +
                (why_nothing.empty() ? "" : " (" + why_nothing + ")") + " (said once)");
     }
@@ -35,7 +37,7 @@ class MaskPlausibility {
  private:
   std::string stage_;
   double most_;
-  bool warned_ = false;
+  std::atomic<bool> warned_{false};
 };
 
 }  // namespace graspflow::vision

@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "stages/opencv_threads.h"
 #include "stages/payload/foreground.h"
 #include "stages/payload/image.h"
 #include "stages/segment/background.h"
@@ -110,6 +111,7 @@ TEST(BackgroundSegment, TheRealClothMatchesTheMasksDrawnByHand) {
 
 /// A wall with a dark cloth hanging from a grip and a dark arm beside it, outside the cone.
 TEST(BackgroundSegment, TheClothBelowTheGripIsFoundAndAnArmBesideItIsNot) {
+  use_engine_threads_only();  // as the stage does when it opens: OpenCV's own pool stays off
   cv::Mat wall(600, 800, CV_8UC3);
   cv::randu(wall, cv::Scalar(150, 150, 150), cv::Scalar(190, 190, 190));
   cv::GaussianBlur(wall, wall, cv::Size(7, 7), 0);

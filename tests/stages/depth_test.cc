@@ -14,6 +14,7 @@
 #include "engine/registry.h"
 #include "sim/depth_sensor.h"
 #include "stages/capture/rgbd_dir.h"
+#include "stages/opencv_threads.h"
 #include "stages/segment/depth_cone.h"
 #include "tests/engine/run_graph.h"
 
@@ -82,6 +83,7 @@ TEST(DepthSensorModel, NoiseQuantisationRangeAndHolesAreTheKinectsFigures) {
 }
 
 TEST(DepthCone, TheClothHangingFromTheGripIsFoundAndTheArmTheWallAndTheFloorAreNot) {
+  use_engine_threads_only();  // as the stage does when it opens: OpenCV's own pool stays off
   const Scene scene;
   DepthImage depth;
   depth.metres = sim::DepthSensorModel{}.measure(scene.depth, 3);
