@@ -6,6 +6,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "engine/registry.h"
+#include "stages/opencv_threads.h"
 #include "stages/capture/stereo_calibration.h"
 #include "stages/capture/stereo_dir.h"
 
@@ -87,6 +88,7 @@ void RgbdDirSource::Settings::declare(SettingList<Settings>& s) {
 
 Status RgbdDirSource::open(const Params& params) {
   settings_ = read_settings<Settings>(params);
+  use_engine_threads_only();
   if (settings_.dir.empty()) return Status::error("parameter 'dir' is required: the sequence's folder");
   std::vector<long> color_numbers, depth_numbers;
   const std::string color_dir = (fs::path(settings_.dir) / "color").string();

@@ -11,6 +11,7 @@
 
 #include "engine/log.h"
 #include "engine/registry.h"
+#include "stages/opencv_threads.h"
 #include "stages/capture/stereo_calibration.h"
 #include "stages/payload/image.h"
 
@@ -42,6 +43,7 @@ void VideoSource::Settings::declare(SettingList<Settings>& s) {
 
 Status VideoSource::open(const Params& p) {
   settings_ = read_settings<Settings>(p);
+  use_engine_threads_only();  // the side-by-side halves are remapped on the source's thread
   const std::string& path = settings_.path;
   if (path.empty()) return Status::error("parameter 'path' is required: the video file");
   if (!std::filesystem::exists(path)) return Status::error(path + ": no such file");

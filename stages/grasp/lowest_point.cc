@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "engine/registry.h"
+#include "stages/opencv_threads.h"
 #include "stages/segment/depth_cone.h"
 
 namespace graspflow::vision {
@@ -66,6 +67,7 @@ void LowestPointGrasp::Settings::declare(SettingList<Settings>& s) {
 
 Status LowestPointGrasp::open(const Params& p) {
   settings_ = read_settings<Settings>(p);
+  use_engine_threads_only();
   // The rules ran when the graph loaded; a stage opened on its own (a test, a tool) runs them here.
   if (Status s = settings_of<Settings>().check(settings_); !s.is_ok()) return s;
   down_ = *parse_direction(settings_.down, "down");

@@ -9,6 +9,7 @@
 
 #include "engine/log.h"
 #include "engine/registry.h"
+#include "stages/opencv_threads.h"
 #include "stages/paper_scale.h"
 #include "stages/segment/chroma_key.h"
 
@@ -54,6 +55,7 @@ Result<cv::Vec3f> DepthConeSegment::Settings::down_vector() const { return parse
 
 Status DepthConeSegment::open(const Params& p) {
   settings_ = read_settings<Settings>(p);
+  use_engine_threads_only();
   auto down = settings_.down_vector();
   if (!down) return down.status();
   down_ = *down;
