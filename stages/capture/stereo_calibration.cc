@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
 
 namespace graspflow::vision {
@@ -214,6 +215,15 @@ bool ends_with(const std::string& s, const std::string& end) {
 }
 
 }  // namespace
+
+void rectify_pair(const cv::Mat maps[4], cv::Mat& left, cv::Mat& right) {
+  if (maps[0].empty()) return;
+  cv::Mat l, r;
+  cv::remap(left, l, maps[0], maps[1], cv::INTER_LINEAR);
+  cv::remap(right, r, maps[2], maps[3], cv::INTER_LINEAR);
+  left = l;
+  right = r;
+}
 
 Status read_stereo_calibration(const std::string& path, cv::Size image_size, StereoRig& rig, cv::Mat maps[4]) {
   if (const auto comma = path.find(','); comma != std::string::npos)

@@ -43,4 +43,8 @@ Status read_camera_info(const std::string& path, CameraInfo& camera);
 /// the formats that do not say it (ZED's holds every resolution); empty when unknown.
 Status read_stereo_calibration(const std::string& path, cv::Size image_size, StereoRig& rig, cv::Mat maps[4]);
 
+/// Rectifies a raw pair in place with the maps read_stereo_calibration gave; nothing to do when
+/// they are empty (the images are rectified already).
+void rectify_pair(const cv::Mat maps[4], cv::Mat& left, cv::Mat& right);
+
 }  // namespace graspflow::vision

@@ -163,13 +163,7 @@ Status StereoDirSource::process(FrameContext& frame) {
   cv::Mat left, right;
   if (Status s = read(left_[i], left); !s.is_ok()) return s;
   if (Status s = read(right_[i], right); !s.is_ok()) return s;
-  if (!maps_[0].empty()) {
-    cv::Mat l, r;
-    cv::remap(left, l, maps_[0], maps_[1], cv::INTER_LINEAR);
-    cv::remap(right, r, maps_[2], maps_[3], cv::INTER_LINEAR);
-    left = l;
-    right = r;
-  }
+  rectify_pair(maps_, left, right);
   frame.out("left", Image{left, left_[i]});
   frame.out("right", Image{right, right_[i]});
   frame.out("rig", rig_);

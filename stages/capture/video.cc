@@ -111,13 +111,7 @@ Status VideoSource::process(FrameContext& frame) {
   if (settings_.side_by_side) {
     const int half = image.cols / 2;
     cv::Mat left = image(cv::Rect(0, 0, half, image.rows)).clone(), right = image(cv::Rect(half, 0, half, image.rows)).clone();
-    if (!maps_[0].empty()) {
-      cv::Mat l, r;
-      cv::remap(left, l, maps_[0], maps_[1], cv::INTER_LINEAR);
-      cv::remap(right, r, maps_[2], maps_[3], cv::INTER_LINEAR);
-      left = l;
-      right = r;
-    }
+    rectify_pair(maps_, left, right);
     image = left;
     frame.out("right", Image{right, name + " right"});
     frame.out("rig", rig_);

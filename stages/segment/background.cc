@@ -8,7 +8,6 @@
 
 #include "engine/registry.h"
 #include "stages/opencv_threads.h"
-#include "stages/paper_scale.h"
 #include "stages/segment/chroma_key.h"
 
 namespace graspflow::vision {
@@ -178,10 +177,8 @@ Status BackgroundSegment::process(FrameContext& frame) {
     debug_.png("overlay", frame.seq(), overlay(around));
   }
   if (area == 0) return Status::ok();
-  fg.box = cv::boundingRect(fg.mask);
-  // E_t as the chroma key gives it, so the border and corner stages run after either.
-  const double sigma = paper_pixels(8, fg.mask.size());
-  fg.edges = ChromaKeySegment::boundary(fg.mask, sigma, static_cast<int>(8 * sigma));
+  // E_t as the chroma key gives it (its default smoothing), so the border and corner stages run after either.
+  ChromaKeySegment::outline(fg, ChromaKeySegment::Settings{}.smooth_px);
   frame.out("foreground", std::move(fg));
   return Status::ok();
 }

@@ -47,6 +47,12 @@ Status ChromaKeySegment::open(const Params& p) {
   return debug_.open(p);
 }
 
+void ChromaKeySegment::outline(Foreground& fg, double smooth_px) {
+  fg.box = cv::boundingRect(fg.mask);
+  const double sigma = paper_pixels(smooth_px, fg.mask.size());
+  fg.edges = boundary(fg.mask, sigma, static_cast<int>(8 * sigma));
+}
+
 std::vector<EdgePoint> ChromaKeySegment::boundary(const cv::Mat& mask, double sigma_px, int min_contour_points) {
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(mask.clone(), contours, cv::RETR_LIST, cv::CHAIN_APPROX_NONE);
@@ -130,11 +136,9 @@ Status ChromaKeySegment::process(FrameContext& frame) {
     uchar* m = fg.mask.ptr<uchar>(y);
     for (int x = 0; x < mask.cols; ++x) m[x] = keep[l[x]];
   }
-  fg.box = cv::boundingRect(fg.mask);
   fg.share = static_cast<double>(cv::countNonZero(fg.mask)) / static_cast<double>(fg.mask.total());
   plausibility_.check(frame.seq(), fg.share);
-  const double sigma = paper_pixels(settings_.smooth_px, mask.size());
-  fg.edges = boundary(fg.mask, sigma, static_cast<int>(8 * sigma));
+  outline(fg, settings_.smooth_px);
   debug_.png("mask", frame.seq(), fg.mask);
   frame.out("foreground", std::move(fg));
   return Status::ok();

@@ -42,6 +42,9 @@ class ChromaKeySegment : public Stage {
   Status process(FrameContext& frame) override;
   std::string report() const override { return debug_.report(); }
 
+  /// Fills in a mask's box and its boundary points E_t, smoothed by `smooth_px` (at
+  /// 3312x4416, scaled with the image): what every segmentation stage's foreground carries.
+  static void outline(Foreground& fg, double smooth_px);
   /// The boundary points of a mask, smoothed by `sigma_px` along each contour.
   static std::vector<EdgePoint> boundary(const cv::Mat& mask, double sigma_px, int min_contour_points);
 

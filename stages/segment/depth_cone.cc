@@ -10,7 +10,6 @@
 #include "engine/log.h"
 #include "engine/registry.h"
 #include "stages/opencv_threads.h"
-#include "stages/paper_scale.h"
 #include "stages/segment/chroma_key.h"
 
 namespace graspflow::vision {
@@ -153,9 +152,7 @@ Status DepthConeSegment::process(FrameContext& frame) {
   fg.share = static_cast<double>(area) / static_cast<double>(fg.mask.total());
   plausibility_.check(frame.seq(), fg.share, "no reading inside the cone");
   if (area == 0) return Status::ok();
-  fg.box = cv::boundingRect(fg.mask);
-  const double sigma = paper_pixels(8, fg.mask.size());
-  fg.edges = ChromaKeySegment::boundary(fg.mask, sigma, static_cast<int>(8 * sigma));
+  ChromaKeySegment::outline(fg, ChromaKeySegment::Settings{}.smooth_px);
   frame.out("foreground", std::move(fg));
   return Status::ok();
 }
