@@ -104,7 +104,7 @@ target_link_libraries(graspflow_tactile PUBLIC graspflow_engine graspflow_msgs $
 
 # The towel-folding procedure of source 000 (section IV, Fig. 2): its state machine, declared
 # once, and the ground-truth judge of a fold (docs/folding.md).
-add_library(graspflow_fold STATIC fold/procedure.cc fold/judge.cc fold/messages.cc)
+add_library(graspflow_fold STATIC fold/procedure.cc fold/judge.cc fold/messages.cc fold/hanging_fit.cc)
 target_include_directories(graspflow_fold PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(graspflow_fold SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(graspflow_fold PUBLIC graspflow_msgs ${OpenCV_LIBS})

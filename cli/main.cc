@@ -165,10 +165,18 @@ int main(int argc, char** argv) {
   fold_cmd->add_option("--plan-channel", fold_trial.plan_channel, "Where the graph publishes its grasp plans")
       ->capture_default_str();
   fold_cmd->add_option("--report", fold_report, "Also write the trial's report to FILE");
-  std::string fold_until = "untwist";
-  fold_cmd->add_option("--until", fold_until, "End the trial on entering this state: second_corner (a corner held) or "
-                       "untwist (two held; the folds are not built yet)")
-      ->capture_default_str()->check(CLI::IsMember({"second_corner", "untwist"}));
+  fold_cmd->add_option("--pictures", fold_trial.pictures,
+                       "Write what each untwist check saw to DIR: the left eye's image, the foreground in colour, "
+                       "the grips and the fitted rectangle drawn (untwist-N.jpg)");
+  std::string fold_from = "pickup";
+  fold_cmd->add_option("--from", fold_from, "Begin in this state: pickup, or untwist on a cell started with "
+                       "graspflow-world --scene two_corners")
+      ->capture_default_str()->check(CLI::IsMember({"pickup", "untwist"}));
+  std::string fold_until = "done";
+  fold_cmd->add_option("--until", fold_until, "End the trial on entering this state: second_corner (a corner held), "
+                       "untwist (two held), spread (untwisted and checked: spread or spread_long) or done (folded, "
+                       "stacked, the pile empty)")
+      ->capture_default_str()->check(CLI::IsMember({"second_corner", "untwist", "spread", "done"}));
 
   std::string key_path;
   auto* keygen_cmd = app.add_subcommand("keygen", "Write a fresh key for signing arm and gripper commands");
@@ -207,6 +215,7 @@ int main(int argc, char** argv) {
   if (*fold_states_cmd) return graspflow::cli::fold_states(fold_dot);
   if (*fold_cmd) {
     fold_trial.until = *graspflow::fold::state_named(fold_until);
+    fold_trial.from = *graspflow::fold::state_named(fold_from);
     return graspflow::cli::fold_trial(fold_trial, fold_report);
   }
   if (*keygen_cmd) return graspflow::cli::keygen(key_path);

@@ -6,11 +6,15 @@
 #include <condition_variable>
 #include <functional>
 #include <cstdio>
+#include <filesystem>
 #include <mutex>
 #include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "bus/bus.h"
 #include "bus/lcm_section.h"
@@ -19,6 +23,8 @@
 #include "engine/log.h"
 #include "engine/registry.h"
 #include "engine/scheduler.h"
+#include "fold/hanging_fit.h"
+#include "fold/judge.h"
 #include "fold/messages.h"
 #include "graspflow_msgs/corners3d_t.hpp"
 #include "graspflow_msgs/grasp_plan_t.hpp"
@@ -26,6 +32,7 @@
 #include "sim/frames.h"
 #include "stages/act/grasp.h"
 #include "stages/lcm_codec.h"
+#include "stages/segment/chroma_key.h"
 #include "world/cell.h"
 #include "world/client.h"
 #include "world/messages.h"
@@ -101,7 +108,9 @@ class Trial {
                     world::CellSpec::standard().grippers[0].start.position},
                Hand{"right", 1, {lcm_, o.right_arm, key, kSender}, {lcm_, o.right_gripper, key, kSender},
                     world::CellSpec::standard().grippers[1].start.position}},
-        world_(lcm_, o.world) {
+        world_(lcm_, o.world),
+        procedure_(o.from),
+        holder_(o.from == State::Pickup ? 1 : 0) {
     plan_sub_ = lcm_->subscribe<graspflow_msgs::grasp_plan_t>(
         o.plan_channel, [this](const graspflow_msgs::grasp_plan_t& m, const bus::LcmBus::Received&) {
           std::lock_guard lock(mutex_);
@@ -181,9 +190,8 @@ class Trial {
         result_.stopped = "interrupted in " + std::string(name(s));
         break;
       }
-      if (s == o_.until) {
-        result_.stopped = "reached " + std::string(name(s)) +
-                          (s == State::Untwist ? ": untwisting and folding are not built yet" : "");
+      if (at_goal(s)) {
+        result_.stopped = "reached " + std::string(name(s)) + (s == State::Spread || s == State::SpreadLong ? ": the table folds are not built yet" : "");
         break;
       }
       if (s == State::Done) {
@@ -209,13 +217,20 @@ class Trial {
     result_.simulated_s = simulated_now() - sim0;
     result_.log = procedure_.log();
     judge();
-    const bool truth_agrees = o_.until == State::SecondCorner ? result_.corners_held >= 1 : result_.two_corners;
-    result_.reached = procedure_.state() == o_.until && truth_agrees;
+    // The truth agrees: for the second corner, one corner is held; for the untwist, two adjacent
+    // ones; for the spread, two adjacent ones and the check told the side held right.
+    bool truth_agrees = o_.until == State::SecondCorner ? result_.corners_held >= 1 : result_.two_corners;
+    if (o_.until == State::Spread) truth_agrees = truth_agrees && !result_.untwists.empty() && result_.untwists.back().right();
+    if (o_.until == State::Done) truth_agrees = result_.fold.folded;
+    result_.reached = at_goal(procedure_.state()) && truth_agrees;
     return result_.reached ? 0 : 1;
   }
 
  private:
   bool interrupted() const { return o_.interrupted && o_.interrupted->load(); }
+
+  // The untwist's check ends in spread or spread_long, by the side it found held: either is its end.
+  bool at_goal(State s) const { return s == o_.until || (o_.until == State::Spread && s == State::SpreadLong); }
 
   double simulated_now() const {
     const auto s = world_.status();
@@ -247,6 +262,13 @@ class Trial {
       case State::FirstCorner: return corner(false);
       case State::SecondCorner: return corner(true);
       case State::DropToPile: return drop_to_pile();
+      case State::Untwist: return untwist();
+      case State::Spread: return spread();
+      case State::SpreadLong: return spread_long();
+      case State::FirstFold: return first_fold();
+      case State::Regrasp: return regrasp();
+      case State::SecondFold: return second_fold();
+      case State::Stack: return stack();
       // Not reached yet: a pickup that lifts several towels is not told apart from one
       // (source 000 drops the extras after the first corner grasp).
       default:
@@ -303,6 +325,7 @@ class Trial {
         if (std::abs(p[0] - table.centre[0]) > table.size[0] / 2 - 0.02 ||
             std::abs(p[1] - table.centre[1]) > table.size[1] / 2 - 0.02 || p[2] < table.centre[2] - 0.01)
           continue;
+        if (by_a_hand(p)) continue;  // the robot's own fingers and wrists, where its kinematics put them
         const cv::Vec3b c = colour->bgr.at<cv::Vec3b>(y, x);
         const bool not_table = cv::norm(cv::Vec3d(c[0], c[1], c[2]) - table_colour) > 40;
         if (not_table || p[2] > table.centre[2] + 0.015) cloth.push_back(p);
@@ -323,6 +346,15 @@ class Trial {
     for (const cv::Vec3d& p : cloth)
       if (std::hypot(p[0] - (*nearest)[0], p[1] - (*nearest)[1]) < 0.02) top = std::max(top, p[2]);
     return cv::Vec3d((*nearest)[0], (*nearest)[1], top);
+  }
+
+  // Within 7 cm, across, of a tool's fingers or wrist (from 7 cm below its tool point up).
+  bool by_a_hand(const cv::Vec3d& p) const {
+    for (const Hand& h : hands_) {
+      const cv::Vec3d at = h.at();
+      if (std::hypot(p[0] - at[0], p[1] - at[1]) < 0.07 && p[2] > at[2] - 0.07) return true;
+    }
+    return false;
   }
 
   std::pair<Event, std::string> pickup() {
@@ -584,6 +616,607 @@ class Trial {
     }
   }
 
+  // ---- g-j: untwist and check (source 000 IV para 5) -------------------------------------
+
+  // The wrist turn, fingers down, that closes the jaws along x (towards the stereo pair), so
+  // that the held cloth faces the camera: of the two such turns, the one nearer the tool's
+  // present orientation (the held patch turns with the tool; the other would add half a turn
+  // of twist).
+  static double facing_yaw(const Hand& h) {
+    const cv::Matx33d now = h.rotation();
+    double best = kPi / 2, nearest = 1e9;
+    for (const double yaw : {kPi / 2, -kPi / 2}) {
+      const cv::Matx33d d = sim::rpy_matrix(kPi, 0, yaw).t() * now;
+      const double angle = std::acos(std::clamp((d(0, 0) + d(1, 1) + d(2, 2) - 1) / 2, -1.0, 1.0));
+      if (angle < nearest) nearest = angle, best = yaw;
+    }
+    return best;
+  }
+
+  // Both grips level at the hanging place's height, `spread` apart across the camera's view
+  // (the left hand at +y), the wrists at yaw_.
+  Status hold_apart(double spread, double speed) {
+    const cv::Vec3d c = layout_.hanging;
+    return in_order({[&] { return hands_[0].arm.move(v3({c[0], c[1] + spread / 2, c[2]}), {kPi, 0, yaw_[0]}, speed, "spread"); },
+                     [&] { return hands_[1].arm.move(v3({c[0], c[1] - spread / 2, c[2]}), {kPi, 0, yaw_[1]}, speed, "spread"); }});
+  }
+
+  double slip(int hand) const {
+    const auto s = hands_[static_cast<size_t>(hand)].jaws.status();
+    return s ? s->slip_m : 0.0;
+  }
+
+  // Pulls the grips apart from `from` in steps of `step` until either feels the cloth slide in
+  // its fingers (the gripper's slip sensor: two grips cannot pull a towel longer than it is,
+  // docs/world.md): the spread at which the towel is taut. A step overshoots by at most its
+  // length, which the cloth takes up by sliding, half in each grip; the pads are 5 cm long, so
+  // the steps are small after the first pull. Refused "dropped" when a grip lets go.
+  Result<double> pull_taut(double from, double step) {
+    const double base[2] = {slip(0), slip(1)};
+    for (double spread = from; spread <= kMaxSpreadM + 1e-9; spread += step) {
+      if (Status s = hold_apart(spread, 0.1); !s.is_ok()) return s;
+      std::this_thread::sleep_for(std::chrono::milliseconds(250));  // the slip sensor's news (10 Hz)
+      for (const Hand& h : hands_)
+        if (!felt_holding(h)) return Status::refused("dropped", "the " + h.name + " gripper let go while pulling taut");
+      if (slip(0) > base[0] + kSlipFeltM || slip(1) > base[1] + kSlipFeltM) return spread;
+    }
+    char text[120];
+    std::snprintf(text, sizeof text, "pulled %.2f m apart without the cloth sliding in either grip", kMaxSpreadM);
+    return Status::refused("never_taut", text);
+  }
+
+  // A fresh picture of `camera` (the cloth settled first), as its `eye` channel carries it.
+  // Subscribed for this picture only: decoding every full-size image beside the graph's capture
+  // would slow the bus's thread, and a slow reader loses eyes to a full socket buffer.
+  Result<cv::Mat> picture(const std::string& camera, const std::string& eye = "") {
+    {
+      std::lock_guard lock(mutex_);
+      picture_.reset();
+    }
+    const std::string channel = world::image_channel(o_.world, camera, eye);
+    const bus::LcmBus::Subscription subscribed = lcm_->subscribe<graspflow_msgs::image_t>(
+        channel, [this](const graspflow_msgs::image_t& m, const bus::LcmBus::Received&) {
+          std::lock_guard lock(mutex_);
+          picture_ = m;
+        });
+    auto truth = world_.request(0.1, 3, camera);
+    if (!truth) return truth.status();
+    graspflow_msgs::image_t message;
+    bool got = false;
+    for (int i = 0; i < 250 && !got; ++i) {
+      {
+        std::lock_guard lock(mutex_);
+        got = picture_ && picture_->header.seq == truth->frame;
+        if (got) message = *picture_;
+      }
+      if (!got) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    if (!got) return Status::error("no image of frame " + std::to_string(truth->frame) + " on " + channel + " within 5 s of the picture");
+    auto image = vision::from_message(message);
+    if (!image) return Status::error(channel + ": " + image.message());
+    return image->bgr;
+  }
+
+  // The foreground of a fresh picture of the stereo pair's left eye (the chroma key against the
+  // hanging area's green); the picture in `bgr`.
+  Result<cv::Mat> left_eye_foreground(cv::Mat& bgr) {
+    auto image = picture("stereo", "LEFT");
+    if (!image) return image.status();
+    bgr = *image;
+    return vision::ChromaKeySegment::key(bgr, vision::ChromaKeySegment::Settings{});
+  }
+
+  // The left eye as a calibrated camera, for images of `size`.
+  PinholeView left_eye_view(const cv::Size& size) const {
+    const auto it = std::find_if(layout_.cell.cameras.begin(), layout_.cell.cameras.end(),
+                                 [](const world::CameraSpec& c) { return c.name == "stereo"; });
+    return camera_view(*it, size);  // CellSpec::standard() has it
+  }
+
+  // A camera of the cell (its left eye) as calibrated, for images of `size`.
+  static PinholeView camera_view(const world::CameraSpec& cam, const cv::Size& size) {
+    PinholeView v;
+    v.position = world::optical_to_cell(cam, {0, 0, 0});
+    for (int axis = 0; axis < 3; ++axis) {
+      cv::Vec3d e(0, 0, 0);
+      e[axis] = 1;
+      const cv::Vec3d column = world::optical_to_cell(cam, e) - v.position;
+      for (int r = 0; r < 3; ++r) v.rotation(r, axis) = column[r];
+    }
+    v.focal_px = cam.focal_px * size.width / cam.size.width;
+    v.cx = size.width / 2.0;
+    v.cy = size.height / 2.0;
+    return v;
+  }
+
+  struct Check {
+    double spread = 0;
+    HangingRectangle fit;
+    /// The untwisting objective for one side (0 left, 1 right): source 000's linear combination
+    /// of the spread when taut and the depth that side hangs to, with equal weights.
+    double objective(int side) const { return spread + (side == 0 ? fit.left_hang_m : fit.right_hang_m); }
+  };
+
+  // Pulled taut from `from`, looked at, the rectangle fitted.
+  Result<Check> check(double from, double step) {
+    auto taut = pull_taut(from, step);
+    if (!taut) return taut.status();
+    cv::Mat image;
+    auto mask = left_eye_foreground(image);
+    if (!mask) return mask.status();
+    const double table_top = std::max(layout_.cell.pile.centre[2], layout_.cell.folding.centre[2]);
+    const PinholeView eye = left_eye_view(mask->size());
+    auto fit = fit_hanging_rectangle(*mask, eye, hands_[0].at(), hands_[1].at(), table_top + 0.03);
+    if (!fit) return fit.status();
+    ++result_.untwist_checks;
+    if (!o_.pictures.empty()) {
+      draw_hanging_fit(image, *mask, eye, *fit, hands_[0].at(), hands_[1].at());
+      const std::string path = o_.pictures + "/untwist-" + std::to_string(result_.untwist_checks) + ".jpg";
+      if (!cv::imwrite(path, image)) log_note("cannot write " + path);
+    }
+    return Check{*taut, *fit};
+  }
+
+  std::pair<Event, std::string> untwist() {
+    for (const Hand& h : hands_)
+      if (!felt_holding(h)) return {Event::TowelDropped, "the " + h.name + " gripper no longer holds the towel"};
+    yaw_ = {facing_yaw(hands_[0]), facing_yaw(hands_[1])};
+    // Repeated pulls, eased off in between, bring the towel to a low-energy configuration
+    // (source 000: "a dynamic maneuver in which the towel is repeatedly pulled taut").
+    double spread = kStartSpreadM;
+    if (Status s = hold_apart(spread, o_.speed); !s.is_ok()) return fault(s);
+    for (int pull = 0; pull < 2; ++pull) {
+      auto taut = pull_taut(pull == 0 ? kStartSpreadM : std::max(kStartSpreadM, spread - 0.05), pull == 0 ? 0.02 : 0.01);
+      if (!taut) return untwist_failed(taut.status());
+      spread = *taut;
+      if (Status s = hold_apart(std::max(kStartSpreadM, spread - 0.15), 0.3); !s.is_ok()) return fault(s);
+    }
+    // The local search over each side's wrist roll, 45 degrees at a time, for the turn that
+    // maximises that side's objective; a side whose first turn either way does not help stays.
+    auto first = check(std::max(kStartSpreadM, spread - 0.03), 0.005);
+    if (!first) return untwist_failed(first.status());
+    Check best = *first;
+    // A towel that fits its rectangle well and hangs as deep at both sides is not twisted: the
+    // search would only pull it taut again (and each pull slides it a little in the grips).
+    const bool untwisted = best.fit.iou >= kUntwistedIou && std::abs(best.fit.left_hang_m - best.fit.right_hang_m) <= 0.02;
+    std::string searched = untwisted ? "not twisted: no search" : "";
+    for (int side = 0; side < 2 && !untwisted; ++side) {
+      int turned = 0;
+      for (const int dir : {1, -1}) {
+        for (int k = 0; k < 3 && result_.untwist_checks < kMaxChecks; ++k) {
+          if (Status s = hold_apart(std::max(kStartSpreadM, best.spread - 0.04), 0.1); !s.is_ok()) return fault(s);
+          yaw_[static_cast<size_t>(side)] += dir * kPi / 4;
+          auto c = check(std::max(kStartSpreadM, best.spread - 0.03), 0.005);
+          if (!c) return untwist_failed(c.status());
+          if (c->objective(side) > best.objective(side) + 0.01) {
+            best = *c;
+            turned += dir * 45;
+            continue;
+          }
+          yaw_[static_cast<size_t>(side)] -= dir * kPi / 4;
+          break;
+        }
+        if (turned != 0) break;
+      }
+      searched += std::string(side == 0 ? "left" : ", right") + " turned " + std::to_string(turned) + " deg";
+    }
+    // Where the search ended: the wrists at their best turns, pulled taut once more.
+    std::optional<Check> last = best;
+    if (!untwisted) {
+      if (Status s = hold_apart(std::max(kStartSpreadM, best.spread - 0.04), 0.1); !s.is_ok()) return fault(s);
+      auto again = check(std::max(kStartSpreadM, best.spread - 0.03), 0.005);
+      if (!again) return untwist_failed(again.status());
+      last = *again;
+    }
+    const HangingRectangle& fit = last->fit;
+    towel_length_ = fit.height_m;
+    const std::string what = fit.str() + " (" + searched + ", " + std::to_string(result_.untwist_checks) + " checks)";
+    const bool poor = fit.iou < kMinFitIou;
+    const bool short_side = fit.width_m <= fit.height_m;
+    score_check(poor, short_side, fit);
+    if (poor) {
+      // Source 000: "the corner grasping is re-attempted". The second grasp lets go; the towel
+      // hangs from the first, brought back to the hanging place for the corner search.
+      Hand& second = hands_[static_cast<size_t>(1 - holder_)];
+      Hand& first_hand = hands_[static_cast<size_t>(holder_)];
+      if (Status s = in_order({[&] { return second.jaws.open(0.085); }, [&] { return park(second); },
+                               [&] { return first_hand.arm.move(v3(layout_.hanging), {kPi, 0, yaw_[static_cast<size_t>(holder_)]}, o_.speed, "hang"); }});
+          !s.is_ok())
+        return fault(s);
+      char text[80];
+      std::snprintf(text, sizeof text, ": the rectangle fits poorly (at least %.2f)", kMinFitIou);
+      return {Event::MisGrasp, what + text};
+    }
+    return {short_side ? Event::ShortSideHeld : Event::LongSideHeld, what};
+  }
+
+  // A pull that lost the towel ends the untwist as the towel dropped; any other failure (a
+  // towel that never goes taut, no picture, a silhouette too small) is a mis-grasp to be
+  // grasped again, as a poor fit is.
+  std::pair<Event, std::string> untwist_failed(const Status& s) {
+    if (s.reason() == "dropped") return {Event::TowelDropped, s.message()};
+    if (s.reason().empty()) return fault(s);
+    Hand& second = hands_[static_cast<size_t>(1 - holder_)];
+    Hand& first_hand = hands_[static_cast<size_t>(holder_)];
+    if (Status m = in_order({[&] { return second.jaws.open(0.085); }, [&] { return park(second); },
+                             [&] { return first_hand.arm.move(v3(layout_.hanging), {kPi, 0, 0}, o_.speed, "hang"); }});
+        !m.is_ok())
+      return fault(m);
+    score_check(true, false, HangingRectangle{});
+    return {Event::MisGrasp, s.message()};
+  }
+
+  static constexpr double kStartSpreadM = 0.2;   ///< a 32 cm side held 3.5 cm in from each corner is 25 cm
+  static constexpr double kMaxSpreadM = 1.0;     ///< the longest side (78 cm) and then some
+  static constexpr double kSlipFeltM = 0.001;
+  static constexpr int kMaxChecks = 8;           ///< pulls of the search: each slides the cloth a little
+  static constexpr double kMinFitIou = 0.8;
+  static constexpr double kUntwistedIou = 0.9;
+
+  // ---- k-o: on the folding table (source 000 IV para 6) ----------------------------------------
+
+  // Both arms at once, fingers down at their wrist turns `yaw`, each arm's commands on its own
+  // thread, so that a towel held between them is carried, not pulled: one arm after the other
+  // would stretch it (and slide it in the grips) or let it sag.
+  Status move_together(const cv::Vec3d& left, const cv::Vec3d& right, const std::array<double, 2>& yaw, double speed,
+                       const char* phase) {
+    Status right_done = Status::ok();
+    std::thread other([&] { right_done = hands_[1].arm.move(v3(right), {kPi, 0, yaw[1]}, speed, phase); });
+    const Status left_done = hands_[0].arm.move(v3(left), {kPi, 0, yaw[0]}, speed, phase);
+    other.join();
+    return left_done.is_ok() ? right_done : left_done;
+  }
+
+  // Through `waypoints` (left, right), both arms at once.
+  Status path_together(const std::vector<std::pair<cv::Vec3d, cv::Vec3d>>& waypoints, const std::array<double, 2>& yaw,
+                       double speed, const char* phase) {
+    for (const auto& [left, right] : waypoints)
+      if (Status s = move_together(left, right, yaw, speed, phase); !s.is_ok()) return s;
+    return Status::ok();
+  }
+
+  // Where the towel lies on the folding table, from the top camera: the pixels that are not the
+  // table's colour (as lit), the background's or the robot's hands, carried onto the table's
+  // plane, inside its top; their largest connected part (5 mm cells, closed over a pattern's stripes), and the
+  // rectangle of least area around it (cv::minAreaRect). Source 000 uses segmentation, stereo and
+  // the table's known plane; the known plane does what stereo would here.
+  struct OnTable {
+    std::array<cv::Vec2d, 4> corners;  ///< x, y in the cell's frame
+    double area_m2 = 0;                ///< of the cloth seen, not of the rectangle
+    cv::Vec2d size;                    ///< the rectangle's sides
+  };
+  Result<OnTable> towel_on_table() {
+    const auto it = std::find_if(layout_.cell.cameras.begin(), layout_.cell.cameras.end(),
+                                 [](const world::CameraSpec& c) { return c.name == "top"; });
+    if (it == layout_.cell.cameras.end()) return Status::error("the cell has no top camera");
+    auto image = picture("top");
+    if (!image) return image.status();
+    const cv::Mat& bgr = *image;
+    const PinholeView eye = camera_view(*it, bgr.size());
+    const world::TableSpec& table = layout_.cell.folding;
+    const double top = table.centre[2], cell = 0.005;
+    const cv::Vec2d low(table.centre[0] - table.size[0] / 2, table.centre[1] - table.size[1] / 2);
+    cv::Mat grid(static_cast<int>(table.size[1] / cell), static_cast<int>(table.size[0] / cell), CV_8U, cv::Scalar(0));
+    const cv::Mat background = vision::ChromaKeySegment::key(bgr, vision::ChromaKeySegment::Settings{});
+    const auto on_table = [&](int x, int y) {
+      const cv::Vec3d ray = eye.rotation * cv::Vec3d((x - eye.cx) / eye.focal_px, (y - eye.cy) / eye.focal_px, 1);
+      return ray[2] < -1e-6 ? cv::Vec3d(eye.position + ray * ((top - eye.position[2]) / ray[2])) : cv::Vec3d(-1e9, -1e9, 0);
+    };
+    // The table's colour as lit, from a band 1 to 4 cm inside its edges (the cloth covers little
+    // of it): the median of each channel. The light shades the top evenly, not the colour it is
+    // painted.
+    std::array<std::vector<uchar>, 3> band;
+    for (int y = 0; y < bgr.rows; y += 2)
+      for (int x = 0; x < bgr.cols; x += 2) {
+        const cv::Vec3d p = on_table(x, y);
+        const double inside = std::min({p[0] - low[0], low[0] + table.size[0] - p[0], p[1] - low[1], low[1] + table.size[1] - p[1]});
+        if (inside < 0.01 || inside > 0.04 || !background.at<uchar>(y, x)) continue;
+        for (int k = 0; k < 3; ++k) band[static_cast<size_t>(k)].push_back(bgr.at<cv::Vec3b>(y, x)[k]);
+      }
+    if (band[0].size() < 100) return Status::error("the top camera does not see the folding table's edges");
+    cv::Vec3d table_colour;
+    for (int k = 0; k < 3; ++k) {
+      auto& b = band[static_cast<size_t>(k)];
+      std::nth_element(b.begin(), b.begin() + static_cast<long>(b.size() / 2), b.end());
+      table_colour[k] = b[b.size() / 2];
+    }
+    // The robot's own hands, where its kinematics put them: their fingers and wrists, 7 cm
+    // about a line from the tool point 30 cm up, are not cloth.
+    cv::Mat hands(bgr.size(), CV_8U, cv::Scalar(0));
+    for (const Hand& h : hands_) {
+      const cv::Vec3d tool = h.at();
+      const auto pixel = [&](const cv::Vec3d& p, double& radius) {
+        const cv::Vec3d o = eye.rotation.t() * (p - eye.position);
+        radius = eye.focal_px * 0.07 / std::max(o[2], 0.05);
+        return cv::Point(static_cast<int>(eye.focal_px * o[0] / o[2] + eye.cx), static_cast<int>(eye.focal_px * o[1] / o[2] + eye.cy));
+      };
+      double r0 = 0, r1 = 0;
+      const cv::Point a = pixel(tool, r0), b = pixel(tool + cv::Vec3d(0, 0, 0.3), r1);
+      cv::line(hands, a, b, cv::Scalar(255), static_cast<int>(2 * std::max(r0, r1)));
+      cv::circle(hands, a, static_cast<int>(r0), cv::Scalar(255), cv::FILLED);
+    }
+    for (int y = 0; y < bgr.rows; ++y)
+      for (int x = 0; x < bgr.cols; ++x) {
+        const cv::Vec3b c = bgr.at<cv::Vec3b>(y, x);
+        if (!background.at<uchar>(y, x) || hands.at<uchar>(y, x) || cv::norm(cv::Vec3d(c[0], c[1], c[2]) - table_colour) < 30) continue;
+        const cv::Vec3d p = on_table(x, y);
+        const int gx = static_cast<int>((p[0] - low[0]) / cell), gy = static_cast<int>((p[1] - low[1]) / cell);
+        if (gx >= 0 && gy >= 0 && gx < grid.cols && gy < grid.rows) grid.at<uchar>(gy, gx) = 255;
+      }
+    cv::morphologyEx(grid, grid, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, {7, 7}));
+    cv::Mat labels, stats, centroids;
+    const int n = cv::connectedComponentsWithStats(grid, labels, stats, centroids, 8, CV_32S);
+    int largest = 0;
+    for (int l = 1; l < n; ++l)
+      if (largest == 0 || stats.at<int>(l, cv::CC_STAT_AREA) > stats.at<int>(largest, cv::CC_STAT_AREA)) largest = l;
+    const double area = largest ? stats.at<int>(largest, cv::CC_STAT_AREA) * cell * cell : 0.0;
+    if (area < 0.02)
+      return Status::refused("not_found", "the top camera sees " + std::to_string(static_cast<int>(area * 1e4)) +
+                                              " cm2 of cloth on the folding table (at least 200)");
+    std::vector<cv::Point2f> points;
+    for (int y = 0; y < grid.rows; ++y)
+      for (int x = 0; x < grid.cols; ++x)
+        if (labels.at<int>(y, x) == largest)
+          points.emplace_back(static_cast<float>(low[0] + (x + 0.5) * cell), static_cast<float>(low[1] + (y + 0.5) * cell));
+    const cv::RotatedRect box = cv::minAreaRect(points);
+    cv::Point2f corners[4];
+    box.points(corners);
+    OnTable seen;
+    for (int k = 0; k < 4; ++k) seen.corners[static_cast<size_t>(k)] = {corners[k].x, corners[k].y};
+    seen.area_m2 = area;
+    seen.size = {cv::norm(seen.corners[0] - seen.corners[1]), cv::norm(seen.corners[1] - seen.corners[2])};
+    if (!o_.pictures.empty()) {  // the rectangle drawn on the picture, for people
+      cv::Mat shown = bgr.clone();
+      std::vector<cv::Point> drawn;
+      for (const cv::Vec2d& c : seen.corners) {
+        const cv::Vec3d o = eye.rotation.t() * (cv::Vec3d(c[0], c[1], top) - eye.position);
+        drawn.emplace_back(static_cast<int>(eye.focal_px * o[0] / o[2] + eye.cx), static_cast<int>(eye.focal_px * o[1] / o[2] + eye.cy));
+      }
+      cv::polylines(shown, std::vector<std::vector<cv::Point>>{drawn}, true, cv::Scalar(0, 255, 255), 2, cv::LINE_AA);
+      const std::string path = o_.pictures + "/table-" + std::to_string(++table_pictures_) + ".jpg";
+      if (!cv::imwrite(path, shown)) log_note("cannot write " + path);
+    }
+    return seen;
+  }
+
+  // The towel's rectangle corner nearest `to`, and the one nearest `to` of the others.
+  static std::array<cv::Vec2d, 2> nearest_two(const OnTable& seen, const cv::Vec2d& to) {
+    std::array<cv::Vec2d, 4> c = seen.corners;
+    std::sort(c.begin(), c.end(), [&](const cv::Vec2d& a, const cv::Vec2d& b) { return cv::norm(a - to) < cv::norm(b - to); });
+    return {c[0], c[1]};
+  }
+
+  // A hand out of the top camera's view of the folding table (the left start is above it).
+  Status clear_of_table(Hand& h) {
+    const cv::Vec3d at = h.at();
+    const cv::Vec3d rpy = sim::rpy_of(h.rotation());
+    const cv::Vec3d away = h.index == 0 ? cv::Vec3d(0.3, 0.05, 1.4) : h.start;
+    return in_order({[&] { return h.arm.move(v3({at[0], at[1], std::max(at[2], layout_.cell.folding.centre[2] + 0.2)}),
+                                               {rpy[0], rpy[1], rpy[2]}, o_.speed, "up"); },
+                     [&] { return h.arm.move(v3(away), {kPi, 0, 0}, o_.speed, "clear"); }});
+  }
+
+  // Lays the towel held by its side between the grips along the folding table: carried over
+  // the table's far part at the hanging height, lowered until its foot is at the table, then
+  // drawn back and down so that it lies from its foot on (source 000 pulls it across the
+  // table's edge; laying it down spreads it the same way, and keeps it on the table).
+  std::pair<Event, std::string> lay_on_table(double length) {
+    const world::TableSpec& t = layout_.cell.folding;
+    const double top = t.centre[2];
+    const double spread = std::max(kStartSpreadM, cv::norm(hands_[0].at() - hands_[1].at()) - 0.01);
+    length = std::clamp(length, 0.2, t.size[0] - 0.06);
+    const double far = t.centre[0] + length / 2, near = far - length, y = t.centre[1];
+    const double high = layout_.hanging[2];
+    std::vector<std::pair<cv::Vec3d, cv::Vec3d>> path = {
+        {{layout_.hanging[0], y + spread / 2, high}, {layout_.hanging[0], y - spread / 2, high}},
+        {{far, y + spread / 2, std::min(high, top + 0.03 + length)}, {far, y - spread / 2, std::min(high, top + 0.03 + length)}}};
+    for (int k = 1; k <= 8; ++k) {
+      const double x = far - length * k / 8, z = top + 0.03 + (x - near);
+      path.push_back({{x, y + spread / 2, z}, {x, y - spread / 2, z}});
+    }
+    if (Status s = path_together(path, yaw_, 0.15, "lay"); !s.is_ok()) return fault(s);
+    for (const Hand& h : hands_)
+      if (!felt_holding(h)) return {Event::TowelDropped, "the " + h.name + " gripper let go while laying the towel down"};
+    if (auto settled = world_.request(0.1, 3); !settled) return fault(settled.status());
+    char text[120];
+    std::snprintf(text, sizeof text, "laid along the folding table from x = %.2f to %.2f m, %.2f m wide", far, near, spread);
+    return {Event::Spread, text};
+  }
+
+  std::pair<Event, std::string> spread() {
+    for (const Hand& h : hands_)
+      if (!felt_holding(h)) return {Event::TowelDropped, "the " + h.name + " gripper no longer holds the towel"};
+    return lay_on_table(towel_length_);
+  }
+
+  // Held by a long side: laid on the table, let go, and picked up again by the two corners of a
+  // short side (the rectangle's corners on the side nearer the robot's right), carried back to
+  // the hanging place: from there the folding goes on as if the short side had been held.
+  std::pair<Event, std::string> spread_long() {
+    for (const Hand& h : hands_)
+      if (!felt_holding(h)) return {Event::TowelDropped, "the " + h.name + " gripper no longer holds the towel"};
+    const double held = cv::norm(hands_[0].at() - hands_[1].at());
+    auto laid = lay_on_table(towel_length_);
+    if (laid.first != Event::Spread) return laid;
+    const auto [a, b] = short_side_corners();
+    auto grasped = grasp_on_table(a, b);
+    if (!grasped.is_ok()) {
+      if (grasped.reason() == "missed") return {Event::TowelDropped, grasped.message()};
+      return fault(grasped);
+    }
+    // Up, the towel hanging from its short side, to the hanging place.
+    const double spread = cv::norm(hands_[0].at() - hands_[1].at());
+    const cv::Vec3d c = layout_.hanging;
+    if (Status s = path_together({{hands_[0].at() + cv::Vec3d(0, 0, 0.3), hands_[1].at() + cv::Vec3d(0, 0, 0.3)},
+                                  {{c[0], c[1] + spread / 2, c[2]}, {c[0], c[1] - spread / 2, c[2]}}},
+                                 yaw_, 0.15, "hang");
+        !s.is_ok())
+      return fault(s);
+    towel_length_ = held;  // the long side now hangs down
+    char text[120];
+    std::snprintf(text, sizeof text, "regrasped by a short side (%.2f m apart), the %.2f m side hanging", spread, held);
+    return {Event::Regrasped, text};
+  }
+
+  // The two corners of the laid towel's right-hand short side (least y), for a regrasp.
+  std::array<cv::Vec2d, 2> short_side_corners() {
+    auto seen = towel_on_table();
+    std::array<cv::Vec2d, 4> c = seen ? seen->corners : std::array<cv::Vec2d, 4>{};
+    std::sort(c.begin(), c.end(), [](const cv::Vec2d& p, const cv::Vec2d& q) { return p[1] < q[1]; });
+    return {c[0], c[1]};
+  }
+
+  // Lets go of the towel on the table, the hands out of the camera's way, then grasps corners
+  // `a` and `b` of it from above, a hand each (the left the one of greater x), the jaws closing
+  // along each corner's bisector 3 cm in from its tip, and lifts them 5 cm. Refused "missed"
+  // when a hand comes up empty.
+  Status grasp_on_table(const cv::Vec2d& a, const cv::Vec2d& b) {
+    const double top = layout_.cell.folding.centre[2];
+    for (Hand& h : hands_)
+      if (Status s = in_order({[&] { return h.jaws.open(0.085); }, [&] { return clear_of_table(h); }}); !s.is_ok()) return s;
+    auto seen = towel_on_table();
+    if (!seen) return Status::refused("missed", "the towel is no longer seen on the table: " + seen.message());
+    cv::Vec2d middle(0, 0);
+    for (const cv::Vec2d& c : seen->corners) middle += c / 4;
+    const std::array<cv::Vec2d, 2> corners = a[0] >= b[0] ? std::array<cv::Vec2d, 2>{a, b} : std::array<cv::Vec2d, 2>{b, a};
+    std::array<cv::Vec3d, 2> at;
+    for (size_t i = 0; i < 2; ++i) {
+      const cv::Vec2d in = cv::normalize(middle - corners[i]);
+      const cv::Vec2d g = corners[i] + in * 0.03;
+      at[i] = {g[0], g[1], top + 0.004};
+      // Tool y = (sin yaw, -cos yaw): along the bisector.
+      yaw_[i] = std::atan2(in[0], -in[1]);
+    }
+    if (Status s = path_together({{at[0] + cv::Vec3d(0, 0, 0.12), at[1] + cv::Vec3d(0, 0, 0.12)}, {at[0], at[1]}}, yaw_, 0.15,
+                                 "grasp");
+        !s.is_ok())
+      return s;
+    for (Hand& h : hands_)
+      if (Status s = h.jaws.close(20); !s.is_ok()) return s;
+    if (Status s = move_together(at[0] + cv::Vec3d(0, 0, 0.05), at[1] + cv::Vec3d(0, 0, 0.05), yaw_, 0.1, "lift"); !s.is_ok())
+      return s;
+    for (const Hand& h : hands_)
+      if (!felt_holding(h)) return Status::refused("missed", "the " + h.name + " gripper came up from the table empty");
+    return Status::ok();
+  }
+
+  // The way a fold carries the held side: square to the line between the grips (the side they
+  // hold), towards `towards`. Taken from the picture's rectangle instead, a few centimetres'
+  // error in its middle turned the fold askew and dragged the towel along the table.
+  cv::Vec2d across_from_grips(const cv::Vec2d& towards) const {
+    const cv::Vec3d a = hands_[0].at(), b = hands_[1].at();
+    cv::Vec2d across = cv::normalize(cv::Vec2d(-(b[1] - a[1]), b[0] - a[0]));
+    const cv::Vec2d mid((a[0] + b[0]) / 2, (a[1] + b[1]) / 2);
+    if ((towards - mid).dot(across) < 0) across = -across;
+    return across;
+  }
+
+  // Carries the held corners across the fold line (through `line_point`, square to `across`,
+  // the way the corners go) in a half ellipse to their mirror images, lowers and lets go, the
+  // hands then out of the way: a fold.
+  Status fold_over(const cv::Vec2d& line_point, const cv::Vec2d& across) {
+    const double top = layout_.cell.folding.centre[2];
+    std::array<cv::Vec3d, 2> from{hands_[0].at(), hands_[1].at()};
+    // Up first, as high as half the way to the fold, so that the cloth hangs from the grips
+    // before they go over: a held side drawn across the table pushes the whole towel ahead of
+    // it. Then over the fold line, and down onto the mirror images.
+    std::array<double, 2> reach{0, 0};
+    std::array<cv::Vec2d, 2> on_line, start;
+    for (size_t i = 0; i < 2; ++i) {
+      start[i] = {from[i][0], from[i][1]};
+      const double d = (start[i] - line_point).dot(across);  // negative: before the line
+      on_line[i] = start[i] - across * d;
+      reach[i] = std::abs(d);
+    }
+    const double high = top + 0.03 + 0.5 * std::max(reach[0], reach[1]);
+    std::vector<std::pair<cv::Vec3d, cv::Vec3d>> arc;
+    const auto at = [&](size_t i, double along, double z) {  // along: -1 at the start, 0 over the line, 1 at the mirror
+      const cv::Vec2d xy = on_line[i] + across * (along * reach[i]);
+      return cv::Vec3d(xy[0], xy[1], z);
+    };
+    arc.push_back({at(0, -1, high), at(1, -1, high)});
+    for (const double along : {-0.5, 0.0})
+      arc.push_back({at(0, along, high), at(1, along, high)});
+    for (const double along : {0.5, 1.0}) {
+      const double z = top + 0.02 + (high - top - 0.02) * (1 - along);
+      arc.push_back({at(0, along, z), at(1, along, z)});
+    }
+    if (Status s = path_together(arc, yaw_, 0.15, "fold"); !s.is_ok()) return s;
+    if (Status s = move_together(arc.back().first - cv::Vec3d(0, 0, 0.012), arc.back().second - cv::Vec3d(0, 0, 0.012), yaw_, 0.05, "place");
+        !s.is_ok())
+      return s;
+    for (Hand& h : hands_)
+      if (Status s = h.jaws.open(0.085); !s.is_ok()) return s;
+    if (Status s = move_together(arc.back().first + cv::Vec3d(0, 0, 0.1), arc.back().second + cv::Vec3d(0, 0, 0.1), yaw_, 0.1, "away");
+        !s.is_ok())
+      return s;
+    for (Hand& h : hands_)
+      if (Status s = clear_of_table(h); !s.is_ok()) return s;
+    if (auto settled = world_.request(0.1, 3); !settled) return settled.status();
+    return Status::ok();
+  }
+
+  // l: the towel laid along the table, its held side nearest the robot; its corners on the
+  // table found by the top camera; the held ones carried across the line halfway along it onto
+  // the far ones, and let go.
+  std::pair<Event, std::string> first_fold() {
+    auto seen = towel_on_table();
+    if (!seen) {
+      if (seen.status().reason() != "not_found") return fault(seen.status());
+      return {Event::CornersNotFound, seen.message()};
+    }
+    // The far edge: the two rectangle corners farthest from the grips' middle.
+    const cv::Vec3d mid3 = (hands_[0].at() + hands_[1].at()) / 2;
+    const cv::Vec2d mid(mid3[0], mid3[1]);
+    std::array<cv::Vec2d, 4> c = seen->corners;
+    std::sort(c.begin(), c.end(), [&](const cv::Vec2d& a, const cv::Vec2d& b) { return cv::norm(a - mid) < cv::norm(b - mid); });
+    const cv::Vec2d near_edge = (c[0] + c[1]) / 2, far_edge = (c[2] + c[3]) / 2;
+    if (cv::norm(far_edge - near_edge) < 0.15) return {Event::CornersNotFound, "the towel on the table is under 15 cm long"};
+    if (Status s = fold_over((near_edge + far_edge) / 2, across_from_grips(far_edge)); !s.is_ok()) return fault(s);
+    char text[160];
+    std::snprintf(text, sizeof text, "the held side carried onto the far corners, (%.2f, %.2f) and (%.2f, %.2f), %.2f m away",
+                  c[2][0], c[2][1], c[3][0], c[3][1], cv::norm(far_edge - near_edge));
+    return {Event::Folded, text};
+  }
+
+  // m: the folded towel grasped again by the two corners of its right-hand side.
+  std::pair<Event, std::string> regrasp() {
+    const auto [a, b] = short_side_corners();
+    if (Status s = grasp_on_table(a, b); !s.is_ok()) {
+      if (s.reason() == "missed") return {Event::Missed, s.message()};
+      return fault(s);
+    }
+    char text[120];
+    std::snprintf(text, sizeof text, "the folded towel's corners at (%.2f, %.2f) and (%.2f, %.2f) held", a[0], a[1], b[0], b[1]);
+    return {Event::Regrasped, text};
+  }
+
+  // n: the held side carried across the towel's middle onto the other side, and let go.
+  std::pair<Event, std::string> second_fold() {
+    auto seen = towel_on_table();
+    if (!seen) return {Event::TowelDropped, "the towel is no longer seen on the table: " + seen.message()};
+    cv::Vec2d middle(0, 0);
+    for (const cv::Vec2d& c : seen->corners) middle += c / 4;
+    const cv::Vec3d grips3 = (hands_[0].at() + hands_[1].at()) / 2;
+    const cv::Vec2d grips(grips3[0], grips3[1]);
+    // The fold line runs through the towel's middle, along the held side.
+    if (cv::norm(middle - grips) < 0.05) return {Event::TowelDropped, "the held side is at the towel's middle"};
+    if (Status s = fold_over(middle, across_from_grips(middle)); !s.is_ok()) return fault(s);
+    char text[120];
+    std::snprintf(text, sizeof text, "folded across the line through (%.2f, %.2f)", middle[0], middle[1]);
+    return {Event::Folded, text};
+  }
+
+  // o: in the cell the folding table is the stack: the towel folded there stays, and what the
+  // top camera sees of it is said.
+  std::pair<Event, std::string> stack() {
+    auto seen = towel_on_table();
+    if (!seen) return {Event::Stacked, "nothing seen on the stack: " + seen.message()};
+    char text[120];
+    std::snprintf(text, sizeof text, "on the stack, %.2f x %.2f m seen from above", seen->size[0], seen->size[1]);
+    return {Event::Stacked, text};
+  }
+
   // ---- recovery ----------------------------------------------------------------------------
 
   std::pair<Event, std::string> drop_to_pile() {
@@ -700,11 +1333,48 @@ class Trial {
       }
   }
 
+  // The check's verdict against the world's truth, for the report: a poor fit is right when
+  // the grips do not hold two adjacent corners of one towel; a good fit when they do and the
+  // side held is told right (of a towel within 3 cm of square, either side is short).
+  void score_check(bool poor, bool short_side, const HangingRectangle& fit) {
+    UntwistVerdict v;
+    v.poor_fit = poor;
+    v.short_side = short_side;
+    v.fit = fit.str();
+    v.width_m = fit.width_m;
+    v.height_m = fit.height_m;
+    auto truth = world_.request(0, 0);
+    if (truth)
+      for (int t = 0; t < truth->num_towels; ++t) {
+        const int a = corner_held(*truth, t, 0), b = corner_held(*truth, t, 1);
+        if (a < 0 || b < 0 || a == b || !((a + 1) % 4 == b || (b + 1) % 4 == a)) continue;
+        const auto& towel = truth->towels[static_cast<size_t>(t)];
+        const bool width_side = std::min(a, b) == 0 ? std::max(a, b) == 1 : std::min(a, b) == 2;  // {0,1} or {2,3}
+        const double held = width_side ? towel.width_m : towel.length_m, other = width_side ? towel.length_m : towel.width_m;
+        v.adjacent = true;
+        v.held_side_m = held;
+        v.other_side_m = other;
+        v.side_right = std::abs(held - other) <= 0.03 || (held < other) == short_side;
+      }
+    result_.untwists.push_back(v);
+  }
+
   void judge() {
     auto truth = world_.request(0.1, 2);
     if (!truth) {
       result_.verdict = "no truth from the world: " + truth.message();
       return;
+    }
+    // The fold, by the world's truth (fold/judge.h): the first towel folded in quarters on the
+    // stack, else what is wrong with the first towel.
+    for (int t = 0; t < truth->num_towels; ++t) {
+      const auto& towel = truth->towels[static_cast<size_t>(t)];
+      std::vector<cv::Vec3d> nodes;
+      for (const auto& n : towel.nodes) nodes.emplace_back(n[0], n[1], n[2]);
+      const std::array<int, 4> corners = {0, towel.nx - 1, towel.nx * towel.ny - 1, towel.nx * (towel.ny - 1)};
+      FoldVerdict v = judge_quarter_fold(nodes, corners, towel.width_m, towel.length_m, StackArea{});
+      if (t == 0 || v.folded) result_.fold = v;
+      if (v.folded) break;
     }
     for (int t = 0; t < truth->num_towels; ++t) {
       const int by[2] = {corner_held(*truth, t, 0), corner_held(*truth, t, 1)};
@@ -733,16 +1403,20 @@ class Trial {
   std::array<Hand, 2> hands_;
   world::WorldClient world_;
   Procedure procedure_;
-  int holder_ = 1;  ///< the hand holding the towel
+  int holder_;  ///< the hand holding the towel (the first corner's, once there are two)
   int pickups_ = 0;
   bool give_up_ = false;  ///< the step's outcome is taken, then the trial ends
   bool faulted_ = false;  ///< the cell failed mid-step: the trial ends without an outcome
   double lowest_corner_z_ = 1e9;
+  std::array<double, 2> yaw_{0, 0};  ///< the wrists' turns, fingers down (left, right)
+  int table_pictures_ = 0;
+  double towel_length_ = 0.5;  ///< the side hanging down from the held one, as the untwist's fit says
 
   std::mutex mutex_;
   std::condition_variable changed_;
   std::map<int64_t, graspflow_msgs::grasp_plan_t> plans_;  ///< by the world's frame number
   std::optional<graspflow_msgs::image_t> colour_, depth_;
+  std::optional<graspflow_msgs::image_t> picture_;  ///< the image picture() waits for
   std::set<int64_t> done_frames_;     ///< the world's frames the graph is done with
   std::vector<View> views_;           ///< the main thread's alone
   Clock::time_point looked_at_{};     ///< when the last picture was taken
@@ -760,6 +1434,14 @@ class Trial {
 }  // namespace
 
 int run_trial(const TrialOptions& o, TrialResult& result) {
+  if (!o.pictures.empty()) {
+    std::error_code error;
+    std::filesystem::create_directories(o.pictures, error);
+    if (error) {
+      log_note("--pictures " + o.pictures + ": " + error.message());
+      return 2;
+    }
+  }
   auto key = bus::CommandKey::load(o.key_file);
   if (!key) {
     log_note(key.message());
@@ -794,11 +1476,31 @@ std::string to_text(const TrialResult& r) {
   char line[200];
   out << "trial: " << (r.reached ? "reached where it was to go" : "did not reach where it was to go") << "\n";
   out << "  by the world's truth: " << r.verdict << "\n";
+  out << "  the fold, by the world's truth: " << (r.fold.folded ? "folded in quarters on the stack" : r.fold.why);
+  std::snprintf(line, sizeof line, " (footprint %.2f x %.2f m; corners %.1f, %.1f, %.1f, %.1f cm from where the fold puts them)\n",
+                r.fold.side_a_m, r.fold.side_b_m, 100 * r.fold.corner_error_m[0], 100 * r.fold.corner_error_m[1],
+                100 * r.fold.corner_error_m[2], 100 * r.fold.corner_error_m[3]);
+  out << line;
   out << "  ended: " << r.stopped << "\n";
   std::snprintf(line, sizeof line, "  corner attempts %d, correct detections %d, correct grasps %d, misses found %d\n",
                 r.attempts, r.correct_detections, r.correct_grasps, r.misses);
   out << line;
   for (const auto& [corner, frames] : r.frames_per_corner) out << "  frames processed, " << corner << ": " << frames << "\n";
+  int right = 0;
+  for (const UntwistVerdict& v : r.untwists) right += v.right();
+  std::snprintf(line, sizeof line, "  untwists %zu, checked right by the truth %d, pulls taut and looks %d\n", r.untwists.size(),
+                right, r.untwist_checks);
+  out << line;
+  for (const UntwistVerdict& v : r.untwists) {
+    out << "    untwist: " << (v.poor_fit ? "a mis-grasp" : v.short_side ? "a short side held" : "a long side held") << "; "
+        << v.fit << "; by the truth: ";
+    if (!v.adjacent) out << "not two adjacent corners";
+    else {
+      std::snprintf(line, sizeof line, "a %.2f m side held, the other %.2f m", v.held_side_m, v.other_side_m);
+      out << line;
+    }
+    out << (v.right() ? " (right)" : " (wrong)") << "\n";
+  }
   out << "  step            occurrences   wall_s   simulated_s\n";
   for (const auto& [step, d] : r.steps) {
     std::snprintf(line, sizeof line, "  %-15s %11d %8.1f %13.1f\n", step.c_str(), d.occurrences, d.wall_s, d.simulated_s);

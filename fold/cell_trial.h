@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "engine/graph_file.h"
+#include "fold/judge.h"
 #include "fold/procedure.h"
 
 namespace graspflow::fold {
@@ -43,9 +44,17 @@ struct TrialOptions {
   /// source 000 starts again without end; a measured trial needs a bound.
   int max_pickups = 3;
   /// The trial ends when the procedure enters this state: second_corner (the first corner is
-  /// held) or untwist (two corners are held; the steps after it are not built yet).
-  State until = State::Untwist;
+  /// held), untwist (two corners are held), spread (the untwist's check said which side is
+  /// held: also spread_long, for a long side) or done (folded and stacked, the pile empty).
+  State until = State::Done;
   int max_transitions = 60;
+  /// Where the procedure begins: pickup, or untwist on a cell whose towel is already held by two
+  /// adjacent corners (graspflow-world --scene two_corners; the left gripper counts as holding
+  /// the first corner).
+  State from = State::Pickup;
+  /// When set, each untwist check's picture goes to DIR/untwist-N.jpg, with the foreground, the
+  /// grips and the fitted rectangle drawn on it.
+  std::string pictures;
   /// Set from a signal watcher: the trial ends after the motion in progress, and says so.
   const std::atomic<bool>* interrupted = nullptr;
 };
@@ -56,11 +65,25 @@ struct Durations {
   double wall_s = 0, simulated_s = 0;
 };
 
+/// One untwist's check (source 000 IV para 5) and what the world's truth says of it.
+struct UntwistVerdict {
+  bool poor_fit = false;     ///< the procedure's verdict: a mis-grasp
+  bool short_side = false;   ///< else: a short side is held
+  std::string fit;           ///< the rectangle, in words
+  double width_m = 0, height_m = 0;  ///< the rectangle's size: the towel's, as estimated
+  bool adjacent = false;     ///< by the truth: two adjacent corners, one in each grip
+  double held_side_m = 0, other_side_m = 0;  ///< by the truth, when adjacent
+  bool side_right = false;   ///< by the truth, when adjacent: the side held was told right
+  /// The check was right: a poor fit on a mis-grasp, or a good one with the side told right.
+  bool right() const { return poor_fit ? !adjacent : adjacent && side_right; }
+};
+
 struct TrialResult {
-  bool reached = false;       ///< the procedure entered TrialOptions::until, and the truth agrees:
+  bool reached = false;       ///< the procedure entered TrialOptions::until, and the truth agrees
   bool two_corners = false;   ///< by the world's truth: two adjacent corners, one in each gripper
   int corners_held = 0;       ///< by the world's truth: corners a gripper holds cloth within 5 cm of
-  std::string verdict;        ///< what the truth says, in words
+  std::string verdict;        ///< what the truth says of the grippers' hold, in words
+  FoldVerdict fold;           ///< by the world's truth: the towel folded in quarters on the stack?
   std::string stopped;        ///< why the trial ended where it did
   std::vector<Step> log;
   // Source 000 section VI's measures, judged by the world's truth:
@@ -68,6 +91,8 @@ struct TrialResult {
   int correct_detections = 0;   ///< of them, aimed within 10 cm of a free true corner
   int correct_grasps = 0;       ///< of them, holding cloth within 5 cm of a true corner after closing
   int misses = 0;               ///< found by the procedure itself (pulling taut)
+  std::vector<UntwistVerdict> untwists;  ///< every untwist's check, in order
+  int untwist_checks = 0;                ///< pulls taut and looks, over all untwists
   std::map<std::string, int> frames_per_corner;  ///< first_corner, second_corner: views processed
   std::map<std::string, Durations> steps;        ///< per state: occurrences, time spent
   double wall_s = 0, simulated_s = 0;

@@ -110,15 +110,21 @@ const std::vector<Transition>& transitions() {
 
       {S::SpreadLong, E::Regrasped, S::Spread, false, "", "IV para 6",
        "spread on the table and regrasped by a short side"},
+      {S::SpreadLong, E::TowelDropped, S::Pickup, true, "", "VI-D", "the towel fell while being spread: pick again"},
       {S::Spread, E::Spread, S::FirstFold, false, "k", "IV para 6", "pulled across the table's edge"},
+      {S::Spread, E::TowelDropped, S::Pickup, true, "", "VI-D", "the towel fell while being spread: pick again"},
       {S::FirstFold, E::Folded, S::Regrasp, false, "l", "IV para 6",
        "held corners aligned with the corners on the table, released"},
       {S::FirstFold, E::CornersNotFound, S::FirstFold, true, "", "IV para 6",
        "the corners on the table not found: pull it across the edge again, look again"},
       {S::FirstFold, E::AttemptsExhausted, S::DropToPile, true, "", "", "3 spreads without the table's corners"},
       {S::Regrasp, E::Regrasped, S::SecondFold, false, "m", "IV para 6", "the folded towel grasped again"},
+      {S::Regrasp, E::Missed, S::Regrasp, true, "", "", "a hand came up from the table empty: let go, look, grasp again"},
+      {S::Regrasp, E::AttemptsExhausted, S::Pickup, true, "", "",
+       "3 regrasps came up empty: the towel stays on the table, the next is picked up"},
       {S::SecondFold, E::Folded, S::Stack, false, "n", "IV para 6", "folded a second time"},
-      {S::Stack, E::Stacked, S::Pickup, false, "o", "IV para 6", "regrasped and placed on the stack"},
+      {S::SecondFold, E::TowelDropped, S::Pickup, true, "", "VI-D", "the towel is no longer on the table: pick again"},
+      {S::Stack, E::Stacked, S::Pickup, false, "o", "IV para 6", "on the stack (in the cell, the folding table is the stack)"},
       {S::DropToPile, E::Dropped, S::Pickup, true, "", "IV para 4", "back on the pile, for another pickup"},
   };
   return table;
@@ -129,6 +135,7 @@ const std::vector<AttemptLimit>& attempt_limits() {
       {State::FirstCorner, 5, "source 000 IV: at most five attempts of sixteen 12-degree increments"},
       {State::SecondCorner, 5, "as the first corner"},
       {State::FirstFold, 3, "ours: source 000 gives the table fold no retry limit"},
+      {State::Regrasp, 3, "ours: source 000 gives the regrasp no retry limit"},
   };
   return limits;
 }
@@ -146,6 +153,8 @@ const Transition* find(State from, Event on) {
   return nullptr;
 }
 }  // namespace
+
+Procedure::Procedure(State start) : state_(start), attempt_(limit_of(start) > 0 ? 1 : 0) {}
 
 std::optional<Step> Procedure::on(Event e, std::string reason) {
   const Transition* t = find(state_, e);

@@ -98,6 +98,9 @@ struct Step {
 
 class Procedure {
  public:
+  /// A procedure begins at the pickup; one begun later (`graspflow fold --from untwist`, on a
+  /// cell that starts in that state) starts there, at its first attempt.
+  explicit Procedure(State start = State::Pickup);
   State state() const { return state_; }
   /// The attempt the current state is on (1-based) when it has an attempt limit, else 0.
   int attempt() const { return attempt_; }

@@ -76,10 +76,12 @@ cv::Mat sensor_depth(const cv::Mat& true_depth, const CameraSpec& camera, uint64
   return out;
 }
 
-const char* to_string(SceneKind s) { return s == SceneKind::Pile ? "pile" : "hanging"; }
+const char* to_string(SceneKind s) {
+  return s == SceneKind::Pile ? "pile" : s == SceneKind::Hanging ? "hanging" : "two_corners";
+}
 
 bool parse_scene(const std::string& text, SceneKind& out) {
-  for (SceneKind s : {SceneKind::Pile, SceneKind::Hanging})
+  for (SceneKind s : {SceneKind::Pile, SceneKind::Hanging, SceneKind::TwoCorners})
     if (text == to_string(s)) return out = s, true;
   return false;
 }
@@ -136,8 +138,10 @@ Cell::Cell(const CellSpec& spec) : spec_(spec), world_([&] {
   std::mt19937_64 rng(spec_.seed);
   if (spec_.scene == SceneKind::Pile)
     lay_pile(rng);
-  else
+  else if (spec_.scene == SceneKind::Hanging)
     hang(rng);
+  else
+    hold_by_two_corners(rng);
   for (int t = 0; t < world_.cloths(); ++t)
     textures_.push_back(sim::towel_texture(spec_.towel, 800, spec_.seed * 7919 + 3 + static_cast<uint64_t>(t)));
   for (size_t c = 0; c < spec_.cameras.size(); ++c)
@@ -184,6 +188,40 @@ void Cell::hang(std::mt19937_64& rng) {
   grasp(g);  // the jaws close on what lies between them
   g.opening = g.goal_opening = 0;
   g.closed = true;
+}
+
+// Held as graspflow fold holds a towel after its second corner: corners 0 and 1 (the width
+// side) or, on a coin's throw, 0 and 3 (the length side), each pinched 1 to 2 cm in from its
+// tip by a gripper whose fingers point down and close along x, the left gripper at +y; the
+// towel hangs in the plane between them, swung a little out of it.
+void Cell::hold_by_two_corners(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const sim::TowelSpec& t = spec_.towel;
+  const bool width_side = unit(rng) < 0.5;
+  const double side = width_side ? t.width_m : t.length_m;
+  const double top = 1.65, x = 0.7;
+  const double swing = (unit(rng) - 0.5) * 0.4;  // the hanging part leans out of the plane by up to 0.2 m per metre
+  // The towel's (u, v) to the cell: along the held side from +y to -y, then down.
+  const auto place = [&](double along, double down) {
+    return cv::Vec3d(x + swing * down, side / 2 - along, top + 0.02 - down);
+  };
+  cv::Vec3d p00, pw0, p0l, pwl;  // the towel's corners (0, 0), (W, 0), (0, L), (W, L)
+  if (width_side) {
+    p00 = place(0, 0), pw0 = place(t.width_m, 0), p0l = place(0, t.length_m), pwl = place(t.width_m, t.length_m);
+  } else {
+    p00 = place(0, 0), p0l = place(t.length_m, 0), pw0 = place(0, t.width_m), pwl = place(t.length_m, t.width_m);
+  }
+  world_.add_cloth(t, p00, pw0, p0l, pwl);
+  for (int i = 0; i < 2; ++i) {
+    Gripper& g = grippers_[static_cast<size_t>(i)];
+    const double y = i == 0 ? side / 2 - 0.01 : -side / 2 + 0.01;
+    g.tool.position = g.goal.position = {x, y, top};
+    g.tool.rpy = g.goal.rpy = {kPi, 0, kPi / 2};  // fingers down, closing along x
+    g.opening = g.goal_opening = g.widest = g.spec.fingers.max_opening_m;
+    grasp(g);
+    g.opening = g.goal_opening = 0;
+    g.closed = true;
+  }
 }
 
 void Cell::set_tool(int index, const ToolPose& pose, double opening_m) {

@@ -118,7 +118,10 @@ cv::Vec3d optical_to_cell(const CameraSpec& c, const cv::Vec3d& p);
 /// CV_16U millimetres, 0 where invalid. `seed` draws the noise.
 cv::Mat sensor_depth(const cv::Mat& true_depth, const CameraSpec& camera, uint64_t seed);
 
-enum class SceneKind { Pile, Hanging };
+/// pile: towels tossed onto the pile table; hanging: one held by the right gripper at a point;
+/// two_corners: one held by two adjacent corners, one in each gripper, hanging at the hanging
+/// place (where graspflow fold's untwist begins: `graspflow fold --from untwist`).
+enum class SceneKind { Pile, Hanging, TwoCorners };
 const char* to_string(SceneKind s);
 bool parse_scene(const std::string& text, SceneKind& out);
 
@@ -224,6 +227,7 @@ class Cell {
   void keep_taut();
   void lay_pile(std::mt19937_64& rng);
   void hang(std::mt19937_64& rng);
+  void hold_by_two_corners(std::mt19937_64& rng);
 
   CellSpec spec_;
   sim::ClothWorld world_;

@@ -16,6 +16,7 @@ WorldClient::WorldClient(std::shared_ptr<bus::LcmBus> bus, std::string prefix)
       prefix_ + "_TRUTH", [this](const graspflow_msgs::world_truth_t& m, const bus::LcmBus::Received&) {
         std::lock_guard lock(mutex_);
         truth_ = m;
+        if (m.frame != 0) picture_truth_ = m;
         changed_.notify_all();
       });
 }
@@ -40,6 +41,7 @@ Result<graspflow_msgs::world_truth_t> WorldClient::request(double mm, double max
   r.settle_max_s = max_s;
   bus_->publish(prefix_ + "_REQUEST", r);
   double done_at = 0;
+  int64_t frame = 0;
   {
     std::unique_lock lock(mutex_);
     if (!changed_.wait_for(lock, std::chrono::duration<double>(timeout_s),
@@ -47,6 +49,16 @@ Result<graspflow_msgs::world_truth_t> WorldClient::request(double mm, double max
       return Status::error("the world did not do request " + std::to_string(r.request_id) + " within " +
                            std::to_string(timeout_s) + " s");
     done_at = status_->simulated_s;
+    frame = status_->last_frame;
+    if (!camera.empty()) {
+      // The truth of the picture itself, which names its frame: the world's periodic truths
+      // (frame 0) come between, and the latest of those may already be newer.
+      if (!changed_.wait_for(lock, std::chrono::duration<double>(timeout_s),
+                             [&] { return picture_truth_ && picture_truth_->frame >= frame; }))
+        return Status::error("no truth of frame " + std::to_string(frame) + " from the world within " +
+                             std::to_string(timeout_s) + " s");
+      return *picture_truth_;
+    }
   }
   return truth_after(done_at);
 }

@@ -27,7 +27,8 @@ class WorldClient {
   Status connect(double timeout_s = 10);
   /// Lets the cloth settle (no node faster than `mm` a step, at most `max_s` simulated
   /// seconds), then takes a picture with `camera` unless it is empty; waits until the world
-  /// says it is done, and for a truth from after it, which it returns.
+  /// says it is done, and for a truth from after it, which it returns: with a camera, the
+  /// truth of that picture, whose `frame` its images carry.
   Result<graspflow_msgs::world_truth_t> request(double mm, double max_s, const std::string& camera = "",
                                                 double timeout_s = 60);
   /// The first truth of the world's clock at `simulated_s` or later; waits for one.
@@ -41,6 +42,7 @@ class WorldClient {
   std::condition_variable changed_;
   std::optional<graspflow_msgs::world_status_t> status_;
   std::optional<graspflow_msgs::world_truth_t> truth_;
+  std::optional<graspflow_msgs::world_truth_t> picture_truth_;  ///< the latest that names a frame
   int64_t next_request_;
   bus::LcmBus::Subscription status_sub_, truth_sub_;
 };

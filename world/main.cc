@@ -299,8 +299,9 @@ int main(int argc, char** argv) {
   app.add_option("--key-file", o.key_file, "The key the drivers sign their status with (graspflow keygen FILE)");
   app.add_option("--channel-prefix", o.prefix, "Channels PREFIX_STATUS, _TRUTH, _REQUEST and the cameras' PREFIX_CAMERA[_LEFT|_RIGHT]")
       ->capture_default_str();
-  app.add_option("--scene", o.scene, "pile: towels tossed onto the pile table; hanging: one held by the right gripper")
-      ->capture_default_str()->check(CLI::IsMember({"pile", "hanging"}));
+  app.add_option("--scene", o.scene, "pile: towels tossed onto the pile table; hanging: one held by the right gripper; two_corners: one "
+                 "held by two adjacent corners, a gripper each, at the hanging place (graspflow fold --from untwist)")
+      ->capture_default_str()->check(CLI::IsMember({"pile", "hanging", "two_corners"}));
   app.add_option("--towels", o.towels, "Towels in the pile")->capture_default_str()->check(CLI::Range(1, 10));
   app.add_option("--seed", o.seed, "The scene's random draw: each seed gives the same world")->capture_default_str();
   app.add_option("--towel-seed", o.towel_seed,

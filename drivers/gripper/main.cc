@@ -94,9 +94,17 @@ int main(int argc, char** argv) {
                    tool.c_str(), world_truth.c_str(), world_wait_s);
     }
   }
-  SimulatedGripper gripper(start_width, object_width);
+  // Closed on cloth, as the world says: the fingers stand on it, pressing, holding (a cell that
+  // starts with a towel held, graspflow-world --scene hanging or two_corners).
+  const bool start_holding = last_action == "close" && object_width > 0;
+  SimulatedGripper gripper(start_holding ? std::max(start_width, object_width) : start_width, object_width);
+  if (start_holding) {
+    gripper.move_to(0, std::min(20.0, max_force), max_speed);
+    gripper.step(0);
+  }
   // --holding-from-world: what the world last said this tool holds (nothing until it speaks).
   bool world_holds = false;
+  double world_slid_m = 0;  // and how far it says the held cloth has slid in the fingers
   bus::LcmBus::Subscription world_sub;
   if (!holding_world.empty())
     world_sub = lcm->subscribe<graspflow_msgs::world_truth_t>(
@@ -105,6 +113,7 @@ int main(int argc, char** argv) {
             if (g.name == tool) {
               std::lock_guard lock(mutex);
               world_holds = g.num_held > 0;
+              world_slid_m = g.slid_m;
             }
         });
   const auto holding = [&] {  // with `mutex` held
@@ -137,6 +146,7 @@ int main(int argc, char** argv) {
     m.width_m = s.width_m;
     m.force_n = s.force_n;
     m.holding = holding();
+    m.slip_m = holding_world.empty() || !m.holding ? 0.0 : world_slid_m;
     m.accepted = guard.accepted();
     m.rejected = guard.rejected();
     guard.sign(m);

@@ -1,6 +1,7 @@
 #include "stages/localize/plane.h"
 
 #include <cmath>
+#include <cstdio>
 
 #include <Eigen/Eigenvalues>
 #include <opencv2/imgproc.hpp>
@@ -81,8 +82,11 @@ Corner3D localize_corner(const Corner2D& corner, const PointCloud& points, const
   for (size_t i = 0; i < xyz.size(); ++i)
     if (std::abs(n.dot(xyz[i] - centre)) > s.outlier_m) outlying += weight[i];
   if (outlying > s.max_outlier_fraction * total) {
-    out.rejected_because = "not planar: " + std::to_string(static_cast<int>(100 * outlying / total)) +
-                           " % of the weight lies beyond " + std::to_string(s.outlier_m * 100) + " cm";
+    // One wording for every corner it rejects, so that rejections can be counted by reason.
+    char why[96];
+    std::snprintf(why, sizeof why, "not planar: over %g %% of the weight lies beyond %g cm", 100 * s.max_outlier_fraction,
+                  100 * s.outlier_m);
+    out.rejected_because = why;
     return out;
   }
   out.normal = cv::Vec3d(n.x(), n.y(), n.z());

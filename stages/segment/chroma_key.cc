@@ -38,9 +38,6 @@ void ChromaKeySegment::Settings::declare(SettingList<Settings>& s) {
 Status ChromaKeySegment::open(const Params& p) {
   settings_ = read_settings<Settings>(p);
   use_engine_threads_only();
-  low_ = cv::Scalar(static_cast<double>(settings_.hue_min), static_cast<double>(settings_.sat_min),
-                    static_cast<double>(settings_.val_min));
-  high_ = cv::Scalar(static_cast<double>(settings_.hue_max), 255, 255);
   if (settings_.hue_min > settings_.hue_max) return Status::error("hue_min must not exceed hue_max");
   if (!settings_.mask_dir.empty() && !std::filesystem::is_directory(settings_.mask_dir))
     return Status::error("mask_dir '" + settings_.mask_dir + "': no such folder");
@@ -93,6 +90,21 @@ std::vector<EdgePoint> ChromaKeySegment::boundary(const cv::Mat& mask, double si
   return edges;
 }
 
+cv::Mat ChromaKeySegment::key(const cv::Mat& bgr, const Settings& s) {
+  cv::Mat hsv, background, mask;
+  cv::cvtColor(bgr, hsv, cv::COLOR_BGR2HSV);
+  cv::inRange(hsv, cv::Scalar(static_cast<double>(s.hue_min), static_cast<double>(s.sat_min), static_cast<double>(s.val_min)),
+              cv::Scalar(static_cast<double>(s.hue_max), 255, 255), background);
+  cv::bitwise_not(background, mask);
+  const int morph = static_cast<int>(std::lround(paper_pixels(s.morph_px, mask.size())));
+  if (morph >= 1) {
+    const cv::Mat k = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * morph + 1, 2 * morph + 1));
+    cv::morphologyEx(mask, mask, cv::MORPH_OPEN, k);
+    cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, k);
+  }
+  return mask;
+}
+
 Status ChromaKeySegment::process(FrameContext& frame) {
   const Image& image = frame.in<Image>("image");
   if (image.bgr.empty()) return Status::error("empty image");
@@ -104,16 +116,7 @@ Status ChromaKeySegment::process(FrameContext& frame) {
     if (mask.size() != image.bgr.size()) return Status::error(path.string() + ": the mask's size differs from the image's");
     cv::threshold(mask, mask, 127, 255, cv::THRESH_BINARY);
   } else {
-    cv::Mat hsv, background;
-    cv::cvtColor(image.bgr, hsv, cv::COLOR_BGR2HSV);
-    cv::inRange(hsv, low_, high_, background);
-    cv::bitwise_not(background, mask);
-    const int morph = static_cast<int>(std::lround(paper_pixels(settings_.morph_px, mask.size())));
-    if (morph >= 1) {
-      const cv::Mat k = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * morph + 1, 2 * morph + 1));
-      cv::morphologyEx(mask, mask, cv::MORPH_OPEN, k);
-      cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, k);
-    }
+    mask = key(image.bgr, settings_);
   }
   // Keep the largest components only: specks of noise and stray objects go.
   cv::Mat labels, stats, centroids;

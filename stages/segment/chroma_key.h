@@ -42,6 +42,9 @@ class ChromaKeySegment : public Stage {
   Status process(FrameContext& frame) override;
   std::string report() const override { return debug_.report(); }
 
+  /// The pixels not of the background's colour (255), opened and closed by `morph_px`: the
+  /// mask before its largest parts are kept.
+  static cv::Mat key(const cv::Mat& bgr, const Settings& s);
   /// Fills in a mask's box and its boundary points E_t, smoothed by `smooth_px` (at
   /// 3312x4416, scaled with the image): what every segmentation stage's foreground carries.
   static void outline(Foreground& fg, double smooth_px);
@@ -50,7 +53,6 @@ class ChromaKeySegment : public Stage {
 
  private:
   Settings settings_;
-  cv::Scalar low_, high_;
   MaskPlausibility plausibility_{"segment.chroma_key"};
   DebugImages debug_;
 };

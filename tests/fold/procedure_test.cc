@@ -73,7 +73,7 @@ TEST(FoldProcedure, EveryRecoveryEdgeLeadsWhereTheTableSays) {
     EXPECT_EQ(p.state(), t.to);
     ++recoveries;
   }
-  EXPECT_EQ(recoveries, 12) << "the table's recovery edges, less the three made by the machine";
+  EXPECT_EQ(recoveries, 16) << "the table's recovery edges, less the four made by the machine";
 }
 
 TEST(FoldProcedure, AFifthFailedCornerAttemptDropsTheTowelBackOnThePile) {
@@ -125,6 +125,28 @@ TEST(FoldProcedure, ThreeSpreadsWithoutTheTablesCornersDropTheTowel) {
   ASSERT_TRUE(third);
   EXPECT_EQ(third->event, E::AttemptsExhausted);
   EXPECT_EQ(f.state(), S::DropToPile);
+}
+
+TEST(FoldProcedure, ThreeEmptyRegraspsLeaveTheTowelAndPickTheNext) {
+  Procedure p = at(S::Regrasp);
+  EXPECT_EQ(p.attempt(), 1);
+  ASSERT_TRUE(p.on(E::Missed));
+  ASSERT_TRUE(p.on(E::Missed));
+  EXPECT_EQ(p.state(), S::Regrasp);
+  const auto third = p.on(E::Missed, "the left gripper came up from the table empty");
+  ASSERT_TRUE(third);
+  EXPECT_EQ(third->event, E::AttemptsExhausted);
+  EXPECT_EQ(p.state(), S::Pickup);
+}
+
+TEST(FoldProcedure, AProcedureBegunLaterStartsThereAtItsFirstAttempt) {
+  Procedure untwist(S::Untwist);
+  EXPECT_EQ(untwist.state(), S::Untwist);
+  EXPECT_EQ(untwist.attempt(), 0);
+  ASSERT_TRUE(untwist.on(E::MisGrasp));
+  EXPECT_EQ(untwist.state(), S::FirstCorner);
+  EXPECT_EQ(untwist.attempt(), 1);
+  EXPECT_EQ(Procedure(S::SecondCorner).attempt(), 1);
 }
 
 TEST(FoldProcedure, AnUndeclaredEventChangesNothing) {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <random>
 #include <set>
 
@@ -452,6 +453,41 @@ TEST_F(WorldCell, AFoldingTrialGraspsACornerItDetected) {
       << fold.log_text();
   EXPECT_EQ(static_cast<int64_t>(states.count()), states.last()->transitions) << "every transition published, once";
   EXPECT_NE(fold.log_text().find("pickup -> first_corner on lifted"), std::string::npos) << fold.log_text();
+}
+
+
+// The untwist and check (source 000 IV para 5) on a towel the cell starts holding by two
+// adjacent corners (graspflow-world --scene two_corners): graspflow fold --from untwist pulls it
+// taut until the grips feel it slide, fits the rectangle to what the left eye sees and says
+// which side is held. It exits 0 only when the world's truth agrees (two adjacent corners held,
+// the side told right); the grips still hold the towel, and felt it slide.
+TEST_F(WorldCell, TheUntwistTellsWhichSideOfATowelIsHeld) {
+  // Towel seed 2: 46 x 71 cm, so the side held is not a toss-up.
+  ASSERT_TRUE(start_cell({"--scene", "two_corners", "--towel-seed", "2", "--image-scale", "0.5"}));
+  Latest<graspflow_msgs::procedure_state_t> states(*bus_, "GRASPFLOW_PROCEDURE");
+  const std::string report = (dir_ / "report.txt").string();
+  Process fold({GRASPFLOW_BIN, "fold", "--lcm-url", url_, "--key-file", key_path_, "--graph",
+                std::string(GRASPFLOW_SOURCE_DIR) + "/graphs/fold_corners.yaml", "--from", "untwist", "--until", "spread",
+                "--report", report},
+               (dir_ / "fold.log").string());
+  int status = fold.wait(240s);
+  if (status < 0) {
+    fold.signal(SIGINT);
+    status = fold.wait(20s);
+  }
+  std::ifstream in(report);
+  std::stringstream text;
+  text << in.rdbuf();
+  ASSERT_EQ(status, 0) << text.str() << fold.log_text() << logs();
+  EXPECT_NE(text.str().find("untwists 1, checked right by the truth 1"), std::string::npos) << text.str();
+  const auto end = settled();
+  EXPECT_GT(end.grippers[0].num_held, 0) << "the left gripper let go";
+  EXPECT_GT(end.grippers[1].num_held, 0) << "the right gripper let go";
+  ASSERT_TRUE(left_jaws_->status() && right_jaws_->status());
+  EXPECT_GT(left_jaws_->status()->slip_m + right_jaws_->status()->slip_m, 0.0)
+      << "pulled taut, and neither gripper's slip sensor felt the cloth slide";
+  ASSERT_TRUE(eventually([&] { return states.last().has_value(); }, 5s));
+  EXPECT_TRUE(states.last()->state == "spread" || states.last()->state == "spread_long") << states.last()->state;
 }
 
 }  // namespace
