@@ -308,10 +308,9 @@ class Trial {
       return Status::error("the RGB-D depth image of frame " + std::to_string(truth->frame) + " is not mono16 of the colour's size");
     const cv::Mat depth(depth_msg.height, depth_msg.width, CV_16U, depth_msg.data.data());
 
-    const auto cam_it = std::find_if(layout_.cell.cameras.begin(), layout_.cell.cameras.end(),
-                                     [](const world::CameraSpec& c) { return c.name == "rgbd"; });
-    if (cam_it == layout_.cell.cameras.end()) return Status::error("the cell has no rgbd camera");
-    const world::CameraSpec& cam = *cam_it;
+    const world::CameraSpec* rgbd = layout_.cell.camera("rgbd");
+    if (!rgbd) return Status::error("the cell has no rgbd camera");
+    const world::CameraSpec& cam = *rgbd;
     const double f = cam.focal_px * depth.cols / cam.size.width, cx = depth.cols / 2.0, cy = depth.rows / 2.0;
     const world::TableSpec& table = layout_.cell.pile;
     const cv::Vec3d table_colour(table.colour[0], table.colour[1], table.colour[2]);
@@ -635,10 +634,13 @@ class Trial {
 
   // Both grips level at the hanging place's height, `spread` apart across the camera's view
   // (the left hand at +y), the wrists at yaw_.
+  // An angle in (-pi, pi]: the wrists' joint limits are +-180 degrees, and a turn beyond is the
+  // same turn the other way.
+  static double wrapped(double a) { return std::remainder(a, 2 * kPi); }
+
   Status hold_apart(double spread, double speed) {
     const cv::Vec3d c = layout_.hanging;
-    return in_order({[&] { return hands_[0].arm.move(v3({c[0], c[1] + spread / 2, c[2]}), {kPi, 0, yaw_[0]}, speed, "spread"); },
-                     [&] { return hands_[1].arm.move(v3({c[0], c[1] - spread / 2, c[2]}), {kPi, 0, yaw_[1]}, speed, "spread"); }});
+    return move_together({c[0], c[1] + spread / 2, c[2]}, {c[0], c[1] - spread / 2, c[2]}, yaw_, speed, "spread");
   }
 
   double slip(int hand) const {
@@ -706,15 +708,11 @@ class Trial {
     return vision::ChromaKeySegment::key(bgr, vision::ChromaKeySegment::Settings{});
   }
 
-  // The left eye as a calibrated camera, for images of `size`.
-  PinholeView left_eye_view(const cv::Size& size) const {
-    const auto it = std::find_if(layout_.cell.cameras.begin(), layout_.cell.cameras.end(),
-                                 [](const world::CameraSpec& c) { return c.name == "stereo"; });
-    return camera_view(*it, size);  // CellSpec::standard() has it
-  }
-
-  // A camera of the cell (its left eye) as calibrated, for images of `size`.
-  static PinholeView camera_view(const world::CameraSpec& cam, const cv::Size& size) {
+  // The cell's camera `name` (its left eye) as calibrated, for images of `size`.
+  Result<PinholeView> camera_view(const std::string& name, const cv::Size& size) const {
+    const world::CameraSpec* found = layout_.cell.camera(name);
+    if (!found) return Status::error("the cell has no " + name + " camera");
+    const world::CameraSpec& cam = *found;
     PinholeView v;
     v.position = world::optical_to_cell(cam, {0, 0, 0});
     for (int axis = 0; axis < 3; ++axis) {
@@ -745,7 +743,9 @@ class Trial {
     auto mask = left_eye_foreground(image);
     if (!mask) return mask.status();
     const double table_top = std::max(layout_.cell.pile.centre[2], layout_.cell.folding.centre[2]);
-    const PinholeView eye = left_eye_view(mask->size());
+    auto view = camera_view("stereo", mask->size());
+    if (!view) return view.status();
+    const PinholeView& eye = *view;
     auto fit = fit_hanging_rectangle(*mask, eye, hands_[0].at(), hands_[1].at(), table_top + 0.03);
     if (!fit) return fit.status();
     ++result_.untwist_checks;
@@ -785,7 +785,7 @@ class Trial {
       for (const int dir : {1, -1}) {
         for (int k = 0; k < 3 && result_.untwist_checks < kMaxChecks; ++k) {
           if (Status s = hold_apart(std::max(kStartSpreadM, best.spread - 0.04), 0.1); !s.is_ok()) return fault(s);
-          yaw_[static_cast<size_t>(side)] += dir * kPi / 4;
+          yaw_[static_cast<size_t>(side)] = wrapped(yaw_[static_cast<size_t>(side)] + dir * kPi / 4);
           auto c = check(std::max(kStartSpreadM, best.spread - 0.03), 0.005);
           if (!c) return untwist_failed(c.status());
           if (c->objective(side) > best.objective(side) + 0.01) {
@@ -793,7 +793,7 @@ class Trial {
             turned += dir * 45;
             continue;
           }
-          yaw_[static_cast<size_t>(side)] -= dir * kPi / 4;
+          yaw_[static_cast<size_t>(side)] = wrapped(yaw_[static_cast<size_t>(side)] - dir * kPi / 4);
           break;
         }
         if (turned != 0) break;
@@ -815,19 +815,22 @@ class Trial {
     const bool short_side = fit.width_m <= fit.height_m;
     score_check(poor, short_side, fit);
     if (poor) {
-      // Source 000: "the corner grasping is re-attempted". The second grasp lets go; the towel
-      // hangs from the first, brought back to the hanging place for the corner search.
-      Hand& second = hands_[static_cast<size_t>(1 - holder_)];
-      Hand& first_hand = hands_[static_cast<size_t>(holder_)];
-      if (Status s = in_order({[&] { return second.jaws.open(0.085); }, [&] { return park(second); },
-                               [&] { return first_hand.arm.move(v3(layout_.hanging), {kPi, 0, yaw_[static_cast<size_t>(holder_)]}, o_.speed, "hang"); }});
-          !s.is_ok())
-        return fault(s);
+      // Source 000: "the corner grasping is re-attempted".
+      if (Status s = let_go_of_second_corner(); !s.is_ok()) return fault(s);
       char text[80];
       std::snprintf(text, sizeof text, ": the rectangle fits poorly (at least %.2f)", kMinFitIou);
       return {Event::MisGrasp, what + text};
     }
     return {short_side ? Event::ShortSideHeld : Event::LongSideHeld, what};
+  }
+
+  // A mis-grasp: the second corner's grip lets go and parks, and the towel hangs from the first
+  // one, brought back to the hanging place for the corner search.
+  Status let_go_of_second_corner() {
+    Hand& second = hands_[static_cast<size_t>(1 - holder_)];
+    Hand& first = hands_[static_cast<size_t>(holder_)];
+    return in_order({[&] { return second.jaws.open(0.085); }, [&] { return park(second); },
+                     [&] { return first.arm.move(v3(layout_.hanging), {kPi, 0, yaw_[static_cast<size_t>(holder_)]}, o_.speed, "hang"); }});
   }
 
   // A pull that lost the towel ends the untwist as the towel dropped; any other failure (a
@@ -836,12 +839,7 @@ class Trial {
   std::pair<Event, std::string> untwist_failed(const Status& s) {
     if (s.reason() == "dropped") return {Event::TowelDropped, s.message()};
     if (s.reason().empty()) return fault(s);
-    Hand& second = hands_[static_cast<size_t>(1 - holder_)];
-    Hand& first_hand = hands_[static_cast<size_t>(holder_)];
-    if (Status m = in_order({[&] { return second.jaws.open(0.085); }, [&] { return park(second); },
-                             [&] { return first_hand.arm.move(v3(layout_.hanging), {kPi, 0, 0}, o_.speed, "hang"); }});
-        !m.is_ok())
-      return fault(m);
+    if (Status m = let_go_of_second_corner(); !m.is_ok()) return fault(m);
     score_check(true, false, HangingRectangle{});
     return {Event::MisGrasp, s.message()};
   }
@@ -886,13 +884,12 @@ class Trial {
     cv::Vec2d size;                    ///< the rectangle's sides
   };
   Result<OnTable> towel_on_table() {
-    const auto it = std::find_if(layout_.cell.cameras.begin(), layout_.cell.cameras.end(),
-                                 [](const world::CameraSpec& c) { return c.name == "top"; });
-    if (it == layout_.cell.cameras.end()) return Status::error("the cell has no top camera");
     auto image = picture("top");
     if (!image) return image.status();
     const cv::Mat& bgr = *image;
-    const PinholeView eye = camera_view(*it, bgr.size());
+    auto view = camera_view("top", bgr.size());
+    if (!view) return view.status();
+    const PinholeView& eye = *view;
     const world::TableSpec& table = layout_.cell.folding;
     const double top = table.centre[2], cell = 0.005;
     const cv::Vec2d low(table.centre[0] - table.size[0] / 2, table.centre[1] - table.size[1] / 2);

@@ -120,6 +120,12 @@ CellSpec CellSpec::standard() {
   return s;
 }
 
+const CameraSpec* CellSpec::camera(const std::string& name) const {
+  for (const CameraSpec& c : cameras)
+    if (c.name == name) return &c;
+  return nullptr;
+}
+
 Cell::Cell(const CellSpec& spec) : spec_(spec), world_([&] {
   sim::ClothWorldSettings physics = spec.physics;
   physics.gravity = {0, 0, -9.81};

@@ -142,6 +142,8 @@ struct CellSpec {
   /// The cell of docs/world.md: the two tables, the arms' start poses, the stereo rig of
   /// capture.synthetic_towel in front of the hanging area and a camera over the folding table.
   static CellSpec standard();
+  /// The camera of that name, or null.
+  const CameraSpec* camera(const std::string& name) const;
 };
 
 /// What a gripper is doing, for the truth and the status.
