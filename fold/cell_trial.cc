@@ -206,6 +206,7 @@ class Trial {
       d.wall_s += std::chrono::duration<double>(Clock::now() - wall_before).count();
       d.simulated_s += simulated_now() - sim_before;
       if (faulted_) break;  // the cell failed: no outcome to feed the machine
+      if (event == Event::Folded) score_fold(s);
       if (!take(event, reason)) break;
       if (give_up_) {
         result_.stopped = reason;
@@ -850,6 +851,7 @@ class Trial {
   static constexpr int kMaxChecks = 8;           ///< pulls of the search: each slides the cloth a little
   static constexpr double kMinFitIou = 0.8;
   static constexpr double kUntwistedIou = 0.9;
+  static constexpr double kFoldPastM = 0.05;  ///< how far past the mirror images a fold lets go
 
   // ---- k-o: on the folding table (source 000 IV para 6) ----------------------------------------
 
@@ -993,37 +995,51 @@ class Trial {
                      [&] { return h.arm.move(v3(away), {kPi, 0, 0}, o_.speed, "clear"); }});
   }
 
-  // Lays the towel held by its side between the grips along the folding table: carried over
-  // the table's far part at the hanging height, lowered until its foot is at the table, then
-  // drawn back and down so that it lies from its foot on (source 000 pulls it across the
-  // table's edge; laying it down spreads it the same way, and keeps it on the table).
-  std::pair<Event, std::string> lay_on_table(double length) {
+  // Lays the towel held by its side between the grips along the folding table, `along` (from
+  // the side held to the far one; the grips keep their sides): lifted straight up to the
+  // hanging height, carried over the table's far part, lowered until its foot is at the table,
+  // then drawn back and down so that it lies from its foot on, centred on the table (source 000
+  // pulls it across the table's edge; laid down this way it is spread the same, and stays on
+  // the table).
+  std::pair<Event, std::string> lay_on_table(double length, const cv::Vec2d& along) {
     const world::TableSpec& t = layout_.cell.folding;
     const double top = t.centre[2];
-    const double spread = std::max(kStartSpreadM, cv::norm(hands_[0].at() - hands_[1].at()) - 0.01);
-    length = std::clamp(length, 0.2, t.size[0] - 0.06);
-    const double far = t.centre[0] + length / 2, near = far - length, y = t.centre[1];
+    const cv::Vec3d a = hands_[0].at(), b = hands_[1].at();
+    const double spread = std::max(kStartSpreadM, cv::norm(a - b) - 0.01);
+    length = std::clamp(length, 0.2, std::min(t.size[0], t.size[1]) - 0.06);
+    // Across the lay, the side the left hand is on now.
+    cv::Vec2d side(-along[1], along[0]);
+    if ((cv::Vec2d(a[0] - b[0], a[1] - b[1])).dot(side) < 0) side = -side;
+    const cv::Vec2d centre(t.centre[0], t.centre[1]);
+    const auto grips = [&](double from_centre, double z) {  // from_centre: along the lay, from the table's middle
+      const cv::Vec2d mid = centre + along * from_centre;
+      const cv::Vec2d l = mid + side * (spread / 2), r = mid - side * (spread / 2);
+      return std::pair<cv::Vec3d, cv::Vec3d>{{l[0], l[1], z}, {r[0], r[1], z}};
+    };
     const double high = layout_.hanging[2];
     std::vector<std::pair<cv::Vec3d, cv::Vec3d>> path = {
-        {{layout_.hanging[0], y + spread / 2, high}, {layout_.hanging[0], y - spread / 2, high}},
-        {{far, y + spread / 2, std::min(high, top + 0.03 + length)}, {far, y - spread / 2, std::min(high, top + 0.03 + length)}}};
+        {{a[0], a[1], std::max(a[2], high)}, {b[0], b[1], std::max(b[2], high)}},
+        grips(length / 2, high),
+        grips(length / 2, std::min(high, top + 0.03 + length))};
     for (int k = 1; k <= 8; ++k) {
-      const double x = far - length * k / 8, z = top + 0.03 + (x - near);
-      path.push_back({{x, y + spread / 2, z}, {x, y - spread / 2, z}});
+      const double laid = length * k / 8;  // laid down so far; the rest hangs
+      path.push_back(grips(length / 2 - laid, top + 0.03 + (length - laid)));
     }
     if (Status s = path_together(path, yaw_, 0.15, "lay"); !s.is_ok()) return fault(s);
     for (const Hand& h : hands_)
       if (!felt_holding(h)) return {Event::TowelDropped, "the " + h.name + " gripper let go while laying the towel down"};
     if (auto settled = world_.request(0.1, 3); !settled) return fault(settled.status());
-    char text[120];
-    std::snprintf(text, sizeof text, "laid along the folding table from x = %.2f to %.2f m, %.2f m wide", far, near, spread);
+    const cv::Vec2d far = centre + along * (length / 2), near = centre - along * (length / 2);
+    char text[160];
+    std::snprintf(text, sizeof text, "laid along the folding table from (%.2f, %.2f) to (%.2f, %.2f) m, %.2f m wide", far[0],
+                  far[1], near[0], near[1], spread);
     return {Event::Spread, text};
   }
 
   std::pair<Event, std::string> spread() {
     for (const Hand& h : hands_)
       if (!felt_holding(h)) return {Event::TowelDropped, "the " + h.name + " gripper no longer holds the towel"};
-    return lay_on_table(towel_length_);
+    return lay_on_table(towel_length_, {1, 0});  // lengthwise along x, the held side nearest the robot
   }
 
   // Held by a long side: laid on the table, let go, and picked up again by the two corners of a
@@ -1033,7 +1049,7 @@ class Trial {
     for (const Hand& h : hands_)
       if (!felt_holding(h)) return {Event::TowelDropped, "the " + h.name + " gripper no longer holds the towel"};
     const double held = cv::norm(hands_[0].at() - hands_[1].at());
-    auto laid = lay_on_table(towel_length_);
+    auto laid = lay_on_table(towel_length_, {1, 0});
     if (laid.first != Event::Spread) return laid;
     const auto [a, b] = short_side_corners();
     auto grasped = grasp_on_table(a, b);
@@ -1134,8 +1150,12 @@ class Trial {
     arc.push_back({at(0, -1, high), at(1, -1, high)});
     for (const double along : {-0.5, 0.0})
       arc.push_back({at(0, along, high), at(1, along, high)});
-    for (const double along : {0.5, 1.0}) {
-      const double z = top + 0.02 + (high - top - 0.02) * (1 - along);
+    // Down past the mirror images, in the air: a layer let down from above ripples and its edge
+    // fell 6 to 7 cm short of the far corners; drawn on along the table instead, the grips
+    // dragged the layer below with it.
+    const double past = 1 + kFoldPastM / std::max(0.05, std::min(reach[0], reach[1]));
+    for (const double along : {0.5, past}) {
+      const double z = top + 0.02 + (high - top - 0.02) * std::max(0.0, 1 - along);
       arc.push_back({at(0, along, z), at(1, along, z)});
     }
     if (Status s = path_together(arc, yaw_, 0.15, "fold"); !s.is_ok()) return s;
@@ -1153,10 +1173,12 @@ class Trial {
     return Status::ok();
   }
 
-  // l: the towel laid along the table, its held side nearest the robot; its corners on the
-  // table found by the top camera; the held ones carried across the line halfway along it onto
-  // the far ones, and let go.
-  std::pair<Event, std::string> first_fold() {
+  // l: the towel laid along the table by the spread, its held side nearest the robot.
+  std::pair<Event, std::string> first_fold() { return fold_laid_towel(); }
+
+  // The towel laid along the table, the side held nearest the grips: found by the top camera,
+  // its held side carried across the line halfway to its far edge onto the far corners.
+  std::pair<Event, std::string> fold_laid_towel() {
     auto seen = towel_on_table();
     if (!seen) {
       if (seen.status().reason() != "not_found") return fault(seen.status());
@@ -1188,20 +1210,26 @@ class Trial {
     return {Event::Regrasped, text};
   }
 
-  // n: the held side carried across the towel's middle onto the other side, and let go.
+  // n: the folded towel, held by two corners of a side, folded again across that side.
   std::pair<Event, std::string> second_fold() {
+    for (const Hand& h : hands_)
+      if (!felt_holding(h)) return {Event::TowelDropped, "the " + h.name + " gripper no longer holds the towel"};
     auto seen = towel_on_table();
     if (!seen) return {Event::TowelDropped, "the towel is no longer seen on the table: " + seen.message()};
     cv::Vec2d middle(0, 0);
     for (const cv::Vec2d& c : seen->corners) middle += c / 4;
-    const cv::Vec3d grips3 = (hands_[0].at() + hands_[1].at()) / 2;
-    const cv::Vec2d grips(grips3[0], grips3[1]);
-    // The fold line runs through the towel's middle, along the held side.
-    if (cv::norm(middle - grips) < 0.05) return {Event::TowelDropped, "the held side is at the towel's middle"};
-    if (Status s = fold_over(middle, across_from_grips(middle)); !s.is_ok()) return fault(s);
-    char text[120];
-    std::snprintf(text, sizeof text, "folded across the line through (%.2f, %.2f)", middle[0], middle[1]);
-    return {Event::Folded, text};
+    // Lifted by the held side and laid down again across it, as the first fold's towel was, then
+    // folded as the first was: held down on the table, a folded side drawn across the rest
+    // pushed the whole towel along (the first fold's motion, on a towel hanging from its held
+    // side, lays the layer flat).
+    const cv::Vec2d along = across_from_grips(middle);
+    double lo = 1e9, hi = -1e9;
+    for (const cv::Vec2d& c : seen->corners) lo = std::min(lo, c.dot(along)), hi = std::max(hi, c.dot(along));
+    auto laid = lay_on_table(hi - lo, along);
+    if (laid.first != Event::Spread) return laid;
+    auto folded = fold_laid_towel();
+    if (folded.first == Event::CornersNotFound) return {Event::TowelDropped, folded.second};
+    return folded;
   }
 
   // o: in the cell the folding table is the stack: the towel folded there stays, and what the
@@ -1356,6 +1384,31 @@ class Trial {
     result_.untwists.push_back(v);
   }
 
+  // Where a fold left the towel's corners, by the truth: after a good first fold each corner has
+  // another within a centimetre or two (the held ones on the far ones), after a good second fold
+  // all four are together.
+  void score_fold(State s) {
+    auto truth = world_.request(0.1, 2);
+    if (!truth || truth->num_towels == 0) return;
+    std::array<cv::Vec2d, 4> c;
+    cv::Vec2d middle(0, 0);
+    for (int k = 0; k < 4; ++k) {
+      const cv::Vec3d p = world::corner_position(truth->towels[0], k);
+      c[static_cast<size_t>(k)] = {p[0], p[1]};
+      middle += c[static_cast<size_t>(k)] / 4;
+    }
+    FoldCorners f;
+    f.step = std::string(name(s));
+    for (size_t i = 0; i < 4; ++i) {
+      double nearest = 1e9;
+      for (size_t j = 0; j < 4; ++j)
+        if (j != i) nearest = std::min(nearest, cv::norm(c[i] - c[j]));
+      f.paired_m = std::max(f.paired_m, nearest);
+      f.gathered_m = std::max(f.gathered_m, cv::norm(c[i] - middle));
+    }
+    result_.folds.push_back(f);
+  }
+
   void judge() {
     auto truth = world_.request(0.1, 2);
     if (!truth) {
@@ -1473,6 +1526,11 @@ std::string to_text(const TrialResult& r) {
   char line[200];
   out << "trial: " << (r.reached ? "reached where it was to go" : "did not reach where it was to go") << "\n";
   out << "  by the world's truth: " << r.verdict << "\n";
+  for (const FoldCorners& f : r.folds) {
+    std::snprintf(line, sizeof line, "  after %s, by the truth: every corner within %.1f cm of another, within %.1f cm of their middle\n",
+                  f.step.c_str(), 100 * f.paired_m, 100 * f.gathered_m);
+    out << line;
+  }
   out << "  the fold, by the world's truth: " << (r.fold.folded ? "folded in quarters on the stack" : r.fold.why);
   std::snprintf(line, sizeof line, " (footprint %.2f x %.2f m; corners %.1f, %.1f, %.1f, %.1f cm from where the fold puts them)\n",
                 r.fold.side_a_m, r.fold.side_b_m, 100 * r.fold.corner_error_m[0], 100 * r.fold.corner_error_m[1],

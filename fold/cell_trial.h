@@ -78,6 +78,13 @@ struct UntwistVerdict {
   bool right() const { return poor_fit ? !adjacent : adjacent && side_right; }
 };
 
+/// Where a fold left the corners, by the world's truth (seen from above).
+struct FoldCorners {
+  std::string step;        ///< first_fold, second_fold
+  double paired_m = 0;     ///< the farthest any corner is from its nearest other corner (0 after a perfect first fold)
+  double gathered_m = 0;   ///< the farthest any corner is from the four's middle (0 after a perfect second fold)
+};
+
 struct TrialResult {
   bool reached = false;       ///< the procedure entered TrialOptions::until, and the truth agrees
   bool two_corners = false;   ///< by the world's truth: two adjacent corners, one in each gripper
@@ -92,6 +99,7 @@ struct TrialResult {
   int correct_grasps = 0;       ///< of them, holding cloth within 5 cm of a true corner after closing
   int misses = 0;               ///< found by the procedure itself (pulling taut)
   std::vector<UntwistVerdict> untwists;  ///< every untwist's check, in order
+  std::vector<FoldCorners> folds;        ///< after every fold, in order
   int untwist_checks = 0;                ///< pulls taut and looks, over all untwists
   std::map<std::string, int> frames_per_corner;  ///< first_corner, second_corner: views processed
   std::map<std::string, Durations> steps;        ///< per state: occurrences, time spent
