@@ -191,7 +191,7 @@ class Trial {
         break;
       }
       if (at_goal(s)) {
-        result_.stopped = "reached " + std::string(name(s)) + (s == State::Spread || s == State::SpreadLong ? ": the table folds are not built yet" : "");
+        result_.stopped = "reached " + std::string(name(s));
         break;
       }
       if (s == State::Done) {
@@ -633,12 +633,12 @@ class Trial {
     return best;
   }
 
-  // Both grips level at the hanging place's height, `spread` apart across the camera's view
-  // (the left hand at +y), the wrists at yaw_.
   // An angle in (-pi, pi]: the wrists' joint limits are +-180 degrees, and a turn beyond is the
   // same turn the other way.
   static double wrapped(double a) { return std::remainder(a, 2 * kPi); }
 
+  // Both grips level at the hanging place's height, `spread` apart across the camera's view
+  // (the left hand at +y), the wrists at yaw_.
   Status hold_apart(double spread, double speed) {
     const cv::Vec3d c = layout_.hanging;
     return move_together({c[0], c[1] + spread / 2, c[2]}, {c[0], c[1] - spread / 2, c[2]}, yaw_, speed, "spread");
@@ -877,9 +877,9 @@ class Trial {
 
   // Where the towel lies on the folding table, from the top camera: the pixels that are not the
   // table's colour (as lit), the background's or the robot's hands, carried onto the table's
-  // plane, inside its top; their largest connected part (5 mm cells, closed over a pattern's stripes), and the
-  // rectangle of least area around it (cv::minAreaRect). Source 000 uses segmentation, stereo and
-  // the table's known plane; the known plane does what stereo would here.
+  // plane, inside its top; their largest connected part (5 mm cells, closed over a pattern's
+  // stripes), and the rectangle of least area around it (cv::minAreaRect). Source 000 uses
+  // segmentation, stereo and the table's known plane; the known plane does what stereo would here.
   struct OnTable {
     std::array<cv::Vec2d, 4> corners;  ///< x, y in the cell's frame
     double area_m2 = 0;                ///< of the cloth seen, not of the rectangle
@@ -896,7 +896,7 @@ class Trial {
     const double top = table.centre[2], cell = 0.005;
     const cv::Vec2d low(table.centre[0] - table.size[0] / 2, table.centre[1] - table.size[1] / 2);
     cv::Mat grid(static_cast<int>(table.size[1] / cell), static_cast<int>(table.size[0] / cell), CV_8U, cv::Scalar(0));
-    const cv::Mat background = vision::ChromaKeySegment::key(bgr, vision::ChromaKeySegment::Settings{});
+    const cv::Mat not_green = vision::ChromaKeySegment::key(bgr, vision::ChromaKeySegment::Settings{});  // the floor is the green
     const auto on_table = [&](int x, int y) {
       const cv::Vec3d ray = eye.rotation * cv::Vec3d((x - eye.cx) / eye.focal_px, (y - eye.cy) / eye.focal_px, 1);
       return ray[2] < -1e-6 ? cv::Vec3d(eye.position + ray * ((top - eye.position[2]) / ray[2])) : cv::Vec3d(-1e9, -1e9, 0);
@@ -909,7 +909,7 @@ class Trial {
       for (int x = 0; x < bgr.cols; x += 2) {
         const cv::Vec3d p = on_table(x, y);
         const double inside = std::min({p[0] - low[0], low[0] + table.size[0] - p[0], p[1] - low[1], low[1] + table.size[1] - p[1]});
-        if (inside < 0.01 || inside > 0.04 || !background.at<uchar>(y, x)) continue;
+        if (inside < 0.01 || inside > 0.04 || !not_green.at<uchar>(y, x)) continue;
         for (int k = 0; k < 3; ++k) band[static_cast<size_t>(k)].push_back(bgr.at<cv::Vec3b>(y, x)[k]);
       }
     if (band[0].size() < 100) return Status::error("the top camera does not see the folding table's edges");
@@ -937,7 +937,7 @@ class Trial {
     for (int y = 0; y < bgr.rows; ++y)
       for (int x = 0; x < bgr.cols; ++x) {
         const cv::Vec3b c = bgr.at<cv::Vec3b>(y, x);
-        if (!background.at<uchar>(y, x) || hands.at<uchar>(y, x) || cv::norm(cv::Vec3d(c[0], c[1], c[2]) - table_colour) < 30) continue;
+        if (!not_green.at<uchar>(y, x) || hands.at<uchar>(y, x) || cv::norm(cv::Vec3d(c[0], c[1], c[2]) - table_colour) < 30) continue;
         const cv::Vec3d p = on_table(x, y);
         const int gx = static_cast<int>((p[0] - low[0]) / cell), gy = static_cast<int>((p[1] - low[1]) / cell);
         if (gx >= 0 && gy >= 0 && gx < grid.cols && gy < grid.rows) grid.at<uchar>(gy, gx) = 255;
@@ -976,13 +976,6 @@ class Trial {
       if (!cv::imwrite(path, shown)) log_note("cannot write " + path);
     }
     return seen;
-  }
-
-  // The towel's rectangle corner nearest `to`, and the one nearest `to` of the others.
-  static std::array<cv::Vec2d, 2> nearest_two(const OnTable& seen, const cv::Vec2d& to) {
-    std::array<cv::Vec2d, 4> c = seen.corners;
-    std::sort(c.begin(), c.end(), [&](const cv::Vec2d& a, const cv::Vec2d& b) { return cv::norm(a - to) < cv::norm(b - to); });
-    return {c[0], c[1]};
   }
 
   // A hand out of the top camera's view of the folding table (the left start is above it).
@@ -1043,17 +1036,16 @@ class Trial {
   }
 
   // Held by a long side: laid on the table, let go, and picked up again by the two corners of a
-  // short side (the rectangle's corners on the side nearer the robot's right), carried back to
-  // the hanging place: from there the folding goes on as if the short side had been held.
+  // short side (its right-hand one), carried back to the hanging place: from there the folding
+  // goes on as if the short side had been held.
   std::pair<Event, std::string> spread_long() {
     for (const Hand& h : hands_)
       if (!felt_holding(h)) return {Event::TowelDropped, "the " + h.name + " gripper no longer holds the towel"};
     const double held = cv::norm(hands_[0].at() - hands_[1].at());
     auto laid = lay_on_table(towel_length_, {1, 0});
     if (laid.first != Event::Spread) return laid;
-    const auto [a, b] = short_side_corners();
-    auto grasped = grasp_on_table(a, b);
-    if (!grasped.is_ok()) {
+    std::array<cv::Vec2d, 2> corners;
+    if (Status grasped = grasp_on_table(corners); !grasped.is_ok()) {
       if (grasped.reason() == "missed") return {Event::TowelDropped, grasped.message()};
       return fault(grasped);
     }
@@ -1071,19 +1063,12 @@ class Trial {
     return {Event::Regrasped, text};
   }
 
-  // The two corners of the laid towel's right-hand short side (least y), for a regrasp.
-  std::array<cv::Vec2d, 2> short_side_corners() {
-    auto seen = towel_on_table();
-    std::array<cv::Vec2d, 4> c = seen ? seen->corners : std::array<cv::Vec2d, 4>{};
-    std::sort(c.begin(), c.end(), [](const cv::Vec2d& p, const cv::Vec2d& q) { return p[1] < q[1]; });
-    return {c[0], c[1]};
-  }
-
-  // Lets go of the towel on the table, the hands out of the camera's way, then grasps corners
-  // `a` and `b` of it from above, a hand each (the left the one of greater x), the jaws closing
+  // Lets go of the towel on the table, the hands out of the camera's way, then grasps the two
+  // corners of its right-hand side (least y: the short side of a towel laid lengthwise, a side
+  // of a folded one) from above, a hand each (the left the one of greater x), the jaws closing
   // along each corner's bisector 3 cm in from its tip, and lifts them 5 cm. Refused "missed"
-  // when a hand comes up empty.
-  Status grasp_on_table(const cv::Vec2d& a, const cv::Vec2d& b) {
+  // when the towel is not seen or a hand comes up empty. The corners grasped, in `grasped`.
+  Status grasp_on_table(std::array<cv::Vec2d, 2>& grasped) {
     const double top = layout_.cell.folding.centre[2];
     for (Hand& h : hands_)
       if (Status s = in_order({[&] { return h.jaws.open(0.085); }, [&] { return clear_of_table(h); }}); !s.is_ok()) return s;
@@ -1091,7 +1076,11 @@ class Trial {
     if (!seen) return Status::refused("missed", "the towel is no longer seen on the table: " + seen.message());
     cv::Vec2d middle(0, 0);
     for (const cv::Vec2d& c : seen->corners) middle += c / 4;
-    const std::array<cv::Vec2d, 2> corners = a[0] >= b[0] ? std::array<cv::Vec2d, 2>{a, b} : std::array<cv::Vec2d, 2>{b, a};
+    std::array<cv::Vec2d, 4> by_y = seen->corners;
+    std::sort(by_y.begin(), by_y.end(), [](const cv::Vec2d& p, const cv::Vec2d& q) { return p[1] < q[1]; });
+    const std::array<cv::Vec2d, 2> corners =
+        by_y[0][0] >= by_y[1][0] ? std::array<cv::Vec2d, 2>{by_y[0], by_y[1]} : std::array<cv::Vec2d, 2>{by_y[1], by_y[0]};
+    grasped = corners;
     std::array<cv::Vec3d, 2> at;
     for (size_t i = 0; i < 2; ++i) {
       const cv::Vec2d in = cv::normalize(middle - corners[i]);
@@ -1200,13 +1189,14 @@ class Trial {
 
   // m: the folded towel grasped again by the two corners of its right-hand side.
   std::pair<Event, std::string> regrasp() {
-    const auto [a, b] = short_side_corners();
-    if (Status s = grasp_on_table(a, b); !s.is_ok()) {
+    std::array<cv::Vec2d, 2> c;
+    if (Status s = grasp_on_table(c); !s.is_ok()) {
       if (s.reason() == "missed") return {Event::Missed, s.message()};
       return fault(s);
     }
     char text[120];
-    std::snprintf(text, sizeof text, "the folded towel's corners at (%.2f, %.2f) and (%.2f, %.2f) held", a[0], a[1], b[0], b[1]);
+    std::snprintf(text, sizeof text, "the folded towel's corners at (%.2f, %.2f) and (%.2f, %.2f) held", c[0][0], c[0][1], c[1][0],
+                  c[1][1]);
     return {Event::Regrasped, text};
   }
 
