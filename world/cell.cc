@@ -332,27 +332,33 @@ void Cell::move_tools() {
   }
 }
 
-// Two grips on one towel hold it no longer than it is on the flat: when their held places are
-// farther apart than that, the cloth slides in both grips, half the excess each, and what slides
-// out of a finger box is let go.
+// Two grips on one towel hold it no longer than it is on the flat: when two of their held nodes
+// are farther apart than on the flat towel, the cloth slides in both grips, half the excess
+// each, and what slides out of a finger box is let go.
 void Cell::keep_taut() {
   for (size_t a = 0; a < grippers_.size(); ++a)
     for (size_t b = a + 1; b < grippers_.size(); ++b)
       for (int towel = 0; towel < world_.cloths(); ++towel) {
         Gripper& ga = grippers_[a];
         Gripper& gb = grippers_[b];
-        cv::Vec2d ua(0, 0), ub(0, 0);
-        cv::Vec3d pa(0, 0, 0), pb(0, 0, 0);
-        int na = 0, nb = 0;
-        for (size_t k = 0; k < ga.nodes.size(); ++k)
-          if (ga.nodes[k].towel == towel) ua += world_.uv(towel, ga.nodes[k].node), pa += ga.targets[k], ++na;
-        for (size_t k = 0; k < gb.nodes.size(); ++k)
-          if (gb.nodes[k].towel == towel) ub += world_.uv(towel, gb.nodes[k].node), pb += gb.targets[k], ++nb;
-        if (na == 0 || nb == 0) continue;
-        ua /= na, ub /= nb, pa /= na, pb /= nb;
-        const double flat = cv::norm(ua - ub), apart = cv::norm(pa - pb);
-        if (apart <= flat || apart < 1e-9) continue;
-        const cv::Vec3d slide = (pb - pa) * ((apart - flat) / 2 / apart);
+        // The pair of held nodes, one in each grip, stretched most beyond their distance on the
+        // flat towel: the cloth between them is what goes taut. (The held patches' middles will
+        // not do: a grip on a folded towel's corner holds both layers, whose middle on the flat
+        // towel lies between them, and the two grips then seemed as good as one place apart.)
+        double stretched = 0;
+        cv::Vec3d pa, pb;
+        for (size_t i = 0; i < ga.nodes.size(); ++i) {
+          if (ga.nodes[i].towel != towel) continue;
+          const cv::Vec2d ua = world_.uv(towel, ga.nodes[i].node);
+          for (size_t j = 0; j < gb.nodes.size(); ++j) {
+            if (gb.nodes[j].towel != towel) continue;
+            const double excess = cv::norm(ga.targets[i] - gb.targets[j]) - cv::norm(ua - world_.uv(towel, gb.nodes[j].node));
+            if (excess > stretched) stretched = excess, pa = ga.targets[i], pb = gb.targets[j];
+          }
+        }
+        const double apart = stretched > 0 ? cv::norm(pa - pb) : 0;
+        if (apart < 1e-9) continue;
+        const cv::Vec3d slide = (pb - pa) * (stretched / 2 / apart);
         for (auto [g, shift] : {std::pair{&ga, slide}, std::pair{&gb, -slide}}) {
           g->slipping = true;
           std::vector<NodeRef> kept_nodes;

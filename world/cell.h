@@ -15,10 +15,11 @@
 //            nothing.
 //   hold     each held node keeps its place in the tool frame and follows the tool.
 //   release  jaws that open again let every held node go; the cloth falls.
-//   taut     two grippers holding one cloth cannot pull it longer than it is: when the
-//            held places are farther apart in space than on the flat towel, the cloth slides
-//            in both grips, half the excess each, and a node that has slid a pad's length
-//            is let go. So pulling apart stops at the towel's size.
+//   taut     two grippers holding one cloth cannot pull it longer than it is: when two held
+//            nodes, one in each grip, are farther apart in space than on the flat towel (the
+//            pair stretched most), the cloth slides in both grips, half the excess each, and a
+//            node that has slid a pad's length is let go. So pulling apart stops at the
+//            towel's size, and a grip on both layers of a folded towel is not pulled out.
 // The tool frame (act.grasp's convention): z the approach (from the palm to the fingertips),
 // y the closing direction (the jaws move along it), x = y cross z; the tool point is the
 // middle of the pads' tips.
