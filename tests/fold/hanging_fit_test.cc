@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "fold/hanging_fit.h"
+#include "stages/opencv_threads.h"
 
 namespace graspflow::fold {
 namespace {
@@ -43,6 +44,12 @@ cv::Mat draw(const std::vector<cv::Vec3d>& corners) {
   return mask;
 }
 
+// OpenCV's own thread pool off, as in every graspflow process (the stages turn it off when they
+// open): its TBB threads are not the engine's, and ThreadSanitizer cannot see their joins.
+struct HangingFit : ::testing::Test {
+  void SetUp() override { vision::use_engine_threads_only(); }
+};
+
 const cv::Vec3d kLeft(0.7, 0.22, 1.65), kRight(0.7, -0.22, 1.65);  // 44 cm apart
 constexpr double kTable = 0.75;
 
@@ -51,7 +58,7 @@ std::vector<cv::Vec3d> hanging_towel(double left_depth = 0.7, double right_depth
   return {{0.7, 0.25, 1.66}, {0.7, -0.25, 1.66}, {0.7, -0.25, 1.66 - right_depth}, {0.7, 0.25, 1.66 - left_depth}};
 }
 
-TEST(HangingFit, ATowelHeldByTwoCornersFitsItsRectangle) {
+TEST_F(HangingFit, ATowelHeldByTwoCornersFitsItsRectangle) {
   auto fit = fit_hanging_rectangle(draw(hanging_towel()), camera(), kLeft, kRight, kTable);
   ASSERT_TRUE(fit) << fit.message();
   EXPECT_GT(fit->iou, 0.9) << fit->str();
@@ -62,7 +69,7 @@ TEST(HangingFit, ATowelHeldByTwoCornersFitsItsRectangle) {
   EXPECT_LT(fit->width_m, fit->height_m) << "held by the short side";
 }
 
-TEST(HangingFit, AMisGraspHangsAsNoRectangle) {
+TEST_F(HangingFit, AMisGraspHangsAsNoRectangle) {
   // Held by a corner and a point of the far edge: the cloth hangs as a point-down diamond.
   const std::vector<cv::Vec3d> diamond = {{0.7, 0.25, 1.66}, {0.7, -0.25, 1.66}, {0.7, -0.1, 1.2}, {0.7, 0.05, 0.85}};
   auto fit = fit_hanging_rectangle(draw(diamond), camera(), kLeft, kRight, kTable);
@@ -70,14 +77,14 @@ TEST(HangingFit, AMisGraspHangsAsNoRectangle) {
   EXPECT_LT(fit->iou, 0.7) << fit->str() << " (the trial calls a fit under 0.8 poor)";
 }
 
-TEST(HangingFit, ATwistedSideHangsShallower) {
+TEST_F(HangingFit, ATwistedSideHangsShallower) {
   // Twisted at the right grip, that side of the towel turns edge-on and hangs 20 cm shorter.
   auto fit = fit_hanging_rectangle(draw(hanging_towel(0.7, 0.5)), camera(), kLeft, kRight, kTable);
   ASSERT_TRUE(fit) << fit.message();
   EXPECT_GT(fit->left_hang_m - fit->right_hang_m, 0.15) << fit->str();
 }
 
-TEST(HangingFit, TheTableBelowIsLeftOut) {
+TEST_F(HangingFit, TheTableBelowIsLeftOut) {
   cv::Mat mask = draw(hanging_towel());
   // A table top across the bottom of the view, touching the towel's foot.
   mask |= draw({{0.3, 0.6, 0.72}, {0.3, -0.6, 0.72}, {1.1, -0.6, 0.72}, {1.1, 0.6, 0.72}});
@@ -89,7 +96,7 @@ TEST(HangingFit, TheTableBelowIsLeftOut) {
   EXPECT_GT(fit->iou, 0.9) << fit->str();
 }
 
-TEST(HangingFit, TooLittleClothIsRefused) {
+TEST_F(HangingFit, TooLittleClothIsRefused) {
   const cv::Mat speck = draw({{0.7, 0.02, 1.6}, {0.7, -0.02, 1.6}, {0.7, -0.02, 1.56}, {0.7, 0.02, 1.56}});
   auto fit = fit_hanging_rectangle(speck, camera(), kLeft, kRight, kTable);
   ASSERT_FALSE(fit);
