@@ -759,8 +759,7 @@ class Trial {
   }
 
   std::pair<Event, std::string> untwist() {
-    for (const Hand& h : hands_)
-      if (!felt_holding(h)) return {Event::TowelDropped, "the " + h.name + " gripper no longer holds the towel"};
+    if (auto d = dropped("no longer holds the towel")) return *d;
     yaw_ = {facing_yaw(hands_[0]), facing_yaw(hands_[1])};
     // Repeated pulls, eased off in between, bring the towel to a low-energy configuration
     // (source 000: "a dynamic maneuver in which the towel is repeatedly pulled taut").
@@ -1019,8 +1018,7 @@ class Trial {
       path.push_back(grips(length / 2 - laid, top + 0.03 + (length - laid)));
     }
     if (Status s = path_together(path, yaw_, 0.15, "lay"); !s.is_ok()) return fault(s);
-    for (const Hand& h : hands_)
-      if (!felt_holding(h)) return {Event::TowelDropped, "the " + h.name + " gripper let go while laying the towel down"};
+    if (auto d = dropped("let go while laying the towel down")) return *d;
     if (auto settled = world_.request(0.1, 3); !settled) return fault(settled.status());
     const cv::Vec2d far = centre + along * (length / 2), near = centre - along * (length / 2);
     char text[160];
@@ -1030,8 +1028,7 @@ class Trial {
   }
 
   std::pair<Event, std::string> spread() {
-    for (const Hand& h : hands_)
-      if (!felt_holding(h)) return {Event::TowelDropped, "the " + h.name + " gripper no longer holds the towel"};
+    if (auto d = dropped("no longer holds the towel")) return *d;
     return lay_on_table(towel_length_, {1, 0});  // lengthwise along x, the held side nearest the robot
   }
 
@@ -1039,8 +1036,7 @@ class Trial {
   // short side (its right-hand one), carried back to the hanging place: from there the folding
   // goes on as if the short side had been held.
   std::pair<Event, std::string> spread_long() {
-    for (const Hand& h : hands_)
-      if (!felt_holding(h)) return {Event::TowelDropped, "the " + h.name + " gripper no longer holds the towel"};
+    if (auto d = dropped("no longer holds the towel")) return *d;
     const double held = cv::norm(hands_[0].at() - hands_[1].at());
     auto laid = lay_on_table(towel_length_, {1, 0});
     if (laid.first != Event::Spread) return laid;
@@ -1202,8 +1198,7 @@ class Trial {
 
   // n: the folded towel, held by two corners of a side, folded again across that side.
   std::pair<Event, std::string> second_fold() {
-    for (const Hand& h : hands_)
-      if (!felt_holding(h)) return {Event::TowelDropped, "the " + h.name + " gripper no longer holds the towel"};
+    if (auto d = dropped("no longer holds the towel")) return *d;
     auto seen = towel_on_table();
     if (!seen) return {Event::TowelDropped, "the towel is no longer seen on the table: " + seen.message()};
     cv::Vec2d middle(0, 0);
@@ -1263,6 +1258,14 @@ class Trial {
     faulted_ = true;
     result_.stopped = "the cell failed: " + s.message();
     return {Event::Dropped, s.message()};
+  }
+
+  // The towel dropped, saying which gripper `did` so, when a hand no longer feels it; nothing
+  // while both do (both hands hold it from the untwist to the second fold).
+  std::optional<std::pair<Event, std::string>> dropped(const std::string& did) {
+    for (const Hand& h : hands_)
+      if (!felt_holding(h)) return std::pair<Event, std::string>{Event::TowelDropped, "the " + h.name + " gripper " + did};
+    return std::nullopt;
   }
 
   // A failed grasp: the jaws open and the arm backs off to its place.
