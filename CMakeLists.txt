@@ -174,6 +174,7 @@ add_executable(graspflow
   cli/eval.cc
   cli/lcm_tools.cc
   cli/tactile.cc
+  cli/trace.cc
   cli/fold.cc
 )
 target_link_libraries(graspflow PRIVATE graspflow_stages graspflow_tactile graspflow_fold graspflow_fold_cell graspflow_eval
@@ -184,6 +185,7 @@ target_compile_definitions(graspflow PRIVATE GRASPFLOW_MSGS_JAR="${GRASPFLOW_MSG
 
 # The driver processes, each its own executable with a simulated backend.
 add_library(graspflow_driver_common STATIC
+  drivers/common/command_trace.cc
   drivers/common/guard.cc
   drivers/common/runtime.cc
   drivers/client/robot_client.cc

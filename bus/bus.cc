@@ -1,14 +1,13 @@
 #include "bus/bus.h"
 
+#include "engine/provenance.h"
+
 #include <chrono>
 #include <map>
 
 namespace graspflow::bus {
 
-int64_t now_utime() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
+int64_t now_utime() { return utime_now(); }
 
 namespace {
 std::mutex g_buses_mutex;

@@ -40,6 +40,9 @@ namespace graspflow::bus {
 inline constexpr size_t kMaxSenderBytes = 128;
 /// The most rows of a tactile window (a minute of a BioTac at 100 Hz).
 inline constexpr size_t kMaxTactileRows = 6000;
+/// The most stage calls a frame's provenance lists (a graph of 64 stages passed through four
+/// processes).
+inline constexpr size_t kMaxProvenanceStages = 256;
 /// The most classes of a fabric classifier.
 inline constexpr size_t kMaxFabricClasses = 256;
 /// The most image bytes (a 4096 x 4096 BGR image is 48 MiB).
@@ -78,7 +81,14 @@ Status each(const std::vector<T>& v, F&& check) {
 }  // namespace limits
 
 inline Status within_limits(const graspflow_msgs::header_t& m) {
-  return limits::text(m.sender, kMaxSenderBytes, "header.sender");
+  return limits::first(
+      {limits::text(m.sender, kMaxSenderBytes, "header.sender"),
+       limits::text(m.provenance.origin, kMaxSenderBytes, "header.provenance.origin"),
+       limits::items(m.provenance.stages, kMaxProvenanceStages, "header.provenance.stages"),
+       limits::each(m.provenance.stages, [](const graspflow_msgs::stage_time_t& t) {
+         return limits::first({limits::text(t.process, kMaxSenderBytes, "header.provenance.stages[].process"),
+                               limits::text(t.stage, kMaxSenderBytes, "header.provenance.stages[].stage")});
+       })});
 }
 
 inline Status within_limits(const graspflow_msgs::arm_command_t& m) {

@@ -280,10 +280,12 @@ int list_stages(const std::string& only_type, bool markdown) {
     };
     if (markdown) {
       o << "### `" << c.type << "`\n\n" << c.summary << ". Concurrency: " << c.concurrency_str() << ".";
+      if (c.provenance) o << " Reads each frame's provenance (docs/lcm.md, \"Provenance\").";
       if (!c.source_reference.empty()) o << " Implements " << c.source_reference << ".";
       o << "\n";
     } else {
-      o << c.type << "  (" << c.concurrency_str() << ")\n  " << c.summary << "\n";
+      o << c.type << "  (" << c.concurrency_str() << (c.provenance ? ", reads provenance" : "") << ")\n  "
+        << c.summary << "\n";
       if (!c.source_reference.empty()) o << "  implements " << c.source_reference << "\n";
     }
     port_lines("inputs", c.inputs);

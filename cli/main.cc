@@ -8,6 +8,7 @@
 #include "cli/fold.h"
 #include "cli/synth.h"
 #include "cli/tactile.h"
+#include "cli/trace.h"
 #include "engine/allocator.h"
 
 namespace {
@@ -182,6 +183,16 @@ int main(int argc, char** argv) {
   auto* keygen_cmd = app.add_subcommand("keygen", "Write a fresh key for signing arm and gripper commands");
   keygen_cmd->add_option("file", key_path, "The key file to create (never overwritten)")->required();
 
+  graspflow::cli::TraceCommand trace_merge;
+  auto* trace_cmd = app.add_subcommand(
+      "trace", "Merge the --trace files of several processes (graphs and drivers) into one Perfetto timeline on one "
+               "clock, each frame's hops between them drawn and measured (exit 1 when nothing links them or the "
+               "clocks disagree)");
+  trace_cmd->add_option("files", trace_merge.inputs, "Trace files: graspflow run --trace, a driver's --trace")
+      ->required()
+      ->check(CLI::ExistingFile);
+  trace_cmd->add_option("--out,-o", trace_merge.out, "The merged trace to write")->required();
+
   std::string spy_url;
   auto* spy_cmd = app.add_subcommand("spy", "Start lcm-spy with every graspflow message type decoded");
   spy_cmd->add_option("--lcm-url", spy_url, std::string("LCM URL (default: ") + graspflow::bus::kDefaultUrl + ")");
@@ -220,5 +231,6 @@ int main(int argc, char** argv) {
   }
   if (*keygen_cmd) return graspflow::cli::keygen(key_path);
   if (*spy_cmd) return graspflow::cli::spy(spy_url);
+  if (*trace_cmd) return graspflow::cli::trace(trace_merge);
   return 2;
 }

@@ -107,6 +107,12 @@ class Contract {
     serial_param = std::move(bool_param);
     return *this;
   }
+  /// The stage reads the frame's provenance (FrameContext::provenance): the engine then keeps
+  /// each frame's record of stage calls, which it does not for a graph where nobody reads it.
+  Contract& reads_provenance() {
+    provenance = true;
+    return *this;
+  }
   /// The source document and section this stage implements, for the listing and the docs.
   Contract& implements(std::string reference) {
     source_reference = std::move(reference);
@@ -129,6 +135,7 @@ class Contract {
   std::vector<ParamSpec> params;
   Concurrency concurrency = Concurrency::Parallel;
   std::string serial_param;
+  bool provenance = false;
 
  private:
   std::vector<std::function<Status(const Params&)>> checks_;

@@ -19,6 +19,14 @@ struct Scheduler::FrameRecord {
   int unpassed = 0;          // stages that have not passed this frame yet
   Fate fate = Fate::Alive;
   std::string reason;  // why it was dropped or failed
+  // Provenance, kept only when a stage reads it (keep_provenance_): the record the source
+  // continued (another process's), and this process's calls in the order they ended.
+  Provenance inherited;
+  struct Call {
+    int stage;
+    Clock::time_point begin, end;
+  };
+  std::vector<Call> calls;
 };
 
 namespace {
@@ -69,6 +77,7 @@ Scheduler::Scheduler(const Graph& graph, RunOptions options)
   for (size_t i = 0; i < graph_.stages.size(); ++i)
     for (const auto& port : graph_.stages[i].type->contract.outputs) stats_.stages[i].outputs.push_back({port.name});
   for (const auto& e : graph_.edges) stats_.edge_names.push_back(e.name);
+  for (const auto& s : graph_.stages) keep_provenance_ = keep_provenance_ || s.type->contract.provenance;
 
   // A link s -> c is fused when s is a parallel stage (not the source) with exactly one edge
   // out, that edge has no window, c is parallel with that edge as its only connected input,
@@ -172,9 +181,10 @@ RunResult Scheduler::run() {
   RunResult result;
   {
     std::lock_guard lock(mutex_);  // progress() may already be reading it
-    started_ = Clock::now();
+    anchor_ = UtimeAnchor();
+    started_ = anchor_.steady();
   }
-  if (options_.trace) trace_ = std::make_unique<TraceRecorder>(started_);
+  if (options_.trace) trace_ = std::make_unique<TraceRecorder>(started_, anchor_.utime(), process_name());
 
   Status opened = open_stages();
   {
@@ -315,8 +325,9 @@ bool Scheduler::block_queues_have_room(int s, size_t also_pending) const {
   return true;
 }
 
-void Scheduler::record_call(int s, uint64_t seq, int track, Clock::time_point begin, Clock::time_point end,
-                            uint64_t cpu_ns, const Status& status, const std::vector<Packet>& outputs) {
+void Scheduler::record_call(int s, uint64_t seq, uint64_t source_seq, int track, Clock::time_point begin,
+                            Clock::time_point end, uint64_t cpu_ns, const Status& status,
+                            const std::vector<Packet>& outputs, const Provenance* arrived) {
   StageStats& st = stats_.stages[s];
   ++st.frames;
   if (status.is_ok())  // a failed call's outputs are thrown away with its frame
@@ -325,7 +336,7 @@ void Scheduler::record_call(int s, uint64_t seq, int track, Clock::time_point be
   st.busy_ns += nanos(end - begin);
   st.cpu_ns += cpu_ns;
   st.latency.record(nanos(end - begin));
-  if (trace_) trace_->slice(s, seq, track, begin, end);
+  if (trace_) trace_->slice(s, seq, source_seq, track, begin, end, arrived);
 }
 
 std::string Scheduler::record_failure(int s, uint64_t seq, const Status& status) {
@@ -374,7 +385,8 @@ void Scheduler::source_loop() {
     std::vector<std::string> failures;
     {
       std::unique_lock lock(mutex_);
-      record_call(s, seq, TraceRecorder::kSourceTrack, begin, end, cpu, status, ctx.outputs());
+      record_call(s, seq, ctx.source_seq(), TraceRecorder::kSourceTrack, begin, end, cpu, status, ctx.outputs(),
+                  &ctx.provenance());
       ++stats_.frames_admitted;
       if (!status.is_ok()) {
         ++stats_.frames_failed;  // never admitted, so no retirement counts it
@@ -387,6 +399,11 @@ void Scheduler::source_loop() {
         frame->capture = ctx.capture_time();
         frame->visit.assign(graph_.stages.size(), Visit::Pending);
         frame->unpassed = static_cast<int>(graph_.stages.size());
+        if (keep_provenance_) {
+          frame->inherited = ctx.provenance();
+          frame->calls.reserve(graph_.stages.size());
+          frame->calls.push_back({s, begin, end});
+        }
         if (gate_.empty() && source_has_room()) {
           admit(std::move(frame), ctx.outputs());
           retire_finished();
@@ -440,13 +457,36 @@ void Scheduler::wake_workers(int tasks) {
   for (int i = 0; i < std::min(tasks, idle_workers_); ++i) work_cv_.notify_one();
 }
 
+std::string Scheduler::process_name() const { return "graspflow/" + graph_.name; }
+
+Provenance Scheduler::provenance(const FrameRecord& frame, const std::vector<StepResult>& fused_before) const {
+  Provenance p;
+  {
+    std::lock_guard lock(mutex_);  // finish() adds the calls of other workers under it
+    p = frame.inherited;
+    if (p.capture_utime == 0) {
+      p.capture_utime = anchor_.utime(frame.capture);
+      p.origin = process_name();
+    }
+    for (const auto& c : frame.calls)
+      p.stages.push_back({process_name(), graph_.stages[c.stage].name, anchor_.utime(c.begin), anchor_.utime(c.end)});
+  }
+  for (const StepResult& r : fused_before)
+    if (r.ran)
+      p.stages.push_back({process_name(), graph_.stages[r.stage].name, anchor_.utime(r.begin), anchor_.utime(r.end)});
+  return p;
+}
+
 Scheduler::StepResult Scheduler::run_step(int stage, const FrameRecord& frame,
-                                          std::vector<std::vector<Packet>> inputs) {
+                                          std::vector<std::vector<Packet>> inputs,
+                                          const std::vector<StepResult>& fused_before) {
   StepResult r;
   r.stage = stage;
   r.ran = true;
-  FrameContext ctx(graph_.stages[stage].type->contract, frame.seq, frame.capture, std::move(inputs), &stop_);
+  const Contract& contract = graph_.stages[stage].type->contract;
+  FrameContext ctx(contract, frame.seq, frame.capture, std::move(inputs), &stop_);
   ctx.set_source_seq(frame.source_seq);
+  if (contract.provenance) ctx.continue_provenance(provenance(frame, fused_before));
   r.begin = Clock::now();
   const uint64_t cpu_begin = options_.cpu_time ? thread_cpu_ns() : 0;
   {
@@ -482,7 +522,7 @@ void Scheduler::worker_loop(int worker) {
     lock.unlock();
     // The task's stage, then the stages fused after it, each on the packet the one before made.
     steps.clear();
-    steps.push_back(run_step(task.stage, *task.frame, std::move(task.inputs)));
+    steps.push_back(run_step(task.stage, *task.frame, std::move(task.inputs), steps));
     for (int c : task.chain) {
       const StepResult& before = steps.back();
       const Edge& link = graph_.edges[fused_edge_[before.stage]];
@@ -496,7 +536,7 @@ void Scheduler::worker_loop(int worker) {
       }
       std::vector<std::vector<Packet>> inputs(graph_.stages[c].input_edge.size());
       inputs[link.to_port].push_back(before.outputs[link.from_port]);
-      steps.push_back(run_step(c, *task.frame, std::move(inputs)));
+      steps.push_back(run_step(c, *task.frame, std::move(inputs), steps));
     }
     lock.lock();
 
@@ -536,7 +576,8 @@ void Scheduler::finish(Task& task, std::vector<StepResult>& steps, int track, st
     StepResult& r = steps[i];
     const int s = r.stage;
     if (r.ran) {
-      record_call(s, f.seq, track, r.begin, r.end, r.cpu_ns, r.status, r.outputs);
+      record_call(s, f.seq, f.source_seq, track, r.begin, r.end, r.cpu_ns, r.status, r.outputs);
+      if (keep_provenance_) f.calls.push_back({s, r.begin, r.end});
       if (!r.status.is_ok()) {
         failures.push_back(record_failure(s, f.seq, r.status));
         kill(f.seq, Fate::Failed, failures.back());

@@ -50,6 +50,7 @@
 
 #include "engine/graph.h"
 #include "engine/metrics.h"
+#include "engine/provenance.h"
 #include "engine/stop_signal.h"
 #include "engine/trace.h"
 
@@ -169,7 +170,13 @@ class Scheduler {
   bool source_has_room() const;
   bool source_may_continue() const;
   void admit(std::unique_ptr<FrameRecord> frame, std::vector<Packet>& outputs);
-  StepResult run_step(int stage, const FrameRecord& frame, std::vector<std::vector<Packet>> inputs);
+  /// `fused_before`: the steps of the same task that ran before it (their calls are not yet in
+  /// the frame's record).
+  StepResult run_step(int stage, const FrameRecord& frame, std::vector<std::vector<Packet>> inputs,
+                      const std::vector<StepResult>& fused_before);
+  /// The frame's provenance as a stage that reads it sees it: takes the lock itself.
+  Provenance provenance(const FrameRecord& frame, const std::vector<StepResult>& fused_before) const;
+  std::string process_name() const;
   void finish(Task& task, std::vector<StepResult>& steps, int track, std::vector<std::string>& failures);
   void schedule();
   bool try_start(int stage, FrameRecord& frame, const EarlierFrames& earlier);
@@ -179,8 +186,10 @@ class Scheduler {
   /// Room on every block queue out of `stage` for one more frame beyond `also_pending`.
   bool block_queues_have_room(int stage, size_t also_pending) const;
   /// One call's figures: frames, busy and CPU time, latency, the outputs it wrote, the trace slice.
-  void record_call(int stage, uint64_t seq, int track, Clock::time_point begin, Clock::time_point end,
-                   uint64_t cpu_ns, const Status& status, const std::vector<Packet>& outputs);
+  /// `arrived`: the source's, its frame's provenance (TraceRecorder::slice).
+  void record_call(int stage, uint64_t seq, uint64_t source_seq, int track, Clock::time_point begin,
+                   Clock::time_point end, uint64_t cpu_ns, const Status& status, const std::vector<Packet>& outputs,
+                   const Provenance* arrived = nullptr);
   /// A call that failed: counted, and under on_error: stop the run's error; returns the message.
   std::string record_failure(int stage, uint64_t seq, const Status& status);
   /// The windowed inputs of `stage` keep only what a frame not yet started there needs.
@@ -245,6 +254,8 @@ class Scheduler {
   RunStats stats_;
   std::unique_ptr<TraceRecorder> trace_;
   Clock::time_point started_{};         // run() began: the stages open
+  UtimeAnchor anchor_;                  // started_ on the utime clock (engine/provenance.h)
+  bool keep_provenance_ = false;        // a stage reads the frames' provenance
   Clock::time_point source_started_{};  // every stage is open: the source starts
 };
 

@@ -41,6 +41,7 @@
 #include "engine/diagnostics.h"
 #include "engine/packet.h"
 #include "engine/params.h"
+#include "engine/provenance.h"
 #include "engine/stop_signal.h"
 
 namespace graspflow {
@@ -67,6 +68,10 @@ class FrameContext {
   /// picture never reached the graph.
   uint64_t source_seq() const { return source_seq_; }
   Clock::time_point capture_time() const { return capture_time_; }
+  /// For a stage whose contract reads_provenance(): the frame's capture time and every stage
+  /// call on it that had ended when this one began, in this process and in those it came
+  /// through (engine/provenance.h). Empty for other stages.
+  const Provenance& provenance() const { return provenance_; }
 
   /// A required input's payload for this frame (for a window, the newest entry).
   template <class T>
@@ -107,6 +112,10 @@ class FrameContext {
   void set_capture_time(Clock::time_point t) { capture_time_ = t; }
   /// A source that reads numbered frames names each; the engine hands it on to every stage.
   void set_source_seq(uint64_t n) { source_seq_ = n; }
+  /// A source that reads frames another process sent with their provenance (capture.lcm)
+  /// continues that record: this process's calls are added to it, and its capture time is
+  /// the frame's. (The engine hands the record to a stage that reads it the same way.)
+  void continue_provenance(Provenance p) { provenance_ = std::move(p); }
   bool stop_requested() const { return stop_ && stop_->requested(); }
   /// Sleeps until `deadline` (a source pacing itself); false when the run is stopping.
   bool sleep_until(Clock::time_point deadline) { return stop_ ? stop_->sleep_until(deadline) : true; }
@@ -140,6 +149,7 @@ class FrameContext {
   std::vector<Packet> outputs_;
   StopSignal* stop_;
   bool end_of_stream_ = false;
+  Provenance provenance_;
 };
 
 class Stage {

@@ -97,8 +97,8 @@ add_custom_command(
   COMMENT "javac DecodeCheck.java")
 add_custom_target(java_decode_check ALL DEPENDS ${java_test_dir}/DecodeCheck.class)
 
-add_executable(lcm_integration_tests lcm/drivers_test.cc lcm/tactile_live_test.cc)
-target_link_libraries(lcm_integration_tests PRIVATE graspflow_driver_common GTest::gtest_main)
+add_executable(lcm_integration_tests lcm/drivers_test.cc lcm/tactile_live_test.cc lcm/provenance_test.cc)
+target_link_libraries(lcm_integration_tests PRIVATE graspflow_driver_common nlohmann_json::nlohmann_json GTest::gtest_main)
 target_include_directories(lcm_integration_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(lcm_integration_tests PRIVATE
   GRASPFLOW_BIN="$<TARGET_FILE:graspflow>"

@@ -208,15 +208,26 @@ class World {
     const int index = cell_.camera_index(camera);
     if (index < 0) return false;
     const int64_t frame = ++frame_;
+    // The picture is where its frame begins: a graph that reads it continues this record.
+    graspflow_msgs::provenance_t provenance;
+    provenance.capture_utime = bus::now_utime();
+    provenance.origin = kSender;
     CameraImages images = cell_.render(index, frame);
+    graspflow_msgs::stage_time_t render;
+    render.process = kSender;
+    render.stage = "render " + camera;
+    render.start_utime = provenance.capture_utime;
+    render.end_utime = bus::now_utime();
+    provenance.stages.push_back(render);
+    provenance.num_stages = 1;
     const bool stereo = !images.right.empty();
     for (auto [eye, image] : {std::pair{"LEFT", &images.left}, std::pair{"RIGHT", &images.right}}) {
       if (image->empty()) continue;
       bus_->publish(image_channel(o_.prefix, camera, stereo ? eye : images.depth.empty() ? "" : "COLOR"),
-                    to_image_message(*image, frame, kSender, o_.encoding));
+                    to_image_message(*image, frame, kSender, o_.encoding, provenance));
     }
     if (!images.depth.empty())
-      bus_->publish(image_channel(o_.prefix, camera, "DEPTH"), to_image_message(images.depth, frame, kSender, "mono16"));
+      bus_->publish(image_channel(o_.prefix, camera, "DEPTH"), to_image_message(images.depth, frame, kSender, "mono16", provenance));
     publish_truth(frame);
     return true;
   }

@@ -53,11 +53,12 @@ graspflow_msgs::world_truth_t to_message(const CellTruth& truth, const std::stri
 }
 
 graspflow_msgs::image_t to_image_message(const cv::Mat& bgr, int64_t frame, const std::string& sender,
-                                         const std::string& encoding) {
+                                         const std::string& encoding, const graspflow_msgs::provenance_t& provenance) {
   graspflow_msgs::image_t m;
   m.header.seq = frame;
   m.header.utime = bus::now_utime();
   m.header.sender = sender;
+  m.header.provenance = provenance;
   m.width = bgr.cols;
   m.height = bgr.rows;
   m.encoding = encoding;

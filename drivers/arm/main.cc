@@ -10,6 +10,7 @@
 #include "bus/bus.h"
 #include "bus/signing.h"
 #include "drivers/arm/simulated_arm.h"
+#include "drivers/common/command_trace.h"
 #include "drivers/common/guard.h"
 #include "drivers/common/runtime.h"
 #include "graspflow_msgs/arm_command_t.hpp"
@@ -35,6 +36,7 @@ struct Options {
   std::string world_truth;
   std::string tool = "right";
   double world_wait_s = 3;
+  std::string trace;
   ArmDynamics dynamics;
 };
 
@@ -73,6 +75,9 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   app.add_option("--start-from-world", o.world_truth,
                  "Simulation: start where this world truth channel (graspflow-world's WORLD_TRUTH) says --tool is");
+  app.add_option("--trace", o.trace,
+                 "Write a Chrome/Perfetto trace of the commands (one slice per command, until its motion ended) "
+                 "to FILE at exit; graspflow trace merges it with the graphs'");
   app.add_option("--tool", o.tool, "Simulation: the world's name of this arm's tool (left, right)")->capture_default_str();
   app.add_option("--world-wait-s", o.world_wait_s, "Simulation: how long to wait for the world's truth at start")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
@@ -111,6 +116,7 @@ int main(int argc, char** argv) {
     }
   }
   SimulatedArm arm(start, o.dynamics);
+  CommandTrace trace(sender);
   int64_t last_seq = 0, status_seq = bus::now_utime();  // numbered from the clock: see bus/signed_screen.h
   std::string last_phase;
   bool commanded = false, held_for_planner = false, told_to_hold = false;
@@ -158,10 +164,11 @@ int main(int argc, char** argv) {
   };
 
   auto sub = lcm->subscribe<graspflow_msgs::arm_command_t>(
-      command_channel, [&](const graspflow_msgs::arm_command_t& c, const bus::LcmBus::Received&) {
+      command_channel, [&](const graspflow_msgs::arm_command_t& c, const bus::LcmBus::Received& r) {
         if (!guard.admit(c, planner.alive(), command_channel, check_numbers)) return;
         std::lock_guard lock(mutex);
         guard.accept(c.header, c.command_seq);
+        trace.begin(clipped(c.phase, 32) + " (" + c.action + ")", c.command_seq, c.header, r.recv_utime);
         last_seq = c.command_seq;
         last_phase = clipped(c.phase, 32);
         commanded = true;
@@ -189,6 +196,7 @@ int main(int argc, char** argv) {
           std::fprintf(stderr, "graspflow-arm-driver: the planner's heartbeat is gone: holding the arm\n");
         }
         arm.step(dt);
+        if (!arm.state().moving) trace.end();
         if (status_due.due()) publish_status();
       },
       [&] {
@@ -197,6 +205,7 @@ int main(int argc, char** argv) {
       });
 
   report_refused_packets(sender, *lcm, planner);
+  if (!o.trace.empty() && !trace.write(o.trace)) std::fprintf(stderr, "%s: cannot write %s\n", sender.c_str(), o.trace.c_str());
   std::fprintf(stderr, "graspflow-arm-driver: stopped; %lld commands accepted, %lld rejected\n",
                static_cast<long long>(guard.accepted()), static_cast<long long>(guard.rejected()));
   return 0;

@@ -10,6 +10,7 @@
 
 #include "bus/bus.h"
 #include "bus/signing.h"
+#include "drivers/common/command_trace.h"
 #include "drivers/common/guard.h"
 #include "drivers/common/runtime.h"
 #include "drivers/gripper/simulated_fingertip.h"
@@ -27,7 +28,7 @@ int main(int argc, char** argv) {
               planner_heartbeat = "GRASPFLOW_PLANNER_HEARTBEAT";
   double status_hz = 50, heartbeat_hz = 10, planner_timeout_s = 0.5, max_age_s = 0.5;
   double max_width = 0.10, max_force = 40, max_speed = 0.1, object_width = 0.004, world_wait_s = 3;
-  std::string world_truth, holding_world, tool = "right", tactile_dir;
+  std::string world_truth, holding_world, tool = "right", tactile_dir, trace_file;
   int tactile_material = 2;
   double rub_s = -1;
   CLI::App app{"graspflow-gripper-driver: checks signed gripper commands from LCM and carries them out on a "
@@ -57,6 +58,9 @@ int main(int argc, char** argv) {
                  "Simulation: whether closed fingers hold cloth comes from this world truth channel (its --tool "
                  "gripper's held nodes), not from --object-width alone: a grasp beside the cloth, or cloth that slid "
                  "out, is not holding");
+  app.add_option("--trace", trace_file,
+                 "Write a Chrome/Perfetto trace of the commands (one slice per command, until the jaws stood "
+                 "still or the rub's readings went out) to FILE at exit; graspflow trace merges it with the graphs'");
   app.add_option("--tool", tool, "Simulation: the world's name of this gripper (left, right)")->capture_default_str();
   app.add_option("--world-wait-s", world_wait_s, "Simulation: how long to wait for the world's truth at start")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
@@ -98,6 +102,7 @@ int main(int argc, char** argv) {
   // starts with a towel held, graspflow-world --scene hanging or two_corners).
   const bool start_holding = last_action == "close" && object_width > 0;
   SimulatedGripper gripper(start_holding ? std::max(start_width, object_width) : start_width, object_width);
+  CommandTrace trace(sender);
   if (start_holding) {
     gripper.move_to(0, std::min(20.0, max_force), max_speed);
     gripper.step(0);
@@ -181,10 +186,11 @@ int main(int argc, char** argv) {
   };
 
   auto sub = lcm->subscribe<graspflow_msgs::gripper_command_t>(
-      command_channel, [&](const graspflow_msgs::gripper_command_t& c, const bus::LcmBus::Received&) {
+      command_channel, [&](const graspflow_msgs::gripper_command_t& c, const bus::LcmBus::Received& r) {
         if (!guard.admit(c, planner.alive(), command_channel, check_numbers)) return;
         std::lock_guard lock(mutex);
         guard.accept(c.header, c.command_seq);
+        trace.begin(c.action, c.command_seq, c.header, r.recv_utime);
         last_seq = c.command_seq;
         if (c.action == "rub") {
           auto window = fingertip->next_rub();
@@ -213,6 +219,7 @@ int main(int argc, char** argv) {
       [&](double dt) {
         std::lock_guard lock(mutex);
         gripper.step(dt);
+        if (!gripper.state().moving && !rubbing) trace.end();
         if (rubbing && std::chrono::steady_clock::now() >= rub_ends) {
           graspflow_msgs::header_t h;
           h.seq = ++tactile_seq;
@@ -228,6 +235,8 @@ int main(int argc, char** argv) {
       [] { return std::string("ok"); });
 
   report_refused_packets(sender, *lcm, planner);
+  if (!trace_file.empty() && !trace.write(trace_file))
+    std::fprintf(stderr, "%s: cannot write %s\n", sender.c_str(), trace_file.c_str());
   std::fprintf(stderr, "graspflow-gripper-driver: stopped; %lld commands accepted, %lld rejected, %lld rubs\n",
                static_cast<long long>(guard.accepted()), static_cast<long long>(guard.rejected()),
                static_cast<long long>(rubs));

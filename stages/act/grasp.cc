@@ -5,6 +5,7 @@
 #include "bus/lcm_section.h"
 #include "engine/log.h"
 #include "engine/registry.h"
+#include "stages/lcm_codec.h"
 #include "graspflow_msgs/arm_command_t.hpp"
 #include "graspflow_msgs/gripper_command_t.hpp"
 
@@ -17,6 +18,7 @@ Contract GraspActor::contract() {
   c.input<GraspCandidates>("grasps", "grasp.filter's output: checked, in the arm's base frame");
   c.settings<Settings>();
   c.serial();
+  c.reads_provenance();  // every command of a sequence carries its frame's
   return c;
 }
 
@@ -101,10 +103,8 @@ Status GraspActor::open(const Params& p) {
 void GraspActor::send(const Step& s) {
   step_seq_ = ++next_seq_;
   step_sent_ = Clock::now();
-  graspflow_msgs::header_t h;
-  h.seq = static_cast<int64_t>(grasp_frame_);  // the frame whose grasp this carries out
-  h.utime = bus::now_utime();
-  h.sender = sender_;
+  // The frame whose grasp this carries out, and where that frame had been.
+  const graspflow_msgs::header_t h = make_header(grasp_frame_, sender_, grasp_provenance_);
   if (s.arm) {
     graspflow_msgs::arm_command_t c{};
     c.header = h;
@@ -237,6 +237,7 @@ Status GraspActor::process(FrameContext& frame) {
   failure_.clear();
   ++sequences_;
   grasp_frame_ = frame.source_seq();  // as publish.lcm names it
+  grasp_provenance_ = frame.provenance();
   log_note("act.grasp: frame " + std::to_string(frame.seq()) + ": grasping at (" + std::to_string(best->base_position[0]) +
            ", " + std::to_string(best->base_position[1]) + ", " + std::to_string(best->base_position[2]) +
            ") m, base frame");

@@ -116,6 +116,7 @@ class GraspActor : public Stage {
   int64_t next_seq_ = 0;
   int sequences_ = 0;
   uint64_t grasp_frame_ = 0;  // the frame the sequence under way came from
+  Provenance grasp_provenance_;  // and that frame's record (header_t.provenance)
   uint64_t frames_passed_over_ = 0;
   std::optional<graspflow_msgs::arm_status_t> arm_status_;
   std::optional<graspflow_msgs::gripper_status_t> gripper_status_;

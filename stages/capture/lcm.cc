@@ -86,6 +86,8 @@ Status LcmCapture::process(FrameContext& frame) {
   }
   frame.set_capture_time(Clock::now());
   if (msg.header.seq >= 0) frame.set_source_seq(static_cast<uint64_t>(msg.header.seq));
+  // A frame in flight from another graph goes on with its record; a log's frames are replayed.
+  if (!log_) frame.continue_provenance(arrived_with(msg.header));
   auto image = from_message(msg);
   if (!image)
     return Status::error((log_ ? settings_.log + ": event " + std::to_string(event_) : "channel " + settings_.channel) +

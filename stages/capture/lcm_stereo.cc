@@ -68,6 +68,7 @@ Status LcmStereoCapture::process(FrameContext& frame) {
   }
   frame.set_capture_time(Clock::now());
   if (left_msg.header.seq >= 0) frame.set_source_seq(static_cast<uint64_t>(left_msg.header.seq));
+  frame.continue_provenance(arrived_with(left_msg.header));
   const std::string what = "frame " + std::to_string(left_msg.header.seq) + " on ";
   auto left = from_message(left_msg);
   if (!left) return Status::error(what + settings_.left_channel + ": " + left.message());

@@ -8,6 +8,7 @@
 #include "bus/lcm_section.h"
 #include "engine/log.h"
 #include "engine/registry.h"
+#include "stages/lcm_codec.h"
 #include "stages/payload/tactile.h"
 #include "tactile/message.h"
 
@@ -89,6 +90,7 @@ Status TactileCapture::process(FrameContext& frame) {
     }
     frame.set_capture_time(Clock::now());
     if (msg.header.seq >= 0) frame.set_source_seq(static_cast<uint64_t>(msg.header.seq));
+    frame.continue_provenance(arrived_with(msg.header));
     auto window = tactile::from_message(msg);
     if (!window)
       return Status::error("channel " + settings_.channel + ", window " + std::to_string(msg.header.seq) + " from '" +

@@ -11,6 +11,7 @@ Contract LcmPublish::contract() {
   c.input_any("in", "image, corners2d, corners3d or grasps (docs/lcm.md: the message of each)");
   c.settings<Settings>();
   c.serial();
+  c.reads_provenance();  // stamped into the header: header_t.provenance
   return c;
 }
 
@@ -39,7 +40,7 @@ Status LcmPublish::process(FrameContext& frame) {
     for (const auto& e : port_encoders()) known += (known.empty() ? "" : ", ") + e.port_type;
     return Status::error("publish.lcm: no LCM message carries this port's type (publishable: " + known + ")");
   }
-  const std::vector<uint8_t> bytes = encoder->encode(packet, make_header(frame.source_seq(), sender_), settings_.encoding);
+  const std::vector<uint8_t> bytes = encoder->encode(packet, make_header(frame.source_seq(), sender_, frame.provenance()), settings_.encoding);
   if (!bus_->publish_raw(settings_.channel, bytes.data(), static_cast<unsigned>(bytes.size())))
     return Status::error("LCM refused a " + std::to_string(bytes.size()) + "-byte " + encoder->lcm_type +
                          " on " + settings_.channel);

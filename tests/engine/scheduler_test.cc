@@ -4,7 +4,11 @@
 #include <algorithm>
 #include <map>
 #include <mutex>
+#include <filesystem>
+#include <fstream>
 #include <thread>
+
+#include <nlohmann/json.hpp>
 
 #include "tests/engine/run_graph.h"
 #include "stages/debug/tick.h"
@@ -30,6 +34,7 @@ class SchedulerTest : public ::testing::Test {
   void SetUp() override {
     ProbeLog::get().clear();
     PacketLog::get().clear();
+    ProvenanceLog::get().clear();
   }
 };
 
@@ -598,6 +603,97 @@ stages:
                          options);
   ASSERT_TRUE(r.trace);
   EXPECT_EQ(r.trace->slices(), 27u);
+}
+
+TEST_F(SchedulerTest, AStageThatReadsProvenanceSeesEveryCallBeforeItOnTheFrameInOrder) {
+  // src -> a -> b -> probe: a, b and the probe are fused into one task (the calls of a and b are
+  // not yet in the frame's record when the probe runs), the source's call is.
+  const int64_t before = utime_now();
+  RunResult r = run_text(R"(
+graph: prov
+pipeline: { depth: 3, workers: 2 }
+stages:
+  src:   { type: debug.counter, params: { frames: 6 } }
+  a:     { type: debug.busy, in: { in: src.out }, params: { ms: 0.3, mode: sleep } }
+  b:     { type: debug.busy, in: { in: a.out }, params: { ms: 0.3, mode: sleep } }
+  probe: { type: test.provenance, in: { in: b.out } }
+)");
+  ASSERT_TRUE(r.status.is_ok()) << r.status.message();
+  const auto frames = ProvenanceLog::get().frames("provenance");
+  ASSERT_EQ(frames.size(), 6u);
+  for (const auto& [seq, p] : frames) {
+    EXPECT_EQ(p.origin, "graspflow/prov");
+    ASSERT_EQ(p.stages.size(), 3u) << "frame " << seq;
+    const std::vector<std::string> names = {"src", "a", "b"};
+    for (size_t i = 0; i < 3; ++i) {
+      const StageCall& c = p.stages[i];
+      EXPECT_EQ(c.stage, names[i]);
+      EXPECT_EQ(c.process, "graspflow/prov");
+      EXPECT_LE(c.start_utime, c.end_utime);
+      if (i > 0) EXPECT_LE(p.stages[i - 1].end_utime, c.start_utime) << "a chain: each call after the one before";
+    }
+    EXPECT_GE(p.stages[1].end_utime - p.stages[1].start_utime, 250) << "a sleeps 0.3 ms";
+    EXPECT_GE(p.capture_utime, before);
+    EXPECT_LE(p.capture_utime, p.stages[0].end_utime);
+    EXPECT_LE(p.stages[2].end_utime, utime_now());
+  }
+}
+
+TEST_F(SchedulerTest, ASourceThatContinuesAnotherProcesssRecordExtendsItAndTheTraceSaysWhereItCameFrom) {
+  RunOptions options;
+  options.trace = true;
+  RunResult r = run_text(R"(
+graph: perception
+pipeline: { depth: 2, workers: 2 }
+stages:
+  src:   { type: test.arrived }
+  work:  { type: debug.busy, in: { in: src.out }, params: { ms: 0.1, mode: sleep } }
+  probe: { type: test.provenance, in: { in: work.out } }
+)",
+                         options);
+  ASSERT_TRUE(r.status.is_ok()) << r.status.message();
+  const auto frames = ProvenanceLog::get().frames("provenance");
+  ASSERT_EQ(frames.size(), 3u);
+  for (const auto& [seq, p] : frames) {
+    const int64_t t = 1000 + 10 * static_cast<int64_t>(seq);
+    EXPECT_EQ(p.capture_utime, t) << "the frame's capture is the first process's";
+    EXPECT_EQ(p.origin, "graspflow/camera");
+    ASSERT_EQ(p.stages.size(), 3u);
+    EXPECT_EQ(p.stages[0].process, "graspflow/camera");
+    EXPECT_EQ(p.stages[0].start_utime, t);
+    EXPECT_EQ(p.stages[0].end_utime, t + 5);
+    EXPECT_EQ(p.stages[1].process, "graspflow/perception");
+    EXPECT_EQ(p.stages[1].stage, "src");
+    EXPECT_EQ(p.stages[2].stage, "work");
+    EXPECT_GT(p.stages[1].start_utime, t + 5) << "this process's calls on its own clock, now";
+  }
+
+  // The trace names the process, puts its time 0 on the utime clock and marks each source
+  // slice with the process its frame came from: what `graspflow trace` joins traces by.
+  ASSERT_TRUE(r.trace);
+  const auto path = std::filesystem::temp_directory_path() / ("prov_trace_" + std::to_string(getpid()) + ".json");
+  ASSERT_TRUE(r.trace->write(path.string(), r.stats.stage_names, 2));
+  std::ifstream in(path);
+  const nlohmann::json doc = nlohmann::json::parse(in);
+  std::filesystem::remove(path);
+  EXPECT_EQ(doc["metadata"]["process"], "graspflow/perception");
+  const int64_t origin = doc["metadata"]["origin_utime"].get<int64_t>();
+  EXPECT_GT(origin, frames.begin()->second.stages[0].end_utime);
+  EXPECT_LE(origin, frames.begin()->second.stages[1].start_utime);
+  int sources = 0, others = 0;
+  for (const auto& e : doc["traceEvents"]) {
+    if (e["ph"] != "X") continue;
+    if (e["name"] == "src") {
+      ++sources;
+      EXPECT_EQ(e["args"]["from"], "graspflow/camera");
+      EXPECT_EQ(e["args"]["sent_utime"].get<int64_t>(), 1006 + 10 * e["args"]["frame"].get<int64_t>());
+    } else {
+      ++others;
+      EXPECT_FALSE(e["args"].contains("from"));
+    }
+  }
+  EXPECT_EQ(sources, 3);
+  EXPECT_EQ(others, 6);
 }
 
 }  // namespace

@@ -73,6 +73,26 @@ int ProbeLog::max_inside(const std::string& key) {
   return max_inside_[key];
 }
 
+ProvenanceLog& ProvenanceLog::get() {
+  static ProvenanceLog log;
+  return log;
+}
+
+void ProvenanceLog::clear() {
+  std::lock_guard lock(mutex_);
+  frames_.clear();
+}
+
+void ProvenanceLog::record(const std::string& key, uint64_t seq, Provenance p) {
+  std::lock_guard lock(mutex_);
+  frames_[key][seq] = std::move(p);
+}
+
+std::map<uint64_t, Provenance> ProvenanceLog::frames(const std::string& key) {
+  std::lock_guard lock(mutex_);
+  return frames_[key];
+}
+
 namespace {
 
 struct Text {
@@ -445,6 +465,58 @@ class TextSource : public Stage {
   int64_t frames_ = 0, n_ = 0;
 };
 
+/// test.provenance: records the frame's provenance as the engine hands it over.
+class ProvenanceProbe : public Stage {
+ public:
+  struct Settings {
+    std::string log = "provenance";
+    static void declare(SettingList<Settings>& s) { s.add(&Settings::log, "log", "", "provenance log key"); }
+  };
+  static Contract contract() {
+    Contract c("test.provenance", "Records the provenance of the frames it sees");
+    c.input_any("in", "any packet");
+    c.settings<Settings>();
+    c.reads_provenance();
+    return c;
+  }
+  Status open(const Params& p) override {
+    log_ = read_settings<Settings>(p).log;
+    return Status::ok();
+  }
+  Status process(FrameContext& f) override {
+    ProvenanceLog::get().record(log_, f.seq(), f.provenance());
+    return Status::ok();
+  }
+
+ private:
+  std::string log_;
+};
+
+/// test.arrived: a source of ticks that arrived from another process, as capture.lcm's do:
+/// each continues a record of process "graspflow/camera" (capture at utime 1000 + 10 seq, a
+/// call "capture" from 1000 + 10 seq to 1005 + 10 seq, sent at 1006 + 10 seq).
+class ArrivedSource : public Stage {
+ public:
+  static Contract contract() {
+    Contract c("test.arrived", "Ticks that continue another process's provenance");
+    c.output<Tick>("out", "the tick");
+    return c;
+  }
+  Status process(FrameContext& f) override {
+    if (n_ >= 3) {
+      f.end_of_stream();
+      return Status::ok();
+    }
+    const int64_t t = 1000 + 10 * static_cast<int64_t>(n_);
+    f.continue_provenance(Provenance{t, "graspflow/camera", {{"graspflow/camera", "capture", t, t + 5}}, t + 6});
+    f.out("out", Tick{n_++});
+    return Status::ok();
+  }
+
+ private:
+  uint64_t n_ = 0;
+};
+
 class TextSink : public Stage {
  public:
   static Contract contract() {
@@ -508,3 +580,5 @@ GRASPFLOW_REGISTER_STAGE(graspflow::testing::TextSource)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::TextSink)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::InFlightProbe)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::SlowOpen)
+GRASPFLOW_REGISTER_STAGE(graspflow::testing::ProvenanceProbe)
+GRASPFLOW_REGISTER_STAGE(graspflow::testing::ArrivedSource)

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "engine/packet.h"
+#include "engine/provenance.h"
 
 namespace graspflow::testing {
 
@@ -42,6 +43,20 @@ class ProbeLog {
   std::map<std::string, std::vector<std::vector<uint64_t>>> entries_;
   std::map<std::string, int> inside_;
   std::map<std::string, int> max_inside_;
+};
+
+/// The provenance test.provenance saw on each frame, by log key, with the frame's seq.
+/// Thread-safe.
+class ProvenanceLog {
+ public:
+  static ProvenanceLog& get();
+  void clear();
+  void record(const std::string& key, uint64_t seq, Provenance p);
+  std::map<uint64_t, Provenance> frames(const std::string& key);
+
+ private:
+  std::mutex mutex_;
+  std::map<std::string, std::map<uint64_t, Provenance>> frames_;
 };
 
 }  // namespace graspflow::testing

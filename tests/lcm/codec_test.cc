@@ -64,5 +64,31 @@ TEST(Codec, CornersAndGraspPlansKeepEveryField) {
   EXPECT_EQ(plan.candidates[1].base_position[2], 3);
 }
 
+TEST(Codec, AFramesProvenanceTravelsInTheHeaderAndComesBackWithItsSendTime) {
+  Provenance p{1000, "graspflow/camera", {}};
+  for (int i = 0; i < 300; ++i) p.stages.push_back({"graspflow/camera", "s" + std::to_string(i), 2000 + i, 2001 + i});
+  const graspflow_msgs::header_t h = vision::make_header(7, "graspflow/camera/publish", p);
+  EXPECT_EQ(h.seq, 7);
+  EXPECT_EQ(h.provenance.capture_utime, 1000);
+  // More calls than a message holds: the newest 256, which the limits take.
+  ASSERT_EQ(h.provenance.num_stages, 256);
+  EXPECT_EQ(h.provenance.stages.front().stage, "s44");
+  EXPECT_EQ(h.provenance.stages.back().stage, "s299");
+  EXPECT_TRUE(bus::within_limits(h).is_ok());
+
+  const Provenance back = vision::arrived_with(h);
+  EXPECT_EQ(back.capture_utime, 1000);
+  EXPECT_EQ(back.origin, "graspflow/camera");
+  ASSERT_EQ(back.stages.size(), 256u);
+  EXPECT_EQ(back.stages.back().end_utime, 2300);
+  EXPECT_EQ(back.sent_utime, h.utime) << "when the message was made: the hop's start";
+
+  // A message of no frame, or from a sender that keeps none, starts a fresh record.
+  const Provenance none = vision::arrived_with(vision::make_header(8, "camera"));
+  EXPECT_EQ(none.capture_utime, 0);
+  EXPECT_TRUE(none.stages.empty());
+  EXPECT_EQ(none.sent_utime, 0);
+}
+
 }  // namespace
 }  // namespace graspflow

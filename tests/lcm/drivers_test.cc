@@ -18,6 +18,7 @@
 #include <thread>
 
 #include <lcm/lcm-cpp.hpp>
+#include <nlohmann/json.hpp>
 
 #include "bus/bus.h"
 #include "bus/heartbeat.h"
@@ -209,6 +210,77 @@ TEST_F(LcmIntegration, AGraspPlanBringsTheArmToItsGoalAndTheGripperClosed) {
   EXPECT_EQ(gripper_proc->wait(5s), 0);
   EXPECT_NE(arm_proc->log_text().find("stopped; 3 commands accepted, 0 rejected"), std::string::npos)
       << arm_proc->log_text();
+}
+
+TEST_F(LcmIntegration, AFrameIsFollowedFromTheCameraToTheArmAcrossProcesses) {
+  Latest<graspflow_msgs::arm_status_t> arm(*bus_, "GRASPFLOW_ARM_STATUS");
+  Latest<graspflow_msgs::gripper_status_t> gripper(*bus_, "GRASPFLOW_GRIPPER_STATUS");
+  Latest<graspflow_msgs::arm_command_t> arm_commands(*bus_, "GRASPFLOW_ARM_COMMAND");
+  Latest<graspflow_msgs::gripper_command_t> gripper_commands(*bus_, "GRASPFLOW_GRIPPER_COMMAND");
+  const std::string arm_trace = (dir_ / "arm.json").string(), gripper_trace = (dir_ / "gripper.json").string(),
+                    run_trace = (dir_ / "run.json").string();
+  auto arm_proc = arm_driver({"--trace", arm_trace});
+  auto gripper_proc = std::make_unique<Process>(
+      std::vector<std::string>{GRASPFLOW_GRIPPER_DRIVER, "--lcm-url", url_, "--key-file", key_path_, "--trace",
+                               gripper_trace},
+      (dir_ / "gripper.log").string());
+  ASSERT_TRUE(eventually([&] { return arm.count() > 0 && gripper.count() > 0; }, 10s)) << driver_logs();
+  auto run = graspflow_run(kGraspGraph, with_small_towel({"--set", "act.key_file=" + key_path_, "--trace", run_trace}));
+  ASSERT_EQ(run->wait(280s), 0) << run->log_text();
+  ASSERT_TRUE(eventually([&] { return arm_commands.count() == 3 && gripper_commands.count() == 2; }, 5s));
+
+  // Every command of the grasp carries the record of the frame it came from: captured, and
+  // through every stage the grasp stands on, in the graph's process.
+  const auto first = arm_commands.all().front().header;
+  const auto& p = first.provenance;
+  EXPECT_EQ(p.origin, "graspflow/towel_grasp");
+  EXPECT_GT(p.capture_utime, 0);
+  std::map<std::string, int> seen;
+  std::vector<std::string> order;
+  for (const auto& c : p.stages) {
+    EXPECT_EQ(c.process, "graspflow/towel_grasp");
+    EXPECT_LE(c.start_utime, c.end_utime) << c.stage;
+    EXPECT_LE(c.end_utime, first.utime) << c.stage << " ended before the command was sent";
+    ++seen[c.stage];
+    order.push_back(c.stage);
+  }
+  for (const char* stage : {"capture", "segment", "flow", "border", "corners", "stereo", "localize", "grasp", "filter"})
+    EXPECT_EQ(seen[stage], 1) << stage;
+  EXPECT_EQ(seen["act"], 0) << "the call that sends it is not over";
+  ASSERT_FALSE(order.empty());
+  EXPECT_EQ(order.front(), "capture");
+  const auto at = [&](const std::string& s) { return std::find(order.begin(), order.end(), s) - order.begin(); };
+  EXPECT_LT(at("localize"), at("grasp"));
+  EXPECT_LT(at("grasp"), at("filter"));
+  for (const auto& c : arm_commands.all()) {
+    EXPECT_EQ(c.header.seq, first.seq) << "one frame's grasp";
+    EXPECT_EQ(c.header.provenance.stages.size(), p.stages.size());
+  }
+  for (const auto& c : gripper_commands.all()) EXPECT_EQ(c.header.provenance.capture_utime, p.capture_utime);
+
+  // The drivers' traces, written as they stop, and the graph's: one timeline, the frame's hops
+  // to each driver measured, none arriving before it was sent.
+  arm_proc->signal(SIGINT);
+  gripper_proc->signal(SIGINT);
+  ASSERT_EQ(arm_proc->wait(5s), 0);
+  ASSERT_EQ(gripper_proc->wait(5s), 0);
+  Process merge({GRASPFLOW_BIN, "trace", run_trace, arm_trace, gripper_trace, "--out", (dir_ / "all.json").string()},
+                (dir_ / "merge.log").string());
+  ASSERT_EQ(merge.wait(60s), 0) << merge.log_text();
+  EXPECT_NE(merge.log_text().find("hop graspflow/towel_grasp -> graspflow-arm-driver: 1 frames"), std::string::npos)
+      << merge.log_text();
+  EXPECT_NE(merge.log_text().find("hop graspflow/towel_grasp -> graspflow-gripper-driver: 1 frames"), std::string::npos)
+      << merge.log_text();
+  std::ifstream in(dir_ / "arm.json");
+  const nlohmann::json arm_doc = nlohmann::json::parse(in);
+  std::vector<std::string> slices;
+  for (const auto& e : arm_doc["traceEvents"])
+    if (e["ph"] == "X") {
+      slices.push_back(e["name"]);
+      EXPECT_EQ(e["args"]["source_seq"].get<int64_t>(), first.seq);
+    }
+  EXPECT_EQ(slices, (std::vector<std::string>{"check", "approach (move)", "check", "grasp (move)", "check",
+                                              "lift (move)"}));
 }
 
 TEST_F(LcmIntegration, ForgedReplayedStaleOutOfWorkspaceAndNaNCommandsAreRejectedAndCounted) {

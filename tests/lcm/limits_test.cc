@@ -58,6 +58,22 @@ TEST(FieldLimits, EachStringAndArrayIsTakenAtItsLimitAndRefusedPastIt) {
       },
       256, "candidates[].rejected_because");
   expect_limit(graspflow_msgs::world_request_t{}, [&](auto& m, size_t n) { text(m.camera, n); }, 32, "camera");
+  // The frame's provenance, in every header: its origin, its calls and their names.
+  expect_limit(graspflow_msgs::corners2d_t{}, [&](auto& m, size_t n) { text(m.header.provenance.origin, n); }, 128,
+               "header.provenance.origin");
+  const auto calls = [](auto& m, size_t n) {
+    m.header.provenance.stages.assign(n, {});
+    for (auto& c : m.header.provenance.stages) c.process = c.stage = "p";
+    m.header.provenance.num_stages = static_cast<int32_t>(n);
+  };
+  expect_limit(graspflow_msgs::arm_command_t{}, calls, 256, "header.provenance.stages");
+  expect_limit(
+      graspflow_msgs::image_t{},
+      [&](auto& m, size_t n) {
+        calls(m, 1);
+        text(m.header.provenance.stages[0].stage, n);
+      },
+      128, "header.provenance.stages[].stage");
   expect_limit(
       graspflow_msgs::world_truth_t{},
       [](auto& m, size_t n) {

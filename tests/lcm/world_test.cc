@@ -295,6 +295,17 @@ TEST_F(WorldCell, TheRgbdCameraPublishesColourAndDepthOfOneFrame) {
   int valid = 0;
   for (int i = 0; i + 1 < d.size; i += 2) valid += (d.data[i] | d.data[i + 1] << 8) > 0;
   EXPECT_GT(valid, d.width * d.height / 4) << "the pile table fills much of its view";
+  // Both pictures begin their frame's record: the world rendered them, and a graph that reads
+  // them continues from there (docs/lcm.md, "Provenance").
+  for (const auto* m : {&c, &d}) {
+    const auto& p = m->header.provenance;
+    EXPECT_EQ(p.origin, "graspflow-world");
+    ASSERT_EQ(p.num_stages, 1);
+    EXPECT_EQ(p.stages[0].stage, "render rgbd");
+    EXPECT_EQ(p.stages[0].start_utime, p.capture_utime);
+    EXPECT_LE(p.stages[0].end_utime, m->header.utime);
+  }
+  EXPECT_EQ(c.header.provenance.capture_utime, d.header.provenance.capture_utime);
 }
 
 // A driver killed mid-motion leaves its tool where it was in the world (holding what it held);
