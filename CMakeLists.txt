@@ -185,7 +185,7 @@ target_compile_definitions(graspflow PRIVATE GRASPFLOW_MSGS_JAR="${GRASPFLOW_MSG
 
 # The driver processes, each its own executable with a simulated backend.
 add_library(graspflow_driver_common STATIC
-  drivers/common/command_trace.cc
+  drivers/common/activity_trace.cc
   drivers/common/guard.cc
   drivers/common/runtime.cc
   drivers/client/robot_client.cc

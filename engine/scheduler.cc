@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <ctime>
+#include <filesystem>
 
 namespace graspflow {
 
@@ -457,7 +458,12 @@ void Scheduler::wake_workers(int tasks) {
   for (int i = 0; i < std::min(tasks, idle_workers_); ++i) work_cv_.notify_one();
 }
 
-std::string Scheduler::process_name() const { return "graspflow/" + graph_.name; }
+std::string Scheduler::process_name() const {
+  // A graph file without a `graph:` name is named by its file.
+  if (!graph_.name.empty()) return "graspflow/" + graph_.name;
+  const std::string stem = std::filesystem::path(graph_.file).stem().string();
+  return "graspflow/" + (stem.empty() ? std::string("graph") : stem);
+}
 
 Provenance Scheduler::provenance(const FrameRecord& frame, const std::vector<StepResult>& fused_before) const {
   Provenance p;

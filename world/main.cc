@@ -18,6 +18,7 @@
 
 #include "bus/bus.h"
 #include "bus/signed_screen.h"
+#include "drivers/common/activity_trace.h"
 #include "drivers/common/guard.h"
 #include "drivers/common/runtime.h"
 #include "engine/allocator.h"
@@ -57,6 +58,7 @@ struct Options {
   double image_scale = 1;
   double max_age_s = 0.5;
   std::string snapshot;
+  std::string trace;  // a slice per picture rendered, written at exit
 };
 
 // What the drivers last said of one gripper's tool, once screened.
@@ -92,6 +94,9 @@ class World {
           else ++requests_dropped_;
         }));
   }
+
+  /// Writes --trace's file; false when it cannot be written.
+  bool write_trace(const std::string& path) { return trace_.write(path); }
 
   void run() {
     const double dt = cell_.spec().physics.time_step_s;
@@ -220,6 +225,7 @@ class World {
     render.end_utime = bus::now_utime();
     provenance.stages.push_back(render);
     provenance.num_stages = 1;
+    trace_.slice(render.stage, render.start_utime, render.end_utime, frame);
     const bool stereo = !images.right.empty();
     for (auto [eye, image] : {std::pair{"LEFT", &images.left}, std::pair{"RIGHT", &images.right}}) {
       if (image->empty()) continue;
@@ -264,6 +270,7 @@ class World {
 
   const Options& o_;
   Cell cell_;
+  drivers::ActivityTrace trace_{kSender, "pictures"};
   std::shared_ptr<bus::LcmBus> bus_;
   int64_t boot_id_;
   std::mutex mutex_;  // what the subscriptions write: the reports, requests and counts
@@ -341,6 +348,9 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(CLI::Range(0.05, 1.0));
   app.add_option("--max-age-s", o.max_age_s, "Refuse drivers' statuses older than this")->capture_default_str()
       ->check(CLI::PositiveNumber);
+  app.add_option("--trace", o.trace,
+                 "Write a Chrome/Perfetto trace (a slice per picture rendered, numbered by its frame) to FILE at "
+                 "exit; graspflow trace merges it with those of the graphs that read the pictures");
   app.add_option("--snapshot", o.snapshot, "Write each camera's view of the start state to DIR/CAMERA.png and exit");
   CLI11_PARSE(app, argc, argv);
 
@@ -372,5 +382,9 @@ int main(int argc, char** argv) {
   drivers::install_stop_signals();
   World world(o, spec, connection->bus, connection->key);
   world.run();
+  if (!o.trace.empty() && !world.write_trace(o.trace)) {
+    std::fprintf(stderr, "%s: cannot write %s\n", kSender, o.trace.c_str());
+    return 1;
+  }
   return 0;
 }

@@ -10,7 +10,7 @@
 #include "bus/bus.h"
 #include "bus/signing.h"
 #include "drivers/arm/simulated_arm.h"
-#include "drivers/common/command_trace.h"
+#include "drivers/common/activity_trace.h"
 #include "drivers/common/guard.h"
 #include "drivers/common/runtime.h"
 #include "graspflow_msgs/arm_command_t.hpp"
@@ -116,7 +116,7 @@ int main(int argc, char** argv) {
     }
   }
   SimulatedArm arm(start, o.dynamics);
-  CommandTrace trace(sender);
+  ActivityTrace trace(sender);
   int64_t last_seq = 0, status_seq = bus::now_utime();  // numbered from the clock: see bus/signed_screen.h
   std::string last_phase;
   bool commanded = false, held_for_planner = false, told_to_hold = false;

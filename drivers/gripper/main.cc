@@ -10,7 +10,7 @@
 
 #include "bus/bus.h"
 #include "bus/signing.h"
-#include "drivers/common/command_trace.h"
+#include "drivers/common/activity_trace.h"
 #include "drivers/common/guard.h"
 #include "drivers/common/runtime.h"
 #include "drivers/gripper/simulated_fingertip.h"
@@ -102,7 +102,7 @@ int main(int argc, char** argv) {
   // starts with a towel held, graspflow-world --scene hanging or two_corners).
   const bool start_holding = last_action == "close" && object_width > 0;
   SimulatedGripper gripper(start_holding ? std::max(start_width, object_width) : start_width, object_width);
-  CommandTrace trace(sender);
+  ActivityTrace trace(sender);
   if (start_holding) {
     gripper.move_to(0, std::min(20.0, max_force), max_speed);
     gripper.step(0);

@@ -242,7 +242,8 @@ TEST_F(WorldCell, ACommandTheDriverRejectsMovesNothing) {
 // Images published by the world reach capture.lcm: graspflow run takes three of them, and each
 // image's frame number is that of its pair's other image and of a truth published with it.
 TEST_F(WorldCell, TheWorldsImagesReachCaptureLcmWithTheirFrameNumbers) {
-  processes_.push_back(world_process({"--scene", "hanging"}));
+  const std::string world_trace = (dir_ / "world.json").string(), run_trace = (dir_ / "run.json").string();
+  processes_.push_back(world_process({"--scene", "hanging", "--trace", world_trace}));
   world_ = std::make_unique<world::WorldClient>(bus_);
   ASSERT_TRUE(world_->connect(30).is_ok()) << logs();
   Latest<graspflow_msgs::image_t> left(*bus_, "WORLD_STEREO_LEFT"), right(*bus_, "WORLD_STEREO_RIGHT");
@@ -254,7 +255,7 @@ stages:
   seen:    { type: report.results, in: { in: capture.image }, params: { require: true } }
 )";
   const std::string stats = (dir_ / "stats.json").string();
-  Process run({GRASPFLOW_BIN, "run", graph, "--lcm-url", url_, "--quiet", "--stats-json", stats},
+  Process run({GRASPFLOW_BIN, "run", graph, "--lcm-url", url_, "--quiet", "--stats-json", stats, "--trace", run_trace},
               (dir_ / "run.log").string());
   // Pictures until the run has its three (it may still be subscribing when the first go out).
   for (const auto end = Clock::now() + 30s; Clock::now() < end && run.running();) {
@@ -276,6 +277,16 @@ stages:
     EXPECT_TRUE(truth_frames.count(l.header.seq)) << "no truth of frame " << l.header.seq;
     EXPECT_EQ(l.width, 163);  // 1632 at --image-scale 0.1
   }
+
+  // The world's trace (written as it stops) and the graph's on one clock: each picture the
+  // graph took goes from the world's render to the graph's source.
+  processes_.front()->signal(SIGINT);
+  ASSERT_EQ(processes_.front()->wait(10s), 0) << logs();
+  Process merge({GRASPFLOW_BIN, "trace", world_trace, run_trace, "--out", (dir_ / "both.json").string()},
+                (dir_ / "merge.log").string());
+  ASSERT_EQ(merge.wait(60s), 0) << merge.log_text();
+  EXPECT_NE(merge.log_text().find("hop graspflow-world -> graspflow/watch: 3 frames"), std::string::npos)
+      << merge.log_text();
 }
 
 // The RGB-D camera's two images of one frame: colour and 16-bit millimetres, the same number.

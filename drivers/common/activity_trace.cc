@@ -1,12 +1,13 @@
-#include "drivers/common/command_trace.h"
+#include "drivers/common/activity_trace.h"
 
 #include "engine/provenance.h"
 
 namespace graspflow::drivers {
 
-CommandTrace::CommandTrace(std::string process) : process_(std::move(process)), origin_utime_(utime_now()) {}
+ActivityTrace::ActivityTrace(std::string process, std::string track)
+    : process_(std::move(process)), track_(std::move(track)), origin_utime_(utime_now()) {}
 
-void CommandTrace::begin(const std::string& name, int64_t command_seq, const graspflow_msgs::header_t& header,
+void ActivityTrace::begin(const std::string& name, int64_t command_seq, const graspflow_msgs::header_t& header,
                          int64_t received_utime) {
   const int64_t accepted = utime_now();
   std::lock_guard lock(mutex_);
@@ -32,21 +33,31 @@ void CommandTrace::begin(const std::string& name, int64_t command_seq, const gra
   open_begin_utime_ = accepted;
 }
 
-void CommandTrace::end() {
+void ActivityTrace::slice(const std::string& name, int64_t begin_utime, int64_t end_utime, int64_t frame_seq) {
+  TraceSlice s;
+  s.name = name;
+  s.ts_us = static_cast<double>(begin_utime - origin_utime_);
+  s.dur_us = static_cast<double>(std::max<int64_t>(end_utime - begin_utime, 0));
+  s.frame = s.source_seq = static_cast<uint64_t>(frame_seq);
+  std::lock_guard lock(mutex_);
+  slices_.push_back(std::move(s));
+}
+
+void ActivityTrace::end() {
   std::lock_guard lock(mutex_);
   end_locked(utime_now());
 }
 
-void CommandTrace::end_locked(int64_t utime) {
+void ActivityTrace::end_locked(int64_t utime) {
   if (!open_) return;
   slices_.back().dur_us = static_cast<double>(std::max<int64_t>(utime - open_begin_utime_, 0));
   open_ = false;
 }
 
-bool CommandTrace::write(const std::string& path) {
+bool ActivityTrace::write(const std::string& path) {
   std::lock_guard lock(mutex_);
   end_locked(utime_now());
-  return write_trace_file(path, process_, origin_utime_, {"commands"}, slices_, 0);
+  return write_trace_file(path, process_, origin_utime_, {track_}, slices_, 0);
 }
 
 }  // namespace graspflow::drivers
