@@ -56,6 +56,8 @@ struct Visit {
   std::vector<int> tids;
 };
 
+std::string frames_word(size_t n) { return std::to_string(n) + (n == 1 ? " frame" : " frames"); }
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0 : v[v.size() / 2];
@@ -167,21 +169,21 @@ int trace(const TraceCommand& command) {
     processes.push_back({{"process", t.process}, {"file", t.file}, {"origin_utime", t.origin_utime}});
   json hop_list = json::array();
   bool skewed = false;
-  std::printf("%zu processes, %zu slices, %zu frames on one clock (time 0: utime %lld)\n", traces.size(), slices,
-              frames.size(), static_cast<long long>(zero));
+  std::printf("%zu processes, %zu slices, %s on one clock (time 0: utime %lld)\n", traces.size(), slices,
+              frames_word(frames.size()).c_str(), static_cast<long long>(zero));
   for (auto& [key, hop] : hops) {
     const auto [lo, hi] = std::minmax_element(hop.gaps.begin(), hop.gaps.end());
     const double min_gap = *lo, max_gap = *hi, med = median(hop.gaps);
     const std::string& from = traces[key.first - 1].process;
     const std::string& to = traces[key.second - 1].process;
-    std::printf("hop %s -> %s: %zu frames, gap min %.0f us, median %.0f us, max %.0f us\n", from.c_str(), to.c_str(),
-                hop.gaps.size(), min_gap, med, max_gap);
+    std::printf("hop %s -> %s: %s, gap min %.0f us, median %.0f us, max %.0f us\n", from.c_str(), to.c_str(),
+                frames_word(hop.gaps.size()).c_str(), min_gap, med, max_gap);
     if (min_gap < 0) {
       skewed = true;
-      std::printf("  %zu frames arrived before they left: the clocks of these two processes disagree by at least "
-                  "%.0f us (docs/architecture.md, \"Provenance\")\n",
-                  static_cast<size_t>(std::count_if(hop.gaps.begin(), hop.gaps.end(), [](double g) { return g < 0; })),
-                  -min_gap);
+      const auto early = std::count_if(hop.gaps.begin(), hop.gaps.end(), [](double g) { return g < 0; });
+      std::printf("  %s arrived before leaving: the clocks of these two processes disagree by at least %.0f us "
+                  "(docs/architecture.md, \"Provenance\")\n",
+                  frames_word(static_cast<size_t>(early)).c_str(), -min_gap);
     }
     hop_list.push_back({{"from", from}, {"to", to}, {"frames", hop.gaps.size()}, {"gap_min_us", min_gap},
                         {"gap_median_us", med}, {"gap_max_us", max_gap}});

@@ -267,9 +267,9 @@ TEST_F(LcmIntegration, AFrameIsFollowedFromTheCameraToTheArmAcrossProcesses) {
   Process merge({GRASPFLOW_BIN, "trace", run_trace, arm_trace, gripper_trace, "--out", (dir_ / "all.json").string()},
                 (dir_ / "merge.log").string());
   ASSERT_EQ(merge.wait(60s), 0) << merge.log_text();
-  EXPECT_NE(merge.log_text().find("hop graspflow/towel_grasp -> graspflow-arm-driver: 1 frames"), std::string::npos)
+  EXPECT_NE(merge.log_text().find("hop graspflow/towel_grasp -> graspflow-arm-driver: 1 frame,"), std::string::npos)
       << merge.log_text();
-  EXPECT_NE(merge.log_text().find("hop graspflow/towel_grasp -> graspflow-gripper-driver: 1 frames"), std::string::npos)
+  EXPECT_NE(merge.log_text().find("hop graspflow/towel_grasp -> graspflow-gripper-driver: 1 frame,"), std::string::npos)
       << merge.log_text();
   std::ifstream in(dir_ / "arm.json");
   const nlohmann::json arm_doc = nlohmann::json::parse(in);

@@ -114,7 +114,7 @@ stages:
                         at("skewed.json")},
                        at("skewed.log"));
   EXPECT_EQ(skewed_merge.wait(60s), 1) << skewed_merge.log_text();
-  EXPECT_NE(skewed_merge.log_text().find("arrived before they left: the clocks of these two processes disagree"),
+  EXPECT_NE(skewed_merge.log_text().find("3 frames arrived before leaving: the clocks of these two processes disagree"),
             std::string::npos)
       << skewed_merge.log_text();
 
