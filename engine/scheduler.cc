@@ -79,6 +79,9 @@ Scheduler::Scheduler(const Graph& graph, RunOptions options)
     for (const auto& port : graph_.stages[i].type->contract.outputs) stats_.stages[i].outputs.push_back({port.name});
   for (const auto& e : graph_.edges) stats_.edge_names.push_back(e.name);
   for (const auto& s : graph_.stages) keep_provenance_ = keep_provenance_ || s.type->contract.provenance;
+  // A graph file without a `graph:` name is named by its file.
+  const std::string stem = std::filesystem::path(graph_.file).stem().string();
+  process_name_ = "graspflow/" + (!graph_.name.empty() ? graph_.name : !stem.empty() ? stem : std::string("graph"));
 
   // A link s -> c is fused when s is a parallel stage (not the source) with exactly one edge
   // out, that edge has no window, c is parallel with that edge as its only connected input,
@@ -185,7 +188,7 @@ RunResult Scheduler::run() {
     anchor_ = UtimeAnchor();
     started_ = anchor_.steady();
   }
-  if (options_.trace) trace_ = std::make_unique<TraceRecorder>(started_, anchor_.utime(), process_name());
+  if (options_.trace) trace_ = std::make_unique<TraceRecorder>(started_, anchor_.utime(), process_name_);
 
   Status opened = open_stages();
   {
@@ -458,13 +461,6 @@ void Scheduler::wake_workers(int tasks) {
   for (int i = 0; i < std::min(tasks, idle_workers_); ++i) work_cv_.notify_one();
 }
 
-std::string Scheduler::process_name() const {
-  // A graph file without a `graph:` name is named by its file.
-  if (!graph_.name.empty()) return "graspflow/" + graph_.name;
-  const std::string stem = std::filesystem::path(graph_.file).stem().string();
-  return "graspflow/" + (stem.empty() ? std::string("graph") : stem);
-}
-
 Provenance Scheduler::provenance(const FrameRecord& frame, const std::vector<StepResult>& fused_before) const {
   Provenance p;
   {
@@ -472,14 +468,14 @@ Provenance Scheduler::provenance(const FrameRecord& frame, const std::vector<Ste
     p = frame.inherited;
     if (p.capture_utime == 0) {
       p.capture_utime = anchor_.utime(frame.capture);
-      p.origin = process_name();
+      p.origin = process_name_;
     }
     for (const auto& c : frame.calls)
-      p.stages.push_back({process_name(), graph_.stages[c.stage].name, anchor_.utime(c.begin), anchor_.utime(c.end)});
+      p.stages.push_back({process_name_, graph_.stages[c.stage].name, anchor_.utime(c.begin), anchor_.utime(c.end)});
   }
   for (const StepResult& r : fused_before)
     if (r.ran)
-      p.stages.push_back({process_name(), graph_.stages[r.stage].name, anchor_.utime(r.begin), anchor_.utime(r.end)});
+      p.stages.push_back({process_name_, graph_.stages[r.stage].name, anchor_.utime(r.begin), anchor_.utime(r.end)});
   return p;
 }
 

@@ -176,7 +176,6 @@ class Scheduler {
                       const std::vector<StepResult>& fused_before);
   /// The frame's provenance as a stage that reads it sees it: takes the lock itself.
   Provenance provenance(const FrameRecord& frame, const std::vector<StepResult>& fused_before) const;
-  std::string process_name() const;
   void finish(Task& task, std::vector<StepResult>& steps, int track, std::vector<std::string>& failures);
   void schedule();
   bool try_start(int stage, FrameRecord& frame, const EarlierFrames& earlier);
@@ -256,6 +255,7 @@ class Scheduler {
   Clock::time_point started_{};         // run() began: the stages open
   UtimeAnchor anchor_;                  // started_ on the utime clock (engine/provenance.h)
   bool keep_provenance_ = false;        // a stage reads the frames' provenance
+  std::string process_name_;            // "graspflow/GRAPH": in provenance and traces
   Clock::time_point source_started_{};  // every stage is open: the source starts
 };
 
