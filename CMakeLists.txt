@@ -127,6 +127,7 @@ add_library(graspflow_stages OBJECT
   stages/debug/busy.cc
   stages/debug/check_order.cc
   stages/debug/fail_on.cc
+  stages/debug/join.cc
   stages/debug_images.cc
   stages/capture/stereo_dir.cc
   stages/capture/stereo_calibration.cc

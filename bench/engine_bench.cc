@@ -21,6 +21,7 @@
 #include <fstream>
 #include <map>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -51,6 +52,21 @@ std::string chain_yaml(int stages, double ms, int depth, int workers) {
     prev = name;
   }
   return y;
+}
+
+/// A source fanning out to `branches` debug.busy stages of `ms` each, joined again by one
+/// debug.join: no link can be fused, every branch is a task of its own.
+std::string join_yaml(int branches, double ms, int depth, int workers) {
+  std::string y = "graph: join\npipeline: { depth: " + std::to_string(depth) + ", workers: " +
+                  std::to_string(workers) + " }\nstages:\n  source: { type: debug.counter, params: { frames: 0 } }\n";
+  std::string join = "  join: { type: debug.join, in: { ";
+  for (int i = 1; i <= branches; ++i) {
+    const std::string name = "b" + std::to_string(i);
+    y.append("  ").append(name).append(": { type: debug.busy, in: { in: source.out }, params: { ms: ");
+    y.append(std::to_string(ms)).append(" } }\n");
+    join.append(i > 1 ? ", " : "").append("in" + std::to_string(i) + ": " + name + ".out");
+  }
+  return y + join + " } }\n";
 }
 
 Graph load(const std::string& yaml) { return bench::load_or_exit(yaml, {}, true); }
@@ -155,6 +171,70 @@ double run_tbb_flow_graph(const Graph& g, uint64_t frames, int depth, int thread
   tbb::flow::make_edge(sink, in_flight.decrementer());
   const auto t0 = Clock::now();
   source.activate();
+  graph.wait_for_all();
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+/// The stage called `name`'s index in the graph.
+size_t stage_index(const Graph& g, const std::string& name) {
+  for (size_t i = 0; i < g.stages.size(); ++i)
+    if (g.stages[i].name == name) return i;
+  std::fprintf(stderr, "engine_bench: no stage '%s'\n", name.c_str());
+  std::exit(1);
+}
+
+/// oneTBB's flow graph on join_yaml(8, ...)'s graph and its stage objects: the input node, a
+/// limiter of `depth` frames, the eight branches as function nodes of unlimited concurrency
+/// fed by the source's broadcast, a join node matching the branches' packets by frame, and a
+/// function node calling debug.join on them.
+double run_tbb_flow_graph_join(const Graph& g, uint64_t frames, int depth, int threads) {
+  using Frame = std::pair<uint64_t, Packet>;
+  using Eight = std::tuple<Frame, Frame, Frame, Frame, Frame, Frame, Frame, Frame>;
+  auto stages = open_stages(g);
+  const size_t source = stage_index(g, "source"), join_stage = stage_index(g, "join");
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
+  tbb::flow::graph graph;
+  uint64_t next = 0;
+  tbb::flow::input_node<Frame> input(graph, [&](tbb::flow_control& fc) -> Frame {
+    if (next >= frames) {
+      fc.stop();
+      return {};
+    }
+    const uint64_t seq = next++;
+    return {seq, call(g, stages, source, seq, Packet())};
+  });
+  tbb::flow::limiter_node<Frame> in_flight(graph, static_cast<size_t>(depth));
+  std::vector<std::unique_ptr<tbb::flow::function_node<Frame, Frame>>> branches;
+  for (int b = 1; b <= 8; ++b) {
+    const size_t i = stage_index(g, "b" + std::to_string(b));
+    branches.push_back(std::make_unique<tbb::flow::function_node<Frame, Frame>>(
+        graph, tbb::flow::unlimited, [&, i](Frame f) { return Frame{f.first, call(g, stages, i, f.first, f.second)}; }));
+  }
+  const auto tag = [](const Frame& f) -> tbb::flow::tag_value { return f.first; };
+  tbb::flow::join_node<Eight, tbb::flow::tag_matching> match(graph, tag, tag, tag, tag, tag, tag, tag, tag);
+  tbb::flow::function_node<Eight, tbb::flow::continue_msg> joined(graph, tbb::flow::unlimited, [&](const Eight& t) {
+    std::vector<std::vector<Packet>> inputs = {{std::get<0>(t).second}, {std::get<1>(t).second}, {std::get<2>(t).second},
+                                               {std::get<3>(t).second}, {std::get<4>(t).second}, {std::get<5>(t).second},
+                                               {std::get<6>(t).second}, {std::get<7>(t).second}};
+    FrameContext ctx(g.stages[join_stage].type->contract, std::get<0>(t).first, Clock::time_point{}, std::move(inputs),
+                     nullptr);
+    if (!stages[join_stage]->process(ctx).is_ok()) std::exit(1);
+    return tbb::flow::continue_msg();
+  });
+  tbb::flow::make_edge(input, in_flight);
+  for (auto& b : branches) tbb::flow::make_edge(in_flight, *b);
+  tbb::flow::make_edge(*branches[0], tbb::flow::input_port<0>(match));
+  tbb::flow::make_edge(*branches[1], tbb::flow::input_port<1>(match));
+  tbb::flow::make_edge(*branches[2], tbb::flow::input_port<2>(match));
+  tbb::flow::make_edge(*branches[3], tbb::flow::input_port<3>(match));
+  tbb::flow::make_edge(*branches[4], tbb::flow::input_port<4>(match));
+  tbb::flow::make_edge(*branches[5], tbb::flow::input_port<5>(match));
+  tbb::flow::make_edge(*branches[6], tbb::flow::input_port<6>(match));
+  tbb::flow::make_edge(*branches[7], tbb::flow::input_port<7>(match));
+  tbb::flow::make_edge(match, joined);
+  tbb::flow::make_edge(joined, in_flight.decrementer());
+  const auto t0 = Clock::now();
+  input.activate();
   graph.wait_for_all();
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
@@ -265,7 +345,7 @@ int main(int argc, char** argv) {
         "| min | max |\n";
   md += "|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   // Overhead per frame = fixed + marginal * stages, fitted by least squares per configuration:
-  // the fixed part is the frame's admission and hand-off from the source thread, the marginal
+  // the fixed part is the frame's admission and its two trips through the lock, the marginal
   // part what one more stage costs.
   std::map<std::pair<int, int>, std::vector<std::pair<double, double>>> fit_points;
   for (int stages : {1, 4, 16}) {
@@ -336,6 +416,26 @@ int main(int argc, char** argv) {
     md += line;
     std::fprintf(stderr, "%s: graspflow %.2f us/frame, parallel_pipeline %.2f, flow graph %.2f\n", name.c_str(),
                  spread(ours).median, spread(pipeline).median, spread(flow).median);
+  }
+
+  // A join-heavy graph, where fused links do not help: only the flow graph can express it.
+  {
+    const Graph g = load(join_yaml(8, 0.0, 4, 2));
+    std::vector<double> ours, flow, ratio;
+    for (int r = 0; r < repeats; ++r) {
+      ours.push_back(run_engine(g, overhead_frames, false).seconds / overhead_frames * 1e6);
+      flow.push_back(run_tbb_flow_graph_join(g, overhead_frames, 4, 2) / overhead_frames * 1e6);
+      ratio.push_back(ours.back() / flow.back());
+    }
+    out["peers"].push_back({{"chain", "8 branches x nothing, joined"},
+                            {"graspflow_us_per_frame", spread(ours).median},
+                            {"tbb_flow_graph_us_per_frame", spread(flow).median},
+                            {"ratio_to_flow_graph", spread(ratio).median}});
+    std::snprintf(line, sizeof line, "| 8 branches x nothing, joined | %.2f | - | %.2f | - | %.2f |\n",
+                  spread(ours).median, spread(flow).median, spread(ratio).median);
+    md += line;
+    std::fprintf(stderr, "8 branches joined: graspflow %.2f us/frame, flow graph %.2f\n", spread(ours).median,
+                 spread(flow).median);
   }
 
   // --- Memory -------------------------------------------------------------------------------

@@ -1,8 +1,8 @@
 // towel_bench: graphs/towel_corners.yaml on the rendered towel at 1632x1224 (2 Mpx), 2 workers,
 // depths 1 to 8 in one run: frames/s, the speedup over depth 1, each stage's CPU time per frame,
 // and the two-core bound (2 cores / the summed stage CPU time per frame) with the fraction
-// reached. CPU time, not wall time: with the source thread beside two workers on two cores, a
-// stage's wall time also counts the time its thread waited for a core.
+// reached. CPU time, not wall time: a stage's wall time also counts the time its thread waited
+// for a core (in real time the source has a thread of its own beside the two workers).
 //
 // Then real time at depth 4: the source paced at a camera's rate, from below the offline
 // throughput to above it; the frames dropped at admission, the latency, and the highest rate

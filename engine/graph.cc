@@ -31,7 +31,7 @@ const Params& Graph::section(const std::string& name) const {
 
 void PipelineSettings::declare(SettingList<PipelineSettings>& s) {
   s.add(&PipelineSettings::depth, "depth", "frames", "frames past the source at once").range(1, 64);
-  s.add(&PipelineSettings::workers, "workers", "threads", "worker threads for the stages after the source")
+  s.add(&PipelineSettings::workers, "workers", "threads", "threads that run the stages (offline also the source)")
       .range(1, 64);
   s.add_choice(&PipelineSettings::mode, "mode",
                "offline: the source waits for a free slot; realtime: it drops at admission",

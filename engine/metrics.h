@@ -20,6 +20,8 @@ namespace graspflow {
 class LatencyHistogram {
  public:
   void record(uint64_t ns);
+  /// Adds another histogram's samples, as if they had been recorded here.
+  void merge(const LatencyHistogram& other);
   uint64_t count() const { return count_; }
   uint64_t max_ns() const { return max_; }
   uint64_t sum_ns() const { return sum_; }

@@ -76,11 +76,9 @@ class Simulation {
     int retired = 0;
     double latency_sum = 0, alive_time = 0, source_busy = 0, worker_busy = 0, core_busy = 0;
     for (int guard = 0; guard < 50 * total * (n_ + 2) && retired < total; ++guard) {
-      start_source();
       assign_tasks();
       // Rates under core sharing: a thread's CPU part slows when more is asked than there are cores.
       double demand = 0;
-      if (source_.active) demand += cpu(g_.source);
       for (const Task& t : worker_task_)
         if (t.active) demand += cpu(t.stage);
       const double slow = std::max(1.0, demand / cores_);
@@ -90,35 +88,34 @@ class Simulation {
         return 1.0 / ((1 - f) + f * k);
       };
       double dt = std::numeric_limits<double>::infinity();
-      if (source_.active) dt = std::min(dt, source_.left / rate(g_.source));
       for (const Task& t : worker_task_)
         if (t.active) dt = std::min(dt, t.left / rate(t.stage));
       if (!std::isfinite(dt)) break;  // nothing can move: a graph the model cannot run
       {
         alive_time += dt * static_cast<double>(alive_.size());
-        if (source_.active) source_busy += dt * rate(g_.source);
         // Busy as work done: a task slowed by sharing a core counts only its progress, so
         // that workers waiting for cores show the cores, not themselves, as the limit.
         for (const Task& t : worker_task_)
           if (t.active) {
             worker_busy += dt * rate(t.stage);
+            if (t.stage == g_.source) source_busy += dt * rate(t.stage);
             if (g_.stages[static_cast<size_t>(t.stage)].concurrency == Concurrency::Serial)
               stage_busy_[static_cast<size_t>(t.stage)] += dt * rate(t.stage);
           }
         core_busy += dt * std::min(demand, static_cast<double>(cores_));
       }
       now_ += dt;
-      if (source_.active) source_.left -= dt * rate(g_.source);
       for (Task& t : worker_task_)
         if (t.active) t.left -= dt * rate(t.stage);
       // Whatever finished (within rounding), finishes.
-      if (source_.active && source_.left <= 1e-12) {
-        source_.active = false;
-        gate_.push_back(next_seq_++);
-      }
       for (Task& t : worker_task_)
         if (t.active && t.left <= 1e-12) {
           t.active = false;
+          if (t.stage == g_.source) {
+            source_running_ = false;
+            gate_.push_back(next_seq_++);
+            continue;
+          }
           Frame& f = frames_.at(t.frame);
           f.running[static_cast<size_t>(t.stage)] = false;
           f.passed[static_cast<size_t>(t.stage)] = true;
@@ -179,26 +176,20 @@ class Simulation {
     int stage = -1;
     double left = 0;
   };
-  struct Source {
-    bool active = false;
-    double left = 0;
-  };
 
   double work(int s) const {
     const StageCost& c = cost_[static_cast<size_t>(s)];
-    // The engine's own bookkeeping per call (docs/benchmarks.md: a few microseconds a frame).
-    return c.run_fraction * c.seconds_per_call + 2e-6;
+    // The engine's own bookkeeping per call (docs/benchmarks.md: about a microsecond a frame).
+    return c.run_fraction * c.seconds_per_call + 1e-6;
   }
   double cpu(int s) const { return cost_[static_cast<size_t>(s)].cpu_fraction; }
 
-  // The source makes frames while the pipeline and its gate have room (offline mode: it waits
-  // at the gate, `prefetch` frames ahead at most).
-  void start_source() {
-    if (source_.active || next_seq_ >= total_) return;
+  // The source is a task on the workers (offline mode), one call at a time, taken after every
+  // frame already made, while the pipeline and its gate have room (`prefetch` frames ahead).
+  bool source_may_start() const {
+    if (source_running_ || next_seq_ >= total_) return false;
     const size_t ahead = static_cast<size_t>(std::max(0, g_.pipeline.prefetch));
-    if (alive_.size() + gate_.size() >= static_cast<size_t>(depth_) + ahead) return;
-    source_.active = true;
-    source_.left = work(g_.source);
+    return alive_.size() + gate_.size() < static_cast<size_t>(depth_) + ahead;
   }
 
   void admit() {
@@ -247,6 +238,11 @@ class Simulation {
         }
         if (found) break;
       }
+      if (!found && source_may_start()) {
+        w = Task{true, 0, g_.source, work(g_.source)};
+        source_running_ = true;
+        found = true;
+      }
       if (!found) return;
     }
   }
@@ -261,7 +257,7 @@ class Simulation {
   std::vector<Task> worker_task_;
   std::vector<bool> serial_running_;
   std::vector<double> stage_busy_;
-  Source source_;
+  bool source_running_ = false;
   uint64_t next_seq_ = 0, total_ = 0;
   double now_ = 0;
 };

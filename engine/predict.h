@@ -3,10 +3,10 @@
 // (`graspflow run --stats-json`, best at depth 1 with one worker, so that no stage waited for a
 // core), played through a model of the engine's scheduling at the depth and worker count
 // asked. The model is a simulation, not a formula, so that it takes into account what a
-// formula leaves out: the source thread's own cost and its gate, serial stages taking frames
-// in order, windows waiting for the producer's earlier frames, joins, stages skipped on some
-// frames (their cost counts in the proportion they ran), the earliest-frame-first choice of
-// the workers, and the cores that the source and the workers share.
+// formula leaves out: the source's own cost (a task on the workers, one call at a time) and
+// its gate, serial stages taking frames in order, windows waiting for the producer's earlier
+// frames, joins, stages skipped on some frames (their cost counts in the proportion they ran),
+// the earliest-frame-first choice of the workers, and the cores they share.
 #pragma once
 
 #include <cstdint>

@@ -39,6 +39,29 @@ uint64_t thread_cpu_ns() {
   return static_cast<uint64_t>(t.tv_sec) * 1'000'000'000ull + static_cast<uint64_t>(t.tv_nsec);
 }
 
+/// One turn of a wait loop: tells the core that this thread spins (x86's pause), so that the
+/// other hyperthread and the memory bus are not starved.
+inline void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#endif
+}
+
+/// Takes the engine's lock as workers do: tried for a few microseconds before blocking. It is
+/// held for a microsecond or two at a time, and a thread that blocks on a mutex costs the one
+/// that releases it a wake-up system call (many microseconds on a virtual machine).
+void lock_spinning(std::unique_lock<std::mutex>& lock) {
+  constexpr auto kTry = std::chrono::microseconds(20);
+  if (lock.try_lock()) return;
+  const auto until = Clock::now() + kTry;
+  for (unsigned i = 1;; ++i) {
+    for (int k = 0; k < 16; ++k) cpu_relax();  // each try takes the lock's cache line from its holder
+    if (lock.try_lock()) return;
+    if (i % 4 == 0 && Clock::now() >= until) break;
+  }
+  lock.lock();
+}
+
 uint64_t nanos(Clock::duration d) {
   return static_cast<uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(d).count());
 }
@@ -78,6 +101,8 @@ Scheduler::Scheduler(const Graph& graph, RunOptions options)
   for (size_t i = 0; i < graph_.stages.size(); ++i)
     for (const auto& port : graph_.stages[i].type->contract.outputs) stats_.stages[i].outputs.push_back({port.name});
   for (const auto& e : graph_.edges) stats_.edge_names.push_back(e.name);
+  call_stats_.resize(static_cast<size_t>(graph_.pipeline.workers) + 1);
+  for (auto& slot : call_stats_) slot.stages = stats_.stages;
   for (const auto& s : graph_.stages) keep_provenance_ = keep_provenance_ || s.type->contract.provenance;
   // A graph file without a `graph:` name is named by its file.
   const std::string stem = std::filesystem::path(graph_.file).stem().string();
@@ -129,8 +154,8 @@ Scheduler::~Scheduler() {
 
 void Scheduler::request_stop() {
   stop_.request();
-  std::lock_guard lock(mutex_);  // a source waiting for room (prefetch 0) wakes up to stop
-  slot_cv_.notify_all();
+  std::lock_guard lock(mutex_);
+  offer_source();  // offline: the source is not offered again, and the workers may be done
 }
 
 Progress Scheduler::progress() const {
@@ -148,7 +173,7 @@ Progress Scheduler::progress() const {
 
 RunStats Scheduler::snapshot(uint64_t* in_flight) const {
   std::lock_guard lock(mutex_);
-  RunStats s = stats_;
+  RunStats s = stats();
   if (s.edges.empty())  // still running: the edges' figures are moved in at the end
     for (const auto& q : queues_) s.edges.push_back(q.stats);
   if (source_started_ != Clock::time_point{} && s.wall_seconds == 0)
@@ -199,20 +224,33 @@ RunResult Scheduler::run() {
   if (!opened.is_ok()) {
     (void)close_stages();  // the failure to open is what the run reports
     result.status = opened;
-    result.stats = stats_;
+    result.stats = stats();
     return result;
   }
   if (options_.on_opened) options_.on_opened();
 
   start_ticker();
+  // Offline, the source is a task that the workers take in turn (as oneTBB's parallel_pipeline
+  // runs its first filter): no thread hands frames over, and `workers` threads run everything.
+  // Realtime, the source keeps this thread to itself: it makes frames by its own clock and
+  // drops what finds no room, however busy the workers are.
+  source_on_workers_ = graph_.pipeline.mode != RunMode::Realtime;
+  spin_ = source_on_workers_ && graph_.pipeline.workers <= static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (source_on_workers_) {
+    std::lock_guard lock(mutex_);
+    offer_source();
+  }
   std::vector<std::thread> workers;
   for (int w = 0; w < graph_.pipeline.workers; ++w) workers.emplace_back([this, w] { worker_loop(w); });
-  source_loop();
-  {
-    std::lock_guard lock(mutex_);
-    source_done_ = true;
+  if (!source_on_workers_) {
+    source_loop();
+    {
+      std::lock_guard lock(mutex_);
+      source_done_ = true;
+      post_work();
+    }
+    work_cv_.notify_all();
   }
-  work_cv_.notify_all();
   for (auto& t : workers) t.join();
   report_done();  // whatever the last worker retired
   const auto finished = Clock::now();
@@ -225,7 +263,7 @@ RunResult Scheduler::run() {
   assert(alive_.empty() && ready_.empty());
   stats_.wall_seconds = std::chrono::duration<double>(finished - source_started_).count();
   for (size_t e = 0; e < queues_.size(); ++e) stats_.edges.push_back(queues_[e].stats);
-  result.stats = stats_;
+  result.stats = stats();
   result.trace = std::move(trace_);
   if (!first_error_.empty())
     result.status = Status::error(first_error_);
@@ -311,7 +349,7 @@ void Scheduler::fail_between_frames(int s, const Status& status) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The source thread
+// The source: realtime on its own thread (source_loop), offline a task on the workers
 // ---------------------------------------------------------------------------------------------
 
 bool Scheduler::source_has_room() const {
@@ -329,10 +367,25 @@ bool Scheduler::block_queues_have_room(int s, size_t also_pending) const {
   return true;
 }
 
-void Scheduler::record_call(int s, uint64_t seq, uint64_t source_seq, int track, Clock::time_point begin,
+RunStats Scheduler::stats() const {
+  RunStats all = stats_;
+  for (const CallStats& slot : call_stats_)
+    for (size_t s = 0; s < all.stages.size(); ++s) {
+      StageStats& to = all.stages[s];
+      const StageStats& from = slot.stages[s];
+      to.frames += from.frames;
+      to.busy_ns += from.busy_ns;
+      to.cpu_ns += from.cpu_ns;
+      to.latency.merge(from.latency);
+      for (size_t p = 0; p < to.outputs.size(); ++p) to.outputs[p].carried += from.outputs[p].carried;
+    }
+  return all;
+}
+
+void Scheduler::record_call(int s, int slot, uint64_t seq, uint64_t source_seq, int track, Clock::time_point begin,
                             Clock::time_point end, uint64_t cpu_ns, const Status& status,
                             const std::vector<Packet>& outputs, const Provenance* arrived) {
-  StageStats& st = stats_.stages[s];
+  StageStats& st = call_stats_[static_cast<size_t>(slot)].stages[s];
   ++st.frames;
   if (status.is_ok())  // a failed call's outputs are thrown away with its frame
     for (size_t p = 0; p < outputs.size() && p < st.outputs.size(); ++p)
@@ -354,97 +407,135 @@ std::string Scheduler::record_failure(int s, uint64_t seq, const Status& status)
   return message;
 }
 
-bool Scheduler::source_may_continue() const {
-  if (graph_.pipeline.prefetch == 0) return stop_.requested() || source_has_room();
-  return gate_.size() <= static_cast<size_t>(graph_.pipeline.prefetch / 2);
+Scheduler::SourceCall Scheduler::call_source(FrameContext& ctx) {
+  const int s = graph_.source;
+  const uint64_t cpu_begin = options_.cpu_time ? thread_cpu_ns() : 0;
+  SourceCall r;
+  {
+    const auto call = call_lock(s);
+    r.status = guarded([&] { return stages_[s]->process(ctx); });
+  }
+  r.cpu_ns = options_.cpu_time ? thread_cpu_ns() - cpu_begin : 0;
+  r.end = Clock::now();
+  return r;
 }
 
 void Scheduler::source_loop() {
   const int s = graph_.source;
   const StageNode& node = graph_.stages[s];
-  const bool realtime = graph_.pipeline.mode == RunMode::Realtime;
-  const size_t prefetch = static_cast<size_t>(graph_.pipeline.prefetch);
   for (uint64_t produced = 0; options_.max_frames == 0 || produced < options_.max_frames; ++produced) {
-    if (!realtime && prefetch == 0) {
-      // Offline without prefetch: make a frame only once it can be admitted.
-      std::unique_lock lock(mutex_);
-      source_waiting_ = true;
-      slot_cv_.wait(lock, [this] { return source_may_continue(); });
-      source_waiting_ = false;
-    }
     if (stop_.requested()) return;
-
     const uint64_t seq = next_seq_++;  // only this thread writes it
-    FrameContext ctx(node.type->contract, seq, Clock::now(), {}, &stop_);
     const auto begin = Clock::now();
-    const uint64_t cpu_begin = options_.cpu_time ? thread_cpu_ns() : 0;
-    Status status = [&] {
-      const auto call = call_lock(s);
-      return guarded([&] { return stages_[s]->process(ctx); });
-    }();
-    const uint64_t cpu = options_.cpu_time ? thread_cpu_ns() - cpu_begin : 0;
-    const auto end = Clock::now();
+    FrameContext ctx(node.type->contract, seq, begin, {}, &stop_);
+    const SourceCall call = call_source(ctx);
+    const Status& status = call.status;
     if (status.is_ok() && ctx.at_end_of_stream()) return;
 
     std::vector<std::string> failures;
     {
-      std::unique_lock lock(mutex_);
-      record_call(s, seq, ctx.source_seq(), TraceRecorder::kSourceTrack, begin, end, cpu, status, ctx.outputs(),
-                  &ctx.provenance());
-      ++stats_.frames_admitted;
-      if (!status.is_ok()) {
-        ++stats_.frames_failed;  // never admitted, so no retirement counts it
-        failures.push_back(record_failure(s, seq, status));
-        if (options_.on_frame_done) done_.push_back({seq, ctx.source_seq(), FrameDone::Outcome::Failed});
-      } else {
-        auto frame = std::make_unique<FrameRecord>();
-        frame->seq = seq;
-        frame->source_seq = ctx.source_seq();
-        frame->capture = ctx.capture_time();
-        frame->visit.assign(graph_.stages.size(), Visit::Pending);
-        frame->unpassed = static_cast<int>(graph_.stages.size());
-        if (keep_provenance_) {
-          frame->inherited = ctx.provenance();
-          frame->calls.reserve(graph_.stages.size());
-          frame->calls.push_back({s, begin, end});
-        }
-        if (gate_.empty() && source_has_room()) {
-          admit(std::move(frame), ctx.outputs());
-          retire_finished();
-          wake_workers(static_cast<int>(ready_.size()));
-        } else if (realtime) {
-          ++stats_.dropped_by_reason["admission"];
-          if (options_.on_frame_done) done_.push_back({seq, frame->source_seq, FrameDone::Outcome::Dropped});
-        } else {
-          // Offline: the frame waits at the gate, and whichever thread frees a slot admits it.
-          // This thread makes up to `prefetch` frames ahead and then sleeps until half of them
-          // are admitted, so a fast source is woken once per prefetch / 2 frames, not per frame.
-          // A stop request does not cancel a frame at the gate: it was handed over, so it
-          // drains like the frames in flight.
-          gate_.push_back(GateFrame{std::move(frame), std::move(ctx.outputs())});
-          if (gate_.size() >= prefetch) {
-            source_waiting_ = true;
-            slot_cv_.wait(lock, [this] { return source_may_continue(); });
-            source_waiting_ = false;
-          }
-        }
-      }
+      std::lock_guard lock(mutex_);
+      take_source_frame(0, ctx, begin, call.end, call.cpu_ns, status, failures);
+      wake_workers(static_cast<int>(ready_.size()));
     }
     if (options_.on_failure)
       for (const auto& f : failures) options_.on_failure(f);
     report_done();
     if (!status.is_ok() && stop_.requested()) return;
   }
-  // The frames still at the gate drain with the rest: wait until they are all admitted.
-  std::unique_lock lock(mutex_);
-  source_waiting_ = true;
-  slot_cv_.wait(lock, [this] { return gate_.empty(); });
-  source_waiting_ = false;
 }
 
-void Scheduler::admit(std::unique_ptr<FrameRecord> frame, std::vector<Packet>& outputs) {
+void Scheduler::take_source_frame(int slot, FrameContext& ctx, Clock::time_point begin, Clock::time_point end,
+                                  uint64_t cpu, const Status& status, std::vector<std::string>& failures) {
+  const int s = graph_.source;
+  const uint64_t seq = ctx.seq();
+  record_call(s, slot, seq, ctx.source_seq(), TraceRecorder::kSourceTrack, begin, end, cpu, status, ctx.outputs(),
+              &ctx.provenance());
+  ++stats_.frames_admitted;
+  if (!status.is_ok()) {
+    ++stats_.frames_failed;  // never admitted, so no retirement counts it
+    failures.push_back(record_failure(s, seq, status));
+    if (options_.on_frame_done) done_.push_back({seq, ctx.source_seq(), FrameDone::Outcome::Failed});
+    return;
+  }
+  // A retired frame's record is used again: no allocation under the lock.
+  std::unique_ptr<FrameRecord> frame;
+  if (spare_frames_.empty()) {
+    frame = std::make_unique<FrameRecord>();
+  } else {
+    frame = std::move(spare_frames_.back());
+    spare_frames_.pop_back();
+    frame->fate = Fate::Alive;
+    frame->reason.clear();
+    frame->inherited = Provenance();
+    frame->calls.clear();
+  }
+  frame->seq = seq;
+  frame->source_seq = ctx.source_seq();
+  frame->capture = ctx.capture_time();
+  frame->visit.assign(graph_.stages.size(), Visit::Pending);
+  frame->unpassed = static_cast<int>(graph_.stages.size());
+  if (keep_provenance_) {
+    frame->inherited = ctx.provenance();
+    frame->calls.reserve(graph_.stages.size());
+    frame->calls.push_back({s, begin, end});
+  }
+  if (gate_.empty() && source_has_room()) {
+    admit(std::move(frame), ctx.outputs(), end);
+    retire_finished(end);
+  } else if (graph_.pipeline.mode == RunMode::Realtime) {
+    ++stats_.dropped_by_reason["admission"];
+    if (options_.on_frame_done) done_.push_back({seq, frame->source_seq, FrameDone::Outcome::Dropped});
+  } else {
+    // Offline: the frame waits at the gate, and whichever worker frees a slot admits it. The
+    // source is offered again only while the gate has room (offer_source). A stop request does
+    // not cancel a frame at the gate: it was handed over, so it drains like the frames in flight.
+    gate_.push_back(GateFrame{std::move(frame), std::move(ctx.outputs())});
+  }
+}
+
+void Scheduler::offer_source() {
+  if (!source_on_workers_ || source_claimed_ || source_done_) return;
+  if (stop_.requested() || (options_.max_frames > 0 && next_seq_ >= options_.max_frames)) {
+    source_done_ = true;  // nothing more to make; the frames in flight drain
+    post_work();
+    if (alive_.empty() && gate_.empty()) work_cv_.notify_all();
+    return;
+  }
+  // Made only when it can be admitted, or while fewer than `prefetch` frames wait at the gate.
+  const bool room = gate_.empty() ? source_has_room() : false;
+  if (!room && gate_.size() >= static_cast<size_t>(graph_.pipeline.prefetch)) return;
+  source_claimed_ = true;
+  ready_.push_back(Task{graph_.source, nullptr, {}, {}});
+}
+
+void Scheduler::run_source_task(std::unique_lock<std::mutex>& lock, int worker, std::vector<std::string>& failures) {
+  const int s = graph_.source;
+  if (stop_.requested()) {  // asked after the task was queued: no more frames
+    source_claimed_ = false;
+    offer_source();
+    return;
+  }
+  const uint64_t seq = next_seq_++;  // only the one source task at a time writes it
+  lock.unlock();
+  const auto begin = Clock::now();
+  FrameContext ctx(graph_.stages[s].type->contract, seq, begin, {}, &stop_);
+  const SourceCall call = call_source(ctx);
+  lock_spinning(lock);
+  source_claimed_ = false;
+  if (call.status.is_ok() && ctx.at_end_of_stream()) {
+    source_done_ = true;
+    post_work();
+    if (alive_.empty() && gate_.empty()) work_cv_.notify_all();
+    return;
+  }
+  take_source_frame(1 + worker, ctx, begin, call.end, call.cpu_ns, call.status, failures);
+  offer_source();
+}
+
+void Scheduler::admit(std::unique_ptr<FrameRecord> frame, std::vector<Packet>& outputs, Clock::time_point now) {
   FrameRecord& f = *frame;
-  f.admitted = Clock::now();
+  f.admitted = now;
   alive_.push_back(std::move(frame));  // seq grows, so the list stays sorted
   stats_.in_flight_max = std::max<uint64_t>(stats_.in_flight_max, alive_.size());
   push_outputs(graph_.source, f, &outputs);
@@ -457,8 +548,34 @@ void Scheduler::admit(std::unique_ptr<FrameRecord> frame, std::vector<Packet>& o
 // ---------------------------------------------------------------------------------------------
 
 void Scheduler::wake_workers(int tasks) {
-  // Only as many as there is work for: waking a worker costs more than a short stage.
-  for (int i = 0; i < std::min(tasks, idle_workers_); ++i) work_cv_.notify_one();
+  // Only as many as there is work for: waking a worker costs more than a short stage, and a
+  // spinning worker takes a task without being woken.
+  // Told last, just before the lock is let go, so that a spinning worker does not contend for
+  // it while its holder is still queueing the tasks.
+  if (tasks > 0 && spinning_workers_ > 0) post_work();
+  for (int i = 0; i < std::min(tasks - spinning_workers_, idle_workers_); ++i) work_cv_.notify_one();
+}
+
+bool Scheduler::run_over() const {
+  if (!ready_.empty() || !alive_.empty() || !gate_.empty()) return false;
+  return source_on_workers_ ? source_done_ && !source_claimed_ : source_done_;
+}
+
+void Scheduler::spin_for_work(std::unique_lock<std::mutex>& lock) {
+  // Long enough to cover the gap between two short tasks (a source call, its frame's bookkeeping
+  // on another worker), short enough that a pipeline waiting on a slow source or a camera sleeps.
+  constexpr auto kSpin = std::chrono::microseconds(50);
+  if (!spin_) return;
+  const uint64_t seen = work_posted_.load(std::memory_order_acquire);
+  ++spinning_workers_;
+  lock.unlock();
+  const auto until = Clock::now() + kSpin;
+  for (unsigned i = 1; work_posted_.load(std::memory_order_acquire) == seen; ++i) {
+    cpu_relax();
+    if (i % 64 == 0 && Clock::now() >= until) break;
+  }
+  lock_spinning(lock);
+  --spinning_workers_;
 }
 
 Provenance Scheduler::provenance(const FrameRecord& frame, const std::vector<StepResult>& fused_before) const {
@@ -481,7 +598,7 @@ Provenance Scheduler::provenance(const FrameRecord& frame, const std::vector<Ste
 
 Scheduler::StepResult Scheduler::run_step(int stage, const FrameRecord& frame,
                                           std::vector<std::vector<Packet>> inputs,
-                                          const std::vector<StepResult>& fused_before) {
+                                          const std::vector<StepResult>& fused_before, Clock::time_point begin) {
   StepResult r;
   r.stage = stage;
   r.ran = true;
@@ -489,7 +606,7 @@ Scheduler::StepResult Scheduler::run_step(int stage, const FrameRecord& frame,
   FrameContext ctx(contract, frame.seq, frame.capture, std::move(inputs), &stop_);
   ctx.set_source_seq(frame.source_seq);
   if (contract.provenance) ctx.continue_provenance(provenance(frame, fused_before));
-  r.begin = Clock::now();
+  r.begin = begin;
   const uint64_t cpu_begin = options_.cpu_time ? thread_cpu_ns() : 0;
   {
     const auto call = call_lock(stage);
@@ -504,9 +621,12 @@ Scheduler::StepResult Scheduler::run_step(int stage, const FrameRecord& frame,
 void Scheduler::worker_loop(int worker) {
   std::vector<std::string> failures;
   std::vector<StepResult> steps;
-  std::unique_lock lock(mutex_);
+  std::unique_lock lock(mutex_, std::defer_lock);
+  lock_spinning(lock);
   for (;;) {
-    while (ready_.empty() && !(source_done_ && alive_.empty())) {
+    while (ready_.empty() && !run_over()) {
+      spin_for_work(lock);
+      if (!ready_.empty() || run_over()) break;
       ++idle_workers_;
       work_cv_.wait(lock);
       --idle_workers_;
@@ -514,35 +634,21 @@ void Scheduler::worker_loop(int worker) {
     if (ready_.empty()) break;
 
     // The earliest frame first, and within it the deepest stage: finishing frames frees slots.
-    auto best = std::min_element(ready_.begin(), ready_.end(), [](const Task& a, const Task& b) {
-      return a.frame->seq != b.frame->seq ? a.frame->seq < b.frame->seq : a.stage > b.stage;
+    // The source's task makes the next frame, so it comes after every frame already made.
+    const auto order = [](const Task& t) { return t.frame ? t.frame->seq : UINT64_MAX; };
+    auto best = std::min_element(ready_.begin(), ready_.end(), [&](const Task& a, const Task& b) {
+      return order(a) != order(b) ? order(a) < order(b) : a.stage > b.stage;
     });
     Task task = std::move(*best);
     *best = std::move(ready_.back());
     ready_.pop_back();
 
-    lock.unlock();
-    // The task's stage, then the stages fused after it, each on the packet the one before made.
-    steps.clear();
-    steps.push_back(run_step(task.stage, *task.frame, std::move(task.inputs), steps));
-    for (int c : task.chain) {
-      const StepResult& before = steps.back();
-      const Edge& link = graph_.edges[fused_edge_[before.stage]];
-      if (!before.ran || !before.status.is_ok() ||
-          (before.outputs[link.from_port].empty() &&
-           graph_.stages[c].type->contract.inputs[link.to_port].skips_when_empty())) {
-        StepResult not_run;
-        not_run.stage = c;
-        steps.push_back(std::move(not_run));
-        continue;
-      }
-      std::vector<std::vector<Packet>> inputs(graph_.stages[c].input_edge.size());
-      inputs[link.to_port].push_back(before.outputs[link.from_port]);
-      steps.push_back(run_step(c, *task.frame, std::move(inputs), steps));
+    if (!task.frame) {
+      run_source_task(lock, worker, failures);
+      wake_workers(static_cast<int>(ready_.size()) - 1);  // this worker takes one itself
+    } else {
+      run_task(lock, task, steps, worker, failures);
     }
-    lock.lock();
-
-    finish(task, steps, worker, failures);
     if (!failures.empty() && options_.on_failure) {
       lock.unlock();  // the callback may print or take locks of its own
       for (const auto& f : failures) options_.on_failure(f);
@@ -556,6 +662,32 @@ void Scheduler::worker_loop(int worker) {
     }
   }
   work_cv_.notify_all();  // the others see the end too
+}
+
+void Scheduler::run_task(std::unique_lock<std::mutex>& lock, Task& task, std::vector<StepResult>& steps, int worker,
+                         std::vector<std::string>& failures) {
+  lock.unlock();
+  // The task's stage, then the stages fused after it, each on the packet the one before made.
+  steps.clear();
+  steps.push_back(run_step(task.stage, *task.frame, std::move(task.inputs), steps, Clock::now()));
+  for (int c : task.chain) {
+    const StepResult& before = steps.back();
+    const Edge& link = graph_.edges[fused_edge_[before.stage]];
+    if (!before.ran || !before.status.is_ok() ||
+        (before.outputs[link.from_port].empty() &&
+         graph_.stages[c].type->contract.inputs[link.to_port].skips_when_empty())) {
+      StepResult not_run;
+      not_run.stage = c;
+      steps.push_back(std::move(not_run));
+      continue;
+    }
+    std::vector<std::vector<Packet>> inputs(graph_.stages[c].input_edge.size());
+    inputs[link.to_port].push_back(before.outputs[link.from_port]);
+    // One clock reading between two fused calls: the first's end is the second's beginning.
+    steps.push_back(run_step(c, *task.frame, std::move(inputs), steps, before.end));
+  }
+  lock_spinning(lock);
+  finish(task, steps, worker, failures);
 }
 
 void Scheduler::report_done() {
@@ -578,7 +710,7 @@ void Scheduler::finish(Task& task, std::vector<StepResult>& steps, int track, st
     StepResult& r = steps[i];
     const int s = r.stage;
     if (r.ran) {
-      record_call(s, f.seq, f.source_seq, track, r.begin, r.end, r.cpu_ns, r.status, r.outputs);
+      record_call(s, 1 + track, f.seq, f.source_seq, track, r.begin, r.end, r.cpu_ns, r.status, r.outputs);
       if (keep_provenance_) f.calls.push_back({s, r.begin, r.end});
       if (!r.status.is_ok()) {
         failures.push_back(record_failure(s, f.seq, r.status));
@@ -596,7 +728,8 @@ void Scheduler::finish(Task& task, std::vector<StepResult>& steps, int track, st
     pass(f, s);
   }
   schedule();
-  retire_finished();
+  retire_finished(steps.back().ran ? steps.back().end : Clock::now());
+  offer_source();
   wake_workers(static_cast<int>(ready_.size()) - 1);  // this worker takes one itself
 }
 
@@ -786,9 +919,8 @@ Scheduler::FrameRecord* Scheduler::find_frame(uint64_t seq) {
   return nullptr;
 }
 
-void Scheduler::retire_finished() {
+void Scheduler::retire_finished(Clock::time_point now) {
   for (;;) {
-    const auto now = Clock::now();
     size_t kept = 0;
     bool retired = false;
     for (size_t i = 0; i < alive_.size(); ++i) {
@@ -814,6 +946,7 @@ void Scheduler::retire_finished() {
           break;
       }
       if (options_.on_frame_done) done_.push_back({f.seq, f.source_seq, outcome});
+      spare_frames_.push_back(std::move(alive_[i]));
     }
     alive_.resize(kept);
     if (!retired) break;
@@ -821,11 +954,13 @@ void Scheduler::retire_finished() {
     while (!gate_.empty() && source_has_room()) {
       GateFrame next = std::move(gate_.front());
       gate_.pop_front();
-      admit(std::move(next.frame), next.outputs);
+      admit(std::move(next.frame), next.outputs, now);
     }
-    if (source_waiting_ && (source_may_continue() || gate_.empty())) slot_cv_.notify_one();
   }
-  if (source_done_ && alive_.empty()) work_cv_.notify_all();
+  if (run_over()) {
+    post_work();
+    work_cv_.notify_all();
+  }
 }
 
 }  // namespace graspflow

@@ -2,13 +2,14 @@
 //
 // How one frame moves through the engine (docs/architecture.md draws it):
 //
-//   source thread                       engine state (one mutex)                 workers
-//   ─────────────                       ────────────────────────                 ───────
-//   make frame f, then:                 admit frame f: push the source's    ◄─── finish (s, f):
-//   offline: leave it at the gate  ──►  outputs onto its edges' queues            push outputs,
-//   (up to `prefetch` frames ahead)
-//   realtime: admit, or drop if full     │                                        mark s passed
-//                                        ▼
+//   the source                          engine state (one mutex)                 workers
+//   ──────────                          ────────────────────────                 ───────
+//   offline: a task the workers take,   admit frame f: push the source's    ◄─── finish (s, f):
+//   one call at a time, when a frame    outputs onto its edges' queues            push outputs,
+//   can be admitted or wait at the      (pipeline full: f waits at the gate,      mark s passed
+//   gate (up to `prefetch` frames)      up to `prefetch` frames)
+//   realtime: its own thread; admit,     │
+//   or drop if full                      ▼
 //                                       schedule(): for each frame in order,
 //                                       for each stage still pending on it:
 //                                         dead frame          → pass it
@@ -18,9 +19,9 @@
 //                                         a required input carries nothing → skip
 //                                         otherwise           → task ─────────►  process(s, f)
 //                                       a frame that every stage passed retires: completed,
-//                                       dropped or failed; the thread that retires it admits
+//                                       dropped or failed; the worker that retires it admits
 //                                       the frame waiting at the gate, so the pipeline refills
-//                                       without waiting for the source thread to wake up.
+//                                       at once.
 //
 // Invariants the tests check: at most `depth` frames are alive; a serial stage sees frames in
 // increasing order; every edge holds at most its capacity; admitted == completed + dropped +
@@ -139,7 +140,7 @@ class Scheduler {
   };
   struct Task {
     int stage;
-    FrameRecord* frame;
+    FrameRecord* frame;  // null: the source's task, which makes the next frame (offline mode)
     std::vector<std::vector<Packet>> inputs;
     std::vector<int> chain;  // stages fused after this one, run by the same worker (fused_edge_)
   };
@@ -165,15 +166,39 @@ class Scheduler {
 
   Status open_stages();
   Status close_stages();
+  /// One call of the source's process() on `ctx`, without the lock.
+  struct SourceCall {
+    Status status = Status::ok();
+    Clock::time_point end{};
+    uint64_t cpu_ns = 0;
+  };
+  SourceCall call_source(FrameContext& ctx);
+  /// Realtime mode: the source on the thread that called run(), on its own clock.
   void source_loop();
+  /// A source call's frame, under the lock: counted, then admitted, left at the gate (offline,
+  /// the pipeline full) or dropped (realtime, the pipeline full).
+  void take_source_frame(int slot, FrameContext& ctx, Clock::time_point begin, Clock::time_point end, uint64_t cpu,
+                         const Status& status, std::vector<std::string>& failures);
+  /// Offline mode: the source is a task like the others, queued when it may make a frame.
+  void offer_source();
+  /// Runs the source task on a worker: called and returns with the lock held.
+  void run_source_task(std::unique_lock<std::mutex>& lock, int worker, std::vector<std::string>& failures);
+  /// No frame is left to make or to finish: the workers end.
+  bool run_over() const;
+  /// Before sleeping, a worker watches for new work for a moment without the lock (a sleep and
+  /// a wake-up cost more than a short stage); returns with the lock held.
+  void spin_for_work(std::unique_lock<std::mutex>& lock);
   void worker_loop(int worker);
+  /// Runs a frame's task (its stage and the stages fused after it) without the lock, then
+  /// finishes it; called and returns with the lock held.
+  void run_task(std::unique_lock<std::mutex>& lock, Task& task, std::vector<StepResult>& steps, int worker,
+                std::vector<std::string>& failures);
   bool source_has_room() const;
-  bool source_may_continue() const;
-  void admit(std::unique_ptr<FrameRecord> frame, std::vector<Packet>& outputs);
+  void admit(std::unique_ptr<FrameRecord> frame, std::vector<Packet>& outputs, Clock::time_point now);
   /// `fused_before`: the steps of the same task that ran before it (their calls are not yet in
   /// the frame's record).
   StepResult run_step(int stage, const FrameRecord& frame, std::vector<std::vector<Packet>> inputs,
-                      const std::vector<StepResult>& fused_before);
+                      const std::vector<StepResult>& fused_before, Clock::time_point begin);
   /// The frame's provenance as a stage that reads it sees it: takes the lock itself.
   Provenance provenance(const FrameRecord& frame, const std::vector<StepResult>& fused_before) const;
   void finish(Task& task, std::vector<StepResult>& steps, int track, std::vector<std::string>& failures);
@@ -186,7 +211,9 @@ class Scheduler {
   bool block_queues_have_room(int stage, size_t also_pending) const;
   /// One call's figures: frames, busy and CPU time, latency, the outputs it wrote, the trace slice.
   /// `arrived`: the source's, its frame's provenance (TraceRecorder::slice).
-  void record_call(int stage, uint64_t seq, uint64_t source_seq, int track, Clock::time_point begin,
+  /// `track`: the trace's (TraceRecorder::kSourceTrack or the worker); the figures go to the
+  /// calling thread's own slot of call_stats_ (0 the source thread, 1 + w worker w).
+  void record_call(int stage, int slot, uint64_t seq, uint64_t source_seq, int track, Clock::time_point begin,
                    Clock::time_point end, uint64_t cpu_ns, const Status& status, const std::vector<Packet>& outputs,
                    const Provenance* arrived = nullptr);
   /// A call that failed: counted, and under on_error: stop the run's error; returns the message.
@@ -195,7 +222,9 @@ class Scheduler {
   void prune_windows(int stage);
   void kill(uint64_t seq, Fate fate, const std::string& reason);
   void pass(FrameRecord& frame, int stage);
-  void retire_finished();
+  /// `now`: when the work that let them retire ended (their latency's end; a clock reading
+  /// costs more than a short stage on some machines, so the caller's last one is used).
+  void retire_finished(Clock::time_point now);
   /// Whether every connected input of stage `s` has frame `seq`'s item.
   bool inputs_here(int s, uint64_t seq) const;
   /// Whether stage `s` supersedes frame `f`: real-time mode, an input of `s` with supersede,
@@ -206,7 +235,10 @@ class Scheduler {
   void report_done();
   void prune_history(int edge);
   FrameRecord* find_frame(uint64_t seq);
+  /// Wakes as many sleeping workers as there are tasks that no spinning worker will take.
   void wake_workers(int tasks);
+  /// Tells spinning workers that a task was queued or the run's end changed.
+  void post_work() { work_posted_.fetch_add(1, std::memory_order_release); }
   /// The ticking stages (Stage::tick_period): the ticker thread and its end.
   void start_ticker();
   void tick_loop();
@@ -220,10 +252,10 @@ class Scheduler {
   std::vector<std::unique_ptr<Stage>> stages_;
   StopSignal stop_;
 
-  mutable std::mutex mutex_;
+  alignas(64) mutable std::mutex mutex_;  // its own line too: waiting workers try it
   std::condition_variable work_cv_;  // workers: a task is ready, or the run is over
-  std::condition_variable slot_cv_;  // the source: a frame retired
   std::vector<std::unique_ptr<FrameRecord>> alive_;  // sorted by seq
+  std::vector<std::unique_ptr<FrameRecord>> spare_frames_;  // retired, for the source's next frames
   std::vector<FrameDone> done_;  // retired, for on_frame_done (only when it is set)
   std::vector<EdgeQueue> queues_;
   std::vector<Task> ready_;
@@ -235,8 +267,15 @@ class Scheduler {
   EarlierFrames earlier_;
   bool rescan_ = false;  // schedule(): a start may have enabled a frame already passed over
   std::deque<GateFrame> gate_;  // at most pipeline.prefetch frames
-  bool source_waiting_ = false;
-  int idle_workers_ = 0;
+  int idle_workers_ = 0;      // asleep on work_cv_
+  int spinning_workers_ = 0;  // in spin_for_work()
+  // On a cache line of its own: spinning workers read it all the time, and a line shared with
+  // the state the lock's holder writes would pass to and fro on each of those writes.
+  alignas(64) std::atomic<uint64_t> work_posted_{0};
+  char after_work_posted_[64 - sizeof(std::atomic<uint64_t>)] = {};
+  bool spin_ = false;           // offline, and no more workers than cores: spin before sleeping
+  bool source_on_workers_ = false;  // offline mode: the source is a task (offer_source)
+  bool source_claimed_ = false;     // the source's task is queued or running
   bool source_done_ = false;
   uint64_t next_seq_ = 0;
   std::string first_error_;
@@ -251,6 +290,16 @@ class Scheduler {
   bool ticker_draining_ = false;
   bool ticker_stop_ = false;
   RunStats stats_;
+  /// Per thread, the figures of the calls it made (StageStats' frames, busy and CPU time,
+  /// latency, outputs carried), added into stats_ when they are read (stats()): two workers
+  /// that each wrote the same stage's counters would pass their cache lines to and fro on every
+  /// call.
+  struct alignas(64) CallStats {
+    std::vector<StageStats> stages;
+  };
+  std::vector<CallStats> call_stats_;
+  /// stats_ with every thread's call figures added in; under the lock.
+  RunStats stats() const;
   std::unique_ptr<TraceRecorder> trace_;
   Clock::time_point started_{};         // run() began: the stages open
   UtimeAnchor anchor_;                  // started_ on the utime clock (engine/provenance.h)

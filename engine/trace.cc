@@ -59,7 +59,8 @@ void TraceRecorder::slice(int stage, uint64_t seq, uint64_t source_seq, int trac
 }
 
 bool TraceRecorder::write(const std::string& path, const std::vector<std::string>& stage_names, int workers) const {
-  // Tracks: 0 is the source thread, 1..workers the pool's workers.
+  // Tracks: 0 is the source (offline its calls run on the workers, in turn), 1..workers the
+  // pool's workers.
   std::vector<std::string> tracks = {"source"};
   for (int w = 0; w < workers; ++w) tracks.push_back("worker " + std::to_string(w));
   std::vector<TraceSlice> out;

@@ -1,7 +1,7 @@
 // Traces: one slice per stage per frame, for Perfetto or chrome://tracing.
 //
 // Written as Chrome trace-event JSON (write_trace_file): one track per worker thread plus one
-// for the source thread, each slice named by the stage and carrying the frame's numbers
+// for the source, each slice named by the stage and carrying the frame's numbers
 // (`frame`, the engine's; `source_seq`, the frame's name outside the process, header_t.seq).
 // The number of slices kept is bounded; a trace that reaches the bound says so in its
 // metadata.

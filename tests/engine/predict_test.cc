@@ -114,11 +114,13 @@ stages:
   src: { type: debug.counter }
   a:   { type: debug.busy, in: { in: src.out } }
 )";
-  // 10 ms to make a frame, 10 ms to process it: 100 frames/s once the source runs ahead, but a
-  // run of two frames takes 30 ms.
+  // 10 ms to make a frame, 10 ms to process it: on two workers 100 frames/s once the source
+  // runs ahead (a worker makes the next frame while the other processes one), but a run of two
+  // frames takes 30 ms. One worker does both in turn: 50 frames/s.
   const auto profile = profile_json(100, {{"src", 100, 1.0, 1.0}, {"a", 100, 1.0, 1.0}});
-  EXPECT_NEAR(predicted(graph, profile, 1, 1, 2, 4000).frames_per_second, 100, 2);
-  EXPECT_NEAR(predicted(graph, profile, 1, 1, 2, 2).frames_per_second, 2 / 0.030, 1);
+  EXPECT_NEAR(predicted(graph, profile, 1, 2, 2, 4000).frames_per_second, 100, 2);
+  EXPECT_NEAR(predicted(graph, profile, 1, 2, 2, 2).frames_per_second, 2 / 0.030, 1);
+  EXPECT_NEAR(predicted(graph, profile, 1, 1, 2, 4000).frames_per_second, 50, 1);
 }
 
 TEST(Predict, AStageMissingFromTheProfileOrABadFileIsNamed) {

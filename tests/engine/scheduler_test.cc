@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <map>
+#include <set>
 #include <mutex>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tests/engine/run_graph.h"
+#include "stages/debug/join.h"
 #include "stages/debug/tick.h"
 #include "tests/engine/test_stages.h"
 
@@ -498,6 +500,98 @@ stages:
   }
 }
 
+// Offline, the source is a task on the workers (as parallel_pipeline runs its first filter):
+// `workers` threads run everything, and the thread that called run() runs no stage. Realtime,
+// the source keeps the calling thread, so that it makes frames by its clock however busy the
+// workers are.
+TEST_F(SchedulerTest, OfflineTheWorkersRunTheSourceAndRealtimeTheCallingThreadDoes) {
+  for (const std::string mode : {"offline", "realtime"}) {
+    ProbeLog::get().clear();
+    auto graph = graph_from_text(R"(
+pipeline: { depth: 4, workers: 2, mode: )" + mode + R"( }
+stages:
+  src:  { type: test.thread_source, params: { frames: 200 } }
+  slow: { type: debug.busy, in: { in: src.out }, params: { ms: 0.2 } }
+  sink: { type: test.thread_sink, in: { in: slow.out } }
+)");
+    ASSERT_TRUE(graph);
+    Scheduler scheduler(*graph, {});
+    const uint64_t caller = std::hash<std::thread::id>()(std::this_thread::get_id());
+    RunResult r = scheduler.run();
+    ASSERT_TRUE(r.status.is_ok()) << r.status.message();
+    std::set<uint64_t> source_threads, sink_threads;
+    for (const auto& e : ProbeLog::get().entries("thread_source")) source_threads.insert(e[1]);
+    for (const auto& e : ProbeLog::get().entries("thread_sink")) sink_threads.insert(e[1]);
+    EXPECT_FALSE(sink_threads.count(caller)) << mode << ": a stage ran on the caller's thread";
+    EXPECT_LE(sink_threads.size(), 2u) << mode;
+    if (mode == "offline") {
+      EXPECT_EQ(r.stats.frames_completed, 200u);
+      EXPECT_FALSE(source_threads.count(caller)) << "offline: the source ran on the caller's thread";
+      std::set<uint64_t> all = source_threads;
+      all.insert(sink_threads.begin(), sink_threads.end());
+      EXPECT_LE(all.size(), 2u) << "offline: more threads than the two workers ran stages";
+    } else {
+      EXPECT_EQ(source_threads, std::set<uint64_t>{caller}) << "realtime: the source left the caller's thread";
+    }
+  }
+}
+
+// A source that ends while every worker waits for it: the run ends, nothing is left over.
+TEST_F(SchedulerTest, OfflineARunWhoseSourceEndsAtOnceOrAfterAFewFramesEnds) {
+  for (int frames : {0, 1, 3}) {
+    ProbeLog::get().clear();
+    RunResult r = run_text(R"(
+pipeline: { depth: 4, workers: 2 }
+stages:
+  src:  { type: test.thread_source, params: { frames: )" + std::to_string(frames) + R"( } }
+  sink: { type: test.thread_sink, in: { in: src.out } }
+)");
+    EXPECT_TRUE(r.status.is_ok());
+    EXPECT_EQ(r.stats.frames_admitted, static_cast<uint64_t>(frames));
+    EXPECT_EQ(r.stats.frames_completed, static_cast<uint64_t>(frames));
+    EXPECT_EQ(seqs("thread_sink").size(), static_cast<size_t>(frames));
+  }
+}
+
+// The engine benchmark's join-heavy graph: eight branches of every frame, joined by
+// debug.join, which fails a frame whose branches came from different frames.
+TEST_F(SchedulerTest, EightBranchesOfEachFrameAreJoinedBackTogether) {
+  std::string yaml = "pipeline: { depth: 4, workers: 2 }\nstages:\n  src: { type: debug.counter, params: { frames: 300 } }\n";
+  std::string join = "  join: { type: debug.join, in: { ";
+  for (int i = 1; i <= 8; ++i) {
+    yaml += "  b" + std::to_string(i) + ": { type: debug.busy, in: { in: src.out }, params: { ms: 0, jitter_ms: 0.1 } }\n";
+    join += (i > 1 ? ", in" : "in") + std::to_string(i) + ": b" + std::to_string(i) + ".out";
+  }
+  yaml += join + " } }\n  rec: { type: test.record, in: { in: join.out }, params: { log: rec } }\n";
+  RunResult r = run_text(yaml);
+  ASSERT_TRUE(r.status.is_ok()) << r.status.message();
+  EXPECT_EQ(r.stats.frames_completed, 300u);
+  EXPECT_EQ(r.stats.frames_failed, 0u);
+  auto got = seqs("rec");
+  std::sort(got.begin(), got.end());
+  EXPECT_EQ(got, iota(300));
+}
+
+TEST(DebugJoin, TicksOfDifferentFramesFailTheFrameNamingTheInput) {
+  const Contract contract = debug::JoinStage::contract();
+  std::vector<std::vector<Packet>> inputs(contract.inputs.size());
+  inputs[0].push_back(Packet::make<debug::Tick>(debug::Tick{5}, 5, Clock::time_point{}));
+  inputs[2].push_back(Packet::make<debug::Tick>(debug::Tick{5}, 5, Clock::time_point{}));
+  inputs[5].push_back(Packet::make<debug::Tick>(debug::Tick{6}, 6, Clock::time_point{}));
+  debug::JoinStage join;
+  FrameContext frame(contract, 5, Clock::time_point{}, std::move(inputs), nullptr);
+  const Status s = join.process(frame);
+  ASSERT_FALSE(s.is_ok());
+  EXPECT_NE(s.message().find("in6 carries tick 6, in1 tick 5"), std::string::npos) << s.message();
+
+  std::vector<std::vector<Packet>> same(contract.inputs.size());
+  same[0].push_back(Packet::make<debug::Tick>(debug::Tick{7}, 7, Clock::time_point{}));
+  same[7].push_back(Packet::make<debug::Tick>(debug::Tick{7}, 7, Clock::time_point{}));
+  FrameContext ok(contract, 7, Clock::time_point{}, std::move(same), nullptr);
+  ASSERT_TRUE(join.process(ok).is_ok());
+  EXPECT_EQ(ok.outputs()[0].get<debug::Tick>().value, 7u);
+}
+
 TEST_F(SchedulerTest, MaxFramesEndsTheSource) {
   RunOptions options;
   options.max_frames = 7;
@@ -630,7 +724,9 @@ stages:
       EXPECT_EQ(c.stage, names[i]);
       EXPECT_EQ(c.process, "graspflow/prov");
       EXPECT_LE(c.start_utime, c.end_utime);
-      if (i > 0) EXPECT_LE(p.stages[i - 1].end_utime, c.start_utime) << "a chain: each call after the one before";
+      if (i > 0) {
+        EXPECT_LE(p.stages[i - 1].end_utime, c.start_utime) << "a chain: each call after the one before";
+      }
     }
     EXPECT_GE(p.stages[1].end_utime - p.stages[1].start_utime, 250) << "a sleeps 0.3 ms";
     EXPECT_GE(p.capture_utime, before);

@@ -465,6 +465,71 @@ class TextSource : public Stage {
   int64_t frames_ = 0, n_ = 0;
 };
 
+/// The calling thread, as a number for ProbeLog.
+uint64_t this_thread_number() { return std::hash<std::thread::id>()(std::this_thread::get_id()); }
+
+/// test.thread_source: a source of `frames` ticks that records {seq, the calling thread}.
+class ThreadSource : public Stage {
+ public:
+  struct Settings {
+    int64_t frames = 10;
+    std::string log = "thread_source";
+    static void declare(SettingList<Settings>& s) {
+      s.add(&Settings::frames, "frames", "frames", "frames").at_least(0);
+      s.add(&Settings::log, "log", "", "probe log key");
+    }
+  };
+  static Contract contract() {
+    Contract c("test.thread_source", "A source of ticks that records the thread each call ran on");
+    c.output<debug::Tick>("out", "tick");
+    c.settings<Settings>();
+    return c;
+  }
+  Status open(const Params& p) override {
+    settings_ = read_settings<Settings>(p);
+    return Status::ok();
+  }
+  Status process(FrameContext& f) override {
+    if (n_ >= settings_.frames) {
+      f.end_of_stream();
+      return Status::ok();
+    }
+    ProbeLog::get().record(settings_.log, {f.seq(), this_thread_number()});
+    f.out("out", debug::Tick{static_cast<uint64_t>(n_++)});
+    return Status::ok();
+  }
+
+ private:
+  Settings settings_;
+  int64_t n_ = 0;
+};
+
+/// test.thread_sink: records {seq, the calling thread}.
+class ThreadSink : public Stage {
+ public:
+  struct Settings {
+    std::string log = "thread_sink";
+    static void declare(SettingList<Settings>& s) { s.add(&Settings::log, "log", "", "probe log key"); }
+  };
+  static Contract contract() {
+    Contract c("test.thread_sink", "Records the thread each call ran on");
+    c.input_any("in", "any packet");
+    c.settings<Settings>();
+    return c;
+  }
+  Status open(const Params& p) override {
+    log_ = read_settings<Settings>(p).log;
+    return Status::ok();
+  }
+  Status process(FrameContext& f) override {
+    ProbeLog::get().record(log_, {f.seq(), this_thread_number()});
+    return Status::ok();
+  }
+
+ private:
+  std::string log_;
+};
+
 /// test.provenance: records the frame's provenance as the engine hands it over.
 class ProvenanceProbe : public Stage {
  public:
@@ -582,3 +647,5 @@ GRASPFLOW_REGISTER_STAGE(graspflow::testing::InFlightProbe)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::SlowOpen)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::ProvenanceProbe)
 GRASPFLOW_REGISTER_STAGE(graspflow::testing::ArrivedSource)
+GRASPFLOW_REGISTER_STAGE(graspflow::testing::ThreadSource)
+GRASPFLOW_REGISTER_STAGE(graspflow::testing::ThreadSink)
