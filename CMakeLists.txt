@@ -117,6 +117,7 @@ add_library(graspflow_bus STATIC
   bus/lcm_section.cc
   bus/heartbeat.cc
   bus/signed_screen.cc
+  bus/provenance.cc
 )
 target_link_libraries(graspflow_bus PUBLIC graspflow_engine graspflow_msgs PkgConfig::LCM OpenSSL::Crypto)
 

@@ -11,6 +11,7 @@
 
 #include "engine/diagnostics.h"
 #include "engine/packet.h"
+#include "bus/provenance.h"
 #include "engine/provenance.h"
 #include "graspflow_msgs/corners2d_t.hpp"
 #include "graspflow_msgs/corners3d_t.hpp"
@@ -28,10 +29,8 @@ namespace graspflow::vision {
 /// provenance so far (FrameContext::provenance; empty for a message of no frame).
 graspflow_msgs::header_t make_header(uint64_t seq, const std::string& sender, const Provenance& provenance = {});
 
-graspflow_msgs::provenance_t to_message(const Provenance& provenance);
-/// The provenance of a frame that `header`'s message brought: its record so far and when the
-/// message was sent; empty (the frame starts here) when the sender kept none.
-Provenance arrived_with(const graspflow_msgs::header_t& header);
+/// A frame's provenance in and out of the header: bus/provenance.h.
+using bus::arrived_with;
 
 graspflow_msgs::corners2d_t to_message(const Corners2D& corners, const graspflow_msgs::header_t& header);
 graspflow_msgs::corners3d_t to_message(const Corners3D& corners, const graspflow_msgs::header_t& header);

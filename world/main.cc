@@ -17,6 +17,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "bus/bus.h"
+#include "bus/provenance.h"
 #include "bus/signed_screen.h"
 #include "drivers/common/activity_trace.h"
 #include "drivers/common/guard.h"
@@ -214,17 +215,13 @@ class World {
     if (index < 0) return false;
     const int64_t frame = ++frame_;
     // The picture is where its frame begins: a graph that reads it continues this record.
-    graspflow_msgs::provenance_t provenance;
-    provenance.capture_utime = bus::now_utime();
-    provenance.origin = kSender;
+    Provenance record;
+    record.capture_utime = bus::now_utime();
+    record.origin = kSender;
     CameraImages images = cell_.render(index, frame);
-    graspflow_msgs::stage_time_t render;
-    render.process = kSender;
-    render.stage = "render " + camera;
-    render.start_utime = provenance.capture_utime;
-    render.end_utime = bus::now_utime();
-    provenance.stages.push_back(render);
-    provenance.num_stages = 1;
+    const StageCall render{kSender, "render " + camera, record.capture_utime, bus::now_utime()};
+    record.stages.push_back(render);
+    const graspflow_msgs::provenance_t provenance = bus::to_message(record);
     trace_.slice(render.stage, render.start_utime, render.end_utime, frame);
     const bool stereo = !images.right.empty();
     for (auto [eye, image] : {std::pair{"LEFT", &images.left}, std::pair{"RIGHT", &images.right}}) {
