@@ -101,6 +101,13 @@ Scheduler::Scheduler(const Graph& graph, RunOptions options)
   for (size_t i = 0; i < graph_.stages.size(); ++i)
     for (const auto& port : graph_.stages[i].type->contract.outputs) stats_.stages[i].outputs.push_back({port.name});
   for (const auto& e : graph_.edges) stats_.edge_names.push_back(e.name);
+  // Offline, the source is a task that the workers take in turn (as oneTBB's parallel_pipeline
+  // runs its first filter): no thread hands frames over, and `workers` threads run everything.
+  // Realtime, the source keeps the thread that calls run() to itself: it makes frames by its
+  // own clock and drops what finds no room, however busy the workers are.
+  source_on_workers_ = graph_.pipeline.mode != RunMode::Realtime;
+  spin_ = source_on_workers_ &&
+          graph_.pipeline.workers <= static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   call_stats_.resize(static_cast<size_t>(graph_.pipeline.workers) + 1);
   for (auto& slot : call_stats_) slot.stages = stats_.stages;
   for (const auto& s : graph_.stages) keep_provenance_ = keep_provenance_ || s.type->contract.provenance;
@@ -230,12 +237,6 @@ RunResult Scheduler::run() {
   if (options_.on_opened) options_.on_opened();
 
   start_ticker();
-  // Offline, the source is a task that the workers take in turn (as oneTBB's parallel_pipeline
-  // runs its first filter): no thread hands frames over, and `workers` threads run everything.
-  // Realtime, the source keeps this thread to itself: it makes frames by its own clock and
-  // drops what finds no room, however busy the workers are.
-  source_on_workers_ = graph_.pipeline.mode != RunMode::Realtime;
-  spin_ = source_on_workers_ && graph_.pipeline.workers <= static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   if (source_on_workers_) {
     std::lock_guard lock(mutex_);
     offer_source();
@@ -535,7 +536,7 @@ void Scheduler::run_source_task(std::unique_lock<std::mutex>& lock, int worker, 
 
 void Scheduler::admit(std::unique_ptr<FrameRecord> frame, std::vector<Packet>& outputs, Clock::time_point now) {
   FrameRecord& f = *frame;
-  f.admitted = now;
+  f.admitted = std::max(now, f.capture);  // `now` may be a waiting worker's, before f was made
   alive_.push_back(std::move(frame));  // seq grows, so the list stays sorted
   stats_.in_flight_max = std::max<uint64_t>(stats_.in_flight_max, alive_.size());
   push_outputs(graph_.source, f, &outputs);
@@ -934,7 +935,9 @@ void Scheduler::retire_finished(Clock::time_point now) {
       switch (f.fate) {
         case Fate::Alive:
           ++stats_.frames_completed;
-          stats_.frame_latency.record(nanos(now - f.admitted));
+          // `now` is the end of the work that let them retire; a frame admitted while that
+          // worker waited for the lock, and passed in its hold, retires at its admission.
+          stats_.frame_latency.record(nanos(std::max(now, f.admitted) - f.admitted));
           break;
         case Fate::Dropped:
           ++stats_.dropped_by_reason[f.reason];
