@@ -114,6 +114,19 @@ Packet call(const Graph& g, std::vector<std::unique_ptr<Stage>>& stages, size_t 
   return ctx.outputs().empty() ? Packet() : ctx.outputs()[0];
 }
 
+/// The source's frames for oneTBB (parallel_pipeline's first filter, the flow graph's input
+/// node): stage 0's calls, numbered from `next`, until `frames` are made.
+auto frame_maker(const Graph& g, std::vector<std::unique_ptr<Stage>>& stages, uint64_t frames, uint64_t& next) {
+  return [&g, &stages, frames, &next](tbb::flow_control& fc) -> std::pair<uint64_t, Packet> {
+    if (next >= frames) {
+      fc.stop();
+      return {};
+    }
+    const uint64_t seq = next++;
+    return {seq, call(g, stages, 0, seq, Packet())};
+  };
+}
+
 /// oneTBB's parallel_pipeline running the same stage objects: a serial first filter (the
 /// source), one parallel filter per stage, `depth` tokens, `threads` threads in all.
 double run_tbb_pipeline(const Graph& g, uint64_t frames, int depth, int threads) {
@@ -121,15 +134,8 @@ double run_tbb_pipeline(const Graph& g, uint64_t frames, int depth, int threads)
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
   uint64_t next = 0;
   const auto t0 = Clock::now();
-  auto chain = tbb::make_filter<void, std::pair<uint64_t, Packet>>(
-      tbb::filter_mode::serial_in_order, [&](tbb::flow_control& fc) -> std::pair<uint64_t, Packet> {
-        if (next >= frames) {
-          fc.stop();
-          return {};
-        }
-        const uint64_t seq = next++;
-        return {seq, call(g, stages, 0, seq, Packet())};
-      });
+  auto chain = tbb::make_filter<void, std::pair<uint64_t, Packet>>(tbb::filter_mode::serial_in_order,
+                                                                   frame_maker(g, stages, frames, next));
   for (size_t i = 1; i < stages.size(); ++i)
     chain = chain & tbb::make_filter<std::pair<uint64_t, Packet>, std::pair<uint64_t, Packet>>(
                         tbb::filter_mode::parallel, [&, i](std::pair<uint64_t, Packet> f) {
@@ -149,14 +155,7 @@ double run_tbb_flow_graph(const Graph& g, uint64_t frames, int depth, int thread
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
   tbb::flow::graph graph;
   uint64_t next = 0;
-  tbb::flow::input_node<Frame> source(graph, [&](tbb::flow_control& fc) -> Frame {
-    if (next >= frames) {
-      fc.stop();
-      return {};
-    }
-    const uint64_t seq = next++;
-    return {seq, call(g, stages, 0, seq, Packet())};
-  });
+  tbb::flow::input_node<Frame> source(graph, frame_maker(g, stages, frames, next));
   tbb::flow::limiter_node<Frame> in_flight(graph, static_cast<size_t>(depth));
   std::vector<std::unique_ptr<tbb::flow::function_node<Frame, Frame>>> nodes;
   for (size_t i = 1; i < stages.size(); ++i)
@@ -191,18 +190,11 @@ double run_tbb_flow_graph_join(const Graph& g, uint64_t frames, int depth, int t
   using Frame = std::pair<uint64_t, Packet>;
   using Eight = std::tuple<Frame, Frame, Frame, Frame, Frame, Frame, Frame, Frame>;
   auto stages = open_stages(g);
-  const size_t source = stage_index(g, "source"), join_stage = stage_index(g, "join");
+  const size_t join_stage = stage_index(g, "join");
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
   tbb::flow::graph graph;
   uint64_t next = 0;
-  tbb::flow::input_node<Frame> input(graph, [&](tbb::flow_control& fc) -> Frame {
-    if (next >= frames) {
-      fc.stop();
-      return {};
-    }
-    const uint64_t seq = next++;
-    return {seq, call(g, stages, source, seq, Packet())};
-  });
+  tbb::flow::input_node<Frame> input(graph, frame_maker(g, stages, frames, next));
   tbb::flow::limiter_node<Frame> in_flight(graph, static_cast<size_t>(depth));
   std::vector<std::unique_ptr<tbb::flow::function_node<Frame, Frame>>> branches;
   for (int b = 1; b <= 8; ++b) {

@@ -498,9 +498,7 @@ void Scheduler::take_source_frame(int slot, FrameContext& ctx, Clock::time_point
 void Scheduler::offer_source() {
   if (!source_on_workers_ || source_claimed_ || source_done_) return;
   if (stop_.requested() || (options_.max_frames > 0 && next_seq_ >= options_.max_frames)) {
-    source_done_ = true;  // nothing more to make; the frames in flight drain
-    post_work();
-    if (alive_.empty() && gate_.empty()) work_cv_.notify_all();
+    end_source();  // nothing more to make; the frames in flight drain
     return;
   }
   // Made only when it can be admitted, or while fewer than `prefetch` frames wait at the gate.
@@ -508,6 +506,12 @@ void Scheduler::offer_source() {
   if (!room && gate_.size() >= static_cast<size_t>(graph_.pipeline.prefetch)) return;
   source_claimed_ = true;
   ready_.push_back(Task{graph_.source, nullptr, {}, {}});
+}
+
+void Scheduler::end_source() {
+  source_done_ = true;
+  post_work();
+  if (run_over()) work_cv_.notify_all();
 }
 
 void Scheduler::run_source_task(std::unique_lock<std::mutex>& lock, int worker, std::vector<std::string>& failures) {
@@ -525,9 +529,7 @@ void Scheduler::run_source_task(std::unique_lock<std::mutex>& lock, int worker, 
   lock_spinning(lock);
   source_claimed_ = false;
   if (call.status.is_ok() && ctx.at_end_of_stream()) {
-    source_done_ = true;
-    post_work();
-    if (alive_.empty() && gate_.empty()) work_cv_.notify_all();
+    end_source();
     return;
   }
   take_source_frame(1 + worker, ctx, begin, call.end, call.cpu_ns, call.status, failures);

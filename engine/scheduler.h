@@ -181,6 +181,8 @@ class Scheduler {
                          const Status& status, std::vector<std::string>& failures);
   /// Offline mode: the source is a task like the others, queued when it may make a frame.
   void offer_source();
+  /// Offline: the source makes no more frames; the workers end once the frames in flight have.
+  void end_source();
   /// Runs the source task on a worker: called and returns with the lock held.
   void run_source_task(std::unique_lock<std::mutex>& lock, int worker, std::vector<std::string>& failures);
   /// No frame is left to make or to finish: the workers end.
