@@ -102,6 +102,13 @@ target_include_directories(graspflow_tactile PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(graspflow_tactile SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(graspflow_tactile PUBLIC graspflow_engine graspflow_msgs ${OpenCV_LIBS} Boost::headers)
 
+# Spread garments (source 003, section 4.2): polygonal models learned from outlines, their
+# matching to a contour by dynamic programming, folded models, and outlines drawn at random.
+add_library(graspflow_garment STATIC garment/model.cc garment/contour.cc garment/matching.cc garment/outlines.cc)
+target_include_directories(graspflow_garment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(graspflow_garment SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(graspflow_garment PUBLIC graspflow_engine yaml-cpp ${OpenCV_LIBS})
+
 # The towel-folding procedure of source 000 (section IV, Fig. 2): its state machine, declared
 # once, and the ground-truth judge of a fold (docs/folding.md).
 add_library(graspflow_fold STATIC fold/procedure.cc fold/judge.cc fold/messages.cc fold/hanging_fit.cc)

@@ -52,6 +52,12 @@ target_include_directories(tactile_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(tactile_tests PRIVATE GRASPFLOW_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 gtest_discover_tests(tactile_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS tactile TIMEOUT 300)
 
+# Spread garments (source 003, section 4.2): the costs on hand-made polygons, the dynamic
+# programme against brute force, learning, the model file, matching drawn outlines.
+add_executable(garment_tests garment/garment_test.cc)
+target_link_libraries(garment_tests PRIVATE graspflow_garment GTest::gtest_main)
+gtest_discover_tests(garment_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS garment TIMEOUT 300)
+
 # The folding procedure (source 000, Fig. 2): its state machine on scripted outcomes, and the
 # ground-truth judge of a fold on hand-made cloth states; the untwist's rectangle fit on drawn silhouettes.
 add_executable(fold_tests fold/procedure_test.cc fold/judge_test.cc fold/hanging_fit_test.cc)
