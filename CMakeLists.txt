@@ -71,10 +71,11 @@ add_library(graspflow_sim STATIC
   sim/depth_sensor.cc
   sim/scene.cc
   sim/catalogue.cc
+  sim/spread_garment.cc
 )
 target_include_directories(graspflow_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(graspflow_sim SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(graspflow_sim PUBLIC ${OpenCV_LIBS} PkgConfig::BULLET Eigen3::Eigen)
+target_link_libraries(graspflow_sim PUBLIC graspflow_garment ${OpenCV_LIBS} PkgConfig::BULLET Eigen3::Eigen)
 
 # Scoring a detector against ground truth (source 000, section V), and the data sets it reads.
 add_library(graspflow_eval STATIC
@@ -104,7 +105,8 @@ target_link_libraries(graspflow_tactile PUBLIC graspflow_engine graspflow_msgs $
 
 # Spread garments (source 003, section 4.2): polygonal models learned from outlines, their
 # matching to a contour by dynamic programming, folded models, and outlines drawn at random.
-add_library(graspflow_garment STATIC garment/model.cc garment/contour.cc garment/matching.cc garment/outlines.cc)
+add_library(graspflow_garment STATIC garment/model.cc garment/contour.cc garment/matching.cc garment/outlines.cc
+            garment/folded.cc garment/edge_grasp.cc garment/dataset.cc)
 target_include_directories(graspflow_garment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(graspflow_garment SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(graspflow_garment PUBLIC graspflow_engine yaml-cpp ${OpenCV_LIBS})
@@ -142,11 +144,14 @@ add_library(graspflow_stages OBJECT
   stages/capture/video.cc
   stages/capture/grip_track.cc
   stages/capture/rgbd_dir.cc
+  stages/capture/image_dir.cc
   stages/capture/flat_towel.cc
   stages/capture/synthetic_towel.cc
   stages/segment/chroma_key.cc
   stages/segment/background.cc
   stages/segment/depth_cone.cc
+  stages/segment/table.cc
+  stages/garment/landmarks.cc
   stages/flow/two_way.cc
   stages/flow/dis.cc
   stages/flow/farneback.cc
@@ -171,7 +176,7 @@ add_library(graspflow_stages OBJECT
   stages/capture/tactile.cc
   stages/classify/fabric.cc
 )
-target_link_libraries(graspflow_stages PUBLIC graspflow_engine graspflow_sim graspflow_bus graspflow_tactile ${OpenCV_LIBS}
+target_link_libraries(graspflow_stages PUBLIC graspflow_engine graspflow_sim graspflow_bus graspflow_tactile graspflow_garment ${OpenCV_LIBS}
                       Eigen3::Eigen PkgConfig::CCD)
 target_include_directories(graspflow_stages SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
@@ -185,8 +190,9 @@ add_executable(graspflow
   cli/tactile.cc
   cli/trace.cc
   cli/fold.cc
+  cli/garments.cc
 )
-target_link_libraries(graspflow PRIVATE graspflow_stages graspflow_tactile graspflow_fold graspflow_fold_cell graspflow_eval
+target_link_libraries(graspflow PRIVATE graspflow_stages graspflow_garment graspflow_tactile graspflow_fold graspflow_fold_cell graspflow_eval
                       graspflow_sim graspflow_bus graspflow_engine CLI11::CLI11)
 # Where `graspflow spy` finds the jar of our types (GRASPFLOW_MSGS_JAR in the environment wins).
 target_compile_definitions(graspflow PRIVATE GRASPFLOW_MSGS_JAR="${GRASPFLOW_MSGS_JAR}"

@@ -33,3 +33,8 @@ target_compile_definitions(segment_bench PRIVATE GRASPFLOW_SOURCE_DIR="${PROJECT
 add_executable(hanging_bench hanging_bench.cc)
 target_link_libraries(hanging_bench PRIVATE graspflow_stages graspflow_engine nlohmann_json::nlohmann_json)
 target_include_directories(hanging_bench PRIVATE ${PROJECT_SOURCE_DIR})
+
+add_executable(garment_bench garment_bench.cc)
+target_link_libraries(garment_bench PRIVATE graspflow_stages graspflow_garment graspflow_sim graspflow_engine
+                      nlohmann_json::nlohmann_json)
+target_include_directories(garment_bench PRIVATE ${PROJECT_SOURCE_DIR})

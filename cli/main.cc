@@ -6,6 +6,7 @@
 #include "bus/bus.h"
 #include "cli/commands.h"
 #include "cli/fold.h"
+#include "cli/garments.h"
 #include "cli/synth.h"
 #include "cli/tactile.h"
 #include "cli/trace.h"
@@ -81,8 +82,19 @@ int main(int argc, char** argv) {
   add_overrides(dot_cmd, dot_overrides);
 
   graspflow::cli::SynthCommand synth;
-  auto* synth_cmd = app.add_subcommand("synth", "Write simulated hanging-towel sequences with ground truth");
+  graspflow::cli::GarmentSynthCommand garment_synth;
+  std::string synth_scene = "hanging_towels";
+  auto* synth_cmd = app.add_subcommand("synth", "Write simulated data sets with ground truth: hanging towels "
+                                                "(source 000) or spread garments (source 003)");
+  synth_cmd->add_option("--scene", synth_scene,
+                        "hanging_towels: sequences of a towel turned in view; spread_garments: garments on a table, "
+                        "from above")
+      ->capture_default_str()->check(CLI::IsMember({"hanging_towels", "spread_garments"}));
   synth_cmd->add_option("--out", synth.out, "The data set's folder")->required();
+  synth_cmd->add_option("--garments", garment_synth.per_category,
+                        "spread_garments: images of each category (towel, trousers, two shirts)")->capture_default_str();
+  synth_cmd->add_option("--cm-per-px", garment_synth.cm_per_px, "spread_garments: the table's scale in the image")
+      ->capture_default_str()->check(CLI::Range(0.01, 10.0));
   synth_cmd->add_option("--towels", synth.towels, "Towels, each of a random size, colour and stiffness")
       ->capture_default_str();
   synth_cmd->add_option("--trials", synth.trials, "Sequences per towel: held by a point, then by a corner, ...")
@@ -136,6 +148,27 @@ int main(int argc, char** argv) {
   tactile_eval_cmd->add_option("--json", tactile_eval.json, "Also write the results as JSON to FILE");
   tactile_eval_cmd->add_option("--confusion-png", tactile_eval.confusion_png, "Also draw the confusion matrix to FILE");
   tactile_eval_cmd->add_option("--threads", tactile_eval.threads, "Threads (0: one per core)")->capture_default_str();
+
+  auto* garments_cmd =
+      app.add_subcommand("garments", "Learn and evaluate the polygonal models of spread garments (source 003, 4.2)");
+  garments_cmd->require_subcommand(1);
+  graspflow::cli::GarmentTrainCommand garment_train;
+  auto* garments_train_cmd = garments_cmd->add_subcommand(
+      "train", "Learn each category's polygonal model (angles and relative lengths) from a data set's truth");
+  garments_train_cmd->add_option("--data", garment_train.data, "A data set of spread garments (graspflow synth "
+                                                               "--scene spread_garments)")->required();
+  garments_train_cmd->add_option("--out", garment_train.out, "The models file to write (YAML)")->required();
+  graspflow::cli::GarmentEvalCommand garment_eval;
+  auto* garments_eval_cmd = garments_cmd->add_subcommand(
+      "eval", "Segment, match and score every image of a data set: source 003's Table 1, recognition by lowest cost");
+  garments_eval_cmd->add_option("--models", garment_eval.models, "A models file (graspflow garments train)")
+      ->capture_default_str();
+  garment_eval.models = "models/garments.yaml";
+  garments_eval_cmd->add_option("--data", garment_eval.data, "A data set of spread garments")->required();
+  garments_eval_cmd->add_option("--json", garment_eval.json, "Also write the tables as JSON to FILE");
+  garments_eval_cmd->add_option("--pictures", garment_eval.pictures,
+                                "Also draw each image's truth (red) and found landmarks (green) into DIR");
+  garments_eval_cmd->add_option("--threads", garment_eval.threads, "Threads (0: one per core)")->capture_default_str();
 
   bool fold_dot = false;
   auto* fold_states_cmd = app.add_subcommand(
@@ -219,8 +252,31 @@ int main(int argc, char** argv) {
   if (*check_cmd) return graspflow::cli::check(check_graph, check_overrides, predict);
   if (*stages_cmd) return graspflow::cli::list_stages(stage_type, markdown);
   if (*dot_cmd) return graspflow::cli::dot(dot_graph, dot_overrides);
-  if (*synth_cmd) return graspflow::cli::synth(synth);
+  if (*synth_cmd && synth_scene == "spread_garments") {
+    // The options both scenes share; --width and --height default to source 003's 1280x1024.
+    garment_synth.out = synth.out;
+    garment_synth.seed = synth.seed;
+    garment_synth.jobs = synth.jobs;
+    if (synth_cmd->count("--width")) garment_synth.width = synth.width;
+    if (synth_cmd->count("--height")) garment_synth.height = synth.height;
+    garment_synth.format = synth_cmd->count("--format") ? synth.format : "png";
+    for (const char* towel_only : {"--towels", "--trials", "--views", "--step-deg", "--flow-truth"})
+      if (synth_cmd->count(towel_only)) {
+        std::fprintf(stderr, "graspflow synth: %s is an option of --scene hanging_towels\n", towel_only);
+        return 2;
+      }
+    return graspflow::cli::garment_synth(garment_synth);
+  }
+  if (*synth_cmd) {
+    if (synth_cmd->count("--garments") || synth_cmd->count("--cm-per-px")) {
+      std::fprintf(stderr, "graspflow synth: --garments and --cm-per-px are options of --scene spread_garments\n");
+      return 2;
+    }
+    return graspflow::cli::synth(synth);
+  }
   if (*eval_cmd) return graspflow::cli::evaluate(eval);
+  if (*garments_train_cmd) return graspflow::cli::garment_train(garment_train);
+  if (*garments_eval_cmd) return graspflow::cli::garment_eval(garment_eval);
   if (*tactile_train_cmd) return graspflow::cli::tactile_train(tactile_train);
   if (*tactile_eval_cmd) return graspflow::cli::tactile_eval(tactile_eval);
   if (*fold_states_cmd) return graspflow::cli::fold_states(fold_dot);

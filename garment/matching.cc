@@ -169,4 +169,21 @@ MatchResult match_brute_force(const GarmentModel& model, const std::vector<cv::P
   return out;
 }
 
+std::vector<double> landmark_errors(const GarmentModel& model, const std::vector<cv::Point2d>& found,
+                                    const std::vector<cv::Point2d>& truth) {
+  const size_t m = truth.size();
+  std::vector<double> best;
+  double best_sum = std::numeric_limits<double>::infinity();
+  for (int s : model.symmetries()) {
+    std::vector<double> e(m);
+    double sum = 0;
+    for (size_t v = 0; v < m; ++v) sum += e[v] = cv::norm(found[(v + s) % m] - truth[v]);
+    if (sum < best_sum) {
+      best_sum = sum;
+      best = std::move(e);
+    }
+  }
+  return best;
+}
+
 }  // namespace graspflow::garment

@@ -68,4 +68,10 @@ MatchResult match(const GarmentModel& model, const std::vector<cv::Point2d>& con
 MatchResult match_brute_force(const GarmentModel& model, const std::vector<cv::Point2d>& contour,
                               const CostWeights& w = {});
 
+/// The distance of each found landmark to the true one (both clockwise in the model's order),
+/// under whichever of the model's symmetries (a towel's half turn) makes their mean least: a
+/// labelling the matching cannot tell from the true one is not an error.
+std::vector<double> landmark_errors(const GarmentModel& model, const std::vector<cv::Point2d>& found,
+                                    const std::vector<cv::Point2d>& truth);
+
 }  // namespace graspflow::garment

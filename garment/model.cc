@@ -156,6 +156,7 @@ const GarmentModel* GarmentModels::find(const std::string& category) const {
 
 Status GarmentModels::write(const std::string& path, const std::string& comment) const {
   YAML::Emitter out;
+  out.SetDoublePrecision(6);
   out << YAML::Comment(comment) << YAML::BeginMap << YAML::Key << "models" << YAML::Value << YAML::BeginSeq;
   for (const GarmentModel& m : models_) {
     out << YAML::BeginMap << YAML::Key << "category" << YAML::Value << m.category();

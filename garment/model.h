@@ -83,10 +83,11 @@ class GarmentModel {
 /// Learns a category's distributions from outlines of it: each angle class's mean and variance
 /// over every vertex in it, each length class's over every edge in it, lengths relative to the
 /// perimeter of the outline simplified to the model's N points (what the matching sees). A
-/// variance is kept at least `min_sd`^2 so that a few alike samples do not make a spike.
+/// variance is kept at least `min_sd`^2 (3 degrees, 0.5 % of the perimeter) so that a few alike
+/// samples do not make a spike that a garment spread by hand a little differently misses.
 /// An error when an outline has the wrong number of landmarks or there are fewer than two.
 Result<GarmentModel> learn(const Topology& topology, const std::vector<LabelledOutline>& samples,
-                           double min_angle_sd = 0.02, double min_length_sd = 0.002);
+                           double min_angle_sd = 0.05, double min_length_sd = 0.005);
 
 /// The models of several categories, read from and written to one YAML file.
 class GarmentModels {

@@ -71,7 +71,8 @@ std::vector<cv::Point2d> draw(const Sketch& s, std::mt19937_64& rng) {
 }
 
 Sketch towel(std::mt19937_64& rng) {
-  const double w = uniform(rng, 32, 78), h = uniform(rng, 32, 48);
+  const double a = uniform(rng, 32, 78), b = uniform(rng, 32, 48);
+  const double w = std::max(a, b), h = std::min(a, b);
   // Source 000 draws a towel's sides as 32-78 and 32-48 cm; which lies across the image is
   // random. The model's "top" edge (top_left to top_right) is a longer side, wherever it lies.
   Sketch s;
@@ -86,8 +87,10 @@ Sketch towel(std::mt19937_64& rng) {
 
 Sketch trousers(std::mt19937_64& rng) {
   const double waist = uniform(rng, 30, 44), length = uniform(rng, 55, 90);
-  const double flare = uniform(rng, -1, 4);
-  const double leg = uniform(rng, 0.7, 0.92) * (waist / 2 + flare);  // a leg's width at its end
+  // Legs a little apart, as trousers are spread for folding: the slit between them opens at 15 to
+  // 45 degrees (laid together, a half-scale mask closes the slit and the crotch is lost).
+  const double flare = uniform(rng, 0, 5);
+  const double leg = uniform(rng, 0.6, 0.85) * (waist / 2 + flare);  // a leg's width at its end
   const double crotch = uniform(rng, 0.28, 0.4) * length;
   Sketch s;
   s.landmarks = {{0, 0},
@@ -159,7 +162,14 @@ Result<SpreadGarment> random_garment(const std::string& category, std::mt19937_6
   };
   SpreadGarment g;
   g.shape.category = category;
-  for (const cv::Point2d& p : s.landmarks) g.shape.landmarks.push_back(place(p));
+  // A landmark is where an annotator clicks: the outline's point nearest the sketch's corner
+  // (on a rounded armpit, the arc's middle, not where its two edges would meet).
+  for (const cv::Point2d& corner : s.landmarks) {
+    const cv::Point2d* nearest = &outline.front();
+    for (const cv::Point2d& p : outline)
+      if (cv::norm(p - corner) < cv::norm(*nearest - corner)) nearest = &p;
+    g.shape.landmarks.push_back(place(*nearest));
+  }
   for (const cv::Point2d& p : outline) g.shape.outline.push_back(place(p));
   const cv::Rect2d box = cv::boundingRect(std::vector<cv::Point2f>(g.shape.outline.begin(), g.shape.outline.end()));
   g.width_cm = box.width;

@@ -6,8 +6,8 @@
 // whose landmarks are the corners of the polygonal model (garment/model.h). Between landmarks the
 // outline is what a garment spread by hand shows: edges that wave a few millimetres, corners
 // rounded by a few millimetres, a neckline that dips between the shoulders, a crotch and armpits
-// that are rounded. The landmark is where the two edges meet (where an annotator clicks), not on
-// the rounded outline. Everything is drawn from the generator given, so an outline is its seed's.
+// that are rounded. The landmark is the outline's point nearest to where the two edges would
+// meet: where an annotator clicks on the garment's visible edge. Everything is drawn from the generator given, so an outline is its seed's.
 #pragma once
 
 #include <random>

@@ -184,6 +184,31 @@ graspflow_msgs::fabric_class_t to_message(const tactile::FabricClass& f, const g
   return m;
 }
 
+graspflow_msgs::garment_landmarks_t to_message(const GarmentLandmarks& g, const graspflow_msgs::header_t& header) {
+  graspflow_msgs::garment_landmarks_t m;
+  m.header = header;
+  m.category = g.category;
+  m.cost = g.cost;
+  for (const GarmentLandmark& l : g.landmarks) {
+    graspflow_msgs::garment_landmark_t out;
+    out.name = l.name;
+    out.pixel[0] = l.pixel.x;
+    out.pixel[1] = l.pixel.y;
+    out.table_m[0] = l.table_m.x;
+    out.table_m[1] = l.table_m.y;
+    out.approach_rad = l.grasp_approaches;
+    out.num_approaches = static_cast<int32_t>(out.approach_rad.size());
+    m.landmarks.push_back(std::move(out));
+  }
+  m.num_landmarks = static_cast<int32_t>(m.landmarks.size());
+  for (const auto& [category, cost] : g.costs) {
+    m.categories.push_back(category);
+    m.costs.push_back(cost);
+  }
+  m.num_categories = static_cast<int32_t>(m.categories.size());
+  return m;
+}
+
 const std::vector<PortEncoder>& port_encoders() {
   static const std::vector<PortEncoder> encoders = {
       {PortTypeName<Image>::value, "graspflow_msgs.image_t",
@@ -211,6 +236,10 @@ const std::vector<PortEncoder>& port_encoders() {
        [](const Packet& p, const graspflow_msgs::header_t& h, const std::string&) {
          return encoded(to_message(p.get<tactile::FabricClass>(), h));
        }},
+      {PortTypeName<GarmentLandmarks>::value, "graspflow_msgs.garment_landmarks_t",
+       [](const Packet& p, const graspflow_msgs::header_t& h, const std::string&) {
+         return encoded(to_message(p.get<GarmentLandmarks>(), h));
+       }},
   };
   return encoders;
 }
@@ -223,7 +252,8 @@ const PortEncoder* find_port_encoder(std::type_index type) {
                                                         {typeid(Corners3D), &e[2]},
                                                         {typeid(GraspCandidates), &e[3]},
                                                         {typeid(tactile::TactileWindow), &e[4]},
-                                                        {typeid(tactile::FabricClass), &e[5]}};
+                                                        {typeid(tactile::FabricClass), &e[5]},
+                                                        {typeid(GarmentLandmarks), &e[6]}};
   }();
   auto it = by_type.find(type);
   return it == by_type.end() ? nullptr : it->second;

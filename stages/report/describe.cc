@@ -7,6 +7,7 @@
 
 #include "stages/payload/corners.h"
 #include "stages/payload/foreground.h"
+#include "stages/payload/garment.h"
 #include "stages/payload/image.h"
 #include "stages/payload/tactile.h"
 
@@ -75,6 +76,15 @@ std::string fabric(const tactile::FabricClass& f) {
   return out;
 }
 
+std::string garment(const vision::GarmentLandmarks& g) {
+  std::string out = g.category + format(" (cost %.1f", g.cost, 0);
+  if (g.costs.size() > 1) out += format(", next %.1f", g.costs[1].second, 0) + " " + g.costs[1].first;
+  out += "):";
+  for (const vision::GarmentLandmark& l : g.landmarks)
+    out += " " + l.name + format(" (%.0f, %.0f)", l.pixel.x, l.pixel.y);
+  return out;
+}
+
 template <class T>
 std::pair<std::type_index, std::function<std::string(const Packet&)>> describer(std::string (*f)(const T&)) {
   return {typeid(T), [f](const Packet& p) { return f(p.get<T>()); }};
@@ -85,7 +95,7 @@ std::pair<std::type_index, std::function<std::string(const Packet&)>> describer(
 std::optional<std::string> describe(const Packet& packet) {
   static const std::map<std::type_index, std::function<std::string(const Packet&)>> describers = {
       describer(&corners_2d), describer(&corners_3d), describer(&grasps), describer(&image),
-      describer(&foreground), describer(&fabric)};
+      describer(&foreground), describer(&fabric), describer(&garment)};
   auto it = describers.find(packet.type());
   if (it == describers.end()) return std::nullopt;
   return it->second(packet);

@@ -135,7 +135,7 @@ TEST(GarmentModel, LearnedDistributionsAreThoseOfTheOutlines) {
   const GarmentModel towel = learned("towel", 40, 11);
   ASSERT_EQ(towel.angle_classes().size(), 1u);
   EXPECT_NEAR(towel.vertex_angle(0).mean, kPi / 2, 0.01) << "a towel's corners are right angles";
-  EXPECT_LT(std::sqrt(towel.vertex_angle(0).variance), 0.05);
+  EXPECT_NEAR(std::sqrt(towel.vertex_angle(0).variance), 0.05, 1e-9) << "the floor: drawn corners are right to a degree";
   // The two length classes: they sum to half the perimeter (about: the outline's waves lengthen it).
   const double sum = towel.edge_length(0).mean + towel.edge_length(1).mean;
   EXPECT_NEAR(sum, 0.5, 0.02);
@@ -185,17 +185,11 @@ TEST(GarmentModel, TheModelFileIsWrittenAndReadBackAndAWrongOneNamesItsLine) {
   EXPECT_EQ(GarmentModels::read((dir / "none.yaml").string()).message(), (dir / "none.yaml").string() + ": cannot read it");
 }
 
-/// The mean distance of found landmarks to the true ones, over the model's symmetries (a
-/// towel turned half way round is the same towel).
 double landmark_error(const GarmentModel& model, const std::vector<cv::Point2d>& found,
                       const std::vector<cv::Point2d>& truth) {
-  double best = 1e300;
-  for (int s : model.symmetries()) {
-    double sum = 0;
-    for (size_t m = 0; m < truth.size(); ++m) sum += cv::norm(found[(m + s) % truth.size()] - truth[m]);
-    best = std::min(best, sum / static_cast<double>(truth.size()));
-  }
-  return best;
+  double sum = 0;
+  for (double e : landmark_errors(model, found, truth)) sum += e;
+  return sum / static_cast<double>(truth.size());
 }
 
 TEST(GarmentMatching, OutlinesDrawnAtRandomAreMatchedBackToTheirLandmarks) {
