@@ -73,6 +73,57 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
 }
 
+/// A model as a picture: the training outline that fits it best, its vertices named with their
+/// angle class (Greek letters, as Fig. 13) and its edges with their length class (Latin), and a
+/// legend of every class's learned mean and standard deviation.
+cv::Mat draw_model(const garment::GarmentModel& model, const garment::LabelledOutline& shape) {
+  const int size = 640, legend = 300;
+  cv::Mat img(size, size + legend, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::Rect2d box = cv::boundingRect(std::vector<cv::Point2f>(shape.outline.begin(), shape.outline.end()));
+  const double k = (size - 120) / std::max(box.width, box.height);
+  auto at = [&](cv::Point2d p) {
+    return cv::Point(static_cast<int>((p.x - box.x) * k + 60 + (size - 120 - box.width * k) / 2),
+                     static_cast<int>((p.y - box.y) * k + 60 + (size - 120 - box.height * k) / 2));
+  };
+  std::vector<cv::Point> outline;
+  for (const cv::Point2d& p : shape.outline) outline.push_back(at(p));
+  cv::fillPoly(img, std::vector<std::vector<cv::Point>>{outline}, cv::Scalar(235, 225, 215));
+  cv::polylines(img, outline, true, cv::Scalar(160, 150, 140), 1, cv::LINE_AA);
+  const char* greek[] = {"alpha", "beta", "gamma", "delta", "epsilon", "zeta"};
+  const int m = model.vertices();
+  for (int v = 0; v < m; ++v) {
+    const cv::Point a = at(shape.landmarks[v]), b = at(shape.landmarks[(v + 1) % m]);
+    cv::line(img, a, b, cv::Scalar(200, 90, 30), 2, cv::LINE_AA);
+    const std::string edge(1, static_cast<char>('a' + model.topology().length_class[v]));
+    cv::putText(img, edge, (a + b) / 2 + cv::Point(6, -6), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(200, 90, 30), 2,
+                cv::LINE_AA);
+  }
+  for (int v = 0; v < m; ++v) {
+    const cv::Point p = at(shape.landmarks[v]);
+    cv::circle(img, p, 6, cv::Scalar(30, 30, 200), cv::FILLED, cv::LINE_AA);
+    cv::putText(img, model.vertex_name(v) + " (" + greek[model.topology().angle_class[v] % 6] + ")",
+                p + cv::Point(8, 16), cv::FONT_HERSHEY_SIMPLEX, 0.42, cv::Scalar(30, 30, 160), 1, cv::LINE_AA);
+  }
+  int y = 40;
+  cv::putText(img, model.category(), {size, y}, cv::FONT_HERSHEY_SIMPLEX, 0.7, cv::Scalar(0, 0, 0), 2, cv::LINE_AA);
+  y += 30;
+  char line[96];
+  for (size_t c = 0; c < model.angle_classes().size(); ++c, y += 22) {
+    std::snprintf(line, sizeof line, "%s: %.1f +- %.1f deg", greek[c % 6], model.angle_classes()[c].mean * 180 / CV_PI,
+                  std::sqrt(model.angle_classes()[c].variance) * 180 / CV_PI);
+    cv::putText(img, line, {size, y}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(30, 30, 160), 1, cv::LINE_AA);
+  }
+  y += 10;
+  for (size_t c = 0; c < model.length_classes().size(); ++c, y += 22) {
+    std::snprintf(line, sizeof line, "%c: %.3f +- %.3f of perimeter", static_cast<char>('a' + c),
+                  model.length_classes()[c].mean, std::sqrt(model.length_classes()[c].variance));
+    cv::putText(img, line, {size, y}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(200, 90, 30), 1, cv::LINE_AA);
+  }
+  std::snprintf(line, sizeof line, "N = %d contour points", model.topology().contour_points);
+  cv::putText(img, line, {size, y + 10}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  return img;
+}
+
 }  // namespace
 
 int garment_synth(const GarmentSynthCommand& command) {
@@ -150,6 +201,23 @@ int garment_train(const GarmentTrainCommand& command) {
     for (const garment::Normal& n : model->angle_classes())
       std::printf("%.1f+-%.1f ", n.mean * 180 / CV_PI, std::sqrt(n.variance) * 180 / CV_PI);
     std::printf("deg\n");
+    if (!command.pictures.empty()) {
+      // The training outline that fits the model best: its own landmarks cost the least.
+      const garment::LabelledOutline* best = nullptr;
+      double best_cost = 1e300;
+      for (const auto& s : shapes) {
+        if (s.category != category) continue;
+        const std::vector<cv::Point2d> simple = garment::simplify(s.outline, model->topology().contour_points);
+        const garment::MatchResult r = garment::match(*model, simple);
+        if (r.found && r.cost < best_cost) best_cost = r.cost, best = &s;
+      }
+      fs::create_directories(command.pictures);
+      const std::string png = (fs::path(command.pictures) / ("model_" + category + ".png")).string();
+      if (best && !cv::imwrite(png, draw_model(*model, *best))) {
+        std::fprintf(stderr, "graspflow garments train: %s: cannot write it\n", png.c_str());
+        return 1;
+      }
+    }
     models.add(std::move(*model));
   }
   const std::string comment = "Polygonal models of spread garments (source 003, section 4.2.1), learned by\n"

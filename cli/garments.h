@@ -22,6 +22,7 @@ int garment_synth(const GarmentSynthCommand& command);
 struct GarmentTrainCommand {
   std::string data;
   std::string out;
+  std::string pictures;  ///< a folder for one picture per model
 };
 int garment_train(const GarmentTrainCommand& command);
 

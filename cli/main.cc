@@ -158,6 +158,8 @@ int main(int argc, char** argv) {
   garments_train_cmd->add_option("--data", garment_train.data, "A data set of spread garments (graspflow synth "
                                                                "--scene spread_garments)")->required();
   garments_train_cmd->add_option("--out", garment_train.out, "The models file to write (YAML)")->required();
+  garments_train_cmd->add_option("--pictures", garment_train.pictures,
+                                 "Also draw each model (its classes on its best-fitting outline) into DIR");
   graspflow::cli::GarmentEvalCommand garment_eval;
   auto* garments_eval_cmd = garments_cmd->add_subcommand(
       "eval", "Segment, match and score every image of a data set: source 003's Table 1, recognition by lowest cost");

@@ -38,13 +38,13 @@ const std::vector<Topology>& topologies() {
        {"bottom_left", "left_armpit", "left_sleeve_bottom", "left_sleeve_top", "left_shoulder", "right_shoulder",
         "right_sleeve_top", "right_sleeve_bottom", "right_armpit", "bottom_right"},
        {0, 1, 2, 2, 3, 3, 2, 2, 1, 0},        // alpha..delta of Fig. 13: bottom, armpit, sleeve end, shoulder
-       {0, 1, 2, 3, 4, 5, 4, 3, 2, 1},        // a..f: side, sleeve under, sleeve end, sleeve top, shoulders, bottom
+       {0, 1, 2, 3, 4, 3, 2, 1, 0, 5},        // a..f: side, sleeve under, sleeve end, sleeve top, shoulders, bottom
        20},
       {"long_sleeved_shirt",
        {"bottom_left", "left_armpit", "left_sleeve_bottom", "left_sleeve_top", "left_shoulder", "right_shoulder",
         "right_sleeve_top", "right_sleeve_bottom", "right_armpit", "bottom_right"},
        {0, 1, 2, 2, 3, 3, 2, 2, 1, 0},
-       {0, 1, 2, 3, 4, 5, 4, 3, 2, 1},
+       {0, 1, 2, 3, 4, 3, 2, 1, 0, 5},
        20},
   };
   return all;

@@ -32,6 +32,7 @@ add_executable(stage_tests
   stages/stereo_calibration_test.cc
   stages/graspability_test.cc
   stages/report_test.cc
+  stages/garment_stage_test.cc
 )
 target_link_libraries(stage_tests PRIVATE graspflow_test_stages graspflow_stages graspflow_engine GTest::gtest_main)
 target_compile_definitions(stage_tests PRIVATE GRASPFLOW_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
@@ -56,6 +57,7 @@ gtest_discover_tests(tactile_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS tactil
 # programme against brute force, learning, the model file, matching drawn outlines.
 add_executable(garment_tests garment/garment_test.cc)
 target_link_libraries(garment_tests PRIVATE graspflow_garment GTest::gtest_main)
+target_compile_definitions(garment_tests PRIVATE GRASPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(garment_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS garment TIMEOUT 300)
 
 # The folding procedure (source 000, Fig. 2): its state machine on scripted outcomes, and the

@@ -609,4 +609,40 @@ TEST_F(CliTest, SynthWritesTheTrueFlowAndEvalRunsOnIt) {
   EXPECT_NE(missing.text.find("000002.flo: no such file"), std::string::npos) << missing.text;
 }
 
+TEST_F(CliTest, SpreadGarmentsAreSynthesisedLearnedAndScoredAsTable1) {
+  const std::string train = (dir_ / "train").string(), test = (dir_ / "test").string();
+  const std::string models = (dir_ / "models.yaml").string(), json = (dir_ / "eval.json").string();
+  Output made = graspflow("synth --scene spread_garments --out " + train + " --garments 2 --seed 4");
+  ASSERT_EQ(made.status, 0) << made.text;
+  EXPECT_NE(made.text.find("wrote 8 spread garments (2 of each of 4 categories)"), std::string::npos) << made.text;
+  ASSERT_EQ(graspflow("synth --scene spread_garments --out " + test + " --garments 1 --seed 5").status, 0);
+  Output learned = graspflow("garments train --data " + train + " --out " + models);
+  ASSERT_EQ(learned.status, 0) << learned.text;
+  Output scored = graspflow("garments eval --models " + models + " --data " + test + " --json " + json);
+  ASSERT_EQ(scored.status, 0) << scored.text;
+  EXPECT_NE(scored.text.find("Table 1 of source 003"), std::string::npos) << scored.text;
+  const nlohmann::json j = read_json(json);
+  for (const char* c : {"towel", "trousers", "short_sleeved_shirt", "long_sleeved_shirt"}) {
+    EXPECT_EQ(j["categories"][c]["images"], 1) << c;
+    EXPECT_EQ(j["categories"][c]["segmented"], 1) << c;
+    EXPECT_GT(j["categories"][c]["segmentation_iou"].get<double>(), 0.95) << c;
+    EXPECT_LT(j["categories"][c]["median_cm"].get<double>(), 1.5) << c << ": models from two outlines each";
+  }
+  // Options of the other scene are refused, and a folder that is no data set is named.
+  Output mixed = graspflow("synth --scene spread_garments --out " + train + " --towels 3");
+  EXPECT_EQ(mixed.status, 2) << mixed.text;
+  EXPECT_NE(mixed.text.find("--towels is an option of --scene hanging_towels"), std::string::npos) << mixed.text;
+  Output none = graspflow("garments train --data " + dir_.string() + " --out " + models);
+  EXPECT_EQ(none.status, 2) << none.text;
+  EXPECT_NE(none.text.find((dir_ / "images").string() + ": no such folder"), std::string::npos) << none.text;
+}
+
+TEST_F(CliTest, TheGarmentGraphRunsAsShippedAndSaysWhatItFound) {
+  Output out = graspflow_shell("cd " + std::string(GRASPFLOW_SOURCE_DIR) + " && " + GRASPFLOW_BIN +
+                               " run graphs/garment_landmarks.yaml --set publish.channel=GRASPFLOW_GARMENT_TEST");
+  ASSERT_EQ(out.status, 0) << out.text;
+  EXPECT_NE(out.text.find("garments: on 4 of 4 frames"), std::string::npos) << out.text;
+  EXPECT_NE(out.text.find("frame 1: trousers"), std::string::npos) << out.text;
+}
+
 }  // namespace

@@ -9,6 +9,9 @@
 #include <random>
 
 #include "garment/contour.h"
+#include "garment/dataset.h"
+#include "garment/edge_grasp.h"
+#include "garment/folded.h"
 #include "garment/matching.h"
 #include "garment/model.h"
 #include "garment/outlines.h"
@@ -154,6 +157,25 @@ TEST(GarmentModel, LearnedDistributionsAreThoseOfTheOutlines) {
             "unknown garment category 'sock' (known: towel, trousers, short_sleeved_shirt, long_sleeved_shirt)");
 }
 
+TEST(GarmentModel, SharedDistributionsFollowTheGarmentsLeftRightMirror) {
+  // Mirrored left to right, a clockwise outline runs the other way: vertex v becomes c - v and
+  // edge e (v to v+1) becomes c - e - 1, for some c. Every category's sharing must be left as
+  // it is by one such mirror (source 003, Fig. 13), or a class mixes unlike edges.
+  for (const std::string& category : categories()) {
+    const Topology t = *topology(category);
+    const int m = static_cast<int>(t.vertices.size());
+    bool mirrored = false;
+    for (int c = 0; c < m && !mirrored; ++c) {
+      bool same = true;
+      for (int v = 0; v < m; ++v)
+        same = same && t.angle_class[v] == t.angle_class[((c - v) % m + m) % m] &&
+               t.length_class[v] == t.length_class[((c - v - 1) % m + m) % m];
+      mirrored = same;
+    }
+    EXPECT_TRUE(mirrored) << category;
+  }
+}
+
 TEST(GarmentModel, TheModelFileIsWrittenAndReadBackAndAWrongOneNamesItsLine) {
   const auto dir = std::filesystem::temp_directory_path() / "graspflow_garment_models";
   std::filesystem::create_directories(dir);
@@ -168,8 +190,9 @@ TEST(GarmentModel, TheModelFileIsWrittenAndReadBackAndAWrongOneNamesItsLine) {
     const GarmentModel* b = back->find(m.category());
     ASSERT_NE(b, nullptr);
     for (int v = 0; v < m.vertices(); ++v) {
-      EXPECT_NEAR(b->vertex_angle(v).mean, m.vertex_angle(v).mean, 1e-6);
-      EXPECT_NEAR(b->edge_length(v).variance, m.edge_length(v).variance, 1e-9);
+      // Six significant digits in the file.
+      EXPECT_NEAR(b->vertex_angle(v).mean, m.vertex_angle(v).mean, 1e-5 * m.vertex_angle(v).mean);
+      EXPECT_NEAR(b->edge_length(v).variance, m.edge_length(v).variance, 2e-5 * m.edge_length(v).variance);
     }
   }
   const std::string bad = (dir / "bad.yaml").string();
@@ -213,6 +236,118 @@ TEST(GarmentMatching, OutlinesDrawnAtRandomAreMatchedBackToTheirLandmarks) {
     EXPECT_LT(worst, 1.0) << category;
     std::printf("%s: worst mean landmark error of 5 outlines %.2f cm\n", category.c_str(), worst);
   }
+}
+
+TEST(GarmentFoldedModel, FoldingATowelInHalfKeepsTheCornersOutsideTheFoldAndAddsItsEnds) {
+  // A 60 x 40 towel, folded from the middle of its top edge to the middle of its bottom edge:
+  // the part clockwise from F to T (the right half, with top_right and bottom_right) goes over.
+  const GarmentModel towel = learned("towel", 20, 2);
+  const std::vector<cv::Point2d> observed = {{0, 0}, {60, 0}, {60, 40}, {0, 40}};
+  Result<FoldedModel> f = folded_model(towel, observed, {{30, 0}, {30, 40}}, 2.0);
+  ASSERT_TRUE(f.is_ok()) << f.message();
+  const GarmentModel& m = f->model;
+  ASSERT_EQ(m.vertices(), 4);
+  EXPECT_EQ(m.vertex_name(0), "fold1_from");
+  EXPECT_EQ(m.vertex_name(1), "fold1_to");
+  EXPECT_EQ(m.vertex_name(2), "bottom_left");
+  EXPECT_EQ(m.vertex_name(3), "top_left");
+  EXPECT_EQ(f->vertices, (std::vector<cv::Point2d>{{30, 0}, {30, 40}, {0, 40}, {0, 0}}));
+  // Means as observed: right angles; the fold edge is 40 of the half towel's 140.
+  for (int v = 0; v < 4; ++v) EXPECT_NEAR(m.vertex_angle(v).mean, kPi / 2, 1e-12) << v;
+  EXPECT_NEAR(m.edge_length(0).mean, 40.0 / 140, 1e-12);
+  EXPECT_NEAR(m.edge_length(2).mean, 40.0 / 140, 1e-12) << "bottom_left to top_left";
+  // Variances: the least learned, twice that at the fold's ends and the edges that touch them.
+  double angle_var = 1e300, length_var = 1e300;
+  for (const Normal& n : towel.angle_classes()) angle_var = std::min(angle_var, n.variance);
+  for (const Normal& n : towel.length_classes()) length_var = std::min(length_var, n.variance);
+  EXPECT_DOUBLE_EQ(m.vertex_angle(0).variance, 2 * angle_var);
+  EXPECT_DOUBLE_EQ(m.vertex_angle(1).variance, 2 * angle_var);
+  EXPECT_DOUBLE_EQ(m.vertex_angle(2).variance, angle_var);
+  EXPECT_DOUBLE_EQ(m.vertex_angle(3).variance, angle_var);
+  EXPECT_DOUBLE_EQ(m.edge_length(0).variance, 2 * length_var) << "F to T";
+  EXPECT_DOUBLE_EQ(m.edge_length(1).variance, 2 * length_var) << "T to bottom_left";
+  EXPECT_DOUBLE_EQ(m.edge_length(2).variance, length_var) << "bottom_left to top_left";
+  EXPECT_DOUBLE_EQ(m.edge_length(3).variance, 2 * length_var) << "top_left to F";
+  // (A rectangle folded in half is a rectangle: matching it cannot tell its half turn, so the
+  // match of a folded model is checked on a corner folded in, below.)
+}
+
+TEST(GarmentFoldedModel, AFoldNearAVertexRemovesItAndOneThatLeavesTooLittleIsAnError) {
+  const GarmentModel towel = learned("towel", 20, 2);
+  const std::vector<cv::Point2d> observed = {{0, 0}, {60, 0}, {60, 40}, {0, 40}};
+  // A diagonal fold from near top_right (a corner folded in): top_right lies between and goes;
+  // nothing else is near.
+  Result<FoldedModel> f = folded_model(towel, observed, {{45, 0}, {60, 15}}, 2.0);
+  ASSERT_TRUE(f.is_ok()) << f.message();
+  EXPECT_EQ(f->model.vertices(), 5);
+  EXPECT_EQ(f->model.vertex_name(2), "bottom_right");
+  // The next image, the towel with its corner folded in, is matched by the folded model.
+  std::vector<cv::Point2d> dense;
+  const std::vector<cv::Point2d> corners = {{45, 0}, {60, 15}, {60, 40}, {0, 40}, {0, 0}};
+  for (size_t k = 0; k < corners.size(); ++k)
+    for (int t = 0; t < 20; ++t) dense.push_back(corners[k] + (corners[(k + 1) % 5] - corners[k]) * (t / 20.0));
+  const std::vector<cv::Point2d> contour = simplify(dense, 9);
+  const MatchResult r = match(f->model, contour);
+  ASSERT_TRUE(r.found);
+  std::vector<cv::Point2d> found;
+  for (int p : r.points) found.push_back(contour[p]);
+  for (double e : landmark_errors(f->model, found, f->vertices)) EXPECT_LT(e, 1e-9);
+  // F within `near` of top_left: top_left goes too.
+  Result<FoldedModel> g = folded_model(towel, observed, {{1, 0}, {30, 40}}, 2.0);
+  ASSERT_TRUE(g.is_ok()) << g.message();
+  for (int v = 0; v < g->model.vertices(); ++v) EXPECT_NE(g->model.vertex_name(v), "top_left");
+  EXPECT_EQ(folded_model(towel, observed, {{30, 0}, {30, 1}}, 2.0).message(),
+            "a fold's two ends must lie apart (more than `near`)");
+  EXPECT_FALSE(folded_model(towel, {{0, 0}}, {{30, 0}, {30, 40}}, 2.0).is_ok());
+}
+
+TEST(GarmentEdgeGrasp, RotationsAreThoseTheBoundaryAllowsClosestToPerpendicularFirst) {
+  const std::vector<cv::Point2d> square = {{0, 0}, {200, 0}, {200, 200}, {0, 200}};
+  EdgeGraspSettings s;
+  s.bite = 10;
+  s.body_length = 60;
+  s.body_width = 20;
+  // The middle of the top edge: perpendicular is straight down the image (+y), pi/2.
+  const auto edge = edge_grasps(square, {100, 0}, s);
+  ASSERT_GT(edge.size(), 5u);
+  EXPECT_NEAR(edge.front().approach_rad, kPi / 2, 1e-9);
+  EXPECT_NEAR(edge.front().from_perpendicular_rad, 0, 1e-9);
+  for (size_t i = 1; i < edge.size(); ++i) {
+    EXPECT_GE(edge[i].from_perpendicular_rad, edge[i - 1].from_perpendicular_rad);
+    EXPECT_LT(edge[i].from_perpendicular_rad, kPi / 2) << "a body along the edge would lie on the garment";
+  }
+  // A corner: along the inward bisector first, and a narrower fan than on an edge.
+  const auto corner = edge_grasps(square, {0, 0}, s);
+  ASSERT_FALSE(corner.empty());
+  EXPECT_NEAR(corner.front().approach_rad, kPi / 4, 1e-9);
+  EXPECT_GT(corner.size(), edge.size()) << "a convex corner leaves the body more room than a straight edge";
+  // Inside the garment there is no edge to grasp.
+  EXPECT_TRUE(edge_grasps(square, {100, 100}, s).empty());
+  EXPECT_NEAR(perpendicular_approach(square, {200, 100}), kPi, 1e-12) << "the right edge: inward is -x";
+}
+
+TEST(GarmentDataset, ATruthFileThatDisagreesWithItsModelNamesTheFileAndLine) {
+  const auto dir = std::filesystem::temp_directory_path() / "graspflow_garment_dataset";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir / "images");
+  std::filesystem::create_directories(dir / "truth");
+  std::ofstream(dir / "images" / "000000.png") << "not read here";
+  const std::string truth = (dir / "truth" / "000000.yml").string();
+  std::ofstream(truth) << "category: towel\ncm_per_px: 0.09\nlandmarks:\n"
+                          "  - {name: top_left, x: 1, y: 1}\n  - {name: top_right, x: 9, y: 1}\n"
+                          "  - {name: bottom_left, x: 9, y: 9}\n  - {name: bottom_right, x: 1, y: 9}\n"
+                          "outline: [[1, 1], [9, 1], [9, 9], [1, 9]]\n";
+  EXPECT_EQ(read_dataset(dir.string()).message(),
+            truth + ":6: landmark 2 is 'bottom_left', the towel model's is 'bottom_right'");
+  std::filesystem::remove(truth);
+  EXPECT_EQ(read_dataset(dir.string()).message(),
+            (dir / "images" / "000000.png").string() + ": has no truth file " + truth);
+  // The shipped four images read, each with its category's landmarks.
+  Result<std::vector<GarmentSample>> shipped = read_dataset(std::string(GRASPFLOW_SOURCE_DIR) + "/tests/data/spread_garments");
+  ASSERT_TRUE(shipped.is_ok()) << shipped.message();
+  ASSERT_EQ(shipped->size(), 4u);
+  EXPECT_EQ((*shipped)[1].shape.category, "trousers");
+  EXPECT_EQ((*shipped)[1].shape.landmarks.size(), 7u);
 }
 
 }  // namespace
