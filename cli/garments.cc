@@ -388,6 +388,17 @@ int garment_eval(const GarmentEvalCommand& command) {
     std::printf(" %9d\n", confusion[r]["none"]);
   }
   json["confusion"] = confusion;
+  for (size_t i = 0; i < samples->size(); ++i) {
+    const Outcome& o = outcomes[i];
+    double mean = 0;
+    for (double e : o.errors_cm) mean += e / static_cast<double>(o.errors_cm.size());
+    json["images"].push_back({{"image", (*samples)[i].image},
+                              {"category", (*samples)[i].shape.category},
+                              {"segmented", o.segmented},
+                              {"segmentation_iou", o.iou},
+                              {"mean_cm", mean},
+                              {"recognised", o.recognised}});
+  }
   std::printf("\nper image: segmentation %.1f ms; landmarks with one model (simplify, match, edge grasps) %.2f ms "
               "(mean, %d threads; bench/garment_bench times the matching alone)\n",
               segment_ms / std::max(1, total_images), match_ms / std::max(1, total_found),
