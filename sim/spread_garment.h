@@ -31,6 +31,8 @@ struct SpreadGarmentCamera {
   cv::Size size{1280, 1024};
   double cm_per_px = 0.09;
   double margin = 0.05;  ///< the garment keeps this share of the image's width and height from its border
+  /// Lay the garment by the cloth simulation (a second or two); false: draw it flat (milliseconds).
+  bool cloth_simulation = true;
 };
 
 /// Draws `category` at random until one fits the view with its margin (at most 200 tries; an

@@ -14,17 +14,29 @@ namespace graspflow::vision {
 
 namespace {
 
+/// CIE Lab as floats (L 0..100, a and b about -127..127), by OpenCV's 8-bit conversion (a table
+/// lookup: ten times the float conversion's speed) scaled back; its steps of 0.4 in L and 1 in a
+/// and b are below the sensor's noise.
 cv::Mat to_lab(const cv::Mat& bgr) {
-  cv::Mat f, lab;
-  bgr.convertTo(f, CV_32FC3, 1 / 255.0);
-  cv::cvtColor(f, lab, cv::COLOR_BGR2Lab);  // float: L 0..100, a and b about -127..127
-  return lab;
+  cv::Mat lab8, lab;
+  cv::cvtColor(bgr, lab8, cv::COLOR_BGR2Lab);
+  lab8.convertTo(lab, CV_32FC3);
+  lab = lab.reshape(1, lab.rows * lab.cols);
+  lab.col(0) *= 100.0 / 255;
+  lab.col(1) -= 128;
+  lab.col(2) -= 128;
+  return lab.reshape(3, bgr.rows);
 }
 
 }  // namespace
 
 Result<TableColours> TableColours::learn(const cv::Mat& image, const cv::Mat& where, int components) {
-  const cv::Mat lab = to_lab(image);
+  return learn_lab(to_lab(image), where, components);
+}
+
+cv::Mat TableColours::distance2(const cv::Mat& bgr) const { return distance2_lab(to_lab(bgr)); }
+
+Result<TableColours> TableColours::learn_lab(const cv::Mat& lab, const cv::Mat& where, int components) {
   std::vector<cv::Vec3d> samples;
   // At most about 5000 samples: EM's cost grows with them, the colours do not.
   const size_t total = where.empty() ? lab.total() : static_cast<size_t>(cv::countNonZero(where));
@@ -104,19 +116,33 @@ Result<TableColours> TableColours::learn(const cv::Mat& image, const cv::Mat& wh
   return out;
 }
 
-cv::Mat TableColours::distance2(const cv::Mat& bgr) const {
-  const cv::Mat lab = to_lab(bgr);
+cv::Mat TableColours::distance2_lab(const cv::Mat& lab) const {
+  // The quadratic forms in float, each inverse's six distinct terms unrolled: a megapixel a few
+  // milliseconds.
+  struct Form {
+    float m0, m1, m2, a00, a11, a22, a01, a02, a12;
+  };
+  std::vector<Form> forms;
+  for (size_t c = 0; c < means_.size(); ++c) {
+    const cv::Matx33d& q = inverse_[c];
+    forms.push_back({static_cast<float>(means_[c][0]), static_cast<float>(means_[c][1]),
+                     static_cast<float>(means_[c][2]), static_cast<float>(q(0, 0)), static_cast<float>(q(1, 1)),
+                     static_cast<float>(q(2, 2)), static_cast<float>(q(0, 1) + q(1, 0)),
+                     static_cast<float>(q(0, 2) + q(2, 0)), static_cast<float>(q(1, 2) + q(2, 1))});
+  }
   cv::Mat out(lab.size(), CV_32F);
   for (int y = 0; y < lab.rows; ++y) {
     const cv::Vec3f* p = lab.ptr<cv::Vec3f>(y);
     float* o = out.ptr<float>(y);
     for (int x = 0; x < lab.cols; ++x) {
-      double best = 1e30;
-      for (size_t c = 0; c < means_.size(); ++c) {
-        const cv::Vec3d d(p[x][0] - means_[c][0], p[x][1] - means_[c][1], p[x][2] - means_[c][2]);
-        best = std::min(best, d.dot(inverse_[c] * d));
+      float best = 1e30f;
+      for (const Form& f : forms) {
+        const float d0 = p[x][0] - f.m0, d1 = p[x][1] - f.m1, d2 = p[x][2] - f.m2;
+        const float v = f.a00 * d0 * d0 + f.a11 * d1 * d1 + f.a22 * d2 * d2 + f.a01 * d0 * d1 + f.a02 * d0 * d2 +
+                        f.a12 * d1 * d2;
+        best = std::min(best, v);
       }
-      o[x] = static_cast<float>(best);
+      o[x] = best;
     }
   }
   return out;
@@ -139,6 +165,8 @@ void TableSegment::Settings::declare(SettingList<Settings>& s) {
   s.add(&Settings::threshold, "threshold", "", "the squared Mahalanobis distance beyond which a pixel is garment")
       .range(1, 1e4);
   s.add(&Settings::morph_px, "morph_px", "px", "the opening and closing that clean the mask").range(0, 200);
+  s.add(&Settings::blur_px, "blur_px", "px", "a Gaussian's sigma over the image before its colours are judged")
+      .range(0, 20);
   s.add(&Settings::scale, "scale", "", "segment at this scale of the image").range(0.1, 1);
 }
 
@@ -161,18 +189,22 @@ Result<cv::Mat> TableSegment::segment(const cv::Mat& bgr, const TableColours* ta
                                       double* confidence, cv::Mat* distance) {
   cv::Mat small;
   cv::resize(bgr, small, cv::Size(), s.scale, s.scale, cv::INTER_AREA);
+  // Against the sensor's noise and a weave's finest texture, which would otherwise leave single
+  // pixels of a garment inside the table's colours; little enough to keep a narrow slit open.
+  if (s.blur_px > 0) cv::GaussianBlur(small, small, cv::Size(0, 0), s.blur_px * s.scale);
   std::optional<TableColours> own;
+  const cv::Mat lab = to_lab(small);
   if (!table) {
     const int bx = std::max(2, static_cast<int>(std::lround(small.cols * s.border)));
     const int by = std::max(2, static_cast<int>(std::lround(small.rows * s.border)));
     cv::Mat band(small.size(), CV_8U, cv::Scalar(255));
     band(cv::Rect(bx, by, std::max(0, small.cols - 2 * bx), std::max(0, small.rows - 2 * by))).setTo(0);
-    auto learned = TableColours::learn(small, band, static_cast<int>(s.components));
+    auto learned = TableColours::learn_lab(lab, band, static_cast<int>(s.components));
     if (!learned) return learned.status();
     own = *learned;
     table = &*own;
   }
-  const cv::Mat d2 = table->distance2(small);
+  const cv::Mat d2 = table->distance2_lab(lab);
   if (distance) *distance = d2;
   cv::Mat mask = d2 > s.threshold;
   const int morph = std::max(1, static_cast<int>(std::lround(s.morph_px * s.scale)));

@@ -7,8 +7,8 @@
 // on every frame (a garment spread for folding lies inside the view, so the border is table),
 // or once from a photograph of the empty table (`table`). A pixel belongs to the garment when
 // its squared Mahalanobis distance to the nearest component exceeds `threshold` (16: beyond
-// 99.9 % of a Gaussian's mass in three dimensions); the mask is opened and closed, reduced to
-// its largest part and its holes filled, at `scale` of the image and then brought back.
+// 99.9 % of a Gaussian's mass in three dimensions), the image first blurred by `blur_px` against
+// its noise; the mask is opened and closed, reduced to its largest part and its holes filled.
 // The boundary points E_t are as every segmentation gives them.
 //
 // Limits, honestly: a garment of the table's colour is not told from it; a shadow strong enough
@@ -23,7 +23,8 @@
 //   components  int, Gaussians in the table's colour model (default 3)
 //   threshold   double, the squared Mahalanobis distance beyond which a pixel is garment (default 16)
 //   morph_px    double, the opening and closing that clean the mask, px of the image (default 5)
-//   scale       double, segment at this scale of the image (default 0.5)
+//   blur_px     double, a Gaussian's sigma over the image before its colours are judged, px (default 1)
+//   scale       double, segment at this scale of the image (default 1)
 //   debug_dir   string, pictures of the distance and the mask
 #pragma once
 
@@ -48,6 +49,9 @@ class TableColours {
   static Result<TableColours> learn(const cv::Mat& image, const cv::Mat& where, int components);
   /// Per pixel of a BGR image, CV_32F.
   cv::Mat distance2(const cv::Mat& bgr) const;
+  /// The same from an image already in Lab (CV_32FC3, L 0..100), as segment() has it.
+  static Result<TableColours> learn_lab(const cv::Mat& lab, const cv::Mat& where, int components);
+  cv::Mat distance2_lab(const cv::Mat& lab) const;
   int components() const { return static_cast<int>(means_.size()); }
 
  private:
@@ -63,7 +67,8 @@ class TableSegment : public Stage {
     int64_t components = 3;
     double threshold = 16;
     double morph_px = 5;
-    double scale = 0.5;
+    double blur_px = 1;
+    double scale = 1;
     static void declare(SettingList<Settings>& s);
   };
   static Contract contract();

@@ -2,6 +2,11 @@
 // on hand-built scenes, self-collision.
 #include <gtest/gtest.h>
 
+#include <random>
+
+#include "garment/contour.h"
+#include "sim/spread_garment.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -370,6 +375,36 @@ TEST(ClothSim, CantileverGivesBackTheBendingLength) {
       std::printf("spacing %.3f m: bending length %.3f m asked, %.4f measured\n", spacing, length, measured);
       EXPECT_NEAR(measured, length, 0.15 * length) << "spacing " << spacing;
     }
+}
+
+TEST(SpreadGarment, TheClothSimulationLaysTheGarmentAsSpreadByHandAndTheSameSeedGivesTheSameImage) {
+  SpreadGarmentCamera camera;
+  std::mt19937_64 a(5), b(5), flat_rng(5);
+  const auto laid = render_spread_garment("towel", camera, a);
+  const auto again = render_spread_garment("towel", camera, b);
+  ASSERT_TRUE(laid.is_ok() && again.is_ok()) << laid.message();
+  EXPECT_EQ(cv::norm(laid->bgr, again->bgr, cv::NORM_INF), 0) << "deterministic";
+  SpreadGarmentCamera drawn = camera;
+  drawn.cloth_simulation = false;
+  const auto flat = render_spread_garment("towel", drawn, flat_rng);
+  ASSERT_TRUE(flat.is_ok());
+  // The same towel, drawn flat or laid as cloth: its corners moved by the hand's squeeze (the
+  // rim pushed 4 to 8 % in), not by more than a tenth of its size, and all in view.
+  const double side = cv::norm(flat->truth.landmarks[0] - flat->truth.landmarks[1]);
+  double moved = 0;
+  for (size_t k = 0; k < 4; ++k) {
+    const cv::Point2d p = laid->truth.landmarks[k];
+    moved = std::max(moved, cv::norm(p - flat->truth.landmarks[k]));
+    EXPECT_TRUE(p.x > 0 && p.y > 0 && p.x < camera.size.width && p.y < camera.size.height);
+  }
+  EXPECT_GT(moved, 1.0) << "laid as cloth, not drawn";
+  EXPECT_LT(moved, 0.1 * side);
+  // Its outline is still a towel's: the corners' inner angles within a few degrees of right.
+  for (size_t k = 0; k < 4; ++k) {
+    const auto& l = laid->truth.landmarks;
+    const double angle = graspflow::garment::inner_angle(l[(k + 3) % 4], l[k], l[(k + 1) % 4]);
+    EXPECT_NEAR(angle, CV_PI / 2, 0.1) << k;
+  }
 }
 
 }  // namespace
