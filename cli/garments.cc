@@ -253,7 +253,7 @@ int garment_eval(const GarmentEvalCommand& command) {
   };
   std::vector<Outcome> outcomes(samples->size());
   const vision::TableSegment::Settings segment_settings;
-  vision::GarmentLandmarksStage::Settings find_settings;
+  const vision::GarmentLandmarksStage::Settings find_settings;
   CountProgress progress("garments", samples->size(), "images");
   const Status run = for_each_index(static_cast<int>(samples->size()), threads_or_cores(command.threads), [&](int i) {
     const garment::GarmentSample& s = (*samples)[i];
@@ -269,16 +269,12 @@ int garment_eval(const GarmentEvalCommand& command) {
     for (const cv::Point2d& p : s.shape.outline) poly.emplace_back(cv::Point(p));
     cv::fillPoly(truth, std::vector<std::vector<cv::Point>>{poly}, cv::Scalar(255));
     o.iou = static_cast<double>(cv::countNonZero(*mask & truth)) / std::max(1, cv::countNonZero(*mask | truth));
-    std::vector<std::vector<cv::Point>> contours;
-    cv::findContours(*mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
-    if (contours.empty()) {
+    const std::vector<cv::Point2d> outline =
+        vision::GarmentLandmarksStage::garment_outline(*mask, find_settings.min_area_px);
+    if (outline.empty()) {
       progress.step();
       return Status::ok();
     }
-    const auto& largest = *std::max_element(contours.begin(), contours.end(), [](const auto& a, const auto& b) {
-      return cv::contourArea(a) < cv::contourArea(b);
-    });
-    const std::vector<cv::Point2d> outline(largest.begin(), largest.end());
     o.segmented = true;
     // Table 1: with the model of the garment's own category.
     vision::GarmentLandmarksStage::Settings known = find_settings;

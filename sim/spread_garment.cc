@@ -248,18 +248,13 @@ Result<SpreadGarmentView> render_spread_garment(const std::string& category, con
     for (const cv::Point2d& p : g->shape.outline) view.truth.outline.emplace_back(ox + p.x * k, oy + p.y * k);
     const double wrinkle_period = uniform(rng, 60, 160), wrinkle_turn = uniform(rng, 0, CV_PI);
     const double wrinkle_depth = uniform(rng, 0.03, 0.09);
-    const cv::Mat wrinkle_warp = smooth_noise(camera.size, 120, rng), shade_noise = smooth_noise(camera.size, 300, rng);
-    cloth.create(camera.size, CV_32FC3);
+    const cv::Mat wrinkle_warp = smooth_noise(camera.size, 120, rng);
+    cloth_texture(camera.size, a, b, weave, period, turn, rng).convertTo(cloth, CV_32FC3);
     for (int y = 0; y < camera.size.height; ++y)
       for (int x = 0; x < camera.size.width; ++x) {
-        const double u = x * std::cos(turn) + y * std::sin(turn), v = -x * std::sin(turn) + y * std::cos(turn);
-        bool second = false;
-        if (weave == 1) second = std::fmod(u + 1e6, period) < period / 2;
-        if (weave == 2) second = (std::fmod(u + 1e6, period) < period / 2) != (std::fmod(v + 1e6, period) < period / 2);
         const double w = x * std::cos(wrinkle_turn) + y * std::sin(wrinkle_turn);
-        const double shade = 1 + wrinkle_depth * std::sin(2 * CV_PI * w / wrinkle_period + 2.5 * wrinkle_warp.at<float>(y, x)) +
-                             0.04 * shade_noise.at<float>(y, x);
-        cloth.at<cv::Vec3f>(y, x) = (second ? b : a) * static_cast<float>(shade);
+        cloth.at<cv::Vec3f>(y, x) *= static_cast<float>(
+            1 + wrinkle_depth * std::sin(2 * CV_PI * w / wrinkle_period + 2.5 * wrinkle_warp.at<float>(y, x)));
       }
   }
 

@@ -90,18 +90,23 @@ Result<GarmentLandmarks> GarmentLandmarksStage::find(const std::vector<cv::Point
   return out;
 }
 
-Status GarmentLandmarksStage::process(FrameContext& frame) {
-  const Foreground& fg = frame.in<Foreground>("foreground");
+std::vector<cv::Point2d> GarmentLandmarksStage::garment_outline(const cv::Mat& mask, double min_area_px) {
   std::vector<std::vector<cv::Point>> contours;
-  cv::findContours(fg.mask.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  cv::findContours(mask.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
   const auto largest = std::max_element(contours.begin(), contours.end(), [](const auto& a, const auto& b) {
     return cv::contourArea(a) < cv::contourArea(b);
   });
-  if (largest == contours.end() || cv::contourArea(*largest) < settings_.min_area_px) {
+  if (largest == contours.end() || cv::contourArea(*largest) < min_area_px) return {};
+  return {largest->begin(), largest->end()};
+}
+
+Status GarmentLandmarksStage::process(FrameContext& frame) {
+  const Foreground& fg = frame.in<Foreground>("foreground");
+  const std::vector<cv::Point2d> outline = garment_outline(fg.mask, settings_.min_area_px);
+  if (outline.empty()) {
     ++too_small_;
     return Status::ok();
   }
-  const std::vector<cv::Point2d> outline(largest->begin(), largest->end());
   auto found = find(outline, models_, settings_, fg.mask.size());
   if (!found) return Status::error("frame " + std::to_string(frame.seq()) + ": " + found.message());
   ++matched_;

@@ -45,6 +45,9 @@ class GarmentLandmarksStage : public Stage {
   Status process(FrameContext& frame) override;
   std::string report() const override;
 
+  /// The outer contour of a mask's largest part, or nothing when that is smaller than
+  /// `min_area_px` (not a garment).
+  static std::vector<cv::Point2d> garment_outline(const cv::Mat& mask, double min_area_px);
   /// The landmarks of the garment whose outer contour is `outline` (px, any orientation).
   /// Exposed for tests and the evaluation.
   static Result<GarmentLandmarks> find(const std::vector<cv::Point2d>& outline, const garment::GarmentModels& models,
