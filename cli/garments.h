@@ -27,7 +27,7 @@ struct GarmentTrainCommand {
 int garment_train(const GarmentTrainCommand& command);
 
 struct GarmentEvalCommand {
-  std::string models;
+  std::string models = "models/garments.yaml";
   std::string data;
   std::string json;
   std::string pictures;  ///< a folder for one overlay per image

@@ -102,9 +102,9 @@ int main(int argc, char** argv) {
   synth_cmd->add_option("--seed", synth.seed, "Seed of everything drawn at random")->capture_default_str();
   synth_cmd->add_option("--views", synth.views, "Views per sequence")->capture_default_str();
   synth_cmd->add_option("--step-deg", synth.step_deg, "Rotation between views, degrees")->capture_default_str();
-  synth_cmd->add_option("--width", synth.width, "Image width, px")->capture_default_str()->check(CLI::Range(64, 8192));
-  synth_cmd->add_option("--height", synth.height, "Image height, px")->capture_default_str()->check(CLI::Range(64, 8192));
-  synth_cmd->add_option("--format", synth.format, "Image files: jpg (quality 95) or png")->capture_default_str();
+  synth_cmd->add_option("--width", synth.width, "Image width, px (spread_garments: 1280 unless given)")->capture_default_str()->check(CLI::Range(64, 8192));
+  synth_cmd->add_option("--height", synth.height, "Image height, px (spread_garments: 1024 unless given)")->capture_default_str()->check(CLI::Range(64, 8192));
+  synth_cmd->add_option("--format", synth.format, "Image files: jpg (quality 95) or png (spread_garments: png unless given)")->capture_default_str();
   synth_cmd->add_option("--jobs", synth.jobs, "Sequences simulated at once (default: one per core)");
   synth_cmd->add_flag("--flow-truth", synth.flow_truth,
                       "Also write flow/NNNNNN.flo: each left view's true flow to the previous one (16 MB a view at "
@@ -165,7 +165,6 @@ int main(int argc, char** argv) {
       "eval", "Segment, match and score every image of a data set: source 003's Table 1, recognition by lowest cost");
   garments_eval_cmd->add_option("--models", garment_eval.models, "A models file (graspflow garments train)")
       ->capture_default_str();
-  garment_eval.models = "models/garments.yaml";
   garments_eval_cmd->add_option("--data", garment_eval.data, "A data set of spread garments")->required();
   garments_eval_cmd->add_option("--json", garment_eval.json, "Also write the tables as JSON to FILE");
   garments_eval_cmd->add_option("--pictures", garment_eval.pictures,

@@ -176,22 +176,36 @@ Status TableSegment::open(const Params& p) {
   if (!settings_.table.empty()) {
     const cv::Mat image = cv::imread(settings_.table, cv::IMREAD_COLOR);
     if (image.empty()) return Status::error("table '" + settings_.table + "': cannot read it as an image");
-    cv::Mat small;
-    cv::resize(image, small, cv::Size(), settings_.scale, settings_.scale, cv::INTER_AREA);
-    auto learned = TableColours::learn(small, {}, static_cast<int>(settings_.components));
+    auto learned = learn_table(image, {}, settings_);
     if (!learned) return Status::error("table '" + settings_.table + "': " + learned.message());
     table_ = *learned;
   }
   return debug_.open(p);
 }
 
-Result<cv::Mat> TableSegment::segment(const cv::Mat& bgr, const TableColours* table, const Settings& s,
-                                      double* confidence, cv::Mat* distance) {
+namespace {
+
+/// The image at the working scale, blurred: against the sensor's noise and a weave's finest
+/// texture, which would otherwise leave single pixels of a garment inside the table's colours;
+/// little enough to keep a narrow slit open.
+cv::Mat prepared(const cv::Mat& bgr, const TableSegment::Settings& s) {
   cv::Mat small;
   cv::resize(bgr, small, cv::Size(), s.scale, s.scale, cv::INTER_AREA);
-  // Against the sensor's noise and a weave's finest texture, which would otherwise leave single
-  // pixels of a garment inside the table's colours; little enough to keep a narrow slit open.
   if (s.blur_px > 0) cv::GaussianBlur(small, small, cv::Size(0, 0), s.blur_px * s.scale);
+  return small;
+}
+
+}  // namespace
+
+Result<TableColours> TableSegment::learn_table(const cv::Mat& photo, const cv::Mat& where, const Settings& s) {
+  cv::Mat at_scale;
+  if (!where.empty()) cv::resize(where, at_scale, cv::Size(), s.scale, s.scale, cv::INTER_NEAREST);
+  return TableColours::learn(prepared(photo, s), at_scale, static_cast<int>(s.components));
+}
+
+Result<cv::Mat> TableSegment::segment(const cv::Mat& bgr, const TableColours* table, const Settings& s,
+                                      double* confidence, cv::Mat* distance) {
+  const cv::Mat small = prepared(bgr, s);
   std::optional<TableColours> own;
   const cv::Mat lab = to_lab(small);
   if (!table) {

@@ -76,6 +76,9 @@ class TableSegment : public Stage {
   Status process(FrameContext& frame) override;
   std::string report() const override { return debug_.report(); }
 
+  /// The table's colours from a photograph of it (where `where` is non-zero, every pixel if
+  /// empty), seen as segment() sees an image (the same scale and blur).
+  static Result<TableColours> learn_table(const cv::Mat& photo, const cv::Mat& where, const Settings& s);
   /// The garment's mask in `bgr` (255), against `table` or, when it is null, the image's own
   /// border; `confidence` receives the share of clear pixels. Exposed for tests and benchmarks.
   static Result<cv::Mat> segment(const cv::Mat& bgr, const TableColours* table, const Settings& s,

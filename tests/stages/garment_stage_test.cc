@@ -52,6 +52,21 @@ TEST(TableSegment, TheGarmentIsToldFromAWoodenTableByTheTablesOwnColours) {
   auto empty = TableSegment::segment(wood, nullptr, TableSegment::Settings{});
   ASSERT_TRUE(empty.is_ok());
   EXPECT_LT(cv::countNonZero(*empty), wood.total() / 100) << "a strip of bare table is table";
+  // Learned once from a photograph of the bare table instead (here the image's left and right
+  // bands, bare wood across every plank): the same garment.
+  cv::Mat bare(image.size(), CV_8U, cv::Scalar(0));
+  bare(cv::Rect(0, 0, 60, image.rows)).setTo(255);
+  bare(cv::Rect(image.cols - 60, 0, 60, image.rows)).setTo(255);
+  auto colours = TableSegment::learn_table(image, bare, TableSegment::Settings{});
+  ASSERT_TRUE(colours.is_ok()) << colours.message();
+  const garment::GarmentSample towel = shipped().front();
+  auto mask = TableSegment::segment(image, &*colours, TableSegment::Settings{});
+  ASSERT_TRUE(mask.is_ok());
+  cv::Mat truth(image.size(), CV_8U, cv::Scalar(0));
+  std::vector<cv::Point> outline;
+  for (const cv::Point2d& p : towel.shape.outline) outline.emplace_back(cv::Point(p));
+  cv::fillPoly(truth, std::vector<std::vector<cv::Point>>{outline}, cv::Scalar(255));
+  EXPECT_GT(static_cast<double>(cv::countNonZero(*mask & truth)) / cv::countNonZero(*mask | truth), 0.95);
 }
 
 /// The shipped graph with a sink on the landmarks, on the shipped four images.
