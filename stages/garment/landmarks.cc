@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include <opencv2/imgproc.hpp>
 
@@ -55,9 +56,12 @@ Result<GarmentLandmarks> GarmentLandmarksStage::find(const std::vector<cv::Point
   GarmentLandmarks out;
   out.cost = 1e300;
   std::vector<cv::Point2d> best_points;
+  std::map<int, std::vector<cv::Point2d>> simplified;  // by N: the two shirts share theirs
   for (const garment::GarmentModel& model : models.all()) {
     if (!s.category.empty() && model.category() != s.category) continue;
-    const std::vector<cv::Point2d> simple = garment::simplify(contour, model.topology().contour_points);
+    const int n = model.topology().contour_points;
+    if (!simplified.count(n)) simplified[n] = garment::simplify(contour, n);
+    const std::vector<cv::Point2d>& simple = simplified[n];
     const garment::MatchResult r = garment::match(model, simple);
     if (!r.found) continue;
     out.costs.emplace_back(model.category(), r.cost);
