@@ -138,6 +138,13 @@ int garment_synth(const GarmentSynthCommand& command) {
     std::fprintf(stderr, "graspflow synth: %s: %s\n", command.out.c_str(), ec.message().c_str());
     return 1;
   }
+  // OpenCV fills its table of image codecs on first use, unguarded (ThreadSanitizer saw two
+  // threads' first imwrite race on it, as in graspflow synth's towels): fill it here, before the
+  // threads start.
+  if (!cv::haveImageWriter("." + command.format)) {
+    std::fprintf(stderr, "graspflow synth: this OpenCV cannot write .%s files\n", command.format.c_str());
+    return 1;
+  }
   const std::vector<std::string>& categories = garment::categories();
   const int total = command.per_category * static_cast<int>(categories.size());
   sim::SpreadGarmentCamera camera;
@@ -244,6 +251,7 @@ int garment_eval(const GarmentEvalCommand& command) {
   }
   if (!command.pictures.empty()) fs::create_directories(command.pictures);
   vision::use_engine_threads_only();
+  (void)cv::haveImageWriter(".jpg");  // the codecs' table filled before the threads read and write (synth says why)
   struct Outcome {
     bool segmented = false;
     double iou = 0;
