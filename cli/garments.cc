@@ -2,21 +2,19 @@
 #include "cli/garments.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <mutex>
-#include <thread>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "cli/progress.h"
+#include "cli/threads.h"
 #include "garment/contour.h"
 #include "garment/dataset.h"
 #include "garment/matching.h"
@@ -30,31 +28,6 @@ namespace graspflow::cli {
 namespace fs = std::filesystem;
 
 namespace {
-
-int threads_or_cores(int threads) {
-  return threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-}
-
-/// Runs job(i) for i in [0, count) on `threads` threads; the first error stops the rest.
-Status for_each_index(int count, int threads, const std::function<Status(int)>& job) {
-  std::atomic<int> next{0};
-  std::mutex mutex;
-  Status first = Status::ok();
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t)
-    pool.emplace_back([&] {
-      for (int i = next++; i < count; i = next++) {
-        Status s = job(i);
-        if (!s.is_ok()) {
-          std::lock_guard<std::mutex> lock(mutex);
-          if (first.is_ok()) first = s;
-          next = count;
-        }
-      }
-    });
-  for (auto& t : pool) t.join();
-  return first;
-}
 
 /// Source 003's Table 1: displacement of the vertices, cm.
 struct PaperRow {
@@ -272,10 +245,7 @@ int garment_eval(const GarmentEvalCommand& command) {
     auto mask = vision::TableSegment::segment(image, nullptr, segment_settings);
     if (!mask) return Status::error(s.image + ": " + mask.message());
     o.segment_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    cv::Mat truth(image.size(), CV_8U, cv::Scalar(0));
-    std::vector<cv::Point> poly;
-    for (const cv::Point2d& p : s.shape.outline) poly.emplace_back(cv::Point(p));
-    cv::fillPoly(truth, std::vector<std::vector<cv::Point>>{poly}, cv::Scalar(255));
+    const cv::Mat truth = garment::outline_mask(s.shape, image.size());
     o.iou = static_cast<double>(cv::countNonZero(*mask & truth)) / std::max(1, cv::countNonZero(*mask | truth));
     const std::vector<cv::Point2d> outline =
         vision::GarmentLandmarksStage::garment_outline(*mask, find_settings.min_area_px);
@@ -300,6 +270,8 @@ int garment_eval(const GarmentEvalCommand& command) {
     if (any) o.recognised = any->category;
     if (!command.pictures.empty()) {
       cv::Mat picture = image.clone();
+      std::vector<cv::Point> poly;
+      for (const cv::Point2d& p : s.shape.outline) poly.emplace_back(cv::Point(p));
       cv::polylines(picture, poly, true, cv::Scalar(0, 0, 255), 1, cv::LINE_AA);
       for (size_t m = 0; m < points.size(); ++m) {
         cv::circle(picture, s.shape.landmarks[m], 7, cv::Scalar(0, 0, 255), 2, cv::LINE_AA);

@@ -11,6 +11,7 @@
 #include <opencv2/optflow.hpp>
 
 #include "cli/progress.h"
+#include "cli/threads.h"
 #include "engine/log.h"
 #include "eval/dataset.h"
 #include "sim/catalogue.h"
@@ -146,7 +147,7 @@ int synth(const SynthCommand& command) {
   CountProgress progress("synth", jobs.size() * static_cast<uint64_t>(command.views), "views");
   std::atomic<size_t> next{0};
   std::vector<std::string> errors(jobs.size());
-  const int threads = command.jobs > 0 ? command.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = threads_or_cores(command.jobs);
   std::vector<std::thread> pool;
   for (int t = 0; t < threads; ++t)
     pool.emplace_back([&] {

@@ -5,11 +5,20 @@
 #include <filesystem>
 #include <fstream>
 
+#include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
 
 namespace graspflow::garment {
 
 namespace fs = std::filesystem;
+
+cv::Mat outline_mask(const LabelledOutline& shape, cv::Size size) {
+  cv::Mat mask(size, CV_8U, cv::Scalar(0));
+  std::vector<cv::Point> polygon;
+  for (const cv::Point2d& p : shape.outline) polygon.emplace_back(cv::Point(p));
+  cv::fillPoly(mask, std::vector<std::vector<cv::Point>>{polygon}, cv::Scalar(255));
+  return mask;
+}
 
 Status write_truth(const std::string& path, const GarmentSample& sample) {
   Result<Topology> t = topology(sample.shape.category);

@@ -22,6 +22,10 @@ struct GarmentSample {
   std::string cloth;
 };
 
+/// The true outline as a mask of an image of `size` (255 inside): what a segmentation is scored
+/// against.
+cv::Mat outline_mask(const LabelledOutline& shape, cv::Size size);
+
 /// Writes one truth file; the landmarks are named by the category's topology.
 Status write_truth(const std::string& path, const GarmentSample& sample);
 

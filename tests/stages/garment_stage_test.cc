@@ -38,10 +38,7 @@ TEST(TableSegment, TheGarmentIsToldFromAWoodenTableByTheTablesOwnColours) {
     double confidence = 0;
     auto mask = TableSegment::segment(image, nullptr, TableSegment::Settings{}, &confidence);
     ASSERT_TRUE(mask.is_ok()) << mask.message();
-    cv::Mat truth(image.size(), CV_8U, cv::Scalar(0));
-    std::vector<cv::Point> outline;
-    for (const cv::Point2d& p : s.shape.outline) outline.emplace_back(cv::Point(p));
-    cv::fillPoly(truth, std::vector<std::vector<cv::Point>>{outline}, cv::Scalar(255));
+    const cv::Mat truth = garment::outline_mask(s.shape, image.size());
     const double iou = static_cast<double>(cv::countNonZero(*mask & truth)) / cv::countNonZero(*mask | truth);
     EXPECT_GT(iou, 0.97) << s.image << " (" << s.shape.category << ", " << s.cloth << ")";
     EXPECT_GT(confidence, 0.5) << s.image;
@@ -62,10 +59,7 @@ TEST(TableSegment, TheGarmentIsToldFromAWoodenTableByTheTablesOwnColours) {
   const garment::GarmentSample towel = shipped().front();
   auto mask = TableSegment::segment(image, &*colours, TableSegment::Settings{});
   ASSERT_TRUE(mask.is_ok());
-  cv::Mat truth(image.size(), CV_8U, cv::Scalar(0));
-  std::vector<cv::Point> outline;
-  for (const cv::Point2d& p : towel.shape.outline) outline.emplace_back(cv::Point(p));
-  cv::fillPoly(truth, std::vector<std::vector<cv::Point>>{outline}, cv::Scalar(255));
+  const cv::Mat truth = garment::outline_mask(towel.shape, image.size());
   EXPECT_GT(static_cast<double>(cv::countNonZero(*mask & truth)) / cv::countNonZero(*mask | truth), 0.95);
 }
 
