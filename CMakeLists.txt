@@ -72,10 +72,12 @@ add_library(graspflow_sim STATIC
   sim/scene.cc
   sim/catalogue.cc
   sim/spread_garment.cc
+  sim/textures.cc
+  sim/mixed_pile.cc
 )
 target_include_directories(graspflow_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(graspflow_sim SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(graspflow_sim PUBLIC graspflow_garment ${OpenCV_LIBS} PkgConfig::BULLET Eigen3::Eigen)
+target_link_libraries(graspflow_sim PUBLIC graspflow_garment graspflow_mixed ${OpenCV_LIBS} PkgConfig::BULLET Eigen3::Eigen)
 
 # Scoring a detector against ground truth (source 000, section V), and the data sets it reads.
 add_library(graspflow_eval STATIC
@@ -110,6 +112,19 @@ add_library(graspflow_garment STATIC garment/model.cc garment/contour.cc garment
 target_include_directories(graspflow_garment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(graspflow_garment SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(graspflow_garment PUBLIC graspflow_engine yaml-cpp ${OpenCV_LIBS})
+
+# Rotated bounding boxes (source 004, section III-B): the box's form, and how two of them overlap
+# (ArIoU, RIoU, their generalised forms and losses, the exact IoU by polygon intersection).
+add_library(graspflow_rotated_box STATIC rotated_box/overlap.cc)
+target_include_directories(graspflow_rotated_box PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(graspflow_rotated_box SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(graspflow_rotated_box PUBLIC ${OpenCV_LIBS})
+
+# Objects mixed with towels (source 004): what is true of each object of a pile, and the data set
+# of such piles on disk.
+add_library(graspflow_mixed STATIC mixed/pile.cc)
+target_include_directories(graspflow_mixed PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(graspflow_mixed PUBLIC graspflow_engine graspflow_rotated_box yaml-cpp ${OpenCV_LIBS})
 
 # The towel-folding procedure of source 000 (section IV, Fig. 2): its state machine, declared
 # once, and the ground-truth judge of a fold (docs/folding.md).
@@ -191,6 +206,7 @@ add_executable(graspflow
   cli/trace.cc
   cli/fold.cc
   cli/garments.cc
+  cli/mixed.cc
 )
 target_link_libraries(graspflow PRIVATE graspflow_stages graspflow_garment graspflow_tactile graspflow_fold graspflow_fold_cell graspflow_eval
                       graspflow_sim graspflow_bus graspflow_engine CLI11::CLI11)

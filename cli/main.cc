@@ -7,6 +7,7 @@
 #include "cli/commands.h"
 #include "cli/fold.h"
 #include "cli/garments.h"
+#include "cli/mixed.h"
 #include "cli/synth.h"
 #include "cli/tactile.h"
 #include "cli/trace.h"
@@ -84,12 +85,15 @@ int main(int argc, char** argv) {
   graspflow::cli::SynthCommand synth;
   graspflow::cli::GarmentSynthCommand garment_synth;
   std::string synth_scene = "hanging_towels";
+  graspflow::cli::MixedSynthCommand mixed_synth;
   auto* synth_cmd = app.add_subcommand("synth", "Write simulated data sets with ground truth: hanging towels "
-                                                "(source 000) or spread garments (source 003)");
+                                                "(source 000), spread garments (source 003) or mixed piles (source 004)");
   synth_cmd->add_option("--scene", synth_scene,
                         "hanging_towels: sequences of a towel turned in view; spread_garments: garments on a table, "
-                        "from above")
-      ->capture_default_str()->check(CLI::IsMember({"hanging_towels", "spread_garments"}));
+                        "from above; mixed: RGB-D piles of rigid objects and towels, from above")
+      ->capture_default_str()->check(CLI::IsMember({"hanging_towels", "spread_garments", "mixed"}));
+  synth_cmd->add_option("--splits", mixed_synth.splits, "mixed: images of the train, val and test splits")
+      ->capture_default_str();
   synth_cmd->add_option("--out", synth.out, "The data set's folder")->required();
   synth_cmd->add_option("--garments", garment_synth.per_category,
                         "spread_garments: images of each category (towel, trousers, two shirts)")->capture_default_str();
@@ -102,8 +106,8 @@ int main(int argc, char** argv) {
   synth_cmd->add_option("--seed", synth.seed, "Seed of everything drawn at random")->capture_default_str();
   synth_cmd->add_option("--views", synth.views, "Views per sequence")->capture_default_str();
   synth_cmd->add_option("--step-deg", synth.step_deg, "Rotation between views, degrees")->capture_default_str();
-  synth_cmd->add_option("--width", synth.width, "Image width, px (spread_garments: 1280 unless given)")->capture_default_str()->check(CLI::Range(64, 8192));
-  synth_cmd->add_option("--height", synth.height, "Image height, px (spread_garments: 1024 unless given)")->capture_default_str()->check(CLI::Range(64, 8192));
+  synth_cmd->add_option("--width", synth.width, "Image width, px (spread_garments: 1280, mixed: 640 unless given)")->capture_default_str()->check(CLI::Range(64, 8192));
+  synth_cmd->add_option("--height", synth.height, "Image height, px (spread_garments: 1024, mixed: 480 unless given)")->capture_default_str()->check(CLI::Range(64, 8192));
   synth_cmd->add_option("--format", synth.format, "Image files: jpg (quality 95) or png (spread_garments: png unless given)")->capture_default_str();
   synth_cmd->add_option("--jobs", synth.jobs, "Sequences simulated at once (default: one per core)");
   synth_cmd->add_flag("--flow-truth", synth.flow_truth,
@@ -170,6 +174,16 @@ int main(int argc, char** argv) {
   garments_eval_cmd->add_option("--pictures", garment_eval.pictures,
                                 "Also draw each image's truth (red) and found landmarks (green) into DIR");
   garments_eval_cmd->add_option("--threads", garment_eval.threads, "Threads (0: one per core)")->capture_default_str();
+
+  auto* detector_cmd = app.add_subcommand(
+      "detector", "The rotated-box detector of objects mixed with towels (source 004): its overlap measures");
+  detector_cmd->require_subcommand(1);
+  graspflow::cli::OverlapCurveCommand overlap_curve;
+  auto* detector_overlaps_cmd = detector_cmd->add_subcommand(
+      "overlaps", "Source 004's Fig. 4: IoU, ArIoU, RIoU, GIoU and GRIoU of two boxes as one turns about its centre");
+  detector_overlaps_cmd->add_option("--out", overlap_curve.out, "The table to write (TSV, one row per degree)")
+      ->required();
+  detector_overlaps_cmd->add_option("--plot", overlap_curve.plot, "Also draw it with gnuplot into this PNG");
 
   bool fold_dot = false;
   auto* fold_states_cmd = app.add_subcommand(
@@ -268,6 +282,24 @@ int main(int argc, char** argv) {
       }
     return graspflow::cli::garment_synth(garment_synth);
   }
+  if (*synth_cmd && synth_scene == "mixed") {
+    mixed_synth.out = synth.out;
+    mixed_synth.seed = synth.seed;
+    mixed_synth.jobs = synth.jobs;
+    if (synth_cmd->count("--width")) mixed_synth.width = synth.width;
+    if (synth_cmd->count("--height")) mixed_synth.height = synth.height;
+    for (const char* other : {"--towels", "--trials", "--views", "--step-deg", "--flow-truth", "--garments",
+                              "--cm-per-px", "--format"})
+      if (synth_cmd->count(other)) {
+        std::fprintf(stderr, "graspflow synth: %s is not an option of --scene mixed\n", other);
+        return 2;
+      }
+    return graspflow::cli::mixed_synth(mixed_synth);
+  }
+  if (*synth_cmd && synth_cmd->count("--splits")) {
+    std::fprintf(stderr, "graspflow synth: --splits is an option of --scene mixed\n");
+    return 2;
+  }
   if (*synth_cmd) {
     if (synth_cmd->count("--garments") || synth_cmd->count("--cm-per-px")) {
       std::fprintf(stderr, "graspflow synth: --garments and --cm-per-px are options of --scene spread_garments\n");
@@ -276,6 +308,7 @@ int main(int argc, char** argv) {
     return graspflow::cli::synth(synth);
   }
   if (*eval_cmd) return graspflow::cli::evaluate(eval);
+  if (*detector_overlaps_cmd) return graspflow::cli::overlap_curve(overlap_curve);
   if (*garments_train_cmd) return graspflow::cli::garment_train(garment_train);
   if (*garments_eval_cmd) return graspflow::cli::garment_eval(garment_eval);
   if (*tactile_train_cmd) return graspflow::cli::tactile_train(tactile_train);

@@ -209,7 +209,13 @@ int ClothWorld::add_cloth(const TowelSpec& towel, const cv::Vec3d& c00, const cv
   return static_cast<int>(cloths_.size()) - 1;
 }
 
-void ClothWorld::add_box(const cv::Vec3d& centre, const cv::Vec3d& half_size) { boxes_.push_back({centre, half_size}); }
+void ClothWorld::add_box(const cv::Vec3d& centre, const cv::Vec3d& half_size, const cv::Matx33d& rotation) {
+  solids_.push_back({false, centre, half_size, rotation});
+}
+
+void ClothWorld::add_cylinder(const cv::Vec3d& centre, double radius, double half_height, const cv::Matx33d& rotation) {
+  solids_.push_back({true, centre, {radius, radius, half_height}, rotation});
+}
 
 int ClothWorld::cloths() const { return static_cast<int>(cloths_.size()); }
 int ClothWorld::nodes(int cloth) const { return cloths_.at(static_cast<size_t>(cloth))->body->m_nodes.size(); }
@@ -282,39 +288,59 @@ void ClothWorld::step() {
   // them (in the world's post-tick callback) the links pulled the layers back together each
   // step and the cloth trembled by 3 to 4 mm a view.
   keep_thickness();
-  keep_out_of_boxes();
+  keep_out_of_solids();
   simulated_s_ += dt;
 }
 
-// Bullet's soft-rigid contact samples a box's distance on a grid a quarter metre wide: nodes
-// near a table's edge sank into it and through. A box here is exact: a free node inside one
-// (grown by a margin of a third of a node spacing) goes out through the nearest face, its speed
-// into the face goes, and friction takes from its speed along the face what the impulse allows
-// (Coulomb), so cloth on a table stays put.
-void ClothWorld::keep_out_of_boxes() {
+// Bullet's soft-rigid contact samples a body's distance on a grid a quarter metre wide: nodes
+// near a table's edge sank into it and through. A solid here is exact: a free node inside one
+// (grown by a margin of a third of a node spacing) goes out through the nearest face (of a
+// cylinder: its side or an end), its speed into the face goes, and friction takes from its speed
+// along the face what the impulse allows (Coulomb), so cloth on a table stays put.
+void ClothWorld::keep_out_of_solids() {
   for (const auto& c : cloths_) {
     const double margin = node_spacing(c->towel) / 3;
     btSoftBody::tNodeArray& nodes = c->body->m_nodes;
     for (int i = 0; i < nodes.size(); ++i) {
       btSoftBody::Node& n = nodes[i];
       if (n.m_im == 0) continue;
-      for (const Box& box : boxes_) {
-        double depth = 1e9;
-        int axis = -1, side = 0;
-        for (int a = 0; a < 3; ++a) {
-          const double d = n.m_x[a] - box.centre[a], reach = box.half[a] + margin;
-          if (std::abs(d) >= reach) {
-            axis = -1;
-            break;
+      for (const Solid& solid : solids_) {
+        const cv::Vec3d local = solid.rotation.t() * (cv3(n.m_x) - solid.centre);
+        const cv::Vec3d reach = solid.half + cv::Vec3d::all(margin);
+        cv::Vec3d normal, moved = local;  // in the solid's frame
+        if (solid.cylinder) {
+          const double r = std::hypot(local[0], local[1]);
+          if (r >= reach[0] || std::abs(local[2]) >= reach[2]) continue;
+          if (reach[0] - r < reach[2] - std::abs(local[2])) {
+            normal = r > 1e-9 ? cv::Vec3d(local[0] / r, local[1] / r, 0) : cv::Vec3d(1, 0, 0);
+            moved = cv::Vec3d(normal[0] * reach[0], normal[1] * reach[0], local[2]);
+          } else {
+            normal = {0, 0, local[2] >= 0 ? 1.0 : -1.0};
+            moved[2] = normal[2] * reach[2];
           }
-          if (reach - std::abs(d) < depth) depth = reach - std::abs(d), axis = a, side = d >= 0 ? 1 : -1;
+        } else {
+          double depth = 1e9;
+          int axis = -1;
+          for (int a = 0; a < 3; ++a) {
+            if (std::abs(local[a]) >= reach[a]) {
+              axis = -1;
+              break;
+            }
+            if (reach[a] - std::abs(local[a]) < depth) depth = reach[a] - std::abs(local[a]), axis = a;
+          }
+          if (axis < 0) continue;
+          normal = cv::Vec3d(0, 0, 0);
+          normal[axis] = local[axis] >= 0 ? 1 : -1;
+          moved[axis] = normal[axis] * reach[axis];
         }
-        if (axis < 0) continue;
-        n.m_x[axis] = btScalar(box.centre[axis] + side * (box.half[axis] + margin));
-        const double into = -side * n.m_v[axis];
+        // Only the pushed part of the position changes (a table's plain box keeps the other
+        // coordinates exactly as they are).
+        n.m_x += bt(solid.rotation * (moved - local));
+        const btVector3 outward = bt(solid.rotation * normal);
+        const double into = -outward.dot(n.m_v);
         if (into <= 0) continue;
-        n.m_v[axis] = 0;
-        btVector3 along = n.m_v;
+        n.m_v += outward * btScalar(into);
+        const btVector3 along = n.m_v;
         const double slide = along.length();
         if (slide > 0) n.m_v = along * btScalar(std::max(0.0, 1 - settings_.friction * into / slide));
       }

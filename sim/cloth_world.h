@@ -44,8 +44,12 @@ class ClothWorld {
   /// (width,length) at c00, c10, c01 and c11; nothing held. Its index, from 0.
   int add_cloth(const TowelSpec& towel, const cv::Vec3d& c00, const cv::Vec3d& c10, const cv::Vec3d& c01,
                 const cv::Vec3d& c11);
-  /// A fixed box, axis-aligned, that the cloth lies on and does not enter: a table, the floor.
-  void add_box(const cv::Vec3d& centre, const cv::Vec3d& half_size);
+  /// A fixed box that the cloth lies on and does not enter: a table, the floor, a rigid object
+  /// at rest. `rotation` turns the box's own axes (along which `half_size` is) into the world's.
+  void add_box(const cv::Vec3d& centre, const cv::Vec3d& half_size, const cv::Matx33d& rotation = cv::Matx33d::eye());
+  /// A fixed cylinder, its axis along its own z, turned into the world's by `rotation`: a can,
+  /// a bottle's body, a cup.
+  void add_cylinder(const cv::Vec3d& centre, double radius, double half_height, const cv::Matx33d& rotation);
 
   int cloths() const;
   int nodes(int cloth) const;
@@ -82,12 +86,15 @@ class ClothWorld {
  private:
   struct Bullet;
   struct Cloth;
-  struct Box {
+  // A fixed solid: a box (half sizes along its axes) or a cylinder (radius, radius, half height).
+  struct Solid {
+    bool cylinder = false;
     cv::Vec3d centre, half;
+    cv::Matx33d rotation;  // its axes into the world's
   };
   void keep_thickness();
-  void keep_out_of_boxes();
-  std::vector<Box> boxes_;
+  void keep_out_of_solids();
+  std::vector<Solid> solids_;
   std::unique_ptr<Bullet> bullet_;
   std::vector<std::unique_ptr<Cloth>> cloths_;
   ClothWorldSettings settings_;

@@ -43,6 +43,18 @@ cv::Vec3d sample(const cv::Mat& texture, double x, double y) {
 // share the edge run along it in opposite directions, so exactly one of them takes it.
 bool owns_edge(double dx, double dy) { return dy > 0 || (dy == 0 && dx < 0); }
 
+// Which side of the edge from `p` to `q` the pixel centre (x, y) is on, times twice the area.
+// Worked out from the same endpoint whichever way the edge runs, so that the two triangles that
+// share an edge get exactly opposite values: computed from their own first vertices, rounding
+// left a pixel on a long edge outside both (a crack of background across a table top).
+double edge_function(const cv::Point2d& p, const cv::Point2d& q, double x, double y) {
+  const bool forward = p.x < q.x || (p.x == q.x && p.y < q.y);
+  const cv::Point2d& o = forward ? p : q;
+  const cv::Point2d d = forward ? q - p : p - q;
+  const double w = d.x * (y - o.y) - d.y * (x - o.x);
+  return forward ? w : -w;
+}
+
 }  // namespace
 
 Rendering render(const std::vector<Surface>& surfaces, const Camera& camera, const Lighting& light,
@@ -84,7 +96,7 @@ Rendering render(const std::vector<Surface>& surfaces, const Camera& camera, con
         n_z[k] = normals[t[v]] * inv_z[k];
       }
       const cv::Point2d e[3] = {c - b, a - c, b - a};  // edge k is opposite vertex k
-      const cv::Point2d from[3] = {b, c, a};
+      const cv::Point2d from[3] = {b, c, a}, to[3] = {c, a, b};
       // A plain triangle whose corners share one normal (a box's face) has one colour: the
       // plane faces the camera the same way all over, so it is shaded once, not per pixel.
       const cv::Vec3d& n0 = normals[t[0]];
@@ -105,7 +117,7 @@ Rendering render(const std::vector<Surface>& surfaces, const Camera& camera, con
           double w[3];
           bool inside = true;
           for (int k = 0; k < 3 && inside; ++k) {
-            w[k] = e[k].x * (y - from[k].y) - e[k].y * (x - from[k].x);
+            w[k] = edge_function(from[k], to[k], x, y);
             inside = w[k] > 0 || (w[k] == 0 && owns_edge(e[k].x, e[k].y));
           }
           if (!inside) continue;

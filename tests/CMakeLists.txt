@@ -40,7 +40,7 @@ target_compile_definitions(stage_tests PRIVATE GRASPFLOW_DATA_DIR="${PROJECT_SOU
 gtest_discover_tests(stage_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS stages TIMEOUT 300)
 
 # Simulated scenes and the evaluation's scoring.
-add_executable(sim_tests sim/sim_test.cc eval/eval_test.cc)
+add_executable(sim_tests sim/sim_test.cc sim/mixed_pile_test.cc eval/eval_test.cc)
 target_link_libraries(sim_tests PRIVATE graspflow_sim graspflow_eval GTest::gtest_main)
 gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS sim TIMEOUT 300)
 
@@ -52,6 +52,12 @@ target_link_libraries(tactile_tests PRIVATE graspflow_test_stages graspflow_stag
 target_include_directories(tactile_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(tactile_tests PRIVATE GRASPFLOW_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 gtest_discover_tests(tactile_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS tactile TIMEOUT 300)
+
+# Rotated boxes (source 004, Algorithm 1): each overlap measure on box pairs worked by hand; a
+# mixed pile's truth on disk.
+add_executable(rotated_box_tests rotated_box/overlap_test.cc mixed/pile_test.cc)
+target_link_libraries(rotated_box_tests PRIVATE graspflow_rotated_box graspflow_mixed GTest::gtest_main)
+gtest_discover_tests(rotated_box_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS rotated_box TIMEOUT 120)
 
 # Spread garments (source 003, section 4.2): the costs on hand-made polygons, the dynamic
 # programme against brute force, learning, the model file, matching drawn outlines.

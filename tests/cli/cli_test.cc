@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -635,6 +636,63 @@ TEST_F(CliTest, SpreadGarmentsAreSynthesisedLearnedAndScoredAsTable1) {
   Output none = graspflow("garments train --data " + dir_.string() + " --out " + models);
   EXPECT_EQ(none.status, 2) << none.text;
   EXPECT_NE(none.text.find((dir_ / "images").string() + ": no such folder"), std::string::npos) << none.text;
+}
+
+TEST_F(CliTest, MixedPilesAreWrittenInSplitsThatCaptureRgbdDirReads) {
+  const std::string out = (dir_ / "piles").string();
+  Output made = graspflow("synth --scene mixed --out " + out + " --splits 2,0,1 --seed 3");
+  ASSERT_EQ(made.status, 0) << made.text;
+  EXPECT_NE(made.text.find("wrote 3 mixed piles (train 2, val 0, test 1)"), std::string::npos) << made.text;
+  for (const char* f : {"train/color/000001.png", "train/depth/000001.png", "train/labels/000001.png",
+                        "train/truth/000001.yml", "train/intrinsics.yml", "test/color/000000.png", "dataset.yml"})
+    EXPECT_TRUE(fs::exists(dir_ / "piles" / f)) << f;
+  EXPECT_FALSE(fs::exists(dir_ / "piles" / "test" / "color" / "000001.png"));
+  const cv::Mat depth = cv::imread((dir_ / "piles/train/depth/000000.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(depth.type(), CV_16U);
+  EXPECT_EQ(depth.size(), cv::Size(640, 480));
+  double lo = 0, hi = 0;
+  cv::minMaxLoc(depth, &lo, &hi);
+  EXPECT_GT(hi, 700) << "the table, 0.72 to 0.78 m away, in millimetres";
+  EXPECT_LT(hi, 800);
+  // The test split is an RGB-D recording as capture.rgbd_dir reads it.
+  const std::string graph = (dir_ / "rgbd.yaml").string();
+  std::ofstream(graph) << "stages:\n  cam: { type: capture.rgbd_dir, params: { dir: " << out << "/test } }\n";
+  Output ran = graspflow("run " + graph);
+  EXPECT_EQ(ran.status, 0) << ran.text;
+  EXPECT_NE(ran.text.find("admitted 1, completed 1"), std::string::npos) << ran.text;
+  Output bad = graspflow("synth --scene mixed --out " + out + " --splits 5,5");
+  EXPECT_EQ(bad.status, 2) << bad.text;
+  EXPECT_NE(bad.text.find("--splits is three counts"), std::string::npos) << bad.text;
+  Output other = graspflow("synth --scene mixed --out " + out + " --garments 3");
+  EXPECT_EQ(other.status, 2) << other.text;
+}
+
+TEST_F(CliTest, TheOverlapCurveOfFig4FallsFastestForRiou) {
+  const std::string table = (dir_ / "fig4.tsv").string();
+  Output made = graspflow("detector overlaps --out " + table);
+  ASSERT_EQ(made.status, 0) << made.text;
+  std::ifstream in(table);
+  std::string line;
+  std::map<int, std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream fields(line);
+    int deg = 0;
+    fields >> deg;
+    std::vector<double> v(6);
+    for (double& x : v) fields >> x;
+    rows[deg] = v;
+  }
+  ASSERT_EQ(rows.size(), 181u);
+  // Columns: iou, ariou, riou, giou, griou, gariou. At 90 degrees RIoU and ArIoU are 0, the
+  // exact IoU not; at 10 degrees RIoU has fallen most.
+  EXPECT_NEAR(rows[90][2], 0, 1e-9);
+  EXPECT_NEAR(rows[90][1], 0, 1e-9);
+  EXPECT_GT(rows[90][0], 0.1);
+  EXPECT_LT(rows[10][2], rows[10][1]);
+  EXPECT_LT(rows[10][2], rows[10][0]);
+  EXPECT_NEAR(rows[0][2], rows[0][0], 1e-4) << "parallel boxes: RIoU is the exact IoU";
+  EXPECT_NEAR(rows[180][2], rows[0][2], 1e-9) << "a half turn is the same box";
 }
 
 TEST_F(CliTest, TheGarmentGraphRunsAsShippedAndSaysWhatItFound) {
