@@ -122,9 +122,19 @@ target_link_libraries(graspflow_rotated_box PUBLIC ${OpenCV_LIBS})
 
 # Objects mixed with towels (source 004): what is true of each object of a pile, and the data set
 # of such piles on disk.
-add_library(graspflow_mixed STATIC mixed/pile.cc)
+add_library(graspflow_mixed STATIC mixed/pile.cc mixed/average_precision.cc)
 target_include_directories(graspflow_mixed PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(graspflow_mixed PUBLIC graspflow_engine graspflow_rotated_box yaml-cpp ${OpenCV_LIBS})
+
+# Source 004's rotated-box detector on libtorch (Debian's libtorch-dev, 1.13; its headers build
+# as C++20 with this compiler): the network, Eq. 1 to 5, the losses of Table 1, training, inference.
+find_package(Torch REQUIRED)
+add_library(graspflow_detector STATIC detector/network.cc detector/training.cc detector/inference.cc)
+target_include_directories(graspflow_detector PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(graspflow_detector PUBLIC graspflow_mixed ${TORCH_LIBRARIES} ${OpenCV_LIBS})
+# Its stage, apart from graspflow_stages so that only what runs the detector loads libtorch.
+add_library(graspflow_detector_stages OBJECT stages/detect/rotated_boxes.cc)
+target_link_libraries(graspflow_detector_stages PUBLIC graspflow_stages graspflow_detector)
 
 # The towel-folding procedure of source 000 (section IV, Fig. 2): its state machine, declared
 # once, and the ground-truth judge of a fold (docs/folding.md).
@@ -191,7 +201,7 @@ add_library(graspflow_stages OBJECT
   stages/capture/tactile.cc
   stages/classify/fabric.cc
 )
-target_link_libraries(graspflow_stages PUBLIC graspflow_engine graspflow_sim graspflow_bus graspflow_tactile graspflow_garment ${OpenCV_LIBS}
+target_link_libraries(graspflow_stages PUBLIC graspflow_engine graspflow_sim graspflow_bus graspflow_tactile graspflow_garment graspflow_mixed ${OpenCV_LIBS}
                       Eigen3::Eigen PkgConfig::CCD)
 target_include_directories(graspflow_stages SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
@@ -207,8 +217,9 @@ add_executable(graspflow
   cli/fold.cc
   cli/garments.cc
   cli/mixed.cc
+  cli/detector.cc
 )
-target_link_libraries(graspflow PRIVATE graspflow_stages graspflow_garment graspflow_tactile graspflow_fold graspflow_fold_cell graspflow_eval
+target_link_libraries(graspflow PRIVATE graspflow_stages graspflow_detector_stages graspflow_detector graspflow_garment graspflow_tactile graspflow_fold graspflow_fold_cell graspflow_eval
                       graspflow_sim graspflow_bus graspflow_engine CLI11::CLI11)
 # Where `graspflow spy` finds the jar of our types (GRASPFLOW_MSGS_JAR in the environment wins).
 target_compile_definitions(graspflow PRIVATE GRASPFLOW_MSGS_JAR="${GRASPFLOW_MSGS_JAR}"

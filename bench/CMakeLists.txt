@@ -38,3 +38,9 @@ add_executable(garment_bench garment_bench.cc)
 target_link_libraries(garment_bench PRIVATE graspflow_stages graspflow_garment graspflow_sim graspflow_engine
                       nlohmann_json::nlohmann_json)
 target_include_directories(garment_bench PRIVATE ${PROJECT_SOURCE_DIR})
+
+add_executable(detector_bench detector_bench.cc)
+target_link_libraries(detector_bench PRIVATE graspflow_detector graspflow_sim graspflow_stages graspflow_engine
+                      nlohmann_json::nlohmann_json)
+target_include_directories(detector_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(detector_bench PRIVATE GRASPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -6,6 +6,7 @@
 #include "bus/bus.h"
 #include "cli/commands.h"
 #include "cli/fold.h"
+#include "cli/detector.h"
 #include "cli/garments.h"
 #include "cli/mixed.h"
 #include "cli/synth.h"
@@ -176,7 +177,8 @@ int main(int argc, char** argv) {
   garments_eval_cmd->add_option("--threads", garment_eval.threads, "Threads (0: one per core)")->capture_default_str();
 
   auto* detector_cmd = app.add_subcommand(
-      "detector", "The rotated-box detector of objects mixed with towels (source 004): its overlap measures");
+      "detector", "The rotated-box detector of objects mixed with towels (source 004): train, evaluate (Table 1), "
+                  "its overlap measures");
   detector_cmd->require_subcommand(1);
   graspflow::cli::OverlapCurveCommand overlap_curve;
   auto* detector_overlaps_cmd = detector_cmd->add_subcommand(
@@ -184,6 +186,45 @@ int main(int argc, char** argv) {
   detector_overlaps_cmd->add_option("--out", overlap_curve.out, "The table to write (TSV, one row per degree)")
       ->required();
   detector_overlaps_cmd->add_option("--plot", overlap_curve.plot, "Also draw it with gnuplot into this PNG");
+  graspflow::cli::DetectorTrainCommand detector_train;
+  auto* detector_train_cmd = detector_cmd->add_subcommand(
+      "train", "Train the rotated-box detector on a mixed-pile data set with one of Table 1's losses");
+  detector_train_cmd->add_option("--data", detector_train.data, "A mixed-pile data set (graspflow synth --scene mixed)")
+      ->required();
+  detector_train_cmd->add_option("--out", detector_train.out, "The model file to write (libtorch archive)")->required();
+  detector_train_cmd->add_option("--loss", detector_train.loss, "mse, gariou (L_GArIoU) or griou (L_GRIoU)")
+      ->capture_default_str();
+  detector_train_cmd->add_option("--measure", detector_train.measure,
+                                 "mse only: the overlap that picks anchors and ignores the background, ariou or riou "
+                                 "(gariou uses ariou, griou riou)")->capture_default_str();
+  detector_train_cmd->add_option("--epochs", detector_train.epochs, "Passes over the training split")->capture_default_str();
+  detector_train_cmd->add_option("--batch", detector_train.batch, "Images per step")->capture_default_str();
+  detector_train_cmd->add_option("--learning-rate", detector_train.learning_rate, "Adam's, decayed by a cosine to a twentieth")
+      ->capture_default_str();
+  detector_train_cmd->add_option("--seed", detector_train.seed, "Seed of the weights, the order and the flips")
+      ->capture_default_str();
+  detector_train_cmd->add_option("--limit", detector_train.limit, "At most this many training images (0: all)")
+      ->capture_default_str();
+  detector_train_cmd->add_option("--threads", detector_train.threads, "libtorch threads (0: one per core)")
+      ->capture_default_str();
+  detector_train_cmd->add_option("--stop-after", detector_train.stop_after,
+                                 "Run at most this many epochs now, to go on later with --resume (0: to the end)")
+      ->capture_default_str();
+  detector_train_cmd->add_flag("--resume", detector_train.resume, "Go on from the last epoch the model file's history has");
+  detector_train_cmd->add_flag("--eq5-angles", detector_train.eq5_angles,
+                               "The box's angle is its anchor's alone (source 004's Eq. 5), no offset within it");
+  graspflow::cli::DetectorEvalCommand detector_eval;
+  auto* detector_eval_cmd = detector_cmd->add_subcommand(
+      "eval", "AP and AP75 of trained detectors on a split by RIoU, ArIoU and exact IoU: source 004's Table 1");
+  detector_eval_cmd->add_option("--data", detector_eval.data, "A mixed-pile data set")->required();
+  detector_eval_cmd->add_option("--model", detector_eval.models, "A model file (repeatable: one row each)")->required();
+  detector_eval_cmd->add_option("--split", detector_eval.split, "train, val or test")->capture_default_str();
+  detector_eval_cmd->add_option("--score-threshold", detector_eval.score_threshold,
+                                "Detections scoring less are dropped before NMS")->capture_default_str();
+  detector_eval_cmd->add_option("--limit", detector_eval.limit, "At most this many images (0: all)")->capture_default_str();
+  detector_eval_cmd->add_option("--json", detector_eval.json, "Also write every figure as JSON to FILE");
+  detector_eval_cmd->add_option("--pictures", detector_eval.pictures,
+                                "Draw the last model's detections (by kind) and the truth (white) on each image into DIR");
 
   bool fold_dot = false;
   auto* fold_states_cmd = app.add_subcommand(
@@ -309,6 +350,8 @@ int main(int argc, char** argv) {
   }
   if (*eval_cmd) return graspflow::cli::evaluate(eval);
   if (*detector_overlaps_cmd) return graspflow::cli::overlap_curve(overlap_curve);
+  if (*detector_train_cmd) return graspflow::cli::detector_train(detector_train);
+  if (*detector_eval_cmd) return graspflow::cli::detector_eval(detector_eval);
   if (*garments_train_cmd) return graspflow::cli::garment_train(garment_train);
   if (*garments_eval_cmd) return graspflow::cli::garment_eval(garment_eval);
   if (*tactile_train_cmd) return graspflow::cli::tactile_train(tactile_train);

@@ -1,5 +1,6 @@
 #include "rotated_box/overlap.h"
 
+#include <algorithm>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
@@ -58,13 +59,20 @@ bool parse_measure(const std::string& name, Measure& m) {
   return false;
 }
 
-double overlap(Measure m, const Box& p, const Box& g) {
+namespace {
+double plain_overlap(Measure m, const Box& p, const Box& g) {
   switch (m) {
     case Measure::riou: return riou(p, g);
     case Measure::ariou: return ariou(p, g);
     case Measure::iou: return exact_iou(p, g);
   }
   return 0;
+}
+}  // namespace
+
+double overlap(Measure m, const Box& p, const Box& g) {
+  const double as_is = plain_overlap(m, p, g);
+  return nearly_square(g) ? std::max(as_is, plain_overlap(m, quarter_turned(p), g)) : as_is;
 }
 
 }  // namespace graspflow::rotated_box

@@ -115,13 +115,25 @@ double exact_iou(const Box& a, const Box& b);
 /// The exact GIoU: exact IoU - (C - U) / C, with C the area of the convex hull of both boxes.
 double exact_giou(const Box& a, const Box& b);
 
+/// A truth this nearly square (long side over short side below it) has no angle of its own: an
+/// upright can seen from above, a cup without its handle in view. Its long side is whichever the
+/// rendering's rounding made longer, so `overlap` measures a prediction against it both ways (as
+/// it is, and a quarter turn on with its sides swapped, which is the same rectangle) and keeps
+/// the better: without it a perfect box round an upright can scored RIoU 0 half the time. This is
+/// this project's, not source 004's.
+constexpr double kSquareRatio = 1.15;
+inline bool nearly_square(const Box& b) { return b.w < kSquareRatio * b.h; }
+/// The same rectangle, described a quarter turn on: sides swapped.
+inline Box quarter_turned(const Box& b) { return {b.x, b.y, b.h, b.w, b.theta + std::numbers::pi / 2}; }
+
 /// Which measure matches a detection to a truth, or suppresses a weaker detection.
 enum class Measure { riou, ariou, iou };
 /// "riou", "ariou", "iou".
 const char* measure_name(Measure m);
 /// The measure of that name, or false.
 bool parse_measure(const std::string& name, Measure& m);
-/// The measure of predicted `p` against truth `g`.
+/// The measure of predicted `p` against truth `g` (for a nearly square `g`, the better of `p`
+/// and its quarter turn).
 double overlap(Measure m, const Box& p, const Box& g);
 
 }  // namespace graspflow::rotated_box

@@ -209,6 +209,28 @@ graspflow_msgs::garment_landmarks_t to_message(const GarmentLandmarks& g, const 
   return m;
 }
 
+graspflow_msgs::rotated_boxes_t to_message(const RotatedBoxes& r, const graspflow_msgs::header_t& header) {
+  graspflow_msgs::rotated_boxes_t m;
+  m.header = header;
+  m.width = r.image.width;
+  m.height = r.image.height;
+  for (const RotatedBoxDetection& d : r.boxes) {
+    graspflow_msgs::rotated_box_t b;
+    b.kind = mixed::to_string(d.detection.kind);
+    b.score = d.detection.score;
+    b.centre_px[0] = d.detection.box.x;
+    b.centre_px[1] = d.detection.box.y;
+    b.size_px[0] = d.detection.box.w;
+    b.size_px[1] = d.detection.box.h;
+    b.angle_rad = d.detection.box.theta;
+    b.has_centre = d.has_centre;
+    for (int k = 0; k < 3; ++k) b.centre_m[k] = d.centre_m[k];
+    m.boxes.push_back(b);
+  }
+  m.num_boxes = static_cast<int32_t>(m.boxes.size());
+  return m;
+}
+
 const std::vector<PortEncoder>& port_encoders() {
   static const std::vector<PortEncoder> encoders = {
       {PortTypeName<Image>::value, "graspflow_msgs.image_t",
@@ -240,6 +262,10 @@ const std::vector<PortEncoder>& port_encoders() {
        [](const Packet& p, const graspflow_msgs::header_t& h, const std::string&) {
          return encoded(to_message(p.get<GarmentLandmarks>(), h));
        }},
+      {PortTypeName<RotatedBoxes>::value, "graspflow_msgs.rotated_boxes_t",
+       [](const Packet& p, const graspflow_msgs::header_t& h, const std::string&) {
+         return encoded(to_message(p.get<RotatedBoxes>(), h));
+       }},
   };
   return encoders;
 }
@@ -253,7 +279,8 @@ const PortEncoder* find_port_encoder(std::type_index type) {
                                                         {typeid(GraspCandidates), &e[3]},
                                                         {typeid(tactile::TactileWindow), &e[4]},
                                                         {typeid(tactile::FabricClass), &e[5]},
-                                                        {typeid(GarmentLandmarks), &e[6]}};
+                                                        {typeid(GarmentLandmarks), &e[6]},
+                                                        {typeid(RotatedBoxes), &e[7]}};
   }();
   auto it = by_type.find(type);
   return it == by_type.end() ? nullptr : it->second;

@@ -17,11 +17,13 @@
 #include "graspflow_msgs/corners3d_t.hpp"
 #include "graspflow_msgs/fabric_class_t.hpp"
 #include "graspflow_msgs/garment_landmarks_t.hpp"
+#include "graspflow_msgs/rotated_boxes_t.hpp"
 #include "graspflow_msgs/grasp_plan_t.hpp"
 #include "graspflow_msgs/header_t.hpp"
 #include "graspflow_msgs/image_t.hpp"
 #include "stages/payload/corners.h"
 #include "stages/payload/garment.h"
+#include "stages/payload/rotated_boxes.h"
 #include "stages/payload/image.h"
 #include "stages/payload/tactile.h"
 
@@ -39,6 +41,7 @@ graspflow_msgs::corners3d_t to_message(const Corners3D& corners, const graspflow
 graspflow_msgs::grasp_plan_t to_message(const GraspCandidates& grasps, const graspflow_msgs::header_t& header);
 graspflow_msgs::fabric_class_t to_message(const tactile::FabricClass& fabric, const graspflow_msgs::header_t& header);
 graspflow_msgs::garment_landmarks_t to_message(const GarmentLandmarks& garment, const graspflow_msgs::header_t& header);
+graspflow_msgs::rotated_boxes_t to_message(const RotatedBoxes& boxes, const graspflow_msgs::header_t& header);
 /// encoding: bgr8 (raw rows), png or jpeg (quality 95).
 graspflow_msgs::image_t to_message(const Image& image, const graspflow_msgs::header_t& header,
                                    const std::string& encoding);

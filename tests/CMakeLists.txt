@@ -55,9 +55,16 @@ gtest_discover_tests(tactile_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS tactil
 
 # Rotated boxes (source 004, Algorithm 1): each overlap measure on box pairs worked by hand; a
 # mixed pile's truth on disk.
-add_executable(rotated_box_tests rotated_box/overlap_test.cc mixed/pile_test.cc)
+add_executable(rotated_box_tests rotated_box/overlap_test.cc mixed/pile_test.cc mixed/average_precision_test.cc)
 target_link_libraries(rotated_box_tests PRIVATE graspflow_rotated_box graspflow_mixed GTest::gtest_main)
 gtest_discover_tests(rotated_box_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS rotated_box TIMEOUT 120)
+
+# Source 004's detector on libtorch: Eq. 1 to 5, targets and losses on hand-set outputs, the model
+# file, a tiny training run (loss lowered, seeded, resumed).
+add_executable(detector_tests detector/detector_test.cc)
+target_link_libraries(detector_tests PRIVATE graspflow_detector graspflow_sim GTest::gtest_main)
+target_compile_definitions(detector_tests PRIVATE GRASPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(detector_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS detector TIMEOUT 600)
 
 # Spread garments (source 003, section 4.2): the costs on hand-made polygons, the dynamic
 # programme against brute force, learning, the model file, matching drawn outlines.

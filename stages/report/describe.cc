@@ -9,6 +9,7 @@
 #include "stages/payload/foreground.h"
 #include "stages/payload/garment.h"
 #include "stages/payload/image.h"
+#include "stages/payload/rotated_boxes.h"
 #include "stages/payload/tactile.h"
 
 namespace graspflow::report {
@@ -85,6 +86,15 @@ std::string garment(const vision::GarmentLandmarks& g) {
   return out;
 }
 
+std::string rotated_boxes(const vision::RotatedBoxes& r) {
+  std::string out = std::to_string(r.boxes.size()) + (r.boxes.size() == 1 ? " object:" : " objects:");
+  for (const vision::RotatedBoxDetection& b : r.boxes)
+    out += std::string(" ") + mixed::to_string(b.detection.kind) +
+           format(" (%.0f, %.0f) %.0f deg %.2f", b.detection.box.x, b.detection.box.y, b.detection.box.theta * 180 / CV_PI,
+                  b.detection.score);
+  return out;
+}
+
 template <class T>
 std::pair<std::type_index, std::function<std::string(const Packet&)>> describer(std::string (*f)(const T&)) {
   return {typeid(T), [f](const Packet& p) { return f(p.get<T>()); }};
@@ -95,7 +105,7 @@ std::pair<std::type_index, std::function<std::string(const Packet&)>> describer(
 std::optional<std::string> describe(const Packet& packet) {
   static const std::map<std::type_index, std::function<std::string(const Packet&)>> describers = {
       describer(&corners_2d), describer(&corners_3d), describer(&grasps), describer(&image),
-      describer(&foreground), describer(&fabric), describer(&garment)};
+      describer(&foreground), describer(&fabric), describer(&garment), describer(&rotated_boxes)};
   auto it = describers.find(packet.type());
   if (it == describers.end()) return std::nullopt;
   return it->second(packet);

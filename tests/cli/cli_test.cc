@@ -695,6 +695,44 @@ TEST_F(CliTest, TheOverlapCurveOfFig4FallsFastestForRiou) {
   EXPECT_NEAR(rows[180][2], rows[0][2], 1e-9) << "a half turn is the same box";
 }
 
+TEST_F(CliTest, TheDetectorTrainsResumesAndIsScoredAsTable1) {
+  const std::string data = (dir_ / "piles").string(), model = (dir_ / "tiny.pt").string();
+  ASSERT_EQ(graspflow("synth --scene mixed --out " + data + " --splits 3,0,2 --seed 9").status, 0);
+  Output trained = graspflow("detector train --data " + data + " --out " + model +
+                             " --loss mse --measure ariou --epochs 2 --stop-after 1 --batch 2 --threads 1");
+  ASSERT_EQ(trained.status, 0) << trained.text;
+  EXPECT_NE(trained.text.find("trained 1 epochs"), std::string::npos) << trained.text;
+  Output resumed = graspflow("detector train --data " + data + " --out " + model + " --loss mse --measure ariou "
+                             "--epochs 2 --batch 2 --threads 1 --resume");
+  ASSERT_EQ(resumed.status, 0) << resumed.text;
+  EXPECT_NE(resumed.text.find("trained 1 epochs"), std::string::npos) << resumed.text;
+  std::ifstream history(model + ".history.tsv");
+  int rows = 0;
+  for (std::string line; std::getline(history, line);) rows += !line.empty() && line[0] != '#';
+  EXPECT_EQ(rows, 2);
+  // The shipped model beside it: Table 1 has the rows of both, each by its own measure.
+  const std::string json = (dir_ / "eval.json").string();
+  Output scored = graspflow("detector eval --data " + data + " --model " + model + " --model " +
+                            std::string(GRASPFLOW_SOURCE_DIR) + "/models/mixed_detector.pt --json " + json);
+  EXPECT_NE(scored.text.find("Table 1 of source 004"), std::string::npos) << scored.text;
+  const nlohmann::json j = read_json(json);
+  ASSERT_EQ(j["models"].size(), 2u);
+  EXPECT_EQ(j["models"][0]["loss"], "mse");
+  EXPECT_EQ(j["models"][0]["measure"], "ariou");
+  EXPECT_EQ(j["models"][1]["loss"], "griou");
+  EXPECT_GT(j["models"][1]["riou"]["ap50"].get<double>(), 20) << "the shipped model finds objects in fresh piles";
+  Output bad = graspflow("detector train --data " + data + " --out " + model + " --loss l2");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.text.find("--loss is mse, gariou or griou"), std::string::npos) << bad.text;
+}
+
+TEST_F(CliTest, TheMixedPileGraphRunsAsShippedAndSaysWhatItFound) {
+  Output out = graspflow_shell("cd " + std::string(GRASPFLOW_SOURCE_DIR) + " && " + GRASPFLOW_BIN +
+                               " run graphs/mixed_pile_detect.yaml --set publish.channel=GRASPFLOW_MIXED_TEST");
+  ASSERT_EQ(out.status, 0) << out.text;
+  EXPECT_NE(out.text.find("objects: on 4 of 4 frames"), std::string::npos) << out.text;
+}
+
 TEST_F(CliTest, TheGarmentGraphRunsAsShippedAndSaysWhatItFound) {
   Output out = graspflow_shell("cd " + std::string(GRASPFLOW_SOURCE_DIR) + " && " + GRASPFLOW_BIN +
                                " run graphs/garment_landmarks.yaml --set publish.channel=GRASPFLOW_GARMENT_TEST");

@@ -106,6 +106,21 @@ TEST(RotatedBox, TheTruthsFrameIsTheOneThePredictionTurnsInto) {
   EXPECT_NEAR(o.riou, o.area_iou * (1 - std::sin(30 * kDeg)), 1e-12);
 }
 
+TEST(RotatedBox, ANearlySquareTruthIsMeasuredBothWays) {
+  // An upright can: 60 x 57 px at 10 degrees. A perfect box round it described a quarter turn
+  // on (57 x 60 at 100 degrees, canonically 60 x 57 at 100) is the same rectangle.
+  const Box can{50, 50, 60, 57, 10 * kDeg};
+  const Box seen = canonical({50, 50, 57, 60, 100 * kDeg});
+  EXPECT_NEAR(seen.theta, 10 * kDeg, 1e-12) << "canonical already turns this one back";
+  const Box other{50, 50, 60, 57, 100 * kDeg};  // the long side the other way: 3 px off on each side
+  EXPECT_NEAR(riou(other, can), 0, 1e-12) << "Algorithm 1 alone";
+  EXPECT_GT(overlap(Measure::riou, other, can), 0.9);
+  EXPECT_GT(overlap(Measure::ariou, other, can), 0.9);
+  // An elongated truth keeps its angle.
+  const Box bottle{50, 50, 120, 40, 10 * kDeg};
+  EXPECT_NEAR(overlap(Measure::riou, {50, 50, 120, 40, 100 * kDeg}, bottle), 0, 1e-12);
+}
+
 TEST(RotatedBox, MeasuresAreNamed) {
   Measure m{};
   ASSERT_TRUE(parse_measure("ariou", m));

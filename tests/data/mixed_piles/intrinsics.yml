@@ -1,0 +1,7 @@
+# graspflow synth --scene mixed: the colour camera (depth is registered to it)
+fx: 525
+fy: 525
+cx: 319.5
+cy: 239.5
+width: 640
+height: 480
