@@ -122,7 +122,7 @@ target_link_libraries(graspflow_rotated_box PUBLIC ${OpenCV_LIBS})
 
 # Objects mixed with towels (source 004): what is true of each object of a pile, and the data set
 # of such piles on disk.
-add_library(graspflow_mixed STATIC mixed/pile.cc mixed/average_precision.cc)
+add_library(graspflow_mixed STATIC mixed/pile.cc mixed/average_precision.cc mixed/draw.cc)
 target_include_directories(graspflow_mixed PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(graspflow_mixed PUBLIC graspflow_engine graspflow_rotated_box yaml-cpp ${OpenCV_LIBS})
 

@@ -9,12 +9,12 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "cli/progress.h"
 #include "detector/inference.h"
 #include "detector/training.h"
 #include "mixed/average_precision.h"
+#include "mixed/draw.h"
 #include "stages/opencv_threads.h"
 
 namespace graspflow::cli {
@@ -76,18 +76,6 @@ constexpr PaperRow kTable1[] = {{"mse", "ariou", "MSE (IoU: ArIoU)", 70.106, 88.
                                 {"gariou", "ariou", "L_GArIoU (IoU: ArIoU)", 72.078, 89.176},
                                 {"griou", "riou", "L_GRIoU (IoU: RIoU)", 76.732, 93.808}};
 
-const cv::Scalar kKindColour[] = {{40, 200, 255}, {255, 160, 40}, {80, 220, 80}, {220, 80, 220}};
-
-void draw_box(cv::Mat& img, const rotated_box::Box& b, const cv::Scalar& colour, int thickness) {
-  const auto c = rotated_box::corners(b);
-  std::vector<cv::Point> poly;
-  for (const cv::Point2d& p : c) poly.emplace_back(cv::Point(p));
-  cv::polylines(img, poly, true, colour, thickness, cv::LINE_AA);
-  // The long side's direction: a tick from the centre, as Fig. 5 marks the angle.
-  const cv::Point2d centre(b.x, b.y), along(std::cos(b.theta) * b.w / 2, std::sin(b.theta) * b.w / 2);
-  cv::line(img, centre, centre + along, colour, thickness, cv::LINE_AA);
-}
-
 }  // namespace
 
 int detector_eval(const DetectorEvalCommand& command) {
@@ -136,14 +124,8 @@ int detector_eval(const DetectorEvalCommand& command) {
       if (!command.pictures.empty() && &path == &command.models.back()) {
         cv::Mat img = bgr.clone();
         for (const mixed::PileObject& t : s.truth.objects)
-          if (t.detectable(mixed::kMaxHidden)) draw_box(img, t.box, cv::Scalar(255, 255, 255), 1);
-        for (const mixed::Detection& d : found) {
-          draw_box(img, d.box, kKindColour[static_cast<int>(d.kind)], 2);
-          char label[48];
-          std::snprintf(label, sizeof label, "%s %.2f", mixed::to_string(d.kind), d.score);
-          cv::putText(img, label, cv::Point(static_cast<int>(d.box.x) - 20, static_cast<int>(d.box.y) - 4),
-                      cv::FONT_HERSHEY_SIMPLEX, 0.4, kKindColour[static_cast<int>(d.kind)], 1, cv::LINE_AA);
-        }
+          if (t.detectable(mixed::kMaxHidden)) mixed::draw_box(img, t.box, cv::Scalar(255, 255, 255), 1);
+        for (const mixed::Detection& d : found) mixed::draw_detection(img, d);
         cv::imwrite((fs::path(command.pictures) / fs::path(s.color).filename()).string(), img);
       }
       scored.push_back({std::move(found), s.truth.objects});

@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "engine/registry.h"
+#include "mixed/draw.h"
 #include "stages/opencv_threads.h"
 #include "stages/payload/depth.h"
 #include "stages/payload/image.h"
@@ -55,12 +56,9 @@ bool centre_point(const DepthImage& depth, const rotated_box::Box& box, cv::Vec3
   rotated_box::Box middle = box;
   middle.w /= 2;
   middle.h /= 2;
-  const cv::Rect bounds = cv::boundingRect(std::vector<cv::Point2f>{
-      [&] {
-        std::vector<cv::Point2f> c;
-        for (const cv::Point2d& p : rotated_box::corners(middle)) c.emplace_back(p);
-        return c;
-      }()}) & cv::Rect(0, 0, depth.metres.cols, depth.metres.rows);
+  std::vector<cv::Point2f> corners;
+  for (const cv::Point2d& p : rotated_box::corners(middle)) corners.emplace_back(p);
+  const cv::Rect bounds = cv::boundingRect(corners) & cv::Rect(0, 0, depth.metres.cols, depth.metres.rows);
   const double c = std::cos(box.theta), s = std::sin(box.theta);
   std::vector<float> readings;
   for (int y = bounds.y; y < bounds.y + bounds.height; ++y)
@@ -75,8 +73,6 @@ bool centre_point(const DepthImage& depth, const rotated_box::Box& box, cv::Vec3
   out = {(box.x - depth.cx) * z / depth.fx, (box.y - depth.cy) * z / depth.fy, z};
   return true;
 }
-
-const cv::Scalar kKindColour[] = {{40, 200, 255}, {255, 160, 40}, {80, 220, 80}, {220, 80, 220}};
 
 }  // namespace
 
@@ -105,19 +101,7 @@ Status RotatedBoxesStage::process(FrameContext& frame) {
   boxes_ += out.boxes.size();
   if (debug_.enabled()) {
     cv::Mat picture = image.bgr.clone();
-    for (const RotatedBoxDetection& r : out.boxes) {
-      const rotated_box::Box& b = r.detection.box;
-      const cv::Scalar colour = kKindColour[static_cast<int>(r.detection.kind)];
-      std::vector<cv::Point> poly;
-      for (const cv::Point2d& p : rotated_box::corners(b)) poly.emplace_back(cv::Point(p));
-      cv::polylines(picture, poly, true, colour, 2, cv::LINE_AA);
-      const cv::Point2d centre(b.x, b.y);
-      cv::line(picture, centre, centre + cv::Point2d(std::cos(b.theta), std::sin(b.theta)) * (b.w / 2), colour, 2, cv::LINE_AA);
-      char label[48];
-      std::snprintf(label, sizeof label, "%s %.2f", mixed::to_string(r.detection.kind), r.detection.score);
-      cv::putText(picture, label, cv::Point(static_cast<int>(b.x) - 20, static_cast<int>(b.y) - 6),
-                  cv::FONT_HERSHEY_SIMPLEX, 0.45, colour, 1, cv::LINE_AA);
-    }
+    for (const RotatedBoxDetection& r : out.boxes) mixed::draw_detection(picture, r.detection);
     debug_.png("boxes", frame.seq(), picture);
   }
   frame.out("boxes", std::move(out));

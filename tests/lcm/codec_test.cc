@@ -64,6 +64,35 @@ TEST(Codec, CornersAndGraspPlansKeepEveryField) {
   EXPECT_EQ(plan.candidates[1].base_position[2], 3);
 }
 
+TEST(Codec, RotatedBoxesKeepTheirKindAngleAndCentre) {
+  vision::RotatedBoxes boxes;
+  boxes.image = {640, 480};
+  vision::RotatedBoxDetection d;
+  d.detection.box = {320.5, 200.25, 120, 40, 1.25};
+  d.detection.kind = mixed::ObjectKind::bottle;
+  d.detection.score = 0.875;
+  d.centre_m = {0.01, -0.02, 0.7};
+  d.has_centre = true;
+  boxes.boxes = {d, vision::RotatedBoxDetection{}};
+  const auto m = vision::to_message(boxes, vision::make_header(3, "me"));
+  // Through the wire and back, as lcm-spy and any subscriber see it.
+  std::vector<uint8_t> bytes(static_cast<size_t>(m.getEncodedSize()));
+  ASSERT_EQ(m.encode(bytes.data(), 0, static_cast<int>(bytes.size())), static_cast<int>(bytes.size()));
+  graspflow_msgs::rotated_boxes_t back;
+  ASSERT_EQ(back.decode(bytes.data(), 0, static_cast<int>(bytes.size())), static_cast<int>(bytes.size()));
+  EXPECT_EQ(back.width, 640);
+  ASSERT_EQ(back.num_boxes, 2);
+  EXPECT_EQ(back.boxes[0].kind, "bottle");
+  EXPECT_DOUBLE_EQ(back.boxes[0].score, 0.875);
+  EXPECT_DOUBLE_EQ(back.boxes[0].centre_px[1], 200.25);
+  EXPECT_DOUBLE_EQ(back.boxes[0].size_px[0], 120);
+  EXPECT_DOUBLE_EQ(back.boxes[0].angle_rad, 1.25);
+  EXPECT_TRUE(back.boxes[0].has_centre);
+  EXPECT_DOUBLE_EQ(back.boxes[0].centre_m[2], 0.7);
+  EXPECT_FALSE(back.boxes[1].has_centre);
+  EXPECT_EQ(back.boxes[1].kind, "box");
+}
+
 TEST(Codec, AFramesProvenanceTravelsInTheHeaderAndComesBackWithItsSendTime) {
   Provenance p{1000, "graspflow/camera", {}};
   for (int i = 0; i < 300; ++i) p.stages.push_back({"graspflow/camera", "s" + std::to_string(i), 2000 + i, 2001 + i});

@@ -74,7 +74,9 @@ stages:
     ASSERT_EQ(p.num_stages, static_cast<int32_t>(p.stages.size()));
     EXPECT_EQ(p.stages[0].process + ":" + p.stages[0].stage, "graspflow/camera:capture");
     EXPECT_EQ(p.stages[1].process + ":" + p.stages[1].stage, "graspflow/perception:capture");
-    if (p.stages.size() == 3) EXPECT_EQ(p.stages[2].process + ":" + p.stages[2].stage, "graspflow/perception:segment");
+    if (p.stages.size() == 3) {
+      EXPECT_EQ(p.stages[2].process + ":" + p.stages[2].stage, "graspflow/perception:segment");
+    }
     for (const auto& c : p.stages) EXPECT_LE(c.start_utime, c.end_utime) << c.stage;
     EXPECT_LE(p.capture_utime, p.stages[0].end_utime) << "captured before the camera's source call ended";
     EXPECT_LT(p.stages[0].end_utime, p.stages[1].end_utime) << "made before it arrived";
