@@ -180,6 +180,23 @@ int detector_eval(const DetectorEvalCommand& command) {
                      {"paper_ap75", p.ap75}});
   }
   out["table1"] = table;
+  // The same rows on one yardstick: every training scored by RIoU, the strictest measure.
+  std::printf("\nThe same trainings, every row scored by RIoU (relative to MSE with ArIoU):\n");
+  std::printf("%-24s %8s %8s %9s %9s\n", "", "AP", "AP75", "rel. AP", "rel. AP75");
+  nlohmann::json by_riou = nlohmann::json::array();
+  for (const PaperRow& p : kTable1)
+    for (const Row& r : rows) {
+      if (r.loss != p.loss || r.measure != p.measure) continue;
+      const double ap = r.by[0].ap, ap75 = r.by[0].ap75;
+      if (baseline)
+        std::printf("%-24s %8.1f %8.1f %8.1f%% %8.1f%%\n", p.label, ap, ap75, 100 * (ap / baseline->by[0].ap - 1),
+                    100 * (ap75 / baseline->by[0].ap75 - 1));
+      else
+        std::printf("%-24s %8.1f %8.1f\n", p.label, ap, ap75);
+      by_riou.push_back({{"row", p.label}, {"model", r.model}, {"ap", ap}, {"ap75", ap75}});
+      break;
+    }
+  out["table1_by_riou"] = by_riou;
   for (const Row& r : rows) {
     nlohmann::json j{{"model", r.model}, {"loss", r.loss}, {"measure", r.measure}, {"ms_per_frame", r.ms}};
     const char* names[3] = {"riou", "ariou", "iou"};

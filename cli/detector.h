@@ -12,7 +12,7 @@ struct DetectorTrainCommand {
   std::string data, out;
   std::string loss = "griou";
   std::string measure = "riou";  ///< mse only: ariou or riou
-  int epochs = 40, batch = 8, limit = 0, threads = 0, stop_after = 0;
+  int epochs = 30, batch = 8, limit = 0, threads = 0, stop_after = 0;
   double learning_rate = 1e-3;
   uint64_t seed = 1;
   bool resume = false, eq5_angles = false;

@@ -62,7 +62,7 @@ struct TrainOptions {
   std::string out;
   BoxLoss loss = BoxLoss::griou;
   rotated_box::Measure measure = rotated_box::Measure::riou;  ///< only mse chooses; the G losses fix it
-  int epochs = 40;
+  int epochs = 30;
   int stop_after = 0;   ///< run at most this many epochs in this call (then --resume); 0: to the end
   int batch = 8;
   double learning_rate = 1e-3;
