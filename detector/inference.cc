@@ -47,8 +47,7 @@ std::vector<mixed::Detection> suppress(std::vector<mixed::Detection> sorted, con
 
 std::vector<mixed::Detection> detect(RotatedYolo& net, const cv::Mat& bgr, const cv::Mat& depth_m,
                                      const DetectOptions& options) {
-  torch::NoGradGuard no_grad;
-  net->eval();
+  torch::NoGradGuard no_grad;  // per thread: the stage's workers each set their own
   const torch::Tensor raw = net->forward(make_input(bgr, depth_m, net->config));
   return detections_from(raw[0], net->config, static_cast<double>(bgr.cols) / net->config.input_width, options);
 }

@@ -28,7 +28,9 @@ std::vector<mixed::Detection> detections_from(const torch::Tensor& raw, const De
 /// Rotated NMS over detections sorted best first.
 std::vector<mixed::Detection> suppress(std::vector<mixed::Detection> sorted, const DetectOptions& options);
 
-/// The whole of it: input, network (in eval mode, no gradient), detections.
+/// The whole of it: input, network (no gradient), detections. `net` must be in eval mode, as
+/// load_model gives it: setting the mode here would write the modules' flags from every worker
+/// of a parallel stage at once.
 std::vector<mixed::Detection> detect(RotatedYolo& net, const cv::Mat& bgr, const cv::Mat& depth_m,
                                      const DetectOptions& options);
 
