@@ -46,6 +46,11 @@ Status RotatedBoxesStage::open(const Params& p) {
   options_.nms_overlap = settings_.nms_overlap;
   options_.nms_measure = settings_.nms_measure;
   options_.max_detections = static_cast<int>(settings_.max_boxes);
+  // One blank frame now, on the opening thread: libtorch and oneDNN build their kernels and
+  // caches on a first call, which would otherwise make the first frame slow and happen on
+  // whichever workers come first, at once.
+  const cv::Size input(net_->config.input_width, net_->config.input_height);
+  (void)detector::detect(net_, cv::Mat(input, CV_8UC3, cv::Scalar::all(0)), cv::Mat(input, CV_32F, cv::Scalar(0)), options_);
   return debug_.open(p);
 }
 
