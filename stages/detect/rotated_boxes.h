@@ -1,7 +1,8 @@
 // detect.rotated_boxes: the rigid objects of a mixed pile as rotated boxes, by source 004's
 // detector (section III-B; detector/network.h) on an RGB-D image (docs/mixed-piles.md).
 //
-// The model file (graspflow detector train) is read once at open; each frame is resized to the
+// The model file (graspflow detector train) is read once at open, and one blank frame run there
+// (libtorch and oneDNN make their kernels and caches on a first call); each frame is resized to the
 // network's input, run with one libtorch thread (the engine's workers own the cores: a parallel
 // stage runs one frame on each), decoded by Eq. 1 to 5, thresholded by score and suppressed by
 // RIoU. Each box also gets the 3-D point at its centre from the depth.
