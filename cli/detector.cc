@@ -110,14 +110,11 @@ int detector_eval(const DetectorEvalCommand& command) {
     double seconds = 0;
     CountProgress progress("detecting (" + fs::path(path).filename().string() + ")", samples->size(), "images");
     for (const mixed::PileSample& s : *samples) {
-      const cv::Mat bgr = cv::imread(s.color, cv::IMREAD_COLOR), mm = cv::imread(s.depth, cv::IMREAD_UNCHANGED);
-      if (bgr.empty() || mm.type() != CV_16U) {
-        std::fprintf(stderr, "graspflow detector eval: %s or its depth cannot be read as the data set's images\n",
-                     s.color.c_str());
+      cv::Mat bgr, depth;
+      if (Status read = mixed::read_images(s, bgr, depth); !read.is_ok()) {
+        std::fprintf(stderr, "graspflow detector eval: %s\n", read.message().c_str());
         return 1;
       }
-      cv::Mat depth;
-      mm.convertTo(depth, CV_32F, 0.001);
       const auto t0 = std::chrono::steady_clock::now();
       std::vector<mixed::Detection> found = detector::detect(*net, bgr, depth, options);
       seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

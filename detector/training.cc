@@ -11,7 +11,6 @@
 #include <sstream>
 #include <thread>
 
-#include <opencv2/imgcodecs.hpp>
 
 #include "detector/inference.h"
 #include "detector/tensor_math.h"
@@ -44,13 +43,8 @@ Result<std::vector<TrainingImage>> load_split(const std::string& dir, const std:
   std::vector<TrainingImage> out;
   for (const mixed::PileSample& s : *samples) {
     if (limit > 0 && static_cast<int>(out.size()) >= limit) break;
-    const cv::Mat bgr = cv::imread(s.color, cv::IMREAD_COLOR);
-    const cv::Mat depth_mm = cv::imread(s.depth, cv::IMREAD_UNCHANGED);
-    if (bgr.empty()) return Status::error(s.color + ": cannot read it as an image");
-    if (depth_mm.type() != CV_16U || depth_mm.size() != bgr.size())
-      return Status::error(s.depth + ": not a 16-bit depth image of the colour image's size");
-    cv::Mat depth_m;
-    depth_mm.convertTo(depth_m, CV_32F, 0.001);
+    cv::Mat bgr, depth_m;
+    if (Status read = mixed::read_images(s, bgr, depth_m); !read.is_ok()) return read;
     TrainingImage image;
     image.input = make_input(bgr, depth_m, config)[0];
     const double scale = static_cast<double>(config.input_width) / bgr.cols;

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include <opencv2/imgcodecs.hpp>
 #include <yaml-cpp/yaml.h>
 
 namespace graspflow::mixed {
@@ -114,6 +115,16 @@ Result<PileTruth> read_truth(const std::string& path) {
     return Status::error(path + ":" + std::to_string(line) + ": " + e.msg);
   }
   return t;
+}
+
+Status read_images(const PileSample& s, cv::Mat& bgr, cv::Mat& depth_m) {
+  bgr = cv::imread(s.color, cv::IMREAD_COLOR);
+  if (bgr.empty()) return Status::error(s.color + ": cannot read it as an image");
+  const cv::Mat depth_mm = cv::imread(s.depth, cv::IMREAD_UNCHANGED);
+  if (depth_mm.type() != CV_16U || depth_mm.size() != bgr.size())
+    return Status::error(s.depth + ": not a 16-bit depth image of the colour image's size");
+  depth_mm.convertTo(depth_m, CV_32F, 0.001);
+  return Status::ok();
 }
 
 Result<std::vector<PileSample>> read_split(const std::string& dir, const std::string& split) {

@@ -67,6 +67,10 @@ struct PileSample {
 /// The splits' names, in order.
 const std::vector<std::string>& splits();
 
+/// A sample's colour image (8-bit BGR) and its depth in metres (CV_32F, 0 for no reading); an
+/// error names the file that cannot be read or is not a 16-bit depth of the colour's size.
+Status read_images(const PileSample& sample, cv::Mat& bgr, cv::Mat& depth_m);
+
 /// Every sample of one split, in name order; an error names the file that is missing or wrong.
 Result<std::vector<PileSample>> read_split(const std::string& dir, const std::string& split);
 
