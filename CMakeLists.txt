@@ -200,6 +200,10 @@ add_library(graspflow_stages OBJECT
   stages/report/describe.cc
   stages/capture/tactile.cc
   stages/classify/fabric.cc
+  # A graph split over processes: its parts, their graphs and the links' ends (split/plan.h).
+  split/plan.cc
+  split/part_graph.cc
+  split/link.cc
 )
 target_link_libraries(graspflow_stages PUBLIC graspflow_engine graspflow_sim graspflow_bus graspflow_tactile graspflow_garment graspflow_mixed ${OpenCV_LIBS}
                       Eigen3::Eigen PkgConfig::CCD)

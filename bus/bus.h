@@ -68,6 +68,24 @@ Status decode_message(const void* data, int size, Msg& msg) {
   return within_limits(msg);  // bus/limits.h: every string and array within its documented bound
 }
 
+/// The same for a message carried inside another, as a port's payload inside a split graph's
+/// part_frame_t (split/link.h): guarded and limited alike, but not encoded again to compare,
+/// since its bytes are part of a message that decode_message() found canonical as a whole
+/// (an image encoded again and compared is two more passes over 6 MB a frame).
+template <class Msg>
+Status decode_carried_message(const void* data, int size, Msg& msg) {
+  int used = -1;
+  try {
+    used = msg.decode(data, 0, size);
+  } catch (const std::exception& e) {
+    return Status::refused("malformed", std::string("the decoder threw: ") + e.what());
+  }
+  if (used < 0) return Status::refused("malformed", "does not decode as " + std::string(Msg::getTypeName()));
+  if (used != size)
+    return Status::refused("non_canonical", std::to_string(size) + " bytes, of which the message is " + std::to_string(used));
+  return within_limits(msg);
+}
+
 class LcmBus : public std::enable_shared_from_this<LcmBus> {
  public:
   /// What came with a message besides its fields.
@@ -113,10 +131,11 @@ class LcmBus : public std::enable_shared_from_this<LcmBus> {
 
   /// `handler` runs on the bus's dispatch thread for every message on `channel` (a regular
   /// expression, as LCM's subscribe takes) that decode_message() accepts as a Msg; the others
-  /// are counted by channel and reason (malformed()) and passed over.
+  /// are counted by channel and reason (malformed()) and passed over. The message is the
+  /// handler's: it may move from it (a frame of images is kept without a copy).
   template <class Msg>
   Subscription subscribe(const std::string& channel,
-                         std::function<void(const Msg&, const Received&)> handler) {
+                         std::function<void(Msg&, const Received&)> handler) {
     auto adapter = std::make_unique<Adapter<Msg>>(std::move(handler), this);
     Subscription s;
     {
@@ -146,7 +165,7 @@ class LcmBus : public std::enable_shared_from_this<LcmBus> {
   };
   template <class Msg>
   struct Adapter : AdapterBase {
-    Adapter(std::function<void(const Msg&, const Received&)> h, LcmBus* bus) : handler(std::move(h)), bus(bus) {}
+    Adapter(std::function<void(Msg&, const Received&)> h, LcmBus* bus) : handler(std::move(h)), bus(bus) {}
     void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
       Msg msg;
       if (Status s = decode_message(rbuf->data, static_cast<int>(rbuf->data_size), msg); !s.is_ok()) {
@@ -155,7 +174,7 @@ class LcmBus : public std::enable_shared_from_this<LcmBus> {
       }
       handler(msg, Received{channel, rbuf->recv_utime, static_cast<int>(rbuf->data_size)});
     }
-    std::function<void(const Msg&, const Received&)> handler;
+    std::function<void(Msg&, const Received&)> handler;
     LcmBus* bus;
   };
   struct RawAdapter : AdapterBase {

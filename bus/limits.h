@@ -25,11 +25,17 @@
 #include "graspflow_msgs/gripper_status_t.hpp"
 #include "graspflow_msgs/header_t.hpp"
 #include "graspflow_msgs/heartbeat_t.hpp"
+#include "graspflow_msgs/foreground_t.hpp"
+#include "graspflow_msgs/frame_info_t.hpp"
 #include "graspflow_msgs/image_t.hpp"
+#include "graspflow_msgs/part_credit_t.hpp"
+#include "graspflow_msgs/part_frame_t.hpp"
 #include "graspflow_msgs/pipeline_stats_t.hpp"
 #include "graspflow_msgs/procedure_state_t.hpp"
 #include "graspflow_msgs/rejection_t.hpp"
+#include "graspflow_msgs/stereo_rig_t.hpp"
 #include "graspflow_msgs/tactile_t.hpp"
+#include "graspflow_msgs/tick_t.hpp"
 #include "graspflow_msgs/world_request_t.hpp"
 #include "graspflow_msgs/world_status_t.hpp"
 #include "graspflow_msgs/world_truth_t.hpp"
@@ -47,6 +53,12 @@ inline constexpr size_t kMaxProvenanceStages = 256;
 inline constexpr size_t kMaxFabricClasses = 256;
 /// The most image bytes (a 4096 x 4096 BGR image is 48 MiB).
 inline constexpr size_t kMaxImageBytes = 64u << 20;
+/// The most boundary points of a foreground (every pixel of a 4096 x 4096 image's border and more).
+inline constexpr size_t kMaxForegroundEdges = 1u << 20;
+/// The most ports one part of a split graph sends another per frame.
+inline constexpr size_t kMaxPartPorts = 64;
+/// The longest name of a graph, a part or a port ("capture.left").
+inline constexpr size_t kMaxNameBytes = 128;
 
 namespace limits {
 
@@ -190,6 +202,38 @@ inline Status within_limits(const graspflow_msgs::world_truth_t& m) {
          return limits::first({limits::text(g.name, 32, "grippers[].name"), limits::items(g.held_node, 20000, "grippers[].held_node"),
                                limits::items(g.held_towel, 20000, "grippers[].held_towel")});
        })});
+}
+
+inline Status within_limits(const graspflow_msgs::stereo_rig_t& m) { return within_limits(m.header); }
+
+inline Status within_limits(const graspflow_msgs::tick_t& m) { return within_limits(m.header); }
+
+inline Status within_limits(const graspflow_msgs::frame_info_t& m) {
+  return limits::first({within_limits(m.header), limits::items(m.grips, 16, "grips")});
+}
+
+inline Status within_limits(const graspflow_msgs::foreground_t& m) {
+  return limits::first({within_limits(m.header), limits::text(m.mask_encoding, 16, "mask_encoding"),
+                        limits::items(m.mask, kMaxImageBytes, "mask"),
+                        limits::items(m.edges, kMaxForegroundEdges, "edges")});
+}
+
+inline Status within_limits(const graspflow_msgs::part_frame_t& m) {
+  return limits::first(
+      {within_limits(m.header), limits::text(m.graph, kMaxNameBytes, "graph"),
+       limits::text(m.from_part, kMaxNameBytes, "from_part"), limits::text(m.to_part, kMaxNameBytes, "to_part"),
+       limits::items(m.ports, kMaxPartPorts, "ports"),
+       limits::each(m.ports, [](const graspflow_msgs::port_packet_t& p) {
+         return limits::first({limits::text(p.port, kMaxNameBytes, "ports[].port"),
+                               limits::text(p.lcm_type, 64, "ports[].lcm_type"),
+                               limits::items(p.data, kMaxImageBytes, "ports[].data")});
+       })});
+}
+
+inline Status within_limits(const graspflow_msgs::part_credit_t& m) {
+  return limits::first({within_limits(m.header), limits::text(m.graph, kMaxNameBytes, "graph"),
+                        limits::text(m.from_part, kMaxNameBytes, "from_part"),
+                        limits::text(m.to_part, kMaxNameBytes, "to_part")});
 }
 
 }  // namespace graspflow::bus

@@ -18,19 +18,36 @@
 #include "engine/predict.h"
 #include "engine/registry.h"
 #include "engine/scheduler.h"
+#include "split/part_graph.h"
 
 namespace graspflow::cli {
 
 namespace {
 
+void print_diagnostics(const Diagnostics& diags, const std::string& path) {
+  std::cerr << diags.str();
+  std::cerr << diags.size() << (diags.size() == 1 ? " error" : " errors") << " in " << path << "\n";
+}
+
 std::optional<Graph> load_or_report(const std::string& path, const Overrides& overrides) {
   Diagnostics diags;
   auto graph = load_graph(path, overrides, StageRegistry::global(), diags);
-  if (!graph) {
-    std::cerr << diags.str();
-    std::cerr << diags.size() << (diags.size() == 1 ? " error" : " errors") << " in " << path << "\n";
-  }
+  if (!graph) print_diagnostics(diags, path);
   return graph;
+}
+
+/// The parts of a loaded graph, or nullopt (its errors printed).
+std::optional<split::SplitPlan> plan_or_report(const Graph& graph) {
+  Diagnostics diags;
+  auto plan = split::plan_of(graph, diags);
+  if (!plan) print_diagnostics(diags, graph.file);
+  return plan;
+}
+
+std::string part_list(const split::SplitPlan& plan) {
+  std::string list;
+  for (const auto& p : plan.parts) list += (list.empty() ? "" : ", ") + p;
+  return list;
 }
 
 }  // namespace
@@ -165,6 +182,25 @@ const std::string kDotNewline = "\\n";
 int run(const RunCommand& command) {
   auto graph = load_or_report(command.graph, command.overrides);
   if (!graph) return 2;
+  const auto plan = plan_or_report(*graph);
+  if (!plan) return 2;
+  if (!command.process.empty()) {
+    if (!plan->is_split()) {
+      log_note(command.graph + ": --process " + command.process + ": the graph is not split (no stage names a "
+               "`process:`; docs/graph-files.md)");
+      return 2;
+    }
+    Diagnostics diags;
+    auto part = split::part_graph(*graph, *plan, command.process, diags);
+    if (!part) {
+      print_diagnostics(diags, command.graph);
+      return 2;
+    }
+    graph = std::move(part);
+  } else if (plan->is_split()) {
+    log_note(command.graph + ": the graph's parts (" + part_list(*plan) +
+             ") all run in this process; --process NAME runs one of them");
+  }
 
   RunOptions options;
   options.max_frames = command.frames;
@@ -225,6 +261,22 @@ int check(const std::string& path, const Overrides& overrides, const PredictOpti
   std::printf("%s: ok: graph '%s', %zu stages, %zu edges, depth %d, %d workers, %s\n", path.c_str(),
               graph->name.c_str(), graph->stages.size(), graph->edges.size(), graph->pipeline.depth,
               graph->pipeline.workers, to_string(graph->pipeline.mode));
+  const auto plan = plan_or_report(*graph);
+  if (!plan) return 2;
+  if (plan->is_split()) {
+    std::printf("split into %zu processes (graspflow run %s --process NAME runs one):\n", plan->parts.size(),
+                path.c_str());
+    for (const auto& part : plan->parts) {
+      std::string stages;
+      for (int i : plan->stages_of(part)) stages += (stages.empty() ? "" : ", ") + graph->stages[i].name;
+      std::printf("  %-14s %s%s\n", part.c_str(), stages.c_str(), part == plan->parts.front() ? " (the source)" : "");
+    }
+    for (const auto& link : plan->links) {
+      std::printf("  link %s -> %s on %s:", link.from.c_str(), link.to.c_str(), link.channel.c_str());
+      for (const auto& port : link.ports) std::printf(" %s (%s)", port.name.c_str(), port.type.name.c_str());
+      std::printf("\n");
+    }
+  }
   if (predict.profile.empty()) return 0;
   auto profile = read_profile(predict.profile);
   if (!profile) {

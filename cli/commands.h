@@ -23,6 +23,8 @@ struct RunCommand {
   std::string trace;
   bool quiet = false;
   bool cpu_time = false;
+  /// Run only this part of a split graph (split/plan.h); empty: the whole graph.
+  std::string process;
 };
 
 /// Blocks SIGINT, SIGTERM (and the watcher's own SIGUSR1) in the calling thread and every thread

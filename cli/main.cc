@@ -51,6 +51,9 @@ int main(int argc, char** argv) {
   run_cmd->add_flag("--cpu-time", run.cpu_time,
                     "Also measure each stage's CPU time (cpu_seconds; a system call per stage call)");
   run_cmd->add_flag("--quiet", run.quiet, "No progress line and no summary");
+  run_cmd->add_option("--process", run.process,
+                      "Run only this part of a graph split over processes (its stages' `process:`); the others run "
+                      "as processes of their own, linked over LCM (docs/graph-files.md)");
 
   std::string check_graph;
   graspflow::Overrides check_overrides;

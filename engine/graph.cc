@@ -1,6 +1,7 @@
 #include "engine/graph.h"
 
 #include <algorithm>
+#include <cctype>
 #include <functional>
 #include <map>
 
@@ -145,6 +146,14 @@ void read_sections(const GraphFile& file, const StageRegistry& registry, Graph& 
   g.sections = std::move(sections);
 }
 
+/// A part's name goes into LCM channel names and file names: kept to [A-Za-z0-9_-].
+bool is_part_name(const std::string& name) {
+  if (name.empty() || name.size() > 64) return false;
+  for (char c : name)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-') return false;
+  return true;
+}
+
 /// Step 2: one node per stage, in file order, its parameters checked against its contract.
 std::vector<StageNode> make_stages(const GraphFile& file, const StageRegistry& registry, const Graph& g,
                                    Diagnostics& diags) {
@@ -157,6 +166,11 @@ std::vector<StageNode> make_stages(const GraphFile& file, const StageRegistry& r
     node.where = spec.where;
     node.type = registry.find(spec.type.text);
     const std::string what = "stage '" + spec.name + "'";
+    node.process = spec.process.text;
+    node.process_where = spec.process.where;
+    if (!spec.process.text.empty() && !is_part_name(spec.process.text))
+      diags.error(spec.process.where, what + ": process '" + spec.process.text +
+                                          "': a process is named by letters, digits, '_' and '-'");
     if (!node.type) {
       diags.error(spec.type.where, what + ": unknown stage type '" + spec.type.text + "'" +
                                        suggestion(spec.type.text, type_names) + " (graspflow stages lists them)");

@@ -60,6 +60,10 @@ struct StageNode {
   std::vector<int> input_edge;                ///< per input port; -1 if unconnected (optional)
   std::vector<std::vector<int>> output_edges;  ///< per output port, every edge it feeds
   SourceLocation where;
+  /// The part of a split graph the stage runs in, as the file names it (`process:`); empty
+  /// when it names none (split/plan.h: such a stage is in the part `main`).
+  std::string process;
+  SourceLocation process_where;
 };
 
 /// The graph file's `pipeline:` section (docs/graph-files.md).
@@ -91,6 +95,9 @@ struct Graph {
   std::vector<StageNode> stages;  ///< topological order; stages[source] has no inputs
   std::vector<Edge> edges;
   int source = -1;
+  /// Stage types made for this graph alone, which its nodes point to: the ends of the links
+  /// between the parts of a split graph (split/part_graph.h).
+  std::vector<std::shared_ptr<const StageType>> own_types;
 
   int stage_index(const std::string& name) const;
   /// The registered section `name`; throws std::logic_error for one nobody registered.

@@ -102,7 +102,7 @@ class Reader {
     s.where = at(key);
     const std::string what = "stage '" + s.name + "'";
     if (!is_map(value, what)) return;
-    check_keys(value, {"type", "params", "in"}, what);
+    check_keys(value, {"type", "params", "in", "process"}, what);
     if (!value["type"]) {
       error(key, what + ": missing 'type'");
       return;
@@ -110,6 +110,9 @@ class Reader {
     auto type = scalar(value["type"], what + " type");
     if (!type) return;
     s.type = *type;
+    if (const auto process = value["process"]) {
+      if (auto p = scalar(process, what + " process")) s.process = *p;
+    }
     if (const auto params = value["params"]) {
       if (is_map(params, what + " params")) s.params = settings(params, what + " parameter");
     }

@@ -52,6 +52,9 @@ struct StageSpec {
   Written type;
   WrittenSettings params;
   std::vector<InputSpec> inputs;
+  /// The part of a split graph that runs the stage (`process: perception`); empty text when
+  /// the file names none (docs/graph-files.md, "A graph split over processes").
+  Written process;
 
   /// Sets (or replaces) the parameter `name`.
   void set_param(const std::string& name, Written value);

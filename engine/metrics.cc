@@ -71,6 +71,8 @@ nlohmann::json RunStats::to_json() const {
   j["mode"] = mode;
   j["open_seconds"] = open_seconds;
   j["wall_seconds"] = wall_seconds;
+  j["started_utime"] = started_utime;
+  j["finished_utime"] = finished_utime;
   j["frames_admitted"] = frames_admitted;
   j["frames_completed"] = frames_completed;
   j["frames_dropped"] = frames_dropped();

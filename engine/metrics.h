@@ -80,6 +80,10 @@ struct RunStats {
   std::string mode;
   double open_seconds = 0;  ///< opening the stages (a simulated scene is made there), before the source
   double wall_seconds = 0;  ///< from the source's start to the last frame retired
+  /// The same two moments on the wall clock (microseconds since the Unix epoch), so that runs
+  /// of several processes (the parts of a split graph) can be laid end to end.
+  int64_t started_utime = 0;
+  int64_t finished_utime = 0;
   bool cpu_time_measured = false;  ///< StageStats::cpu_ns is filled in (RunOptions::cpu_time)
 
   uint64_t frames_admitted = 0;   ///< handed to the engine by the source

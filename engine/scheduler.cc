@@ -226,6 +226,7 @@ RunResult Scheduler::run() {
   {
     std::lock_guard lock(mutex_);
     source_started_ = Clock::now();
+    stats_.started_utime = utime_now();
     stats_.open_seconds = std::chrono::duration<double>(source_started_ - started_).count();
   }
   if (!opened.is_ok()) {
@@ -255,6 +256,7 @@ RunResult Scheduler::run() {
   for (auto& t : workers) t.join();
   report_done();  // whatever the last worker retired
   const auto finished = Clock::now();
+  const int64_t finished_utime = utime_now();
   drain_ticking_stages();
 
   Status closed = close_stages();
@@ -263,6 +265,7 @@ RunResult Scheduler::run() {
   std::lock_guard lock(mutex_);
   assert(alive_.empty() && ready_.empty());
   stats_.wall_seconds = std::chrono::duration<double>(finished - source_started_).count();
+  stats_.finished_utime = finished_utime;
   for (size_t e = 0; e < queues_.size(); ++e) stats_.edges.push_back(queues_[e].stats);
   result.stats = stats();
   result.trace = std::move(trace_);

@@ -106,6 +106,16 @@ class FrameContext {
     outputs_[i] = Packet::make<T>(std::move(value), seq_, capture_time_);
   }
 
+  /// A payload already made into a packet, for a stage that makes packets of any type (the
+  /// receiving end of a split graph's link, split/link.h); it must be of the output's type.
+  void out_packet(int output, Packet packet) {
+    if (packet.type() != contract_.outputs.at(output).type.index)
+      throw std::logic_error("output '" + contract_.outputs[output].name + "' is declared as " +
+                             contract_.outputs[output].type.name);
+    outputs_[output] = std::move(packet);
+  }
+  const PortType& output_type(int output) const { return contract_.outputs.at(output).type; }
+
   // --- for sources ---------------------------------------------------------------------
   void end_of_stream() { end_of_stream_ = true; }
   bool at_end_of_stream() const { return end_of_stream_; }

@@ -41,6 +41,18 @@ graspflow_msgs::corner2d_t to_message(const Corner2D& c) {
   return m;
 }
 
+Corner2D from_message(const graspflow_msgs::corner2d_t& c) {
+  Corner2D o;
+  o.tip = {c.tip[0], c.tip[1]};
+  o.ray_a = {c.ray_a[0], c.ray_a[1]};
+  o.ray_b = {c.ray_b[0], c.ray_b[1]};
+  o.side_a = c.side_a_px;
+  o.side_b = c.side_b_px;
+  o.size = c.size_px;
+  o.inliers = c.inliers;
+  return o;
+}
+
 }  // namespace
 
 graspflow_msgs::header_t make_header(uint64_t seq, const std::string& sender, const Provenance& provenance) {
@@ -123,17 +135,7 @@ graspflow_msgs::image_t to_message(const Image& image, const graspflow_msgs::hea
 
 Corners2D from_message(const graspflow_msgs::corners2d_t& m) {
   Corners2D out;
-  for (const auto& c : m.corners) {
-    Corner2D o;
-    o.tip = {c.tip[0], c.tip[1]};
-    o.ray_a = {c.ray_a[0], c.ray_a[1]};
-    o.ray_b = {c.ray_b[0], c.ray_b[1]};
-    o.side_a = c.side_a_px;
-    o.side_b = c.side_b_px;
-    o.size = c.size_px;
-    o.inliers = c.inliers;
-    out.push_back(o);
-  }
+  for (const auto& c : m.corners) out.push_back(from_message(c));
   return out;
 }
 
@@ -231,59 +233,221 @@ graspflow_msgs::rotated_boxes_t to_message(const RotatedBoxes& r, const graspflo
   return m;
 }
 
-const std::vector<PortEncoder>& port_encoders() {
-  static const std::vector<PortEncoder> encoders = {
-      {PortTypeName<Image>::value, "graspflow_msgs.image_t",
-       [](const Packet& p, const graspflow_msgs::header_t& h, const std::string& enc) {
-         return encoded(to_message(p.get<Image>(), h, enc));
-       }},
-      {PortTypeName<Corners2D>::value, "graspflow_msgs.corners2d_t",
-       [](const Packet& p, const graspflow_msgs::header_t& h, const std::string&) {
-         return encoded(to_message(p.get<Corners2D>(), h));
-       }},
-      {PortTypeName<Corners3D>::value, "graspflow_msgs.corners3d_t",
-       [](const Packet& p, const graspflow_msgs::header_t& h, const std::string&) {
-         return encoded(to_message(p.get<Corners3D>(), h));
-       }},
-      {PortTypeName<GraspCandidates>::value, "graspflow_msgs.grasp_plan_t",
-       [](const Packet& p, const graspflow_msgs::header_t& h, const std::string&) {
-         return encoded(to_message(p.get<GraspCandidates>(), h));
-       }},
-      {PortTypeName<tactile::TactileWindow>::value, "graspflow_msgs.tactile_t",
-       [](const Packet& p, const graspflow_msgs::header_t& h, const std::string&) {
-         const auto& w = p.get<tactile::TactileWindow>();
-         return encoded(tactile::to_message(w, h, w.source));
-       }},
-      {PortTypeName<tactile::FabricClass>::value, "graspflow_msgs.fabric_class_t",
-       [](const Packet& p, const graspflow_msgs::header_t& h, const std::string&) {
-         return encoded(to_message(p.get<tactile::FabricClass>(), h));
-       }},
-      {PortTypeName<GarmentLandmarks>::value, "graspflow_msgs.garment_landmarks_t",
-       [](const Packet& p, const graspflow_msgs::header_t& h, const std::string&) {
-         return encoded(to_message(p.get<GarmentLandmarks>(), h));
-       }},
-      {PortTypeName<RotatedBoxes>::value, "graspflow_msgs.rotated_boxes_t",
-       [](const Packet& p, const graspflow_msgs::header_t& h, const std::string&) {
-         return encoded(to_message(p.get<RotatedBoxes>(), h));
-       }},
-  };
-  return encoders;
+namespace {
+
+cv::Vec3d get3(const double in[3]) { return {in[0], in[1], in[2]}; }
+
+/// The message in `bytes`, which came inside another message (bus::decode_carried_message).
+template <class Msg>
+Result<Msg> decoded(const std::vector<uint8_t>& bytes) {
+  Msg m;
+  if (Status s = bus::decode_carried_message(bytes.data(), static_cast<int>(bytes.size()), m); !s.is_ok())
+    return Status::error(std::string("not a ") + Msg::getTypeName() + ": " + s.reason() + ": " + s.message());
+  return m;
 }
 
-const PortEncoder* find_port_encoder(std::type_index type) {
-  static const std::map<std::type_index, const PortEncoder*> by_type = [] {
-    const auto& e = port_encoders();
-    return std::map<std::type_index, const PortEncoder*>{{typeid(Image), &e[0]},
-                                                        {typeid(Corners2D), &e[1]},
-                                                        {typeid(Corners3D), &e[2]},
-                                                        {typeid(GraspCandidates), &e[3]},
-                                                        {typeid(tactile::TactileWindow), &e[4]},
-                                                        {typeid(tactile::FabricClass), &e[5]},
-                                                        {typeid(GarmentLandmarks), &e[6]},
-                                                        {typeid(RotatedBoxes), &e[7]}};
-  }();
-  auto it = by_type.find(type);
-  return it == by_type.end() ? nullptr : it->second;
+/// One codec: T's message Msg, encoded by to_message and decoded by from_message.
+template <class T, class Msg, bool Decodes = true>
+PortCodec codec_of(const char* lcm_type) {
+  PortCodec c{typeid(T), PortTypeName<T>::value, lcm_type, {}, {}};
+  c.encode = [](const Packet& p, const graspflow_msgs::header_t& h, const std::string& encoding) {
+    if constexpr (std::is_same_v<T, Image>)
+      return encoded(vision::to_message(p.get<Image>(), h, encoding));
+    else if constexpr (std::is_same_v<T, Foreground>)  // raw rows beside raw images, else PNG
+      return encoded(vision::to_message(p.get<T>(), h, encoding == "bgr8" ? "mono8" : "png"));
+    else if constexpr (std::is_same_v<T, tactile::TactileWindow>)
+      return encoded(tactile::to_message(p.get<T>(), h, p.get<T>().source));
+    else
+      return encoded(vision::to_message(p.get<T>(), h));
+  };
+  if constexpr (Decodes)
+    c.decode = [](const std::vector<uint8_t>& bytes, uint64_t seq, Clock::time_point capture) -> Result<Packet> {
+      auto m = decoded<Msg>(bytes);
+      if (!m) return m.status();
+      if constexpr (std::is_same_v<decltype(vision::from_message(*m)), T>) {
+        return Packet::make<T>(vision::from_message(*m), seq, capture);
+      } else {
+        auto value = vision::from_message(*m);
+        if (!value) return value.status();
+        return Packet::make<T>(std::move(*value), seq, capture);
+      }
+    };
+  return c;
+}
+
+}  // namespace
+
+Corners3D from_message(const graspflow_msgs::corners3d_t& m) {
+  Corners3D out;
+  for (const auto& c : m.corners) {
+    Corner3D o;
+    o.image = from_message(c.image);
+    o.tip = get3(c.tip);
+    o.ray_a = get3(c.ray_a);
+    o.ray_b = get3(c.ray_b);
+    o.normal = get3(c.normal);
+    o.accepted = c.accepted;
+    o.rejected_because = c.rejected_because;
+    out.push_back(std::move(o));
+  }
+  return out;
+}
+
+GraspCandidates from_message(const graspflow_msgs::grasp_plan_t& m) {
+  GraspCandidates out;
+  for (const auto& g : m.candidates) {
+    GraspCandidate o;
+    o.position = get3(g.position);
+    o.approach = get3(g.approach);
+    o.closing = get3(g.closing);
+    o.base_position = get3(g.base_position);
+    o.base_approach = get3(g.base_approach);
+    o.base_closing = get3(g.base_closing);
+    o.opening_m = g.opening_m;
+    o.arm = g.arm;
+    o.score = g.score;
+    o.corner = g.corner;
+    o.checked = g.checked;
+    o.feasible = g.feasible;
+    o.rejected_because = g.rejected_because;
+    out.push_back(std::move(o));
+  }
+  return out;
+}
+
+graspflow_msgs::tick_t to_message(const debug::Tick& tick, const graspflow_msgs::header_t& header) {
+  graspflow_msgs::tick_t m;
+  m.header = header;
+  m.value = static_cast<int64_t>(tick.value);
+  return m;
+}
+
+debug::Tick from_message(const graspflow_msgs::tick_t& m) { return debug::Tick{static_cast<uint64_t>(m.value)}; }
+
+graspflow_msgs::stereo_rig_t to_message(const StereoRig& rig, const graspflow_msgs::header_t& header) {
+  graspflow_msgs::stereo_rig_t m;
+  m.header = header;
+  m.width = rig.size.width;
+  m.height = rig.size.height;
+  m.focal_px = rig.focal_px;
+  m.cx = rig.cx;
+  m.cy = rig.cy;
+  m.baseline_m = rig.baseline_m;
+  for (int i = 0; i < 16; ++i) m.q[i] = rig.Q.empty() ? 0.0 : rig.Q.at<double>(i / 4, i % 4);
+  return m;
+}
+
+Result<StereoRig> from_message(const graspflow_msgs::stereo_rig_t& m) {
+  if (m.width <= 0 || m.height <= 0 || !(m.focal_px > 0) || !(m.baseline_m > 0))
+    return Status::error("a stereo rig of " + std::to_string(m.width) + "x" + std::to_string(m.height) +
+                         " px, focal length " + std::to_string(m.focal_px) + " px, baseline " +
+                         std::to_string(m.baseline_m) + " m");
+  StereoRig rig;
+  rig.size = {m.width, m.height};
+  rig.focal_px = m.focal_px;
+  rig.cx = m.cx;
+  rig.cy = m.cy;
+  rig.baseline_m = m.baseline_m;
+  rig.Q = cv::Mat(4, 4, CV_64F);
+  for (int i = 0; i < 16; ++i) rig.Q.at<double>(i / 4, i % 4) = m.q[i];
+  return rig;
+}
+
+graspflow_msgs::frame_info_t to_message(const FrameInfo& info, const graspflow_msgs::header_t& header) {
+  graspflow_msgs::frame_info_t m;
+  m.header = header;
+  m.index = info.index;
+  m.has_rotation = info.has_rotation;
+  m.rotation_deg = info.rotation_deg;
+  for (const cv::Point2f& g : info.grips) m.grips.push_back({g.x, g.y});
+  m.num_grips = static_cast<int32_t>(m.grips.size());
+  return m;
+}
+
+FrameInfo from_message(const graspflow_msgs::frame_info_t& m) {
+  FrameInfo info;
+  info.index = m.index;
+  info.has_rotation = m.has_rotation;
+  info.rotation_deg = m.rotation_deg;
+  for (const auto& g : m.grips) info.grips.emplace_back(g[0], g[1]);
+  return info;
+}
+
+graspflow_msgs::foreground_t to_message(const Foreground& f, const graspflow_msgs::header_t& header,
+                                        const std::string& mask_encoding) {
+  graspflow_msgs::foreground_t m;
+  m.header = header;
+  m.width = f.mask.cols;
+  m.height = f.mask.rows;
+  m.mask_encoding = mask_encoding;
+  if (!f.mask.empty()) {
+    if (mask_encoding == "mono8") {
+      const cv::Mat rows = f.mask.isContinuous() ? f.mask : f.mask.clone();
+      m.mask.assign(rows.data, rows.data + rows.total());
+    } else {
+      cv::imencode(".png", f.mask, m.mask);
+    }
+  }
+  m.mask_size = static_cast<int32_t>(m.mask.size());
+  m.box[0] = f.box.x;
+  m.box[1] = f.box.y;
+  m.box[2] = f.box.width;
+  m.box[3] = f.box.height;
+  m.share = f.share;
+  m.confidence = f.confidence;
+  for (const EdgePoint& e : f.edges)
+    m.edges.push_back({e.position.x, e.position.y, e.direction.x, e.direction.y, e.inward.x, e.inward.y});
+  m.num_edges = static_cast<int32_t>(m.edges.size());
+  return m;
+}
+
+Result<Foreground> from_message(const graspflow_msgs::foreground_t& m) {
+  Foreground f;
+  if (m.mask_encoding == "mono8" && !m.mask.empty()) {
+    if (m.width <= 0 || m.height <= 0 || m.mask.size() != static_cast<size_t>(m.width) * m.height)
+      return Status::error("a mono8 mask of " + std::to_string(m.width) + "x" + std::to_string(m.height) +
+                           " px carries " + std::to_string(m.mask.size()) + " bytes");
+    f.mask = cv::Mat(m.height, m.width, CV_8U, const_cast<uint8_t*>(m.mask.data())).clone();
+  } else if (m.mask_encoding == "png" && !m.mask.empty()) {
+    f.mask = cv::imdecode(m.mask, cv::IMREAD_GRAYSCALE);
+    if (f.mask.empty()) return Status::error("the foreground's PNG mask does not decode");
+    if (f.mask.cols != m.width || f.mask.rows != m.height)
+      return Status::error("the foreground's mask is " + std::to_string(f.mask.cols) + "x" +
+                           std::to_string(f.mask.rows) + " px, the message says " + std::to_string(m.width) + "x" +
+                           std::to_string(m.height));
+  } else if (!m.mask.empty()) {
+    return Status::error("unknown mask encoding '" + m.mask_encoding + "' (mono8 or png)");
+  }
+  f.box = {m.box[0], m.box[1], m.box[2], m.box[3]};
+  f.share = m.share;
+  f.confidence = m.confidence;
+  for (const auto& e : m.edges) f.edges.push_back({{e[0], e[1]}, {e[2], e[3]}, {e[4], e[5]}});
+  return f;
+}
+
+const std::vector<PortCodec>& port_codecs() {
+  static const std::vector<PortCodec> codecs = {
+      codec_of<Image, graspflow_msgs::image_t>("graspflow_msgs.image_t"),
+      codec_of<StereoRig, graspflow_msgs::stereo_rig_t>("graspflow_msgs.stereo_rig_t"),
+      codec_of<FrameInfo, graspflow_msgs::frame_info_t>("graspflow_msgs.frame_info_t"),
+      codec_of<Foreground, graspflow_msgs::foreground_t>("graspflow_msgs.foreground_t"),
+      codec_of<Corners2D, graspflow_msgs::corners2d_t>("graspflow_msgs.corners2d_t"),
+      codec_of<Corners3D, graspflow_msgs::corners3d_t>("graspflow_msgs.corners3d_t"),
+      codec_of<GraspCandidates, graspflow_msgs::grasp_plan_t>("graspflow_msgs.grasp_plan_t"),
+      codec_of<debug::Tick, graspflow_msgs::tick_t>("graspflow_msgs.tick_t"),
+      // Published for drivers and tools; no graph reads them back yet.
+      codec_of<tactile::TactileWindow, graspflow_msgs::tactile_t, false>("graspflow_msgs.tactile_t"),
+      codec_of<tactile::FabricClass, graspflow_msgs::fabric_class_t, false>("graspflow_msgs.fabric_class_t"),
+      codec_of<GarmentLandmarks, graspflow_msgs::garment_landmarks_t, false>("graspflow_msgs.garment_landmarks_t"),
+      codec_of<RotatedBoxes, graspflow_msgs::rotated_boxes_t, false>("graspflow_msgs.rotated_boxes_t"),
+  };
+  return codecs;
+}
+
+const PortCodec* find_port_codec(std::type_index type) {
+  for (const PortCodec& c : port_codecs())
+    if (c.type == type) return &c;
+  return nullptr;
 }
 
 }  // namespace graspflow::vision

@@ -1,5 +1,6 @@
-// The LCM messages of the payloads that travel on ports (docs/lcm.md), both ways where a
-// source reads them back: what publish.lcm sends and capture.lcm receives.
+// The LCM messages of the payloads that travel on ports (docs/lcm.md), both ways where
+// something reads them back: what publish.lcm sends, what capture.lcm receives, and what goes
+// from one part of a split graph to another.
 #pragma once
 
 #include <cstdint>
@@ -16,12 +17,18 @@
 #include "graspflow_msgs/corners2d_t.hpp"
 #include "graspflow_msgs/corners3d_t.hpp"
 #include "graspflow_msgs/fabric_class_t.hpp"
+#include "graspflow_msgs/foreground_t.hpp"
+#include "graspflow_msgs/frame_info_t.hpp"
 #include "graspflow_msgs/garment_landmarks_t.hpp"
 #include "graspflow_msgs/rotated_boxes_t.hpp"
 #include "graspflow_msgs/grasp_plan_t.hpp"
 #include "graspflow_msgs/header_t.hpp"
 #include "graspflow_msgs/image_t.hpp"
+#include "graspflow_msgs/stereo_rig_t.hpp"
+#include "graspflow_msgs/tick_t.hpp"
+#include "stages/debug/tick.h"
 #include "stages/payload/corners.h"
+#include "stages/payload/foreground.h"
 #include "stages/payload/garment.h"
 #include "stages/payload/rotated_boxes.h"
 #include "stages/payload/image.h"
@@ -47,18 +54,41 @@ graspflow_msgs::image_t to_message(const Image& image, const graspflow_msgs::hea
                                    const std::string& encoding);
 
 Corners2D from_message(const graspflow_msgs::corners2d_t& m);
+Corners3D from_message(const graspflow_msgs::corners3d_t& m);
+GraspCandidates from_message(const graspflow_msgs::grasp_plan_t& m);
 /// The image, or what is wrong with the message.
 Result<Image> from_message(const graspflow_msgs::image_t& m);
 
-/// How publish.lcm turns a packet into an encoded message: one entry per publishable port type.
-struct PortEncoder {
+graspflow_msgs::stereo_rig_t to_message(const StereoRig& rig, const graspflow_msgs::header_t& header);
+graspflow_msgs::frame_info_t to_message(const FrameInfo& info, const graspflow_msgs::header_t& header);
+/// mask_encoding: mono8 (raw rows) or png.
+graspflow_msgs::foreground_t to_message(const Foreground& foreground, const graspflow_msgs::header_t& header,
+                                        const std::string& mask_encoding);
+graspflow_msgs::tick_t to_message(const debug::Tick& tick, const graspflow_msgs::header_t& header);
+/// The payload, or what is wrong with the message.
+debug::Tick from_message(const graspflow_msgs::tick_t& m);
+Result<StereoRig> from_message(const graspflow_msgs::stereo_rig_t& m);
+FrameInfo from_message(const graspflow_msgs::frame_info_t& m);
+Result<Foreground> from_message(const graspflow_msgs::foreground_t& m);
+
+/// A port type's LCM message, both ways: what publish.lcm sends, and what crosses between the
+/// parts of a split graph (split/). One entry per port type that a message carries.
+struct PortCodec {
+  std::type_index type;
   std::string port_type;  ///< as `graspflow stages` names it
   std::string lcm_type;   ///< graspflow_msgs.X
+  /// `encoding` matters to images (bgr8, png, jpeg) and foregrounds (bgr8: the mask as raw
+  /// rows, else PNG) only.
   std::function<std::vector<uint8_t>(const Packet&, const graspflow_msgs::header_t&, const std::string& encoding)>
       encode;
+  /// The packet of frame `seq` from one encoded message that came inside a message checked by
+  /// bus::decode_message (bus::decode_carried_message), or why the bytes are not one; empty
+  /// for a type that is only published (nothing in graspflow reads it back).
+  std::function<Result<Packet>(const std::vector<uint8_t>& bytes, uint64_t seq, Clock::time_point capture_time)>
+      decode;
 };
-/// The encoder for a payload type, or nullptr when no message carries it.
-const PortEncoder* find_port_encoder(std::type_index type);
-const std::vector<PortEncoder>& port_encoders();
+/// The codec of a payload type, or nullptr when no message carries it.
+const PortCodec* find_port_codec(std::type_index type);
+const std::vector<PortCodec>& port_codecs();
 
 }  // namespace graspflow::vision

@@ -98,12 +98,14 @@ gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli TIMEOU
 # LCM inside one process (memq://): signing and the guard, codecs, publish/capture and
 # statistics; with them grasp.filter and the simulated backends, which share its libraries.
 add_executable(bus_tests lcm/scratch.cc lcm/signing_test.cc lcm/codec_test.cc lcm/lcm_stages_test.cc lcm/decode_fuzz_test.cc lcm/limits_test.cc
+               lcm/split_plan_test.cc
                stages/grasp_filter_test.cc drivers/backends_test.cc
                ${PROJECT_SOURCE_DIR}/drivers/arm/simulated_arm.cc
                ${PROJECT_SOURCE_DIR}/drivers/gripper/simulated_gripper.cc)
 target_link_libraries(bus_tests PRIVATE graspflow_test_stages graspflow_stages graspflow_driver_common
                       graspflow_engine GTest::gtest_main)
 target_include_directories(bus_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(bus_tests PRIVATE GRASPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(bus_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS lcm TIMEOUT 120)
 
 # Real processes over LCM on loopback: the drivers, graspflow run, lcm-logger, Java.
@@ -118,7 +120,7 @@ add_custom_command(
   COMMENT "javac DecodeCheck.java")
 add_custom_target(java_decode_check ALL DEPENDS ${java_test_dir}/DecodeCheck.class)
 
-add_executable(lcm_integration_tests lcm/drivers_test.cc lcm/tactile_live_test.cc lcm/provenance_test.cc)
+add_executable(lcm_integration_tests lcm/drivers_test.cc lcm/tactile_live_test.cc lcm/provenance_test.cc lcm/split_test.cc)
 target_link_libraries(lcm_integration_tests PRIVATE graspflow_driver_common nlohmann_json::nlohmann_json GTest::gtest_main)
 target_include_directories(lcm_integration_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(lcm_integration_tests PRIVATE

@@ -1,6 +1,7 @@
 #include "stages/debug/check_order.h"
 
 #include "engine/registry.h"
+#include "stages/debug/tick.h"
 
 namespace graspflow::debug {
 
@@ -14,6 +15,8 @@ Contract CheckOrderSink::contract() {
 
 void CheckOrderSink::Settings::declare(SettingList<Settings>& s) {
   s.add(&Settings::consecutive, "consecutive", "", "also fail when a sequence number is skipped");
+  s.add(&Settings::numbered_ticks, "numbered_ticks", "",
+        "also fail when a tick's value is not its frame's source number (debug.counter from 0, across processes)");
 }
 
 Status CheckOrderSink::open(const Params& params) {
@@ -31,6 +34,13 @@ Status CheckOrderSink::process(FrameContext& frame) {
   if (settings_.consecutive && last_ && seq != *last_ + 1)
     return Status::error("frame " + std::to_string(seq) + " follows frame " + std::to_string(*last_) +
                          ": frames in between are missing");
+  if (settings_.numbered_ticks) {
+    const Packet& in = frame.packet("in");
+    if (in.type() != typeid(Tick)) return Status::error("numbered_ticks: the input is not a tick");
+    if (in.get<Tick>().value != frame.source_seq())
+      return Status::error("tick " + std::to_string(in.get<Tick>().value) + " arrived with frame " +
+                           std::to_string(frame.source_seq()));
+  }
   last_ = seq;
   return Status::ok();
 }

@@ -2,10 +2,9 @@
 //
 // Serial, so it sees frames one at a time; it fails a frame whose sequence number is not
 // above the last one it saw, or whose packet belongs to another frame (a broken join).
-// With `consecutive` it also fails on a gap, for graphs that must not drop.
-//
-// Parameters:
-//   consecutive  bool, fail when a sequence number is skipped (default false)
+// With `consecutive` it also fails on a gap, for graphs that must not drop; with
+// `numbered_ticks`, on a tick whose value is not its frame's source number (a debug.counter's
+// tick carried across the parts of a split graph must stay with its own frame).
 #pragma once
 
 #include <cstdint>
@@ -23,6 +22,7 @@ class CheckOrderSink : public Stage {
 
   struct Settings {
     bool consecutive = false;
+    bool numbered_ticks = false;
     static void declare(SettingList<Settings>& s);
   };
 

@@ -34,10 +34,10 @@ Status LcmPublish::open(const Params& p) {
 
 Status LcmPublish::process(FrameContext& frame) {
   const Packet& packet = frame.packet("in");
-  const PortEncoder* encoder = find_port_encoder(packet.type());
+  const PortCodec* encoder = find_port_codec(packet.type());
   if (!encoder) {
     std::string known;
-    for (const auto& e : port_encoders()) known += (known.empty() ? "" : ", ") + e.port_type;
+    for (const auto& e : port_codecs()) known += (known.empty() ? "" : ", ") + e.port_type;
     return Status::error("publish.lcm: no LCM message carries this port's type (publishable: " + known + ")");
   }
   const std::vector<uint8_t> bytes = encoder->encode(packet, make_header(frame.source_seq(), sender_, frame.provenance()), settings_.encoding);

@@ -428,9 +428,10 @@ TEST_F(CliTest, TowelGraphWritesItsPicturesAndFilesForTools) {
   // On the flat towel, which shows a corner in every frame, so that stereo runs on frame 4.
   std::ifstream shipped(kGraphs + "towel_corners.yaml");
   std::string text((std::istreambuf_iterator<char>(shipped)), std::istreambuf_iterator<char>());
-  const std::string capture = "{ type: capture.synthetic_towel, params: { views: 16, step_deg: 12, grip: corner } }";
+  const std::string capture =
+      "{ type: capture.synthetic_towel, process: perception, params: { views: 16, step_deg: 12, grip: corner } }";
   ASSERT_NE(text.find(capture), std::string::npos) << "the shipped graph's capture line changed";
-  text.replace(text.find(capture), capture.size(), "{ type: capture.flat_towel, params: { views: 16 } }");
+  text.replace(text.find(capture), capture.size(), "{ type: capture.flat_towel, process: perception, params: { views: 16 } }");
   const std::string graph = write("flat.yaml", text);
   Output o = graspflow("run " + graph + " --frames 5 --set flow.debug_dir=" + out + " --set stereo.debug_dir=" + out +
                        " --set corners.debug_dir=" + out);

@@ -1,0 +1,134 @@
+// The two ends of a link between the parts of a split graph (split/plan.h), as stages that
+// split/part_graph.h adds to each part's graph.
+//
+// PartSend (`part.send`, a serial sink, one per link out of a part) sends each frame's
+// crossing ports as one graspflow_msgs.part_frame_t, every payload encoded as its port type's
+// own message (stages/lcm_codec.h), a port that carried nothing sent empty. It sends only
+// frames the receiver has granted (part_credit_t): offline it waits for a grant, so that a
+// slow receiver holds the sender back as a full queue holds back a stage; in real time it
+// drops the frame instead and counts it. Waiting long, it sends a probe that tells the
+// receiver how many it has sent (so that frames lost on the way are granted again).
+//
+// PartReceive (`part.receive`, the source of every part that does not run the graph's) takes
+// the frames of every link into its part, matches them by frame number (header.seq, as the
+// graph's source numbered the frame) and hands them on in frame order, each with the record
+// of its stage calls so far (its provenance) and its number. It grants each link `window`
+// frames beyond those it has taken in, counts what was lost on the way (gaps in the links'
+// own count), what one link sent and another never will (a frame dropped or failed in the
+// part before), and ends when every link has said it ended; a link silent for `timeout_s`
+// without its end fails the run, naming the part and its channel.
+#pragma once
+
+#include <condition_variable>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "bus/bus.h"
+#include "engine/stage.h"
+#include "graspflow_msgs/part_credit_t.hpp"
+#include "graspflow_msgs/part_frame_t.hpp"
+#include "split/plan.h"
+
+namespace graspflow::split {
+
+/// What both ends of a link know besides the link itself (the graph's `split:` and `lcm:`).
+struct LinkEnd {
+  std::string graph;  ///< the whole graph's name, as in the channels
+  std::string part;   ///< the part this process runs
+  std::string url;    ///< LCM
+  int window = 4;     ///< frames a receiver grants beyond those it has taken in
+  double timeout_s = 60;
+  std::string image_encoding = "bgr8";
+  bool realtime = false;
+};
+
+class PartSend : public Stage {
+ public:
+  PartSend(Link link, LinkEnd end) : link_(std::move(link)), end_(std::move(end)) {}
+  /// One optional input of any type per crossing port, named as the port ("capture.left").
+  static Contract contract_for(const Link& link);
+
+  Status open(const Params& params) override;
+  Status process(FrameContext& frame) override;
+  Status close() override;
+  std::string report() const override;
+
+ private:
+  void publish_marker(bool end);
+  Status wait_for_grant(FrameContext& frame, bool& dropped);
+
+  Link link_;
+  LinkEnd end_;
+  std::shared_ptr<bus::LcmBus> bus_;
+  bus::LcmBus::Subscription credits_;
+  std::string sender_;
+  int64_t session_ = 0;
+
+  mutable std::mutex mutex_;
+  std::condition_variable granted_changed_;
+  int64_t granted_ = 0;  ///< the receiver's latest grant: frames numbered below it may go
+  bool heard_receiver_ = false;
+
+  // Serial: touched by one call at a time.
+  int64_t sent_ = 0;
+  uint64_t bytes_ = 0;
+  uint64_t probes_ = 0;
+  uint64_t dropped_no_grant_ = 0;
+  double waited_s_ = 0;
+  std::string gave_up_;     ///< why the receiver is taken for gone; later frames are not sent
+  uint64_t not_sent_ = 0;   ///< frames passed over since
+};
+
+class PartReceive : public Stage {
+ public:
+  PartReceive(std::vector<Link> links, LinkEnd end) : links_(std::move(links)), end_(std::move(end)) {}
+  /// One output per crossing port into the part, named and typed as the producer's port.
+  static Contract contract_for(const std::vector<Link>& links);
+
+  Status open(const Params& params) override;
+  Status process(FrameContext& frame) override;
+  Status close() override;
+  std::string report() const override;
+
+ private:
+  struct LinkState {
+    const Link* link = nullptr;
+    int64_t session = 0;        ///< the sender's run, once a frame came
+    int64_t expected_sent = 0;  ///< the next part_frame_t.sent looked for
+    int64_t accounted = 0;      ///< taken in, abandoned or lost: what grants count from
+    int64_t max_seq = -1;       ///< the highest frame number received
+    bool ended = false;
+    Clock::time_point last_heard;  ///< any message of this run: a frame, a probe, the end
+    std::map<int64_t, graspflow_msgs::part_frame_t> pending;  ///< by frame number
+    // Counts for the report.
+    uint64_t received = 0, lost = 0, from_other_run = 0, out_of_order = 0;
+  };
+
+  void on_frame(LinkState& link, graspflow_msgs::part_frame_t& m);
+  void publish_grants();
+  Status decode_into(FrameContext& frame, const std::vector<graspflow_msgs::part_frame_t>& parts);
+
+  std::vector<Link> links_;
+  LinkEnd end_;
+  std::shared_ptr<bus::LcmBus> bus_;
+  std::vector<bus::LcmBus::Subscription> subscriptions_;
+  std::string sender_;
+  std::map<std::string, int> output_of_;  ///< crossing port name -> output index
+
+  mutable std::mutex mutex_;
+  std::condition_variable arrived_;
+  std::vector<LinkState> state_;
+  bool closing_ = false;
+  std::thread granting_;  ///< sends the grants again twice a second
+
+  // Touched by process() only (a source: one call at a time).
+  uint64_t taken_ = 0;
+  uint64_t abandoned_ = 0;
+  std::string timed_out_;  ///< why the stream was cut short: the run fails at close()
+};
+
+}  // namespace graspflow::split

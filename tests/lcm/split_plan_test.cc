@@ -1,0 +1,267 @@
+// A graph split over processes, inside one process: the plan (which part runs what, which
+// ports cross), each part's graph, the port codecs both ways, and the links' protocol with
+// every part a Scheduler of its own on memq:// (tests/lcm/split_test.cc runs them as processes).
+#include <gtest/gtest.h>
+
+#include <thread>
+
+#include <opencv2/imgproc.hpp>
+
+#include "engine/graph.h"
+#include "engine/registry.h"
+#include "engine/scheduler.h"
+#include "split/part_graph.h"
+#include "stages/lcm_codec.h"
+
+namespace graspflow {
+namespace {
+
+std::string shipped(const std::string& name) { return std::string(GRASPFLOW_SOURCE_DIR) + "/graphs/" + name; }
+
+Graph load(const std::string& path, Overrides overrides = {}) {
+  Diagnostics diags;
+  auto g = load_graph(path, overrides, StageRegistry::global(), diags);
+  EXPECT_TRUE(g) << diags.str();
+  return g ? std::move(*g) : Graph{};
+}
+
+std::optional<Graph> parse(const std::string& text, Diagnostics& diags) {
+  GraphFile file = parse_graph_text(text, "test.yaml", diags);
+  if (!diags.empty()) return std::nullopt;
+  return build_graph(file, StageRegistry::global(), diags);
+}
+
+TEST(SplitPlan, PlacesEachStageAndFindsTheCrossingPortsOncePerReceivingPart) {
+  const Graph g = load(shipped("split_ticks.yaml"));
+  Diagnostics diags;
+  const auto plan = split::plan_of(g, diags);
+  ASSERT_TRUE(plan) << diags.str();
+  EXPECT_EQ(plan->parts, (std::vector<std::string>{"source", "work", "sink"}));
+  ASSERT_EQ(plan->links.size(), 3u);
+  EXPECT_EQ(plan->links[0].from + ">" + plan->links[0].to, "source>work");
+  EXPECT_EQ(plan->links[1].from + ">" + plan->links[1].to, "source>sink");
+  EXPECT_EQ(plan->links[2].from + ">" + plan->links[2].to, "work>sink");
+  // source.out feeds work in `work` and join in `sink`: it crosses once on each link.
+  ASSERT_EQ(plan->links[0].ports.size(), 1u);
+  EXPECT_EQ(plan->links[0].ports[0].name, "source.out");
+  EXPECT_EQ(plan->links[2].ports[0].name, "fault.out");
+  EXPECT_EQ(plan->links[2].channel, "GRASPFLOW_PART/split_ticks/work/sink");
+  EXPECT_EQ(plan->links[2].credit_channel, "GRASPFLOW_PART/split_ticks/work/sink/credit");
+
+  // The towel graph: five ports cross from perception to stereo, each once, though
+  // capture.left and capture.rig feed three stages there.
+  const Graph towel = load(shipped("towel_corners.yaml"));
+  const auto towel_plan = split::plan_of(towel, diags);
+  ASSERT_TRUE(towel_plan) << diags.str();
+  EXPECT_EQ(towel_plan->parts, (std::vector<std::string>{"perception", "stereo"}));
+  ASSERT_EQ(towel_plan->links.size(), 1u);
+  std::vector<std::string> names;
+  for (const auto& p : towel_plan->links[0].ports) names.push_back(p.name + ":" + p.type.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"capture.left:image", "capture.right:image", "capture.rig:stereo_rig",
+                                             "segment.foreground:foreground", "corners.corners:corners2d"}));
+}
+
+TEST(SplitPlan, AGraphWhoseStagesNameNoProcessIsOnePart) {
+  const Graph g = load(shipped("busy_chain.yaml"));
+  Diagnostics diags;
+  const auto plan = split::plan_of(g, diags);
+  ASSERT_TRUE(plan) << diags.str();
+  EXPECT_FALSE(plan->is_split());
+  EXPECT_EQ(plan->parts, std::vector<std::string>{"main"});
+}
+
+TEST(SplitPlan, APortTypeNoMessageCarriesBackCannotCrossAndTheErrorSaysWhere) {
+  Diagnostics diags;
+  GraphFile file = read_graph_file(shipped("towel_corners.yaml"), diags);
+  ASSERT_TRUE(diags.empty()) << diags.str();
+  for (StageSpec& s : file.stages)
+    if (s.name == "border") s.process.text = "stereo";  // it reads flow.flow, which has no message
+  auto g = build_graph(file, StageRegistry::global(), diags);
+  ASSERT_TRUE(g) << diags.str();
+  EXPECT_FALSE(split::plan_of(*g, diags));
+  const std::string text = diags.str();
+  EXPECT_NE(text.find("towel_corners.yaml:"), std::string::npos) << text;
+  EXPECT_NE(text.find("stage 'border' (part 'stereo') reads flow.flow from part 'perception', but a flow cannot "
+                      "cross between processes"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("types that can: image, stereo_rig, frame_info, foreground, corners2d"), std::string::npos) << text;
+}
+
+TEST(SplitPlan, PartsThatFeedEachOtherBackAreRefused) {
+  Diagnostics diags;
+  auto g = parse(R"(
+graph: loop
+stages:
+  a: { type: debug.counter, process: one, params: { frames: 3 } }
+  b: { type: debug.busy, process: two, in: { in: a.out } }
+  c: { type: debug.busy, process: one, in: { in: b.out } }
+)",
+                 diags);
+  ASSERT_TRUE(g) << diags.str();
+  EXPECT_FALSE(split::plan_of(*g, diags));
+  EXPECT_NE(diags.str().find("test.yaml:5:"), std::string::npos) << diags.str();
+  EXPECT_NE(diags.str().find("stage 'b': part 'two' reads a.out->b.in from part 'one', which is fed, directly or not, "
+                             "by 'two'"),
+            std::string::npos)
+      << diags.str();
+}
+
+TEST(SplitPlan, AProcessNameThatCannotBeAChannelIsRefusedWhereItIsWritten) {
+  Diagnostics diags;
+  EXPECT_FALSE(parse(R"(
+graph: bad
+stages:
+  a: { type: debug.counter, process: "one/two", params: { frames: 3 } }
+)",
+                     diags));
+  EXPECT_NE(diags.str().find("test.yaml:4:"), std::string::npos) << diags.str();
+  EXPECT_NE(diags.str().find("process 'one/two': a process is named by letters, digits, '_' and '-'"),
+            std::string::npos)
+      << diags.str();
+}
+
+TEST(PartGraph, HasItsReceiverInFrontItsStagesAndASenderPerPartBehind) {
+  const Graph g = load(shipped("split_ticks.yaml"));
+  Diagnostics diags;
+  const auto plan = split::plan_of(g, diags);
+  ASSERT_TRUE(plan);
+  const auto work = split::part_graph(g, *plan, "work", diags);
+  ASSERT_TRUE(work) << diags.str();
+  std::vector<std::string> names;
+  for (const auto& s : work->stages) names.push_back(s.name + "=" + s.type->contract.type);
+  EXPECT_EQ(names, (std::vector<std::string>{"from:source=part.receive", "work=debug.busy", "fault=debug.fail_on",
+                                             "to:sink=part.send"}));
+  EXPECT_EQ(work->source, 0);
+  EXPECT_EQ(work->name, "split_ticks/work");
+  std::vector<std::string> edges;
+  for (const auto& e : work->edges) edges.push_back(e.name);
+  EXPECT_EQ(edges, (std::vector<std::string>{"source.out->work.in", "work.out->fault.in", "fault.out->to:sink"}));
+  EXPECT_EQ(work->stages[3].concurrency, Concurrency::Serial) << "a link sends in frame order";
+
+  // The part with the source keeps it; `sink` reads from two parts through one receiver.
+  const auto source = split::part_graph(g, *plan, "source", diags);
+  ASSERT_TRUE(source);
+  EXPECT_EQ(source->stages[source->source].name, "source");
+  const auto sink = split::part_graph(g, *plan, "sink", diags);
+  ASSERT_TRUE(sink);
+  EXPECT_EQ(sink->stages[0].name, "from:source+work");
+  EXPECT_EQ(sink->stages[0].type->contract.outputs.size(), 2u);
+
+  EXPECT_FALSE(split::part_graph(g, *plan, "nowhere", diags));
+  EXPECT_NE(diags.str().find("--process nowhere: graph 'split_ticks' has no such part (its parts: source, work, sink)"),
+            std::string::npos)
+      << diags.str();
+}
+
+TEST(PortCodec, EveryTypeThatCrossesComesBackAsItWent) {
+  const auto round_trip = [](const Packet& p, const std::string& encoding) {
+    const vision::PortCodec* codec = vision::find_port_codec(p.type());
+    EXPECT_TRUE(codec && codec->decode);
+    auto back = codec->decode(codec->encode(p, vision::make_header(7, "t"), encoding), 7, Clock::now());
+    EXPECT_TRUE(back) << back.message();
+    return *back;
+  };
+  const auto now = Clock::now();
+  vision::StereoRig rig;
+  rig.size = {640, 480};
+  rig.focal_px = 512.5;
+  rig.cx = 320.25;
+  rig.cy = 240.5;
+  rig.baseline_m = 0.12;
+  rig.set_q_from_geometry();
+  const auto rig_back = round_trip(Packet::make(rig, 7, now), "bgr8").get<vision::StereoRig>();
+  EXPECT_EQ(rig_back.size, rig.size);
+  EXPECT_EQ(rig_back.focal_px, rig.focal_px);
+  EXPECT_EQ(cv::norm(rig_back.Q, rig.Q, cv::NORM_INF), 0);
+
+  vision::Foreground f;
+  f.mask = cv::Mat::zeros(48, 64, CV_8U);
+  cv::rectangle(f.mask, cv::Rect(10, 5, 20, 30), 255, cv::FILLED);
+  f.box = {10, 5, 20, 30};
+  f.share = 600.0 / (48 * 64);
+  f.confidence = 0.75;
+  f.edges.push_back({{10, 5}, {1, 0}, {0, 1}});
+  for (const std::string enc : {"bgr8", "png"}) {  // raw rows beside raw images, PNG otherwise
+    const auto back = round_trip(Packet::make(f, 7, now), enc).get<vision::Foreground>();
+    EXPECT_EQ(cv::norm(back.mask, f.mask, cv::NORM_INF), 0) << enc;
+    EXPECT_EQ(back.box, f.box);
+    EXPECT_EQ(back.share, f.share);
+    EXPECT_EQ(back.confidence, f.confidence);
+    ASSERT_EQ(back.edges.size(), 1u);
+    EXPECT_EQ(back.edges[0].inward, f.edges[0].inward);
+  }
+
+  vision::FrameInfo info;
+  info.index = 12;
+  info.has_rotation = true;
+  info.rotation_deg = 144;
+  info.grips = {{3.5f, 4.5f}};
+  const auto info_back = round_trip(Packet::make(info, 7, now), "bgr8").get<vision::FrameInfo>();
+  EXPECT_EQ(info_back.index, 12);
+  EXPECT_EQ(info_back.rotation_deg, 144);
+  EXPECT_EQ(info_back.grips, info.grips);
+
+  vision::GraspCandidates grasps(1);
+  grasps[0].position = {0.1, 0.2, 1.0};
+  grasps[0].arm = "left";
+  grasps[0].feasible = true;
+  grasps[0].rejected_because = "";
+  grasps[0].corner = 2;
+  const auto grasps_back = round_trip(Packet::make(grasps, 7, now), "bgr8").get<vision::GraspCandidates>();
+  ASSERT_EQ(grasps_back.size(), 1u);
+  EXPECT_EQ(grasps_back[0].position, grasps[0].position);
+  EXPECT_EQ(grasps_back[0].arm, "left");
+  EXPECT_EQ(grasps_back[0].corner, 2);
+
+  EXPECT_EQ(round_trip(Packet::make(debug::Tick{41}, 7, now), "bgr8").get<debug::Tick>().value, 41u);
+  // A foreground whose mask is shorter than it says is refused, not read past its end.
+  const vision::PortCodec* codec = vision::find_port_codec(typeid(vision::Foreground));
+  auto m = vision::to_message(f, vision::make_header(7, "t"), "mono8");
+  m.mask.pop_back();
+  m.mask_size = static_cast<int32_t>(m.mask.size());
+  std::vector<uint8_t> bytes(static_cast<size_t>(m.getEncodedSize()));
+  m.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  const auto short_mask = codec->decode(bytes, 7, now);
+  ASSERT_FALSE(short_mask);
+  EXPECT_NE(short_mask.message().find("a mono8 mask of 64x48 px carries 3071 bytes"), std::string::npos)
+      << short_mask.message();
+}
+
+/// Every part of split_ticks.yaml a Scheduler on a thread of its own, the links on memq://.
+TEST(SplitLink, ThreePartsInOneProcessHandEveryFrameOnInFrameOrder) {
+  Overrides overrides;
+  overrides.sets = {"lcm.url=memq://", "source.frames=60"};
+  const Graph whole = load(shipped("split_ticks.yaml"), overrides);
+  Diagnostics diags;
+  const auto plan = split::plan_of(whole, diags);
+  ASSERT_TRUE(plan);
+  std::vector<Graph> parts;
+  for (const auto& name : plan->parts) {
+    auto part = split::part_graph(whole, *plan, name, diags);
+    ASSERT_TRUE(part) << diags.str();
+    parts.push_back(std::move(*part));
+  }
+  std::vector<RunResult> results(parts.size());
+  std::vector<std::thread> runs;
+  for (size_t i = 0; i < parts.size(); ++i)
+    runs.emplace_back([&, i] {
+      Scheduler scheduler(parts[i], {});
+      results[i] = scheduler.run();
+    });
+  for (auto& t : runs) t.join();
+  for (size_t i = 0; i < parts.size(); ++i) ASSERT_TRUE(results[i].status.is_ok()) << results[i].status.message();
+  EXPECT_EQ(results[0].stats.frames_completed, 60u);
+  EXPECT_EQ(results[1].stats.frames_failed, 1u) << "frame 5 fails in `work`";
+  // `sink` joins the two links' ticks of each frame (numbered_ticks: each its own frame's).
+  EXPECT_EQ(results[2].stats.frames_completed, 59u);
+  EXPECT_EQ(results[2].stats.frames_failed, 0u);
+  std::string received;
+  for (const auto& [stage, text] : results[2].reports)
+    if (stage == "from:source+work") received = text;
+  EXPECT_NE(received.find("took 59 frames in"), std::string::npos) << received;
+  EXPECT_NE(received.find("1 frames came over some links but not all"), std::string::npos) << received;
+}
+
+}  // namespace
+}  // namespace graspflow
