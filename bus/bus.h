@@ -51,22 +51,7 @@ int64_t now_utime();
 /// the bytes that came. A string or array longer than its limit (bus/limits.h) is refused as
 /// `oversized`, naming the field.
 template <class Msg>
-Status decode_message(const void* data, int size, Msg& msg) {
-  int used = -1;
-  try {
-    used = msg.decode(data, 0, size);
-  } catch (const std::exception& e) {
-    return Status::refused("malformed", std::string("the decoder threw: ") + e.what());
-  }
-  if (used < 0) return Status::refused("malformed", "does not decode as " + std::string(Msg::getTypeName()));
-  if (used != size)
-    return Status::refused("non_canonical", std::to_string(size) + " bytes, of which the message is " + std::to_string(used));
-  std::vector<uint8_t> again(static_cast<size_t>(std::max(msg.getEncodedSize(), 0)));
-  if (msg.encode(again.data(), 0, static_cast<int>(again.size())) != size ||
-      std::memcmp(again.data(), data, static_cast<size_t>(size)) != 0)
-    return Status::refused("non_canonical", "the message re-encodes to other bytes than those received");
-  return within_limits(msg);  // bus/limits.h: every string and array within its documented bound
-}
+Status decode_message(const void* data, int size, Msg& msg);
 
 /// The same for a message carried inside another, as a port's payload inside a split graph's
 /// part_frame_t (split/link.h): guarded and limited alike, but not encoded again to compare,
@@ -84,6 +69,16 @@ Status decode_carried_message(const void* data, int size, Msg& msg) {
   if (used != size)
     return Status::refused("non_canonical", std::to_string(size) + " bytes, of which the message is " + std::to_string(used));
   return within_limits(msg);
+}
+
+template <class Msg>
+Status decode_message(const void* data, int size, Msg& msg) {
+  if (Status s = decode_carried_message(data, size, msg); !s.is_ok()) return s;
+  std::vector<uint8_t> again(static_cast<size_t>(std::max(msg.getEncodedSize(), 0)));
+  if (msg.encode(again.data(), 0, static_cast<int>(again.size())) != size ||
+      std::memcmp(again.data(), data, static_cast<size_t>(size)) != 0)
+    return Status::refused("non_canonical", "the message re-encodes to other bytes than those received");
+  return Status::ok();
 }
 
 class LcmBus : public std::enable_shared_from_this<LcmBus> {

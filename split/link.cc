@@ -91,17 +91,24 @@ Status PartSend::open(const Params& params) {
   return Status::ok();
 }
 
-void PartSend::publish_marker(bool end) {
+graspflow_msgs::part_frame_t PartSend::message(graspflow_msgs::header_t header) const {
   graspflow_msgs::part_frame_t m;
-  m.header = vision::make_header(0, sender_);
+  m.header = std::move(header);
   m.graph = end_.graph;
   m.from_part = link_.from;
   m.to_part = link_.to;
   m.session = session_;
   m.sent = sent_;
+  m.end = false;
+  m.probe = false;
+  m.num_ports = 0;
+  return m;
+}
+
+void PartSend::publish_marker(bool end) {
+  graspflow_msgs::part_frame_t m = message(vision::make_header(0, sender_));
   m.end = end;
   m.probe = !end;
-  m.num_ports = 0;
   bus_->publish(link_.channel, m);
 }
 
@@ -150,15 +157,7 @@ Status PartSend::process(FrameContext& frame) {
     if (!s.is_ok() && !frame.stop_requested()) gave_up_ = s.message();
     return s;
   }
-  graspflow_msgs::part_frame_t m;
-  m.header = vision::make_header(frame.source_seq(), sender_, frame.provenance());
-  m.graph = end_.graph;
-  m.from_part = link_.from;
-  m.to_part = link_.to;
-  m.session = session_;
-  m.sent = sent_;
-  m.end = false;
-  m.probe = false;
+  graspflow_msgs::part_frame_t m = message(vision::make_header(frame.source_seq(), sender_, frame.provenance()));
   // The payloads' own headers carry the frame's number only: its record travels once, above.
   const graspflow_msgs::header_t inner = vision::make_header(frame.source_seq(), sender_);
   for (const CrossingPort& port : link_.ports) {
@@ -403,6 +402,7 @@ Status PartReceive::decode_into(FrameContext& frame, const std::vector<graspflow
 }
 
 Status PartReceive::close() {
+  if (!bus_) return Status::ok();  // never opened
   {
     std::lock_guard lock(mutex_);
     closing_ = true;

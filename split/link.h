@@ -49,6 +49,7 @@ struct LinkEnd {
 class PartSend : public Stage {
  public:
   PartSend(Link link, LinkEnd end) : link_(std::move(link)), end_(std::move(end)) {}
+  ~PartSend() override { credits_.reset(); }  // its handler uses this stage
   /// One optional input of any type per crossing port, named as the port ("capture.left").
   static Contract contract_for(const Link& link);
 
@@ -58,6 +59,8 @@ class PartSend : public Stage {
   std::string report() const override;
 
  private:
+  /// A message of this link numbered as the next frame sent, without ports.
+  graspflow_msgs::part_frame_t message(graspflow_msgs::header_t header) const;
   void publish_marker(bool end);
   Status wait_for_grant(FrameContext& frame, bool& dropped);
 
@@ -86,6 +89,7 @@ class PartSend : public Stage {
 class PartReceive : public Stage {
  public:
   PartReceive(std::vector<Link> links, LinkEnd end) : links_(std::move(links)), end_(std::move(end)) {}
+  ~PartReceive() override { (void)close(); }  // a run that failed to open another stage
   /// One output per crossing port into the part, named and typed as the producer's port.
   static Contract contract_for(const std::vector<Link>& links);
 

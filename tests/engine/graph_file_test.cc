@@ -145,7 +145,7 @@ TEST(GraphFileErrors, Cycle) {
 
 TEST(GraphFileErrors, UnknownKey) {
   expect_error("stages:\n  src: { type: debug.counter, parms: {} }\n", 2, 31,
-               "unknown key 'parms' in stage 'src' (expected one of: in, params, type)");
+               "unknown key 'parms' in stage 'src' (expected one of: in, params, process, type)");
 }
 
 TEST(GraphFileErrors, DepthOutOfRange) {

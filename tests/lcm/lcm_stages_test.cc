@@ -67,10 +67,11 @@ graph: pub
 lcm: { url: "memq://" }
 stages:
   capture: { type: capture.flat_towel, params: { views: 2, width: 160, height: 120 } }
-  publish: { type: publish.lcm, in: { in: capture.rig }, params: { channel: X } }
+  publish: { type: publish.lcm, in: { in: capture.truth }, params: { channel: X } }
 )");
   EXPECT_FALSE(result.status.is_ok());
-  EXPECT_NE(result.status.message().find("no LCM message carries this port's type (publishable: image, corners2d"),
+  EXPECT_NE(result.status.message().find("no LCM message carries this port's type (publishable: image, stereo_rig, "
+                                         "frame_info, foreground, corners2d"),
             std::string::npos)
       << result.status.message();
   auto no_channel = testing::run_text(R"(
