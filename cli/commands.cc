@@ -377,10 +377,21 @@ int dot(const std::string& path, const Overrides& overrides) {
                                     std::to_string(graph->pipeline.workers) + " workers, " +
                                     to_string(graph->pipeline.mode))
             << ";\n";
-  for (const auto& s : graph->stages) {
-    // Serial stages are drawn bold: they bound the pipeline's parallelism.
-    std::cout << "  " << dot_id(s.name) << " [label=" << dot_id(s.name + kDotNewline + s.type->contract.type)
-              << (s.concurrency == Concurrency::Serial ? ", style=bold" : "") << "];\n";
+  const auto plan = plan_or_report(*graph);
+  if (!plan) return 2;
+  for (const auto& part : plan->parts) {
+    // The parts of a split graph are boxes of their own, one per process.
+    if (plan->is_split())
+      std::cout << "  subgraph " << dot_id("cluster_" + part) << " {\n    label=" << dot_id("process " + part)
+                << "; style=dashed;\n";
+    for (int i : plan->stages_of(part)) {
+      const StageNode& s = graph->stages[i];
+      // Serial stages are drawn bold: they bound the pipeline's parallelism.
+      std::cout << (plan->is_split() ? "    " : "  ") << dot_id(s.name) << " [label="
+                << dot_id(s.name + kDotNewline + s.type->contract.type)
+                << (s.concurrency == Concurrency::Serial ? ", style=bold" : "") << "];\n";
+    }
+    if (plan->is_split()) std::cout << "  }\n";
   }
   for (const auto& e : graph->edges) {
     const auto& from = graph->stages[e.from_stage];

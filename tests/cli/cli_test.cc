@@ -150,6 +150,38 @@ TEST_F(CliTest, CheckAcceptsEveryShippedGraph) {
   EXPECT_GE(checked, 5) << "graphs/ holds the shipped graphs: busy_chain, towel_corners, towel_grasp, ...";
 }
 
+TEST_F(CliTest, CheckListsThePartsOfASplitGraphAndDotBoxesEach) {
+  Output o = graspflow("check " + kGraphs + "split_ticks.yaml");
+  ASSERT_EQ(o.status, 0) << o.text;
+  EXPECT_NE(o.text.find("split into 3 processes"), std::string::npos) << o.text;
+  EXPECT_NE(o.text.find("  work           work, fault\n"), std::string::npos) << o.text;
+  EXPECT_NE(o.text.find("  link work -> sink on GRASPFLOW_PART/split_ticks/work/sink: fault.out (tick)"),
+            std::string::npos)
+      << o.text;
+  Output d = graspflow("dot " + kGraphs + "split_ticks.yaml");
+  ASSERT_EQ(d.status, 0) << d.text;
+  EXPECT_NE(d.text.find("subgraph \"cluster_work\" {\n    label=\"process work\"; style=dashed;\n    \"work\""),
+            std::string::npos)
+      << d.text;
+}
+
+TEST_F(CliTest, ProcessNamesAPartOfASplitGraphOrIsRefused) {
+  Output none = graspflow("run " + kGraphs + "busy_chain.yaml --process main");
+  EXPECT_EQ(none.status, 2) << none.text;
+  EXPECT_NE(none.text.find("--process main: the graph is not split"), std::string::npos) << none.text;
+  Output unknown = graspflow("run " + kGraphs + "split_ticks.yaml --process nowhere");
+  EXPECT_EQ(unknown.status, 2) << unknown.text;
+  EXPECT_NE(unknown.text.find("graph 'split_ticks' has no such part (its parts: source, work, sink)"),
+            std::string::npos)
+      << unknown.text;
+  // Without --process the parts all run here, and it says so.
+  Output whole = graspflow("run " + kGraphs + "split_ticks.yaml --frames 20");
+  EXPECT_EQ(whole.status, 0) << whole.text;
+  EXPECT_NE(whole.text.find("the graph's parts (source, work, sink) all run in this process"), std::string::npos)
+      << whole.text;
+  EXPECT_NE(whole.text.find("19 frames completed"), std::string::npos) << whole.text;
+}
+
 TEST_F(CliTest, AFolderGivenAsTheGraphIsNamedAsOne) {
   Output o = graspflow("check " + dir_.string());
   EXPECT_EQ(o.status, 2);
@@ -370,7 +402,7 @@ TEST_F(CliTest, HelpListsEverySubcommandAndFlag) {
   for (const char* word : {"run", "check", "stages", "dot", "synth", "eval"})
     EXPECT_NE(o.text.find(word), std::string::npos);
   Output r = graspflow("run --help");
-  for (const char* flag : {"--frames", "--depth", "--workers", "--set", "--stats-json", "--trace", "--mode"})
+  for (const char* flag : {"--frames", "--depth", "--workers", "--set", "--stats-json", "--trace", "--mode", "--process"})
     EXPECT_NE(r.text.find(flag), std::string::npos) << flag;
 }
 
