@@ -263,5 +263,62 @@ TEST(SplitLink, ThreePartsInOneProcessHandEveryFrameOnInFrameOrder) {
   EXPECT_NE(received.find("1 frames came over some links but not all"), std::string::npos) << received;
 }
 
+/// The count a report line gives before `what` ("sent 12 frames" -> 12), or -1.
+long count_before(const std::string& report, const std::string& what) {
+  const size_t at = report.find(what);
+  if (at == std::string::npos) return -1;
+  size_t start = report.rfind(' ', at - 2);
+  return std::stol(report.substr(start + 1, at - start - 1));
+}
+
+TEST(SplitLink, InRealTimeASenderWithoutAGrantDropsTheFrameAndCountsIt) {
+  Diagnostics diags;
+  GraphFile file = parse_graph_text(R"(
+graph: rt
+pipeline: { depth: 2, workers: 2, mode: realtime, on_error: stop }
+lcm: { url: "memq://" }
+split: { window: 1, timeout_s: 5 }
+stages:
+  source: { type: debug.counter, process: fast, params: { frames: 100, rate: 400 } }
+  slow:   { type: debug.busy, process: slow, in: { in: source.out }, params: { ms: 10, mode: sleep, serial: true } }
+  check:  { type: debug.check_order, process: slow, in: { in: slow.out }, params: { numbered_ticks: true } }
+)",
+                                    "rt.yaml", diags);
+  auto whole = build_graph(file, StageRegistry::global(), diags);
+  ASSERT_TRUE(whole) << diags.str();
+  const auto plan = split::plan_of(*whole, diags);
+  ASSERT_TRUE(plan) << diags.str();
+  auto fast = split::part_graph(*whole, *plan, "fast", diags);
+  auto slow = split::part_graph(*whole, *plan, "slow", diags);
+  ASSERT_TRUE(fast && slow) << diags.str();
+  RunResult fast_result, slow_result;
+  std::thread slow_run([&] {
+    Scheduler scheduler(*slow, {});
+    slow_result = scheduler.run();
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the receiver's first grant is out
+  {
+    Scheduler scheduler(*fast, {});
+    fast_result = scheduler.run();
+  }
+  slow_run.join();
+  ASSERT_TRUE(fast_result.status.is_ok()) << fast_result.status.message();
+  ASSERT_TRUE(slow_result.status.is_ok()) << slow_result.status.message();
+  std::string sent, received;
+  for (const auto& [stage, text] : fast_result.reports)
+    if (stage == "to:slow") sent = text;
+  for (const auto& [stage, text] : slow_result.reports)
+    if (stage == "from:fast") received = text;
+  // 400 frames/s against 100 a second taken: most are dropped at the sender, never queued.
+  const long went = count_before(sent, "frames (");
+  const long dropped = count_before(sent, "frames it had not granted");
+  EXPECT_GT(dropped, 30) << sent;
+  EXPECT_EQ(went + dropped + static_cast<long>(fast_result.stats.frames_dropped()), 100) << sent;
+  // What went arrived, none lost, in order (check_order), each with its own tick.
+  EXPECT_NE(received.find("received " + std::to_string(went) + ", lost on the way 0"), std::string::npos) << received;
+  EXPECT_EQ(slow_result.stats.frames_admitted, static_cast<uint64_t>(went));
+  EXPECT_EQ(slow_result.stats.frames_failed, 0u);
+}
+
 }  // namespace
 }  // namespace graspflow
