@@ -15,6 +15,8 @@
 #include "graspflow_msgs/gripper_status_t.hpp"
 #include "graspflow_msgs/heartbeat_t.hpp"
 #include "graspflow_msgs/image_t.hpp"
+#include "graspflow_msgs/part_credit_t.hpp"
+#include "graspflow_msgs/part_frame_t.hpp"
 #include "graspflow_msgs/rejection_t.hpp"
 #include "tests/lcm/eventually.h"
 #include "graspflow_msgs/tactile_t.hpp"
@@ -124,12 +126,49 @@ struct Valid<graspflow_msgs::tactile_t> {
   }
 };
 
+template <>
+struct Valid<graspflow_msgs::part_frame_t> {
+  static graspflow_msgs::part_frame_t make() {
+    graspflow_msgs::part_frame_t m{};
+    m.header = header();
+    m.graph = "fuzz";
+    m.from_part = "a";
+    m.to_part = "b";
+    m.session = 77;
+    m.sent = 3;
+    graspflow_msgs::port_packet_t p{};
+    p.port = "source.out";
+    p.lcm_type = "graspflow_msgs.image_t";
+    p.data = encoded(Valid<graspflow_msgs::image_t>::make());
+    p.size = static_cast<int32_t>(p.data.size());
+    m.ports = {p, graspflow_msgs::port_packet_t{}};  // the second carried nothing
+    m.num_ports = 2;
+    return m;
+  }
+};
+
+template <>
+struct Valid<graspflow_msgs::part_credit_t> {
+  static graspflow_msgs::part_credit_t make() {
+    graspflow_msgs::part_credit_t m{};
+    m.header = header();
+    m.graph = "fuzz";
+    m.from_part = "a";
+    m.to_part = "b";
+    m.session = 77;
+    m.accounted = 4;
+    m.granted = 8;
+    return m;
+  }
+};
+
 template <class T>
 class DecodeFuzz : public ::testing::Test {};
 using Subscribed = ::testing::Types<graspflow_msgs::arm_command_t, graspflow_msgs::gripper_command_t,
                                     graspflow_msgs::heartbeat_t, graspflow_msgs::arm_status_t,
                                     graspflow_msgs::gripper_status_t, graspflow_msgs::rejection_t,
-                                    graspflow_msgs::image_t, graspflow_msgs::tactile_t>;
+                                    graspflow_msgs::image_t, graspflow_msgs::tactile_t,
+                                    graspflow_msgs::part_frame_t, graspflow_msgs::part_credit_t>;
 TYPED_TEST_SUITE(DecodeFuzz, Subscribed);
 
 TYPED_TEST(DecodeFuzz, NoMalformedPacketEscapesAndTrailingBytesAreRefused) {
@@ -161,6 +200,23 @@ TYPED_TEST(DecodeFuzz, NoMalformedPacketEscapesAndTrailingBytesAreRefused) {
   this->RecordProperty("ok", verdicts["ok"]);
   this->RecordProperty("malformed", verdicts["malformed"]);
   this->RecordProperty("non_canonical", verdicts["non_canonical"]);
+}
+
+// A payload carried inside a split graph's part_frame_t is decoded by decode_carried_message
+// (no second encoding to compare): guarded the same, so no variant escapes or reads past its end.
+TEST(DecodeCarried, NoMalformedPayloadEscapesAndCutOrGrownOnesAreRefused) {
+  const auto valid = encoded(Valid<graspflow_msgs::image_t>::make());
+  std::mt19937_64 rng(22);
+  int refused = 0;
+  for (int i = 0; i < kPerType; ++i) {
+    const auto packet = malformed_variant(valid, static_cast<uint64_t>(i), rng);
+    graspflow_msgs::image_t out;
+    Status s = Status::ok();
+    ASSERT_NO_THROW(s = bus::decode_carried_message(packet.data(), static_cast<int>(packet.size()), out)) << i;
+    if (!s.is_ok()) ++refused;
+    if (packet.size() != valid.size()) EXPECT_FALSE(s.is_ok()) << "variant " << i << " is cut or grown";
+  }
+  EXPECT_GE(refused, kPerType / 3);
 }
 
 // A replay with "test\0x" as its sender would have its own sequence numbers at the driver

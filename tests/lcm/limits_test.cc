@@ -58,6 +58,30 @@ TEST(FieldLimits, EachStringAndArrayIsTakenAtItsLimitAndRefusedPastIt) {
       },
       256, "candidates[].rejected_because");
   expect_limit(graspflow_msgs::world_request_t{}, [&](auto& m, size_t n) { text(m.camera, n); }, 32, "camera");
+  // A split graph's links: the frames' ports and their names, the grants' parts.
+  expect_limit(
+      graspflow_msgs::part_frame_t{},
+      [](auto& m, size_t n) {
+        m.ports.assign(n, {});
+        m.num_ports = static_cast<int32_t>(n);
+      },
+      64, "ports");
+  expect_limit(
+      graspflow_msgs::part_frame_t{},
+      [&](auto& m, size_t n) {
+        m.ports.assign(1, {});
+        m.num_ports = 1;
+        text(m.ports[0].port, n);
+      },
+      128, "ports[].port");
+  expect_limit(graspflow_msgs::part_credit_t{}, [&](auto& m, size_t n) { text(m.to_part, n); }, 128, "to_part");
+  expect_limit(
+      graspflow_msgs::foreground_t{},
+      [](auto& m, size_t n) {
+        m.edges.assign(n, std::vector<float>(6));  // each a point, its tangent and its inward normal
+        m.num_edges = static_cast<int32_t>(n);
+      },
+      1u << 20, "edges");
   // The frame's provenance, in every header: its origin, its calls and their names.
   expect_limit(graspflow_msgs::corners2d_t{}, [&](auto& m, size_t n) { text(m.header.provenance.origin, n); }, 128,
                "header.provenance.origin");
