@@ -191,6 +191,7 @@ add_library(graspflow_stages OBJECT
   stages/grasp/filter.cc
   stages/grasp/lowest_point.cc
   stages/grasp/graspability.cc
+  stages/grasp/depth_edges.cc
   stages/lcm_codec.cc
   stages/publish/lcm.cc
   stages/capture/lcm.cc

@@ -31,6 +31,7 @@ add_executable(stage_tests
   stages/lowest_point_test.cc
   stages/stereo_calibration_test.cc
   stages/graspability_test.cc
+  stages/depth_edges_test.cc
   stages/report_test.cc
   stages/garment_stage_test.cc
 )
