@@ -221,7 +221,7 @@ DepthEdges find_depth_edges(const DepthImage& depth, const cv::Mat& mask, const 
       int hit_edge = -1;
       size_t hit_at = 0;
       for (size_t o = 0; o < out.edges.size(); ++o) {
-        if (o == e) continue;
+        if (o == e || static_cast<int>(out.edges[o].pixels.size()) < s.min_edge_px) continue;  // specks
         const auto& px = out.edges[o].pixels;
         for (size_t k = 0; k < px.size(); ++k) {
           const double d = cv::norm(px[k] - tip);
@@ -233,6 +233,12 @@ DepthEdges find_depth_edges(const DepthImage& depth, const cv::Mat& mask, const 
         }
       }
       if (hit_edge < 0 || best > reach_px) continue;
+      // Met at the other edge's own end, running on the way this one runs: one edge broken by
+      // Canny (or the sensor's noise), not two that meet.
+      const auto& other = out.edges[hit_edge].pixels;
+      const int other_end = cv::norm(other.front() - other[hit_at]) <= 2 ? 0
+                            : cv::norm(other.back() - other[hit_at]) <= 2 ? 1 : -1;
+      if (other_end >= 0 && edge.heading(end).dot(out.edges[hit_edge].heading(other_end)) < -0.85f) continue;
       DepthJunction j;
       j.at = out.edges[hit_edge].pixels[hit_at];
       j.closed_gap = true;

@@ -17,7 +17,8 @@
 //   4. Junctions: where two or more chains meet (branch pixels within `junction_px` of each
 //      other are one junction), and, since Canny leaves gaps, where an open end of an edge has
 //      another edge within `gap_m` (2 cm) of it: the junction is placed on that edge, which is
-//      split there, and marked `closed_gap`.
+//      split there, and marked `closed_gap`. Where the edge found is one that ends there and
+//      runs on in the same direction, the two are one edge broken, not a junction.
 #pragma once
 
 #include <vector>
@@ -32,7 +33,7 @@ struct DepthEdgeSettings {
   double depth_step_m = 0.002;    ///< one grey level of the depth image Canny sees (255 of them: 51 cm)
   double edge_step_m = 0.01;      ///< a jump in depth that starts an edge (Canny's high threshold)
   double continue_step_m = 0.005; ///< one that carries an edge on (its low threshold)
-  int min_edge_px = 8;          ///< an edge shorter than this does not look across a gap (a speck of noise)
+  int min_edge_px = 8;          ///< an edge shorter than this neither looks across a gap nor is found there (a speck of noise)
   double coarse_px = 6;         ///< the first simplification's tolerance
   double fine_px = 1.5;         ///< the second's, within each coarse segment
   double junction_px = 3;       ///< branch pixels this close are one junction

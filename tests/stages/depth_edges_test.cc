@@ -5,7 +5,14 @@
 
 #include <algorithm>
 
+#include <cstdlib>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "stages/capture/synthetic_towel.h"
 #include "stages/grasp/depth_edges.h"
+#include "stages/segment/depth_cone.h"
 
 namespace graspflow::vision {
 namespace {
@@ -106,6 +113,63 @@ TEST(DepthEdges, OutsideTheMaskIsTheFarBackgroundSoTheGarmentsSilhouetteIsAnEdge
   EXPECT_NE(near(e, {100, 20}, 4), nullptr) << "the far-middle edge meets the outline's top";
   for (const auto& edge : e.edges)
     for (const cv::Point& p : edge.pixels) EXPECT_GE(p.x, 36) << "no edge outside the mask";
+}
+
+/// The share of `mask`'s boundary pixels within 2 px of an edge pixel.
+double silhouette_covered(const cv::Mat& mask, const DepthEdges& e) {
+  cv::Mat edges = cv::Mat::zeros(mask.size(), CV_8U);
+  for (const auto& edge : e.edges)
+    for (const cv::Point& p : edge.pixels) edges.at<uint8_t>(p) = 255;
+  cv::dilate(edges, edges, cv::getStructuringElement(cv::MORPH_ELLIPSE, {5, 5}));
+  cv::Mat inner;
+  cv::erode(mask, inner, cv::Mat());
+  const cv::Mat boundary = mask & ~inner;
+  const double all = cv::countNonZero(boundary);
+  return all > 0 ? cv::countNonZero(boundary & edges) / all : 0;
+}
+
+TEST(DepthEdges, OnASimulatedHangingTowelTheSilhouetteAndItsFoldsAreEdges) {
+  SyntheticTowelSource source;
+  const Contract contract = SyntheticTowelSource::contract();
+  Params p = Params::defaults(contract.params);
+  p.set("views", int64_t{3});
+  p.set("step_deg", 60.0);
+  p.set("width", int64_t{640});
+  p.set("height", int64_t{480});
+  p.set("focal_px", 700.0);
+  p.set("depth_camera", true);
+  p.set("grip", std::string("point"));  // held inside the towel: it hangs in folds
+  p.set("grip_u_m", 0.12);
+  p.set("grip_v_m", 0.05);
+  ASSERT_TRUE(source.open(p).is_ok());
+  DepthConeSegment cone;
+  const Contract cone_contract = DepthConeSegment::contract();
+  ASSERT_TRUE(cone.open(Params::defaults(cone_contract.params)).is_ok());
+  const char* pictures = std::getenv("GRASPFLOW_TEST_PICTURES");  // a folder: each view's edges drawn
+  int views = 0, with_junctions = 0;
+  for (uint64_t seq = 0;; ++seq) {
+    FrameContext view(contract, seq, Clock::now(), {}, nullptr);
+    ASSERT_TRUE(source.process(view).is_ok());
+    if (view.at_end_of_stream()) break;
+    const Packet& depth = view.outputs()[contract.output_index("depth")];
+    FrameContext segment(cone_contract, seq, Clock::now(), {{depth}, {}, {view.outputs()[contract.output_index("info")]}},
+                         nullptr);
+    ASSERT_TRUE(cone.process(segment).is_ok());
+    const cv::Mat& mask = segment.outputs()[0].get<Foreground>().mask;
+    const DepthEdges e = find_depth_edges(depth.get<DepthImage>(), mask);
+    ++views;
+    with_junctions += !e.junctions.empty();
+    EXPECT_GT(silhouette_covered(mask, e), 0.9) << "view " << seq << ": the towel's outline is a depth edge";
+    if (pictures) {
+      cv::Mat shown;
+      cv::cvtColor(mask / 2, shown, cv::COLOR_GRAY2BGR);
+      for (const auto& edge : e.edges) cv::polylines(shown, edge.fine, false, {0, 200, 255}, 1);
+      for (const auto& j : e.junctions) cv::circle(shown, j.at, 4, j.closed_gap ? cv::Scalar(255, 0, 255) : cv::Scalar(0, 255, 0), 1);
+      cv::imwrite(std::string(pictures) + "/depth_edges_" + std::to_string(seq) + ".png", shown);
+    }
+  }
+  EXPECT_EQ(views, 3);
+  EXPECT_GE(with_junctions, 1) << "a towel hanging in folds shows where its edges meet";
 }
 
 }  // namespace
