@@ -32,6 +32,7 @@ add_executable(stage_tests
   stages/stereo_calibration_test.cc
   stages/graspability_test.cc
   stages/depth_edges_test.cc
+  stages/outline_points_test.cc
   stages/report_test.cc
   stages/garment_stage_test.cc
 )

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 
+#include <cstdio>
 #include <cstdlib>
 
 #include <opencv2/imgcodecs.hpp>
@@ -12,6 +13,7 @@
 
 #include "stages/capture/synthetic_towel.h"
 #include "stages/grasp/depth_edges.h"
+#include "stages/grasp/outline_points.h"
 #include "stages/segment/depth_cone.h"
 
 namespace graspflow::vision {
@@ -159,12 +161,19 @@ TEST(DepthEdges, OnASimulatedHangingTowelTheSilhouetteAndItsFoldsAreEdges) {
     const DepthEdges e = find_depth_edges(depth.get<DepthImage>(), mask);
     ++views;
     with_junctions += !e.junctions.empty();
+    const auto verdicts = judge_folds(depth.get<DepthImage>(), e);
+    int folds = 0;
+    for (const auto& v : verdicts) folds += v.is_fold();
+    std::printf("view %llu: %zu edges, %zu junctions, %zu of three edges, %d pass as folds\n",
+                static_cast<unsigned long long>(seq), e.edges.size(), e.junctions.size(), verdicts.size(), folds);
     EXPECT_GT(silhouette_covered(mask, e), 0.9) << "view " << seq << ": the towel's outline is a depth edge";
     if (pictures) {
       cv::Mat shown;
       cv::cvtColor(mask / 2, shown, cv::COLOR_GRAY2BGR);
       for (const auto& edge : e.edges) cv::polylines(shown, edge.fine, false, {0, 200, 255}, 1);
       for (const auto& j : e.junctions) cv::circle(shown, j.at, 4, j.closed_gap ? cv::Scalar(255, 0, 255) : cv::Scalar(0, 255, 0), 1);
+      for (const auto& v : verdicts)
+        if (v.is_fold()) cv::circle(shown, e.junctions[v.junction].at, 6, {0, 0, 255}, 2);
       cv::imwrite(std::string(pictures) + "/depth_edges_" + std::to_string(seq) + ".png", shown);
     }
   }

@@ -1,0 +1,85 @@
+// Outline points (source 003, section 4.3.2) on hand-made depth patches: a fold's junction
+// passes the four conditions, the same junction with its layers in the wrong order and a plain
+// edge do not, and near-horizontal edges are told from the others.
+#include <gtest/gtest.h>
+
+#include "stages/grasp/depth_edges.h"
+#include "stages/grasp/outline_points.h"
+
+namespace graspflow::vision {
+namespace {
+
+/// 200 x 160 px at f = 525 px: left of x = 100 the garment's far layer (1.00 m); right of it
+/// above y = 80 `upper`, below it `lower`. A fold (Fig. 20 of source 003): the flap folded
+/// down in front is the closest (upper, 0.94 m), the layer it lies on the middle (lower, 0.97 m).
+DepthImage patch(float upper, float lower) {
+  DepthImage d;
+  d.fx = d.fy = 525;
+  d.cx = 100;
+  d.cy = 80;
+  d.metres = cv::Mat(160, 200, CV_32F, cv::Scalar(1.0f));
+  for (int y = 0; y < 160; ++y)
+    for (int x = 100; x < 200; ++x) d.metres.at<float>(y, x) = y < 80 ? upper : lower;
+  return d;
+}
+
+const FoldVerdict* at(const std::vector<FoldVerdict>& v, const DepthEdges& e, cv::Point2f p) {
+  for (const auto& f : v)
+    if (cv::norm(e.junctions[f.junction].at - p) < 4) return &f;
+  return nullptr;
+}
+
+TEST(OutlinePoints, AFoldsJunctionPassesTheFourConditions) {
+  const DepthImage d = patch(0.94f, 0.97f);
+  const DepthEdges e = find_depth_edges(d, {});
+  const auto verdicts = judge_folds(d, e);
+  const FoldVerdict* f = at(verdicts, e, {100, 80});
+  ASSERT_NE(f, nullptr) << verdicts.size() << " junctions of three edges";
+  EXPECT_TRUE(f->is_fold()) << f->rejected_because;
+  EXPECT_NEAR(f->far_m, 1.00, 0.002);
+  EXPECT_NEAR(f->middle_m, 0.97, 0.002);
+  EXPECT_NEAR(f->near_m, 0.94, 0.002);
+  // e1 heads up (towards the grip), e3 down, e2 is the flap's lower edge, to the right.
+  EXPECT_LT(e.edges[f->e1].pixels.front().y + e.edges[f->e1].pixels.back().y, 2 * 80);
+  EXPECT_GT(e.edges[f->e3].pixels.front().y + e.edges[f->e3].pixels.back().y, 2 * 80);
+  const auto& e2 = e.edges[f->e2].pixels;
+  EXPECT_GT(std::max(e2.front().x, e2.back().x), 150);
+}
+
+TEST(OutlinePoints, TheSameJunctionWithItsLayersOutOfOrderIsNoFold) {
+  // The lower right layer now the closest: a step down the garment, not a flap folded over.
+  const DepthImage d = patch(0.97f, 0.94f);
+  const DepthEdges e = find_depth_edges(d, {});
+  const auto verdicts = judge_folds(d, e);
+  const FoldVerdict* f = at(verdicts, e, {100, 80});
+  ASSERT_NE(f, nullptr);
+  EXPECT_FALSE(f->is_fold());
+  EXPECT_NE(f->rejected_because.find("not in a fold's order"), std::string::npos) << f->rejected_because;
+  // Held from below (the grip under the junction), no edge heads up towards it: no fold either.
+  OutlineSettings upside_down;
+  upside_down.up = {0, 1};
+  const DepthImage fold = patch(0.94f, 0.97f);
+  const DepthEdges fe = find_depth_edges(fold, {});
+  const auto from_below = judge_folds(fold, fe, upside_down);
+  const FoldVerdict* g = at(from_below, fe, {100, 80});
+  ASSERT_NE(g, nullptr);
+  EXPECT_FALSE(g->is_fold()) << "the layers read from below are in the other order";
+}
+
+TEST(OutlinePoints, APlainEdgeHasNoJunctionToJudgeAndAHorizontalOneIsAnOutlinePoint) {
+  DepthImage d = patch(0.97f, 0.97f);  // one step along x = 100
+  DepthEdges e = find_depth_edges(d, {});
+  EXPECT_TRUE(judge_folds(d, e).empty());
+  EXPECT_TRUE(horizontal_edges(e).empty()) << "a vertical edge";
+  // A hem hanging level: the step along y = 80 only.
+  d.metres.setTo(1.0f);
+  d.metres(cv::Rect(0, 80, 200, 80)).setTo(0.96f);
+  e = find_depth_edges(d, {});
+  const auto level = horizontal_edges(e);
+  ASSERT_EQ(level.size(), 1u);
+  EXPECT_NEAR(level[0].a.y, 79.5, 1.5);
+  EXPECT_GT(std::abs(level[0].b.x - level[0].a.x), 150);
+}
+
+}  // namespace
+}  // namespace graspflow::vision
