@@ -193,6 +193,7 @@ add_library(graspflow_stages OBJECT
   stages/grasp/graspability.cc
   stages/grasp/depth_edges.cc
   stages/grasp/outline_points.cc
+  stages/grasp/outline.cc
   stages/lcm_codec.cc
   stages/publish/lcm.cc
   stages/capture/lcm.cc

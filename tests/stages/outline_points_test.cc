@@ -1,10 +1,14 @@
 // Outline points (source 003, section 4.3.2) on hand-made depth patches: a fold's junction
 // passes the four conditions, the same junction with its layers in the wrong order and a plain
-// edge do not, and near-horizontal edges are told from the others.
+// edge do not, and near-horizontal edges are told from the others; grasp.outline on a
+// simulated hanging towel plans grasps on the cloth, away from the grip.
 #include <gtest/gtest.h>
 
+#include "stages/capture/synthetic_towel.h"
 #include "stages/grasp/depth_edges.h"
+#include "stages/grasp/outline.h"
 #include "stages/grasp/outline_points.h"
+#include "stages/segment/depth_cone.h"
 
 namespace graspflow::vision {
 namespace {
@@ -79,6 +83,80 @@ TEST(OutlinePoints, APlainEdgeHasNoJunctionToJudgeAndAHorizontalOneIsAnOutlinePo
   ASSERT_EQ(level.size(), 1u);
   EXPECT_NEAR(level[0].a.y, 79.5, 1.5);
   EXPECT_GT(std::abs(level[0].b.x - level[0].a.x), 150);
+}
+
+}  // namespace
+}  // namespace graspflow::vision
+
+namespace graspflow::vision {
+namespace {
+
+TEST(OutlineGrasp, OnASimulatedHangingTowelItPlansGraspsOnTheClothAwayFromTheGrip) {
+  SyntheticTowelSource source;
+  const Contract contract = SyntheticTowelSource::contract();
+  Params p = Params::defaults(contract.params);
+  p.set("views", int64_t{3});
+  p.set("step_deg", 90.0);
+  p.set("width", int64_t{816});
+  p.set("height", int64_t{612});
+  p.set("depth_camera", true);
+  p.set("grip", std::string("point"));
+  p.set("grip_u_m", 0.12);
+  p.set("grip_v_m", 0.05);
+  ASSERT_TRUE(source.open(p).is_ok());
+  DepthConeSegment cone;
+  const Contract cone_contract = DepthConeSegment::contract();
+  ASSERT_TRUE(cone.open(Params::defaults(cone_contract.params)).is_ok());
+  OutlineGrasp outline;
+  const Contract outline_contract = OutlineGrasp::contract();
+  Params op = Params::defaults(outline_contract.params);
+  op.set("max_candidates", int64_t{3});
+  op.set("grip_clear_px", 60.0);
+  ASSERT_TRUE(outline.open(op).is_ok());
+  int views = 0, planned = 0;
+  for (uint64_t seq = 0;; ++seq) {
+    FrameContext view(contract, seq, Clock::now(), {}, nullptr);
+    ASSERT_TRUE(source.process(view).is_ok());
+    if (view.at_end_of_stream()) break;
+    ++views;
+    const Packet& depth = view.outputs()[contract.output_index("depth")];
+    const Packet& info = view.outputs()[contract.output_index("info")];
+    FrameContext segment(cone_contract, seq, Clock::now(), {{depth}, {}, {info}}, nullptr);
+    ASSERT_TRUE(cone.process(segment).is_ok());
+    const Packet& cloth = segment.outputs()[0];
+    FrameContext grasp(outline_contract, seq, Clock::now(), {{depth}, {cloth}, {info}}, nullptr);
+    ASSERT_TRUE(outline.process(grasp).is_ok());
+    if (grasp.outputs()[0].empty()) continue;
+    const DepthImage& d = depth.get<DepthImage>();
+    const cv::Mat& mask = cloth.get<Foreground>().mask;
+    const FrameInfo& where = info.get<FrameInfo>();
+    bool any = false;
+    for (const GraspCandidate& g : grasp.outputs()[0].get<GraspCandidates>()) {
+      // Seen where it is: its pixel away from the grip, and cloth within 1.5 cm of it.
+      const cv::Point2f px(static_cast<float>(d.fx * g.position[0] / g.position[2] + d.cx),
+                           static_cast<float>(d.fy * g.position[1] / g.position[2] + d.cy));
+      EXPECT_FALSE(where.near_grip(px, 50)) << "view " << seq;
+      double nearest = 1e9;
+      for (int y = 0; y < d.metres.rows; y += 2)
+        for (int x = 0; x < d.metres.cols; x += 2)
+          if (mask.at<uint8_t>(y, x) && d.has(x, y)) {
+            const cv::Vec3f q = d.point(x, y);
+            nearest = std::min(nearest, cv::norm(cv::Vec3d(q[0], q[1], q[2]) - g.position));
+          }
+      EXPECT_LT(nearest, 0.015) << "view " << seq << ": a grasp on the cloth";
+      if (!g.feasible) {
+        EXPECT_FALSE(g.rejected_because.empty());
+        continue;
+      }
+      any = true;
+      EXPECT_NEAR(cv::norm(g.closing), 1, 1e-6);
+      EXPECT_NEAR(g.approach.dot(g.closing), 0, 1e-6);
+      EXPECT_GT(g.score, 0) << "Eq. 7's cost under 1: cloth between the fingers";
+    }
+    planned += any;
+  }
+  EXPECT_EQ(views, 3);
+  EXPECT_GE(planned, 2) << "views with a collision-free grasp at an outline point";
 }
 
 }  // namespace
