@@ -11,10 +11,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "stages/capture/synthetic_towel.h"
 #include "stages/grasp/depth_edges.h"
 #include "stages/grasp/outline_points.h"
-#include "stages/segment/depth_cone.h"
+#include "tests/stages/hanging_views.h"
 
 namespace graspflow::vision {
 namespace {
@@ -131,33 +130,12 @@ double silhouette_covered(const cv::Mat& mask, const DepthEdges& e) {
 }
 
 TEST(DepthEdges, OnASimulatedHangingTowelTheSilhouetteAndItsFoldsAreEdges) {
-  SyntheticTowelSource source;
-  const Contract contract = SyntheticTowelSource::contract();
-  Params p = Params::defaults(contract.params);
-  p.set("views", int64_t{3});
-  p.set("step_deg", 60.0);
-  p.set("width", int64_t{640});
-  p.set("height", int64_t{480});
-  p.set("focal_px", 700.0);
-  p.set("depth_camera", true);
-  p.set("grip", std::string("point"));  // held inside the towel: it hangs in folds
-  p.set("grip_u_m", 0.12);
-  p.set("grip_v_m", 0.05);
-  ASSERT_TRUE(source.open(p).is_ok());
-  DepthConeSegment cone;
-  const Contract cone_contract = DepthConeSegment::contract();
-  ASSERT_TRUE(cone.open(Params::defaults(cone_contract.params)).is_ok());
   const char* pictures = std::getenv("GRASPFLOW_TEST_PICTURES");  // a folder: each view's edges drawn
   int views = 0, with_junctions = 0;
-  for (uint64_t seq = 0;; ++seq) {
-    FrameContext view(contract, seq, Clock::now(), {}, nullptr);
-    ASSERT_TRUE(source.process(view).is_ok());
-    if (view.at_end_of_stream()) break;
-    const Packet& depth = view.outputs()[contract.output_index("depth")];
-    FrameContext segment(cone_contract, seq, Clock::now(), {{depth}, {}, {view.outputs()[contract.output_index("info")]}},
-                         nullptr);
-    ASSERT_TRUE(cone.process(segment).is_ok());
-    const cv::Mat& mask = segment.outputs()[0].get<Foreground>().mask;
+  for (const testing::HangingView& v : testing::hanging_views(3, 60, 640, 480, 700)) {
+    const uint64_t seq = v.seq;
+    const Packet& depth = v.depth;
+    const cv::Mat& mask = v.cloth.get<Foreground>().mask;
     const DepthEdges e = find_depth_edges(depth.get<DepthImage>(), mask);
     ++views;
     with_junctions += !e.junctions.empty();

@@ -9,6 +9,7 @@
 #include "stages/payload/depth.h"
 #include "stages/payload/truth.h"
 #include "stages/segment/depth_cone.h"
+#include "tests/stages/hanging_views.h"
 
 namespace graspflow::vision {
 namespace {
@@ -38,38 +39,15 @@ TEST(LowestPoint, OnATiltedSheetTheGraspIsAtItsFootClosingAcrossIt) {
 }
 
 TEST(LowestPoint, OnASimulatedHangingTowelTheGraspIsAtTheMeshsLowestNode) {
-  SyntheticTowelSource source;
-  const Contract contract = SyntheticTowelSource::contract();
-  Params p = Params::defaults(contract.params);
-  p.set("views", int64_t{6});
-  p.set("step_deg", 60.0);
-  p.set("width", int64_t{816});
-  p.set("height", int64_t{612});
-  p.set("focal_px", 700.0);
-  p.set("depth_camera", true);
-  p.set("grip", std::string("point"));  // held at a point inside the towel, not a corner
-  p.set("grip_u_m", 0.12);
-  p.set("grip_v_m", 0.05);
-  ASSERT_TRUE(source.open(p).is_ok());
-  DepthConeSegment cone;
-  const Contract cone_contract = DepthConeSegment::contract();
-  ASSERT_TRUE(cone.open(Params::defaults(cone_contract.params)).is_ok());
   LowestPointGrasp lowest;
   const Contract lowest_contract = LowestPointGrasp::contract();
   ASSERT_TRUE(lowest.open(Params::defaults(lowest_contract.params)).is_ok());
   int views = 0, near = 0;
-  for (uint64_t seq = 0;; ++seq) {
-    FrameContext view(contract, seq, Clock::now(), {}, nullptr);
-    ASSERT_TRUE(source.process(view).is_ok());
-    if (view.at_end_of_stream()) break;
-    const Packet& depth = view.outputs()[contract.output_index("depth")];
-    const Packet& info = view.outputs()[contract.output_index("info")];
-    const TowelTruth& truth = view.outputs()[contract.output_index("truth")].get<TowelTruth>();
+  for (const testing::HangingView& v : testing::hanging_views(6, 60, 816, 612, 700)) {
+    const uint64_t seq = v.seq;
+    const TowelTruth& truth = v.truth.get<TowelTruth>();
     ASSERT_TRUE(truth.has_lowest);
-    FrameContext segment(cone_contract, seq, Clock::now(), {{depth}, {}, {info}}, nullptr);
-    ASSERT_TRUE(cone.process(segment).is_ok());
-    ASSERT_FALSE(segment.outputs()[0].empty()) << "view " << seq;
-    FrameContext grasp(lowest_contract, seq, Clock::now(), {{depth}, {segment.outputs()[0]}}, nullptr);
+    FrameContext grasp(lowest_contract, seq, Clock::now(), {{v.depth}, {v.cloth}}, nullptr);
     ASSERT_TRUE(lowest.process(grasp).is_ok());
     ASSERT_FALSE(grasp.outputs()[0].empty()) << "view " << seq;
     const GraspCandidate& g = grasp.outputs()[0].get<GraspCandidates>().front();

@@ -4,11 +4,10 @@
 // simulated hanging towel plans grasps on the cloth, away from the grip.
 #include <gtest/gtest.h>
 
-#include "stages/capture/synthetic_towel.h"
 #include "stages/grasp/depth_edges.h"
 #include "stages/grasp/outline.h"
 #include "stages/grasp/outline_points.h"
-#include "stages/segment/depth_cone.h"
+#include "tests/stages/hanging_views.h"
 
 namespace graspflow::vision {
 namespace {
@@ -92,21 +91,6 @@ namespace graspflow::vision {
 namespace {
 
 TEST(OutlineGrasp, OnASimulatedHangingTowelItPlansGraspsOnTheClothAwayFromTheGrip) {
-  SyntheticTowelSource source;
-  const Contract contract = SyntheticTowelSource::contract();
-  Params p = Params::defaults(contract.params);
-  p.set("views", int64_t{3});
-  p.set("step_deg", 90.0);
-  p.set("width", int64_t{816});
-  p.set("height", int64_t{612});
-  p.set("depth_camera", true);
-  p.set("grip", std::string("point"));
-  p.set("grip_u_m", 0.12);
-  p.set("grip_v_m", 0.05);
-  ASSERT_TRUE(source.open(p).is_ok());
-  DepthConeSegment cone;
-  const Contract cone_contract = DepthConeSegment::contract();
-  ASSERT_TRUE(cone.open(Params::defaults(cone_contract.params)).is_ok());
   OutlineGrasp outline;
   const Contract outline_contract = OutlineGrasp::contract();
   Params op = Params::defaults(outline_contract.params);
@@ -114,16 +98,12 @@ TEST(OutlineGrasp, OnASimulatedHangingTowelItPlansGraspsOnTheClothAwayFromTheGri
   op.set("grip_clear_px", 60.0);
   ASSERT_TRUE(outline.open(op).is_ok());
   int views = 0, planned = 0;
-  for (uint64_t seq = 0;; ++seq) {
-    FrameContext view(contract, seq, Clock::now(), {}, nullptr);
-    ASSERT_TRUE(source.process(view).is_ok());
-    if (view.at_end_of_stream()) break;
+  for (const testing::HangingView& v : testing::hanging_views(3, 90, 816, 612)) {
+    const uint64_t seq = v.seq;
     ++views;
-    const Packet& depth = view.outputs()[contract.output_index("depth")];
-    const Packet& info = view.outputs()[contract.output_index("info")];
-    FrameContext segment(cone_contract, seq, Clock::now(), {{depth}, {}, {info}}, nullptr);
-    ASSERT_TRUE(cone.process(segment).is_ok());
-    const Packet& cloth = segment.outputs()[0];
+    const Packet& depth = v.depth;
+    const Packet& info = v.info;
+    const Packet& cloth = v.cloth;
     FrameContext grasp(outline_contract, seq, Clock::now(), {{depth}, {cloth}, {info}}, nullptr);
     ASSERT_TRUE(outline.process(grasp).is_ok());
     if (grasp.outputs()[0].empty()) continue;
