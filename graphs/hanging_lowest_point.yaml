@@ -8,12 +8,20 @@
 # sim/depth_sensor.h's noise, holes and millimetres). For a recording, swap the capture for:
 #   capture: { type: capture.rgbd_dir, params: { dir: PATH/TO/RECORDING } }
 #
-#   graspflow run graphs/hanging_lowest_point.yaml
+#   graspflow run graphs/hanging_lowest_point.yaml     # the cone's mask and the grasp drawn in out/hanging_lowest_point/
+#   graspflow run graphs/hanging_lowest_point.yaml --set segment.debug_dir= --set lowest.debug_dir=   # no pictures
 graph: hanging_lowest_point
 pipeline: { depth: 4, workers: 2, mode: offline, on_error: stop }
 stages:
   capture: { type: capture.synthetic_towel, params: { views: 8, step_deg: 45, grip: corner, depth_camera: true } }
-  segment: { type: segment.depth_cone, in: { depth: capture.depth, info: capture.info } }
-  lowest:  { type: grasp.lowest_point, in: { depth: capture.depth, foreground: segment.foreground } }
+  segment:
+    type: segment.depth_cone
+    in: { depth: capture.depth, info: capture.info }
+    params: { debug_dir: out/hanging_lowest_point }
+  lowest:
+    type: grasp.lowest_point
+    in: { depth: capture.depth, foreground: segment.foreground }
+    params: { debug_dir: out/hanging_lowest_point }
+  publish: { type: publish.lcm, in: { in: lowest.grasps }, params: { channel: GRASPFLOW_GRASP_PLAN } }
   # What the run found: a run that plans no grasp fails.
   grasps:  { type: report.results, in: { in: lowest.grasps }, params: { require: true } }

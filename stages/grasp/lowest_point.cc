@@ -1,5 +1,7 @@
 #include "stages/grasp/lowest_point.h"
 
+#include <opencv2/imgproc.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -39,6 +41,7 @@ Contract LowestPointGrasp::contract() {
   c.input<Foreground>("foreground", "the cloth: segment.depth_cone's mask");
   c.output<GraspCandidates>("grasps", "one grasp, camera frame; its rejected_because says so when outside workspace_m");
   c.settings<Settings>();
+  DebugImages::declare(c);  // the grasp over the cloth's depth
   return c;
 }
 
@@ -73,7 +76,7 @@ Status LowestPointGrasp::open(const Params& p) {
   down_ = *parse_direction(settings_.down, "down");
   radii_ = *numbers(settings_.plane_radii_m, "plane_radii_m");
   workspace_ = settings_.workspace_m.empty() ? std::vector<double>{} : *numbers(settings_.workspace_m, "workspace_m");
-  return Status::ok();
+  return debug_.open(p);
 }
 
 std::optional<LowestPointGrasp::Found> LowestPointGrasp::find(const std::vector<cv::Vec3f>& cloth, cv::Vec3f down,
@@ -181,6 +184,21 @@ Status LowestPointGrasp::process(FrameContext& frame) {
         grasp.rejected_because = why;
       }
     }
+  }
+  if (debug_.enabled()) {
+    // The cloth's depth (nearest hot), the lowest point and the grasp: where, and the way in.
+    cv::Mat near_first = cv::Mat::zeros(depth.metres.size(), CV_32F);
+    cv::subtract(cv::Scalar(3.0), depth.metres, near_first, fg.mask);
+    cv::Mat shown = DebugImages::heat_map(near_first, 3.0f);
+    const auto pixel = [&](const cv::Vec3d& p) {
+      return cv::Point2d(depth.fx * p[0] / p[2] + depth.cx, depth.fy * p[1] / p[2] + depth.cy);
+    };
+    const cv::Vec3d lowest(found->lowest[0], found->lowest[1], found->lowest[2]);
+    cv::circle(shown, pixel(lowest), 5, {255, 255, 0}, 2);
+    const cv::Scalar colour = grasp.rejected_because.empty() ? cv::Scalar(0, 255, 0) : cv::Scalar(255, 0, 255);
+    cv::drawMarker(shown, pixel(grasp.position), colour, cv::MARKER_CROSS, 16, 2);
+    cv::arrowedLine(shown, pixel(grasp.position - 0.08 * grasp.approach), pixel(grasp.position), colour, 2);
+    debug_.png("lowest", frame.seq(), shown);
   }
   frame.out("grasps", GraspCandidates{grasp});
   return Status::ok();

@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "engine/stage.h"
+#include "stages/debug_images.h"
 #include "stages/payload/corners.h"
 #include "stages/payload/depth.h"
 #include "stages/payload/foreground.h"
@@ -53,6 +54,7 @@ class LowestPointGrasp : public Stage {
   static Contract contract();
   Status open(const Params& params) override;
   Status process(FrameContext& frame) override;
+  std::string report() const override { return debug_.report(); }
 
   /// What the method finds on a set of cloth points: the grasp, and the lowest point itself.
   struct Found {
@@ -70,6 +72,7 @@ class LowestPointGrasp : public Stage {
   cv::Vec3f down_;
   std::vector<double> radii_;
   std::vector<double> workspace_;  // x0 x1 y0 y1 z0 z1, or empty
+  DebugImages debug_;
 };
 
 }  // namespace graspflow::vision

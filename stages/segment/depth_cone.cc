@@ -22,6 +22,7 @@ Contract DepthConeSegment::contract() {
   c.input<FrameInfo>("info", "the grip's pixel (grips)");
   c.output<Foreground>("foreground", "mask, box, boundary points, share and confidence; nothing when no grip is seen");
   c.settings<Settings>();
+  DebugImages::declare(c);  // the cone's mask over the depth
   return c;
 }
 
@@ -54,6 +55,7 @@ Result<cv::Vec3f> DepthConeSegment::Settings::down_vector() const { return parse
 
 Status DepthConeSegment::open(const Params& p) {
   settings_ = read_settings<Settings>(p);
+  if (Status s = debug_.open(p); !s.is_ok()) return s;
   use_engine_threads_only();
   auto down = settings_.down_vector();
   if (!down) return down.status();
@@ -153,6 +155,17 @@ Status DepthConeSegment::process(FrameContext& frame) {
   plausibility_.check(frame.seq(), fg.share, "no reading inside the cone");
   if (area == 0) return Status::ok();
   ChromaKeySegment::outline(fg, ChromaKeySegment::Settings{}.smooth_px);
+  if (debug_.enabled() && depth) {
+    // The depth as a heat map (nearest hot), the cloth inside the cone bright, the rest dimmed.
+    cv::Mat near_first = cv::Mat::zeros(depth->metres.size(), CV_32F);
+    cv::subtract(cv::Scalar(3.0), depth->metres, near_first, depth->metres > 0);
+    cv::Mat shown = DebugImages::heat_map(near_first, 3.0f);
+    cv::Mat dim;
+    cv::addWeighted(shown, 0.3, cv::Mat::zeros(shown.size(), shown.type()), 0.7, 0, dim);
+    shown.copyTo(dim, fg.mask);
+    cv::circle(dim, info.grips.front(), 8, {255, 255, 255}, 2);
+    debug_.png("cone", frame.seq(), dim);
+  }
   frame.out("foreground", std::move(fg));
   return Status::ok();
 }

@@ -29,6 +29,7 @@
 #include <atomic>
 
 #include "engine/stage.h"
+#include "stages/debug_images.h"
 #include "stages/payload/depth.h"
 #include "stages/payload/foreground.h"
 #include "stages/payload/image.h"
@@ -59,6 +60,7 @@ class DepthConeSegment : public Stage {
   static Contract contract();
   Status open(const Params& params) override;
   Status process(FrameContext& frame) override;
+  std::string report() const override { return debug_.report(); }
 
   /// The cloth's mask in `xyz` (CV_32FC3, camera frame, NaN where there is no reading), hanging
   /// from the pixel `grip`; empty when the grip has no reading near it. `confidence` receives
@@ -72,6 +74,7 @@ class DepthConeSegment : public Stage {
   Settings settings_;
   cv::Vec3f down_;
   MaskPlausibility plausibility_{"segment.depth_cone"};
+  DebugImages debug_;
   std::atomic<bool> said_no_grip_reading_{false};  // a parallel stage: several workers may say it
 };
 
