@@ -766,6 +766,22 @@ TEST_F(CliTest, TheMixedPileGraphRunsAsShippedAndSaysWhatItFound) {
   EXPECT_NE(out.text.find("objects: on 4 of 4 frames"), std::string::npos) << out.text;
 }
 
+TEST_F(CliTest, TheHangingGraphsRunAsShippedAndSayWhatTheyFound) {
+  const std::string pictures = (dir_ / "hanging").string();
+  Output lowest = graspflow_shell("cd " + std::string(GRASPFLOW_SOURCE_DIR) + " && " + GRASPFLOW_BIN +
+                                  " run graphs/hanging_lowest_point.yaml --frames 2 --set publish.channel=GRASPFLOW_HANGING_TEST"
+                                  " --set segment.debug_dir=" + pictures + " --set lowest.debug_dir=" + pictures);
+  ASSERT_EQ(lowest.status, 0) << lowest.text;
+  EXPECT_NE(lowest.text.find("grasps: on 2 of 2 frames"), std::string::npos) << lowest.text;
+  EXPECT_TRUE(fs::exists(pictures + "/cone_000001.png") && fs::exists(pictures + "/lowest_000001.png")) << lowest.text;
+  Output outline = graspflow_shell("cd " + std::string(GRASPFLOW_SOURCE_DIR) + " && " + GRASPFLOW_BIN +
+                                   " run graphs/hanging_outline.yaml --frames 2 --set publish.channel=GRASPFLOW_HANGING_TEST"
+                                   " --set outline.debug_dir=" + pictures + " --set outline.max_candidates=2");
+  ASSERT_EQ(outline.status, 0) << outline.text;
+  EXPECT_NE(outline.text.find("grasps: on 2 of 2 frames"), std::string::npos) << outline.text;
+  EXPECT_NE(outline.text.find("outline: wrote 2 files to " + pictures), std::string::npos) << outline.text;
+}
+
 TEST_F(CliTest, TheGarmentGraphRunsAsShippedAndSaysWhatItFound) {
   Output out = graspflow_shell("cd " + std::string(GRASPFLOW_SOURCE_DIR) + " && " + GRASPFLOW_BIN +
                                " run graphs/garment_landmarks.yaml --set publish.channel=GRASPFLOW_GARMENT_TEST");
