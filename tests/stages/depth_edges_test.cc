@@ -12,11 +12,15 @@
 #include <opencv2/imgproc.hpp>
 
 #include "stages/grasp/depth_edges.h"
+#include "stages/opencv_threads.h"
 #include "stages/grasp/outline_points.h"
 #include "tests/stages/hanging_views.h"
 
 namespace graspflow::vision {
 namespace {
+
+// These tests call OpenCV themselves, outside a stage: one thread, as a stage's open() makes it.
+const bool kEngineThreadsOnly = (use_engine_threads_only(), true);
 
 /// 200 x 160 px at f = 525 px: a far layer on the left (1.00 m), and on the right a middle
 /// layer above (0.97 m) and a near one below (0.94 m), the two meeting the far one along x =

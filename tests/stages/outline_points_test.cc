@@ -5,12 +5,16 @@
 #include <gtest/gtest.h>
 
 #include "stages/grasp/depth_edges.h"
+#include "stages/opencv_threads.h"
 #include "stages/grasp/outline.h"
 #include "stages/grasp/outline_points.h"
 #include "tests/stages/hanging_views.h"
 
 namespace graspflow::vision {
 namespace {
+
+// These tests call OpenCV themselves, outside a stage: one thread, as a stage's open() makes it.
+const bool kEngineThreadsOnly = (use_engine_threads_only(), true);
 
 /// 200 x 160 px at f = 525 px: left of x = 100 the garment's far layer (1.00 m); right of it
 /// above y = 80 `upper`, below it `lower`. A fold (Fig. 20 of source 003): the flap folded
