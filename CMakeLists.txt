@@ -86,6 +86,7 @@ add_library(graspflow_eval STATIC
   eval/dataset.cc
   eval/outline.cc
   eval/flow_error.cc
+  eval/hanging.cc
 )
 target_link_libraries(graspflow_eval PUBLIC graspflow_engine ${OpenCV_LIBS})
 target_include_directories(graspflow_eval SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
@@ -194,6 +195,7 @@ add_library(graspflow_stages OBJECT
   stages/grasp/depth_edges.cc
   stages/grasp/outline_points.cc
   stages/grasp/outline.cc
+  stages/grasp/outline_selection.cc
   stages/lcm_codec.cc
   stages/publish/lcm.cc
   stages/capture/lcm.cc
@@ -223,6 +225,7 @@ add_executable(graspflow
   cli/trace.cc
   cli/fold.cc
   cli/garments.cc
+  cli/hanging.cc
   cli/mixed.cc
   cli/detector.cc
 )

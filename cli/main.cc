@@ -8,6 +8,7 @@
 #include "cli/fold.h"
 #include "cli/detector.h"
 #include "cli/garments.h"
+#include "cli/hanging.h"
 #include "cli/mixed.h"
 #include "cli/synth.h"
 #include "cli/tactile.h"
@@ -178,6 +179,46 @@ int main(int argc, char** argv) {
   garments_eval_cmd->add_option("--pictures", garment_eval.pictures,
                                 "Also draw each image's truth (red) and found landmarks (green) into DIR");
   garments_eval_cmd->add_option("--threads", garment_eval.threads, "Threads (0: one per core)")->capture_default_str();
+
+  auto* hanging_cmd = app.add_subcommand(
+      "hanging", "Grasps at the outline points of a garment hanging from one gripper (source 003, 4.3)");
+  hanging_cmd->require_subcommand(1);
+  graspflow::cli::HangingEvalCommand hanging_eval;
+  auto* hanging_eval_cmd = hanging_cmd->add_subcommand(
+      "eval", "Source 003's grasp point selection on simulated hanging towels, judged by the cloth mesh (4.3.5's "
+              "figures)");
+  hanging_eval_cmd->add_option("--trials", hanging_eval.trials, "Towels, each of a random size, held at a random point")
+      ->capture_default_str()->check(CLI::Range(1, 100000));
+  hanging_eval_cmd->add_option("--seed", hanging_eval.seed, "Seed of the first trial (trial i: seed + i)")
+      ->capture_default_str();
+  hanging_eval_cmd->add_option("--views", hanging_eval.views, "Views a full turn (source 003: 80 to 90)")
+      ->capture_default_str()->check(CLI::Range(1, 720));
+  hanging_eval_cmd->add_option("--turn-s", hanging_eval.turn_s,
+                               "Seconds a full turn takes, turning steadily as the views are taken")
+      ->capture_default_str()->check(CLI::Range(0.1, 3600.0));
+  hanging_eval_cmd->add_option("--width", hanging_eval.width, "Depth image width, px")->capture_default_str()
+      ->check(CLI::Range(64, 8192));
+  hanging_eval_cmd->add_option("--height", hanging_eval.height, "Depth image height, px")->capture_default_str()
+      ->check(CLI::Range(64, 8192));
+  hanging_eval_cmd->add_option("--decide-after", hanging_eval.decide_after,
+                               "A fold seen in more views than this ends the turning (source 003: 6)")
+      ->capture_default_str()->check(CLI::Range(0, 720));
+  hanging_eval_cmd->add_option("--at-least", hanging_eval.at_least,
+                               "After a full turn, the most-seen fold if seen in more views than this (source 003: 3)")
+      ->capture_default_str()->check(CLI::Range(0, 720));
+  hanging_eval_cmd->add_option("--match-m", hanging_eval.match_m,
+                               "A fold this near one seen before, in the garment's frame, is that fold seen again (m)")
+      ->capture_default_str()->check(CLI::Range(0.001, 1.0));
+  hanging_eval_cmd->add_flag("--single-view", hanging_eval.single_view,
+                             "The collision test on the view's own points (as grasp.outline's), not on the views "
+                             "of the turn so far merged (source 003's model)");
+  hanging_eval_cmd->add_option("--max-checks", hanging_eval.max_checks, "Graspability checks a trial at most")
+      ->capture_default_str()->check(CLI::Range(1, 1000));
+  hanging_eval_cmd->add_option("--threads", hanging_eval.threads, "Trials at once (0: one per core)")
+      ->capture_default_str();
+  hanging_eval_cmd->add_option("--json", hanging_eval.json, "Also write every trial's checks and the summary to FILE");
+  hanging_eval_cmd->add_option("--pictures", hanging_eval.pictures,
+                               "Draw each trial's grasp point on its view's depth, edges and folds into DIR");
 
   auto* detector_cmd = app.add_subcommand(
       "detector", "The rotated-box detector of objects mixed with towels (source 004): train, evaluate (Table 1), "
@@ -352,6 +393,7 @@ int main(int argc, char** argv) {
     return graspflow::cli::synth(synth);
   }
   if (*eval_cmd) return graspflow::cli::evaluate(eval);
+  if (*hanging_eval_cmd) return graspflow::cli::hanging_eval(hanging_eval);
   if (*detector_overlaps_cmd) return graspflow::cli::overlap_curve(overlap_curve);
   if (*detector_train_cmd) return graspflow::cli::detector_train(detector_train);
   if (*detector_eval_cmd) return graspflow::cli::detector_eval(detector_eval);

@@ -73,4 +73,14 @@ cv::Mat DebugImages::heat_map(const cv::Mat& values, float max_value) {
   return colour;
 }
 
+cv::Mat DebugImages::depth_in_mask(const cv::Mat& metres, const cv::Mat& mask) {
+  cv::Mat near_first = cv::Mat::zeros(metres.size(), CV_32F);
+  cv::subtract(cv::Scalar(3.0), metres, near_first, metres > 0);
+  cv::Mat shown = heat_map(near_first, 3.0f);
+  cv::Mat dim;
+  cv::addWeighted(shown, 0.3, cv::Mat::zeros(shown.size(), shown.type()), 0.7, 0, dim);
+  shown.copyTo(dim, mask);
+  return dim;
+}
+
 }  // namespace graspflow::vision

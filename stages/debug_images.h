@@ -41,6 +41,9 @@ class DebugImages {
   /// Colour pictures of fields, for png().
   static cv::Mat flow_colour(const cv::Mat& flow, float max_magnitude = 0);
   static cv::Mat heat_map(const cv::Mat& values, float max_value);
+  /// A depth image (CV_32F metres, 0 for no reading) as a heat map, nearest hottest, bright
+  /// inside `mask` and dimmed outside it.
+  static cv::Mat depth_in_mask(const cv::Mat& metres, const cv::Mat& mask);
 
  private:
   std::string path(const std::string& what, uint64_t seq, const char* extension) const;

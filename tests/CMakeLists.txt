@@ -33,6 +33,7 @@ add_executable(stage_tests
   stages/graspability_test.cc
   stages/depth_edges_test.cc
   stages/outline_points_test.cc
+  stages/outline_selection_test.cc
   stages/report_test.cc
   stages/garment_stage_test.cc
 )
@@ -42,7 +43,7 @@ target_compile_definitions(stage_tests PRIVATE GRASPFLOW_DATA_DIR="${PROJECT_SOU
 gtest_discover_tests(stage_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS stages TIMEOUT 300)
 
 # Simulated scenes and the evaluation's scoring.
-add_executable(sim_tests sim/sim_test.cc sim/mixed_pile_test.cc eval/eval_test.cc)
+add_executable(sim_tests sim/sim_test.cc sim/mixed_pile_test.cc eval/eval_test.cc eval/hanging_test.cc)
 target_link_libraries(sim_tests PRIVATE graspflow_sim graspflow_eval GTest::gtest_main)
 gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS sim TIMEOUT 300)
 

@@ -123,20 +123,6 @@ DepthEdge make_edge(std::vector<cv::Point> pixels, const DepthEdgeSettings& s) {
   return e;
 }
 
-/// The depth near `p`, for turning metres into pixels there: the nearest reading in a small
-/// window (an edge pixel often sits on a hole or the far side).
-float depth_near(const DepthImage& depth, cv::Point p) {
-  float best = 0;
-  for (int dy = -3; dy <= 3; ++dy)
-    for (int dx = -3; dx <= 3; ++dx) {
-      const int x = p.x + dx, y = p.y + dy;
-      if (x < 0 || y < 0 || x >= depth.metres.cols || y >= depth.metres.rows) continue;
-      const float z = depth.metres.at<float>(y, x);
-      if (z > 0 && (best == 0 || z < best)) best = z;
-    }
-  return best;
-}
-
 }  // namespace
 
 cv::Point2f DepthEdge::heading(int end) const {
@@ -213,8 +199,9 @@ DepthEdges find_depth_edges(const DepthImage& depth, const cv::Mat& mask, const 
       if (static_cast<int>(edge.pixels.size()) < s.min_edge_px) continue;
       const cv::Point tip = end == 0 ? edge.pixels.front() : edge.pixels.back();
       if (neighbours(skeleton, tip) != 1 || at_junction(tip)) continue;
-      const float z = depth_near(depth, tip);
-      if (z <= 0) continue;
+      cv::Point reading;
+      if (!depth.nearest_reading(tip, 3, reading)) continue;
+      const float z = depth.metres.at<float>(reading);
       const double reach_px = s.gap_m * depth.fx / z;
       // The nearest pixel of another edge (not this one's own last stretch) within reach.
       double best = reach_px + 1;

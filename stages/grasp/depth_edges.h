@@ -1,6 +1,6 @@
 // Edges and junctions of a hanging garment in depth (source 003, section 4.3.1), the first
 // step towards its outline points (section 4.3.2: folds and near-horizontal edges), as a
-// library the outline stage will call (the stage itself is not written yet; docs/hanging.md).
+// library grasp.outline (stages/grasp/outline.h) calls; docs/hanging.md.
 //
 // The steps, as the text gives them:
 //   1. Canny on the depth image: the garment's depth (inside its mask; outside it, and where

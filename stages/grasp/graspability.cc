@@ -53,17 +53,16 @@ GraspTrial place(const VirtualGripper& g, const std::vector<cv::Vec3f>& pts, cv:
   t.point = point;
   t.rotation = R;
   const cv::Matx33d Rt = R.t();
-  const double half = g.gap_m / 2, outer = half + g.finger_thickness_m, width = g.finger_width_m / 2;
-  const double length = g.finger_length_m, palm = length + g.palm_depth_m;
+  const double half = g.gap_m / 2;
   double md = half;
   for (const cv::Vec3f& p : pts) {
     const cv::Vec3d l = Rt * (cv::Vec3d(p[0], p[1], p[2]) - point);
-    const double x = l[0] - g.grasp_depth_m / 2, ay = std::abs(l[1]), az = std::abs(l[2]);
-    if (az > width || x > 0 || x < -palm || ay > outer) continue;  // outside the gripper's box
-    if (x < -length || ay >= half) return t;                       // in the palm or a finger
+    const VirtualGripper::Part part = g.part(l);
+    if (part == VirtualGripper::Part::Outside) continue;
+    if (part == VirtualGripper::Part::Body) return t;
     ++t.fp;
-    if (x >= -g.grasp_depth_m) ++t.ga;
-    md = std::min(md, half - ay);
+    if (g.in_grasp_area(l)) ++t.ga;
+    md = std::min(md, half - std::abs(l[1]));
   }
   t.free = true;
   t.md = t.fp > 0 ? md : 0;

@@ -19,6 +19,7 @@
 // wrote md / gap; the source's equation divides by half the gap, the most md can be.)
 #pragma once
 
+#include <cmath>
 #include <optional>
 #include <vector>
 
@@ -37,6 +38,21 @@ struct VirtualGripper {
   double finger_thickness_m = 0.01; ///< along y, outwards from the inner face
   double palm_depth_m = 0.03;       ///< behind the fingers
   double grasp_depth_m = 0.015;     ///< the grasp area: the fingertips' first this much
+
+  enum class Part { Outside, Body, Between };
+  /// Where a point lies, given in the frame of a placement (its grasp area's centre at the
+  /// origin, the axes as above): in a finger or the palm (Body), between the fingers, where
+  /// the fingers close on it (Between), or clear of the gripper.
+  Part part(cv::Vec3d local) const {
+    const double x = local[0] - grasp_depth_m / 2, ay = std::abs(local[1]), az = std::abs(local[2]);
+    const double half = gap_m / 2;
+    if (az > finger_width_m / 2 || x > 0 || x < -(finger_length_m + palm_depth_m) || ay > half + finger_thickness_m)
+      return Part::Outside;
+    if (x < -finger_length_m || ay >= half) return Part::Body;
+    return Part::Between;
+  }
+  /// Between the fingers, in the grasp area (the fingertips' first grasp_depth_m)?
+  bool in_grasp_area(cv::Vec3d local) const { return local[0] - grasp_depth_m / 2 >= -grasp_depth_m; }
 };
 
 /// One placement's verdict.

@@ -14,29 +14,10 @@ namespace graspflow::vision {
 
 namespace {
 
-/// A candidate before it is checked: where, along which edge (3-D), and why it is one.
-struct Candidate {
-  cv::Point pixel;
-  cv::Vec3d point;
-  cv::Vec3d along;
-  std::string what;  ///< "fold" or "horizontal edge"
-};
-
-/// The nearest reading to `p` within 3 px, as a point; false where there is none.
+/// The cloth nearest the camera within 3 px of `p`, as a point; false where there is none.
 bool point_near(const DepthImage& d, cv::Point p, cv::Vec3d& out) {
-  float best = 0;
   cv::Point at;
-  for (int dy = -3; dy <= 3; ++dy)
-    for (int dx = -3; dx <= 3; ++dx) {
-      const cv::Point q = p + cv::Point(dx, dy);
-      if (q.x < 0 || q.y < 0 || q.x >= d.metres.cols || q.y >= d.metres.rows || !d.has(q.x, q.y)) continue;
-      const float z = d.metres.at<float>(q);
-      if (best == 0 || z < best) {
-        best = z;
-        at = q;
-      }
-    }
-  if (best == 0) return false;
+  if (!d.nearest_reading(p, 3, at)) return false;
   const cv::Vec3f v = d.point(at.x, at.y);
   out = {v[0], v[1], v[2]};
   return true;
@@ -87,96 +68,111 @@ Status OutlineGrasp::open(const Params& p) {
   return debug_.open(p);
 }
 
+OutlineView find_outline(const DepthImage& depth, const cv::Mat& mask, const FrameInfo* info,
+                         const DepthEdgeSettings& edge_settings, int fold_offset_px, bool horizontal,
+                         double grip_clear_px) {
+  OutlineView out;
+  out.edges = find_depth_edges(depth, mask, edge_settings);
+  const OutlineSettings outline;
+  out.verdicts = judge_folds(depth, out.edges, outline);
+
+  // Folds first, the one nearest the grip (the highest) first; then horizontal edges, longest first.
+  std::vector<OutlineCandidate> folds;
+  for (const FoldVerdict& v : out.verdicts) {
+    if (!v.is_fold()) continue;
+    const DepthJunction& j = out.edges.junctions[v.junction];
+    const DepthEdge& e3 = out.edges.edges[v.e3];
+    int end = 0;
+    for (size_t k = 0; k < j.edges.size(); ++k)
+      if (j.edges[k] == v.e3) end = j.ends[k];
+    OutlineCandidate c;
+    c.fold = true;
+    c.junction = j.at;
+    c.pixel = j.at + e3.heading(end) * static_cast<float>(fold_offset_px);
+    if (!point_near(depth, c.pixel, c.point)) continue;
+    c.along = direction_3d(depth, j.at, c.pixel);
+    folds.push_back(c);
+  }
+  std::stable_sort(folds.begin(), folds.end(),
+                   [](const OutlineCandidate& a, const OutlineCandidate& b) { return a.junction.y < b.junction.y; });
+  out.candidates = std::move(folds);
+  if (horizontal) {
+    std::vector<OutlineCandidate> level;
+    for (const HorizontalEdge& h : horizontal_edges(out.edges, outline)) {
+      OutlineCandidate c;
+      c.pixel = (h.a + h.b) / 2;
+      if (!point_near(depth, c.pixel, c.point)) continue;
+      c.along = direction_3d(depth, h.a, h.b);
+      const cv::Point d = h.b - h.a;
+      c.length_px = std::hypot(d.x, d.y);
+      c.deviation_deg = std::atan2(std::abs(d.y), std::abs(d.x)) * 180 / CV_PI;
+      level.push_back(c);
+    }
+    std::stable_sort(level.begin(), level.end(),
+                     [](const OutlineCandidate& a, const OutlineCandidate& b) { return a.length_px > b.length_px; });
+    out.candidates.insert(out.candidates.end(), level.begin(), level.end());
+  }
+  if (info)
+    out.candidates.erase(std::remove_if(out.candidates.begin(), out.candidates.end(),
+                                        [&](const OutlineCandidate& c) { return info->near_grip(c.pixel, grip_clear_px); }),
+                         out.candidates.end());
+  return out;
+}
+
+std::vector<cv::Vec3f> masked_cloud(const DepthImage& depth, const cv::Mat& mask) {
+  std::vector<cv::Vec3f> cloud;
+  for (int y = 0; y < depth.metres.rows; ++y)
+    for (int x = 0; x < depth.metres.cols; ++x)
+      if (mask.at<uint8_t>(y, x) && depth.has(x, y)) cloud.push_back(depth.point(x, y));
+  return cloud;
+}
+
+GraspCandidate check_candidate(const Graspability& graspability, const VirtualGripper& gripper,
+                               const OutlineCandidate& c, double step_deg) {
+  GraspCandidate g;
+  g.position = c.point;
+  const auto best = graspability.check(gripper, c.point, c.along, 0.01, step_deg);
+  if (best) {
+    g.feasible = true;
+    g.position = best->point;
+    for (int k = 0; k < 3; ++k) {  // the gripper's axes: approach, closing (graspability.h)
+      g.approach[k] = best->rotation(k, 0);
+      g.closing[k] = best->rotation(k, 1);
+    }
+    g.score = 1 - best->cost;
+    g.opening_m = gripper.gap_m;
+    return g;
+  }
+  const cv::Vec3f point(static_cast<float>(c.point[0]), static_cast<float>(c.point[1]), static_cast<float>(c.point[2]));
+  const bool room_behind = graspability.no_layer_behind(point, cv::normalize(point));
+  g.rejected_because = std::string(c.what()) + ": no collision-free orientation of the gripper" +
+                       (room_behind ? "" : " (a layer within 3 cm behind)");
+  return g;
+}
+
 Status OutlineGrasp::process(FrameContext& frame) {
   const DepthImage& depth = frame.in<DepthImage>("depth");
   const Foreground& cloth = frame.in<Foreground>("foreground");
   if (cloth.mask.empty() || cloth.mask.size() != depth.metres.size())
     return Status::error("the foreground's mask is not the depth image's size");
-  const DepthEdges edges = find_depth_edges(depth, cloth.mask, edge_settings_);
-  const OutlineSettings outline;
-  const std::vector<FoldVerdict> verdicts = judge_folds(depth, edges, outline);
-
-  // Folds first, the one nearest the grip (the highest) first; then horizontal edges, longest first.
-  std::vector<Candidate> candidates;
-  std::vector<std::pair<float, Candidate>> folds;
-  for (const FoldVerdict& v : verdicts) {
-    if (!v.is_fold()) continue;
-    const DepthJunction& j = edges.junctions[v.junction];
-    const DepthEdge& e3 = edges.edges[v.e3];
-    int end = 0;
-    for (size_t k = 0; k < j.edges.size(); ++k)
-      if (j.edges[k] == v.e3) end = j.ends[k];
-    const cv::Point2f h = e3.heading(end);
-    Candidate c;
-    c.pixel = j.at + h * static_cast<float>(settings_.fold_offset_px);
-    if (!point_near(depth, c.pixel, c.point)) continue;
-    c.along = direction_3d(depth, j.at, c.pixel);
-    c.what = "fold";
-    folds.emplace_back(j.at.y, c);
-  }
-  std::sort(folds.begin(), folds.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  for (auto& [y, c] : folds) candidates.push_back(c);
-  if (settings_.horizontal) {
-    std::vector<HorizontalEdge> level = horizontal_edges(edges, outline);
-    std::sort(level.begin(), level.end(), [](const HorizontalEdge& a, const HorizontalEdge& b) {
-      return cv::norm(a.b - a.a) > cv::norm(b.b - b.a);
-    });
-    for (const HorizontalEdge& h : level) {
-      Candidate c;
-      c.pixel = (h.a + h.b) / 2;
-      if (!point_near(depth, c.pixel, c.point)) continue;
-      c.along = direction_3d(depth, h.a, h.b);
-      c.what = "horizontal edge";
-      candidates.push_back(c);
-    }
-  }
-  if (const FrameInfo* info = frame.in_optional<FrameInfo>("info"))
-    candidates.erase(std::remove_if(candidates.begin(), candidates.end(),
-                                    [&](const Candidate& c) { return info->near_grip(c.pixel, settings_.grip_clear_px); }),
-                     candidates.end());
+  OutlineView view = find_outline(depth, cloth.mask, frame.in_optional<FrameInfo>("info"), edge_settings_,
+                                  settings_.fold_offset_px, settings_.horizontal, settings_.grip_clear_px);
+  std::vector<OutlineCandidate>& candidates = view.candidates;
   if (static_cast<int>(candidates.size()) > settings_.max_candidates) candidates.resize(settings_.max_candidates);
 
   GraspCandidates out;
   if (!candidates.empty()) {
-    std::vector<cv::Vec3f> cloud;
-    for (int y = 0; y < depth.metres.rows; ++y)
-      for (int x = 0; x < depth.metres.cols; ++x)
-        if (cloth.mask.at<uint8_t>(y, x) && depth.has(x, y)) cloud.push_back(depth.point(x, y));
-    const Graspability graspability(std::move(cloud));
+    const Graspability graspability(masked_cloud(depth, cloth.mask));
     const VirtualGripper gripper;
-    for (const Candidate& c : candidates) {
-      GraspCandidate g;
-      g.position = c.point;
-      const cv::Vec3f view = cv::normalize(cv::Vec3f(static_cast<float>(c.point[0]), static_cast<float>(c.point[1]),
-                                                     static_cast<float>(c.point[2])));
-      const bool room_behind =
-          graspability.no_layer_behind(cv::Vec3f(static_cast<float>(c.point[0]), static_cast<float>(c.point[1]),
-                                                 static_cast<float>(c.point[2])),
-                                       view);
-      const auto best = graspability.check(gripper, c.point, c.along, 0.01, settings_.step_deg);
-      if (best) {
-        g.feasible = true;
-        g.position = best->point;
-        for (int k = 0; k < 3; ++k) {  // the gripper's axes: approach, closing (graspability.h)
-          g.approach[k] = best->rotation(k, 0);
-          g.closing[k] = best->rotation(k, 1);
-        }
-        g.score = 1 - best->cost;
-        g.opening_m = gripper.gap_m;
-      } else {
-        g.rejected_because = c.what + ": no collision-free orientation of the gripper" +
-                             (room_behind ? "" : " (a layer within 3 cm behind)");
-      }
-      out.push_back(std::move(g));
-    }
+    for (const OutlineCandidate& c : candidates) out.push_back(check_candidate(graspability, gripper, c, settings_.step_deg));
   }
   if (debug_.enabled()) {
     cv::Mat shown;
     cv::cvtColor(cloth.mask / 2, shown, cv::COLOR_GRAY2BGR);
-    for (const auto& e : edges.edges) cv::polylines(shown, e.fine, false, {0, 200, 255}, 1);
-    for (const auto& j : edges.junctions) cv::circle(shown, j.at, 3, {0, 255, 0}, 1);
-    for (const auto& v : verdicts)
-      if (v.is_fold()) cv::circle(shown, edges.junctions[v.junction].at, 6, {0, 0, 255}, 2);
+    for (const auto& e : view.edges.edges) cv::polylines(shown, e.fine, false, {0, 200, 255}, 1);
+    for (const auto& j : view.edges.junctions) cv::circle(shown, j.at, 3, {0, 255, 0}, 1);
+    for (const auto& v : view.verdicts)
+      if (v.is_fold()) cv::circle(shown, view.edges.junctions[v.junction].at, 6, {0, 0, 255}, 2);
     for (size_t k = 0; k < candidates.size(); ++k)
       cv::drawMarker(shown, candidates[k].pixel, out[k].feasible ? cv::Scalar(0, 255, 0) : cv::Scalar(255, 0, 255),
                      cv::MARKER_CROSS, 12, 2);

@@ -23,15 +23,53 @@
 // Parallel across frames: the engine's workers check the frames' candidates at once.
 #pragma once
 
+#include <string>
+#include <vector>
+
 #include "engine/stage.h"
 #include "stages/debug_images.h"
 #include "stages/grasp/depth_edges.h"
+#include "stages/grasp/graspability.h"
 #include "stages/grasp/outline_points.h"
 #include "stages/payload/corners.h"
 #include "stages/payload/depth.h"
 #include "stages/payload/foreground.h"
+#include "stages/payload/image.h"
 
 namespace graspflow::vision {
+
+/// An outline point to grasp at, before it is checked (steps 1 to 3 above).
+struct OutlineCandidate {
+  bool fold = false;     ///< a fold's, or else a near-horizontal edge's
+  cv::Point pixel;       ///< where in the depth image
+  cv::Point junction;    ///< a fold's junction (pixel)
+  cv::Vec3d point;       ///< the cloth there, camera frame
+  cv::Vec3d along;       ///< the edge's direction there (unit, 3-D): the 4 test points lie along it
+  double length_px = 0;      ///< a horizontal edge's coarse segment's length
+  double deviation_deg = 0;  ///< a horizontal edge's from the horizontal
+  const char* what() const { return fold ? "fold" : "horizontal edge"; }
+};
+
+/// What one depth image shows of the outline: its edges, the junctions judged, and the
+/// candidates in the stage's order (folds, highest first; then horizontal edges, longest
+/// first), none within `grip_clear_px` of a grip of `info` (when given).
+struct OutlineView {
+  DepthEdges edges;
+  std::vector<FoldVerdict> verdicts;
+  std::vector<OutlineCandidate> candidates;
+};
+OutlineView find_outline(const DepthImage& depth, const cv::Mat& mask, const FrameInfo* info,
+                         const DepthEdgeSettings& edge_settings, int fold_offset_px, bool horizontal,
+                         double grip_clear_px);
+
+/// The cloth's points, camera frame: the depth's readings inside the mask.
+std::vector<cv::Vec3f> masked_cloud(const DepthImage& depth, const cv::Mat& mask);
+
+/// Section 4.3.3 on one candidate: the exhaustive test at 4 points 1 cm apart along its edge,
+/// the best free orientation its pose (score = 1 - Eq. 7's cost), or why there is none (with the
+/// fast test's verdict).
+GraspCandidate check_candidate(const Graspability& graspability, const VirtualGripper& gripper,
+                               const OutlineCandidate& candidate, double step_deg);
 
 class OutlineGrasp : public Stage {
  public:

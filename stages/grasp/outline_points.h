@@ -1,6 +1,6 @@
 // Outline points of a hanging garment (source 003, section 4.3.2), from the edges and junctions
-// in depth (stages/grasp/depth_edges.h): folds and near-horizontal edges, as a library the
-// outline stage will call (the stage itself is not written yet; docs/hanging.md).
+// in depth (stages/grasp/depth_edges.h): folds and near-horizontal edges, as a library
+// grasp.outline (stages/grasp/outline.h) calls; docs/hanging.md.
 //
 // A junction is a fold when all four conditions of the text hold:
 //   1. three edges meet there, e1, e2 and e3;

@@ -157,12 +157,7 @@ Status DepthConeSegment::process(FrameContext& frame) {
   ChromaKeySegment::outline(fg, ChromaKeySegment::Settings{}.smooth_px);
   if (debug_.enabled() && depth) {
     // The depth as a heat map (nearest hot), the cloth inside the cone bright, the rest dimmed.
-    cv::Mat near_first = cv::Mat::zeros(depth->metres.size(), CV_32F);
-    cv::subtract(cv::Scalar(3.0), depth->metres, near_first, depth->metres > 0);
-    cv::Mat shown = DebugImages::heat_map(near_first, 3.0f);
-    cv::Mat dim;
-    cv::addWeighted(shown, 0.3, cv::Mat::zeros(shown.size(), shown.type()), 0.7, 0, dim);
-    shown.copyTo(dim, fg.mask);
+    cv::Mat dim = DebugImages::depth_in_mask(depth->metres, fg.mask);
     cv::circle(dim, info.grips.front(), 8, {255, 255, 255}, 2);
     debug_.png("cone", frame.seq(), dim);
   }

@@ -782,6 +782,61 @@ TEST_F(CliTest, TheHangingGraphsRunAsShippedAndSayWhatTheyFound) {
   EXPECT_NE(outline.text.find("outline: wrote 2 files to " + pictures), std::string::npos) << outline.text;
 }
 
+TEST_F(CliTest, TheHangingEvaluationTurnsDecidesAndJudgesByTheCloth) {
+  const std::string json = (dir_ / "hanging.json").string(), pictures = (dir_ / "hanging_eval").string();
+  Output out = graspflow("hanging eval --trials 2 --threads 2 --views 24 --turn-s 7.2 --width 408 --height 306"
+                         " --max-checks 2 --json " + json + " --pictures " + pictures);
+  std::ifstream f(json);
+  ASSERT_TRUE(f) << out.text;
+  const nlohmann::json result = nlohmann::json::parse(f);
+  const nlohmann::json& summary = result["summary"];
+  // The figures are those of the trials recorded beside them, and the exit status says whether
+  // any trial found a graspable outline point.
+  int suggested = 0, on_outline = 0, folds = 0, edges = 0, early = 0;
+  ASSERT_EQ(result["trials"].size(), 2u);
+  for (const nlohmann::json& t : result["trials"]) {
+    const int seen = t["views_seen"];
+    EXPECT_GE(seen, 1);
+    EXPECT_LE(seen, 24);
+    if (t["early"]) {
+      EXPECT_LT(seen, 24);
+      EXPECT_GT(t["fold_views"].get<int>(), 6);
+    }
+    early += t["early"].get<bool>();
+    EXPECT_LE(t["checks"].size(), 2u);
+    int suggested_here = 0;
+    for (const nlohmann::json& c : t["checks"]) {
+      (c["what"] == "fold" ? folds : edges) += 1;
+      if (c["graspable"]) {
+        EXPECT_GE(c["layers"].get<int>(), 0);
+      } else {
+        EXPECT_NE(c["rejected_because"].get<std::string>(), "");
+      }
+      if (c["suggested"]) {
+        ++suggested_here;
+        EXPECT_TRUE(c["graspable"]);
+        on_outline += c["on_outline"].get<bool>();
+      }
+    }
+    EXPECT_LE(suggested_here, 1);
+    suggested += suggested_here;
+    if (!t["checks"].empty()) {
+      EXPECT_TRUE(fs::exists(pictures + "/trial_" + std::to_string(t["trial"].get<int>()) + ".png"));
+    }
+  }
+  EXPECT_EQ(summary["suggested"], suggested);
+  EXPECT_EQ(summary["suggested_on_outline"], on_outline);
+  EXPECT_EQ(summary["folds_checked"], folds);
+  EXPECT_EQ(summary["edges_checked"], edges);
+  EXPECT_EQ(summary["early"], early);
+  EXPECT_EQ(out.status, suggested > 0 ? 0 : 1) << out.text;
+  EXPECT_NE(out.text.find("suggested grasp points on the real outline"), std::string::npos) << out.text;
+
+  Output none = graspflow("hanging eval --views 0");
+  EXPECT_EQ(none.status, 2) << none.text;
+  EXPECT_NE(none.text.find("--views"), std::string::npos) << none.text;
+}
+
 TEST_F(CliTest, TheGarmentGraphRunsAsShippedAndSaysWhatItFound) {
   Output out = graspflow_shell("cd " + std::string(GRASPFLOW_SOURCE_DIR) + " && " + GRASPFLOW_BIN +
                                " run graphs/garment_landmarks.yaml --set publish.channel=GRASPFLOW_GARMENT_TEST");

@@ -1,0 +1,28 @@
+// Hanging garments (source 003, section 4.3; docs/hanging.md): the evaluation of the
+// outline-point grasps on towels simulated hanging from one gripper, judged by the cloth's truth
+// (graspflow hanging eval).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace graspflow::cli {
+
+struct HangingEvalCommand {
+  int trials = 20;
+  uint64_t seed = 1;
+  int views = 90;           ///< per full turn (source 003: 80 to 90)
+  double turn_s = 27;       ///< a full turn, turning steadily (source 003: 25.4 s to detect folds over a full turn)
+  int width = 816, height = 612;
+  int decide_after = 6;     ///< source 003: a fold seen in more than 6 images ends the rotation
+  int at_least = 3;         ///< and after a full turn, the most-seen fold if in more than 3
+  double match_m = 0.03;    ///< a fold this near one seen before (the garment's frame) is that one
+  bool single_view = false;  ///< the collision test on the view's own points, not the turn's merged model
+  int max_checks = 6;       ///< graspability checks per trial at most (about 0.2 s each)
+  int threads = 0;
+  std::string json;
+  std::string pictures;
+};
+int hanging_eval(const HangingEvalCommand& command);
+
+}  // namespace graspflow::cli
