@@ -71,7 +71,7 @@ struct Trial {
 /// procedure asks for them.
 class TurningTowel {
  public:
-  TurningTowel(const HangingEvalCommand& command, uint64_t seed) : views_(command.views) {
+  TurningTowel(const HangingEvalCommand& command, uint64_t seed) : views_(command.views), crease_m_(command.crease_m) {
     sim::SceneSpec spec;
     spec.towel = sim::random_towel(seed);
     spec.grip = sim::random_grip(sim::GripKind::Point, spec.towel, seed);
@@ -122,9 +122,11 @@ class TurningTowel {
                                  nullptr);
       if (cone_.process(frame).is_ok() && !frame.outputs()[0].empty()) {
         v.mask = frame.outputs()[0].get<vision::Foreground>().mask;
-        // grasp.outline's defaults, its grip_clear_px (120 at 1632 px) scaled to the image.
-        v.outline = vision::find_outline(v.depth, v.mask, &info, edge_settings_, 5, true,
-                                         120.0 * v.depth.metres.cols / 1632);
+        // grasp.outline's defaults, its grip_clear_px (at 1632 px) scaled to the image.
+        vision::OutlineGrasp::Settings settings;
+        settings.grip_clear_px *= v.depth.metres.cols / 1632.0;
+        settings.crease_m = crease_m_;
+        v.outline = vision::find_outline(v.depth, v.mask, &info, settings);
         merged_.add_view(vision::masked_cloud(v.depth, v.mask), spec().grip.position, v.rotation_deg);
       }
       perceive_s = seconds_since(t0);
@@ -155,7 +157,7 @@ class TurningTowel {
   std::unique_ptr<sim::Scene> scene_;
   vision::DepthConeSegment cone_;
   Contract cone_contract_ = vision::DepthConeSegment::contract();
-  vision::DepthEdgeSettings edge_settings_;
+  double crease_m_ = 0.008;
   vision::MergedCloud merged_;
   std::vector<SeenView> seen_;
 };
@@ -345,6 +347,7 @@ int hanging_eval(const HangingEvalCommand& command) {
       record["checks"].push_back({{"view", c.view}, {"what", c.candidate.what()},
                                   {"pixel", {c.candidate.pixel.x, c.candidate.pixel.y}},
                                   {"graspable", c.grasp.feasible}, {"rejected_because", c.grasp.rejected_because},
+                                  {"rounding_m", c.candidate.fold ? 0.0 : c.candidate.rounding_m},
                                   {"on_outline", c.on_outline}, {"layers", c.layers}, {"seconds", c.seconds},
                                   {"suggested", static_cast<int>(k) == t.suggested}});
     }

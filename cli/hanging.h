@@ -17,6 +17,7 @@ struct HangingEvalCommand {
   int decide_after = 6;     ///< source 003: a fold seen in more than 6 images ends the rotation
   int at_least = 3;         ///< and after a full turn, the most-seen fold if in more than 3
   double match_m = 0.03;    ///< a fold this near one seen before (the garment's frame) is that one
+  double crease_m = 0.008;  ///< grasp.outline's crease_m; 0 keeps every horizontal edge
   bool single_view = false;  ///< the collision test on the view's own points, not the turn's merged model
   int max_checks = 6;       ///< graspability checks per trial at most (about 0.2 s each)
   int threads = 0;

@@ -209,6 +209,10 @@ int main(int argc, char** argv) {
   hanging_eval_cmd->add_option("--match-m", hanging_eval.match_m,
                                "A fold this near one seen before, in the garment's frame, is that fold seen again (m)")
       ->capture_default_str()->check(CLI::Range(0.001, 1.0));
+  hanging_eval_cmd->add_option("--crease-m", hanging_eval.crease_m,
+                               "grasp.outline's crease_m: a horizontal edge whose front layer recedes more than this "
+                               "towards it is a crease (0: keep every horizontal edge, as source 003)")
+      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
   hanging_eval_cmd->add_flag("--single-view", hanging_eval.single_view,
                              "The collision test on the view's own points (as grasp.outline's), not on the views "
                              "of the turn so far merged (source 003's model)");

@@ -56,21 +56,24 @@ void OutlineGrasp::Settings::declare(SettingList<Settings>& s) {
   s.add(&Settings::max_candidates, "max_candidates", "", "candidates checked per frame at most (each about 0.2 s on one core)")
       .range(1, 64);
   s.add(&Settings::grip_clear_px, "grip_clear_px", "px", "no candidate this near a grip of `info`").range(0, 10000);
+  s.add(&Settings::crease_m, "crease_m", "m",
+        "a horizontal edge whose front layer recedes more than this towards it is a crease, not a hem; 0: keep all")
+      .range(0, 1);
   s.add(&Settings::step_deg, "step_deg", "deg", "the exhaustive test's step per rotation axis (source 003: 18)").range(1, 90);
 }
 
 Status OutlineGrasp::open(const Params& p) {
   settings_ = read_settings<Settings>(p);
   use_engine_threads_only();
-  edge_settings_.edge_step_m = settings_.edge_step_m;
-  edge_settings_.continue_step_m = settings_.edge_step_m / 2;
-  edge_settings_.gap_m = settings_.gap_m;
   return debug_.open(p);
 }
 
 OutlineView find_outline(const DepthImage& depth, const cv::Mat& mask, const FrameInfo* info,
-                         const DepthEdgeSettings& edge_settings, int fold_offset_px, bool horizontal,
-                         double grip_clear_px) {
+                         const OutlineGrasp::Settings& settings) {
+  DepthEdgeSettings edge_settings;
+  edge_settings.edge_step_m = settings.edge_step_m;
+  edge_settings.continue_step_m = settings.edge_step_m / 2;
+  edge_settings.gap_m = settings.gap_m;
   OutlineView out;
   out.edges = find_depth_edges(depth, mask, edge_settings);
   const OutlineSettings outline;
@@ -88,7 +91,7 @@ OutlineView find_outline(const DepthImage& depth, const cv::Mat& mask, const Fra
     OutlineCandidate c;
     c.fold = true;
     c.junction = j.at;
-    c.pixel = j.at + e3.heading(end) * static_cast<float>(fold_offset_px);
+    c.pixel = j.at + e3.heading(end) * static_cast<float>(settings.fold_offset_px);
     if (!point_near(depth, c.pixel, c.point)) continue;
     c.along = direction_3d(depth, j.at, c.pixel);
     folds.push_back(c);
@@ -96,7 +99,7 @@ OutlineView find_outline(const DepthImage& depth, const cv::Mat& mask, const Fra
   std::stable_sort(folds.begin(), folds.end(),
                    [](const OutlineCandidate& a, const OutlineCandidate& b) { return a.junction.y < b.junction.y; });
   out.candidates = std::move(folds);
-  if (horizontal) {
+  if (settings.horizontal) {
     std::vector<OutlineCandidate> level;
     for (const HorizontalEdge& h : horizontal_edges(out.edges, outline)) {
       OutlineCandidate c;
@@ -106,6 +109,8 @@ OutlineView find_outline(const DepthImage& depth, const cv::Mat& mask, const Fra
       const cv::Point d = h.b - h.a;
       c.length_px = std::hypot(d.x, d.y);
       c.deviation_deg = std::atan2(std::abs(d.y), std::abs(d.x)) * 180 / CV_PI;
+      c.rounding_m = edge_rounding_m(depth, h.a, h.b);
+      if (settings.crease_m > 0 && !(c.rounding_m <= settings.crease_m)) continue;  // a crease, or not told
       level.push_back(c);
     }
     std::stable_sort(level.begin(), level.end(),
@@ -114,7 +119,7 @@ OutlineView find_outline(const DepthImage& depth, const cv::Mat& mask, const Fra
   }
   if (info)
     out.candidates.erase(std::remove_if(out.candidates.begin(), out.candidates.end(),
-                                        [&](const OutlineCandidate& c) { return info->near_grip(c.pixel, grip_clear_px); }),
+                                        [&](const OutlineCandidate& c) { return info->near_grip(c.pixel, settings.grip_clear_px); }),
                          out.candidates.end());
   return out;
 }
@@ -155,8 +160,7 @@ Status OutlineGrasp::process(FrameContext& frame) {
   const Foreground& cloth = frame.in<Foreground>("foreground");
   if (cloth.mask.empty() || cloth.mask.size() != depth.metres.size())
     return Status::error("the foreground's mask is not the depth image's size");
-  OutlineView view = find_outline(depth, cloth.mask, frame.in_optional<FrameInfo>("info"), edge_settings_,
-                                  settings_.fold_offset_px, settings_.horizontal, settings_.grip_clear_px);
+  OutlineView view = find_outline(depth, cloth.mask, frame.in_optional<FrameInfo>("info"), settings_);
   std::vector<OutlineCandidate>& candidates = view.candidates;
   if (static_cast<int>(candidates.size()) > settings_.max_candidates) candidates.resize(settings_.max_candidates);
 

@@ -47,20 +47,19 @@ struct OutlineCandidate {
   cv::Vec3d along;       ///< the edge's direction there (unit, 3-D): the 4 test points lie along it
   double length_px = 0;      ///< a horizontal edge's coarse segment's length
   double deviation_deg = 0;  ///< a horizontal edge's from the horizontal
+  double rounding_m = 0;     ///< a horizontal edge's edge_rounding_m (outline_points.h)
   const char* what() const { return fold ? "fold" : "horizontal edge"; }
 };
 
 /// What one depth image shows of the outline: its edges, the junctions judged, and the
 /// candidates in the stage's order (folds, highest first; then horizontal edges, longest
-/// first), none within `grip_clear_px` of a grip of `info` (when given).
+/// first), none within `grip_clear_px` of a grip of `info` (when given) and no horizontal edge
+/// that is a crease (find_outline, below the stage).
 struct OutlineView {
   DepthEdges edges;
   std::vector<FoldVerdict> verdicts;
   std::vector<OutlineCandidate> candidates;
 };
-OutlineView find_outline(const DepthImage& depth, const cv::Mat& mask, const FrameInfo* info,
-                         const DepthEdgeSettings& edge_settings, int fold_offset_px, bool horizontal,
-                         double grip_clear_px);
 
 /// The cloth's points, camera frame: the depth's readings inside the mask.
 std::vector<cv::Vec3f> masked_cloud(const DepthImage& depth, const cv::Mat& mask);
@@ -80,6 +79,7 @@ class OutlineGrasp : public Stage {
     bool horizontal = true;
     int max_candidates = 4;
     double grip_clear_px = 120;
+    double crease_m = 0.008;
     double step_deg = 18;
     static void declare(SettingList<Settings>& s);
   };
@@ -90,8 +90,11 @@ class OutlineGrasp : public Stage {
 
  private:
   Settings settings_;
-  DepthEdgeSettings edge_settings_;
   DebugImages debug_;
 };
+
+/// Steps 1 to 3 of the stage on one depth image, with its settings.
+OutlineView find_outline(const DepthImage& depth, const cv::Mat& mask, const FrameInfo* info,
+                         const OutlineGrasp::Settings& settings);
 
 }  // namespace graspflow::vision

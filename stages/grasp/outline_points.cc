@@ -137,4 +137,40 @@ std::vector<HorizontalEdge> horizontal_edges(const DepthEdges& edges, const Outl
   return out;
 }
 
+double edge_rounding_m(const DepthImage& depth, cv::Point a, cv::Point b) {
+  const cv::Point2f d(static_cast<float>(b.x - a.x), static_cast<float>(b.y - a.y));
+  const float length = std::hypot(d.x, d.y);
+  if (length < 1) return std::nan("");
+  const cv::Point2f along = d / length, normal(-along.y, along.x);
+  auto reading = [&](cv::Point2f p) {
+    const int x = static_cast<int>(std::lround(p.x)), y = static_cast<int>(std::lround(p.y));
+    if (x < 0 || y < 0 || x >= depth.metres.cols || y >= depth.metres.rows) return 0.0f;
+    return depth.metres.at<float>(y, x);
+  };
+  auto mean_between = [&](cv::Point2f on, float side, int from, int to) {
+    double sum = 0;
+    int n = 0;
+    for (int k = from; k <= to; ++k) {
+      const float z = reading(on + normal * (side * static_cast<float>(k)));
+      if (z > 0) {
+        sum += z;
+        ++n;
+      }
+    }
+    return n > 0 ? sum / n : 0.0;
+  };
+  std::vector<double> rises;
+  for (float t = 0.2f * length; t <= 0.8f * length; t += 1) {
+    const cv::Point2f on = cv::Point2f(static_cast<float>(a.x), static_cast<float>(a.y)) + along * t;
+    const double far_plus = mean_between(on, 1, 10, 14), far_minus = mean_between(on, -1, 10, 14);
+    if (far_plus <= 0 && far_minus <= 0) continue;
+    const float side = far_minus <= 0 || (far_plus > 0 && far_plus < far_minus) ? 1.0f : -1.0f;
+    const double near = mean_between(on, side, 2, 4), far = side > 0 ? far_plus : far_minus;
+    if (near > 0 && far > 0) rises.push_back(near - far);
+  }
+  if (rises.size() < 3) return std::nan("");
+  std::nth_element(rises.begin(), rises.begin() + static_cast<long>(rises.size() / 2), rises.end());
+  return rises[rises.size() / 2];
+}
+
 }  // namespace graspflow::vision

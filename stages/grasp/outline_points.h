@@ -59,4 +59,10 @@ struct HorizontalEdge {
 
 std::vector<HorizontalEdge> horizontal_edges(const DepthEdges& edges, const OutlineSettings& settings = {});
 
+/// How the front layer's depth changes towards the edge a-b: along the edge's middle 60 %, the
+/// mean depth 2 to 4 px from it minus the mean 10 to 14 px from it, on the side nearer the
+/// camera; the median of those, metres (NaN where too few readings). A crease (the cloth bending
+/// back behind itself) recedes towards its edge; a hem lies flat to its end.
+double edge_rounding_m(const DepthImage& depth, cv::Point a, cv::Point b);
+
 }  // namespace graspflow::vision

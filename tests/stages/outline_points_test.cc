@@ -88,6 +88,41 @@ TEST(OutlinePoints, APlainEdgeHasNoJunctionToJudgeAndAHorizontalOneIsAnOutlinePo
   EXPECT_GT(std::abs(level[0].b.x - level[0].a.x), 150);
 }
 
+/// A front layer above y = 80 at 0.94 m over the layer behind at 1.00 m. `crease_m`: how much
+/// it recedes over its last 8 px towards its lower edge, as cloth bending back behind itself does
+/// (0: a hem, flat to its end).
+DepthImage flap(float crease_m) {
+  DepthImage d = patch(1.0f, 1.0f);
+  d.metres.setTo(1.0f);
+  for (int y = 0; y < 80; ++y) {
+    const float to_edge = static_cast<float>(79 - y);
+    d.metres.row(y).setTo(0.94f + crease_m * std::max(0.0f, 1 - to_edge / 8));
+  }
+  return d;
+}
+
+TEST(OutlinePoints, AHorizontalEdgeWhoseFrontLayerRecedesIntoItIsACreaseNotAHem) {
+  const DepthImage hem = flap(0), crease = flap(0.02f);
+  EXPECT_NEAR(edge_rounding_m(hem, {20, 80}, {180, 80}), 0, 0.001);
+  EXPECT_GT(edge_rounding_m(crease, {20, 80}, {180, 80}), 0.008);
+  // Told from either side: the nearer one is the front layer.
+  EXPECT_NEAR(edge_rounding_m(hem, {180, 80}, {20, 80}), 0, 0.001);
+  // grasp.outline keeps the hem's edge as an outline point and drops the crease's, unless told
+  // to keep every horizontal edge (crease_m 0), as source 003 does.
+  const cv::Mat all(hem.metres.size(), CV_8U, cv::Scalar(255));
+  OutlineGrasp::Settings settings;
+  auto level = [&](const DepthImage& d) {
+    int n = 0;
+    for (const OutlineCandidate& c : find_outline(d, all, nullptr, settings).candidates)
+      n += !c.fold && std::abs(c.pixel.y - 80) <= 3;
+    return n;
+  };
+  EXPECT_EQ(level(hem), 1);
+  EXPECT_EQ(level(crease), 0);
+  settings.crease_m = 0;
+  EXPECT_EQ(level(crease), 1);
+}
+
 }  // namespace
 }  // namespace graspflow::vision
 
