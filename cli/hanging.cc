@@ -88,14 +88,16 @@ class TurningTowel {
     scene_ = std::make_unique<sim::Scene>(spec);
     scene_->settle();
     seed_ = seed;
-    Params p = Params::defaults(vision::DepthConeSegment::contract().params);
-    (void)cone_.open(p);
+    // The cone's defaults, which open() accepts (its only failures are bad parameters).
+    (void)cone_.open(Params::defaults(cone_contract_.params));
   }
   const sim::SceneSpec& spec() const { return scene_->spec(); }
   int views() const { return views_; }
 
-  /// View k (k >= the views seen so far), turning the towel there; the time its perception took.
+  /// View k, turning the towel on to it if not yet seen; `perceive_s`: the time its perception
+  /// took (0 when it had been seen).
   const SeenView& view(int k, double& perceive_s) {
+    perceive_s = 0;
     while (static_cast<int>(seen_.size()) <= k) {
       const int index = static_cast<int>(seen_.size());
       if (index > 0) scene_->turn(360.0 / views_);
@@ -114,7 +116,6 @@ class TurningTowel {
       info.rotation_deg = pose.rotation_deg;
       info.has_rotation = true;
       for (const cv::Point2d& g : rendered.grips_left) info.grips.emplace_back(g);
-      const auto t0 = Clock::now();
       const auto now = Clock::now();
       const auto seq = static_cast<uint64_t>(index);
       FrameContext frame(cone_contract_, seq, now,
@@ -129,7 +130,7 @@ class TurningTowel {
         v.outline = vision::find_outline(v.depth, v.mask, &info, settings);
         merged_.add_view(vision::masked_cloud(v.depth, v.mask), spec().grip.position, v.rotation_deg);
       }
-      perceive_s = seconds_since(t0);
+      perceive_s = seconds_since(now);
       // What a check and its truth need, kept only for views with something to check (a
       // view's maps are some 7 MB at 816x612, and a turn is 90 views).
       if (!v.outline.candidates.empty()) {

@@ -108,7 +108,6 @@ OutlineView find_outline(const DepthImage& depth, const cv::Mat& mask, const Fra
       c.along = direction_3d(depth, h.a, h.b);
       const cv::Point d = h.b - h.a;
       c.length_px = std::hypot(d.x, d.y);
-      c.deviation_deg = std::atan2(std::abs(d.y), std::abs(d.x)) * 180 / CV_PI;
       c.rounding_m = edge_rounding_m(depth, h.a, h.b);
       if (settings.crease_m > 0 && !(c.rounding_m <= settings.crease_m)) continue;  // a crease, or not told
       level.push_back(c);

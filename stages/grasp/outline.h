@@ -46,7 +46,6 @@ struct OutlineCandidate {
   cv::Vec3d point;       ///< the cloth there, camera frame
   cv::Vec3d along;       ///< the edge's direction there (unit, 3-D): the 4 test points lie along it
   double length_px = 0;      ///< a horizontal edge's coarse segment's length
-  double deviation_deg = 0;  ///< a horizontal edge's from the horizontal
   double rounding_m = 0;     ///< a horizontal edge's edge_rounding_m (outline_points.h)
   const char* what() const { return fold ? "fold" : "horizontal edge"; }
 };
