@@ -263,9 +263,9 @@ Trial run_trial(const HangingEvalCommand& command, int index) {
     for (const auto& c : v.outline.candidates)
       if (!c.fold) level.emplace_back(v.index, &c);
   };
+  const auto longest_first = [](const auto& a, const auto& b) { return a.second->length_px > b.second->length_px; };
   for (int k = 0; k < towel.seen_count(); ++k) add_level(towel.seen(k));
-  std::stable_sort(level.begin(), level.end(),
-                   [](const auto& a, const auto& b) { return a.second->length_px > b.second->length_px; });
+  std::stable_sort(level.begin(), level.end(), longest_first);
   for (int k = towel.seen_count() - 1; static_cast<int>(t.checks.size()) < command.max_checks;) {
     for (const auto& [view, c] : level) {
       if (static_cast<int>(t.checks.size()) >= command.max_checks) break;
@@ -275,8 +275,7 @@ Trial run_trial(const HangingEvalCommand& command, int index) {
     if (++k >= towel.views()) break;
     double s = 0;
     add_level(towel.view(k, s));
-    std::stable_sort(level.begin(), level.end(),
-                     [](const auto& a, const auto& b) { return a.second->length_px > b.second->length_px; });
+    std::stable_sort(level.begin(), level.end(), longest_first);
   }
   return done();
 }

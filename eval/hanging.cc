@@ -38,12 +38,12 @@ int layers_grasped(const sim::ClothMesh& mesh, const vision::VirtualGripper& gri
                    const cv::Matx33d& rotation, const LayerRule& rule) {
   const cv::Matx33d to_gripper = rotation.t();
   std::vector<cv::Vec2d> inside;  // towel coordinates of the surface samples between the fingers
+  const double reach = gripper.finger_length_m + gripper.palm_depth_m + gripper.gap_m;
   for (const cv::Vec3i& t : mesh.triangles) {
     const cv::Vec3d& a = mesh.positions[static_cast<size_t>(t[0])];
     const cv::Vec3d& b = mesh.positions[static_cast<size_t>(t[1])];
     const cv::Vec3d& c = mesh.positions[static_cast<size_t>(t[2])];
     // A triangle wholly farther than the gripper reaches cannot be in it.
-    const double reach = gripper.finger_length_m + gripper.palm_depth_m + gripper.gap_m;
     if (cv::norm(a - point) > reach + cv::norm(b - a) + cv::norm(c - a)) continue;
     const double longest = std::max({cv::norm(b - a), cv::norm(c - b), cv::norm(a - c)});
     const int n = std::max(1, static_cast<int>(std::ceil(longest / rule.sample_m)));

@@ -4,22 +4,24 @@
 
 namespace graspflow::vision {
 
-cv::Vec3d garment_frame(cv::Vec3d p, cv::Vec3d grip, double rotation_deg) {
-  // ClothSim turns an offset o to (o_x c - o_z s, o_y, o_x s + o_z c); this is its inverse.
-  const double r = rotation_deg * CV_PI / 180, c = std::cos(r), s = std::sin(r);
-  const cv::Vec3d d = p - grip;
-  return grip + cv::Vec3d(d[0] * c + d[2] * s, d[1], -d[0] * s + d[2] * c);
+GripTurn::GripTurn(cv::Vec3d grip, double rotation_deg)
+    : grip_(grip), c_(std::cos(rotation_deg * CV_PI / 180)), s_(std::sin(rotation_deg * CV_PI / 180)) {}
+
+cv::Vec3d GripTurn::to_camera(cv::Vec3d p) const {
+  // As ClothSim turns an offset o from the grip: (o_x c - o_z s, o_y, o_x s + o_z c).
+  const cv::Vec3d o = p - grip_;
+  return grip_ + cv::Vec3d(o[0] * c_ - o[2] * s_, o[1], o[0] * s_ + o[2] * c_);
 }
 
-cv::Vec3d camera_frame(cv::Vec3d p, cv::Vec3d grip, double rotation_deg) {
-  const double r = rotation_deg * CV_PI / 180, c = std::cos(r), s = std::sin(r);
-  const cv::Vec3d o = p - grip;
-  return grip + cv::Vec3d(o[0] * c - o[2] * s, o[1], o[0] * s + o[2] * c);
+cv::Vec3d GripTurn::to_garment(cv::Vec3d p) const {
+  const cv::Vec3d o = p - grip_;
+  return grip_ + cv::Vec3d(o[0] * c_ + o[2] * s_, o[1], -o[0] * s_ + o[2] * c_);
 }
 
 void MergedCloud::add_view(const std::vector<cv::Vec3f>& points, cv::Vec3d grip, double rotation_deg) {
+  const GripTurn turn(grip, rotation_deg);
   for (const cv::Vec3f& p : points) {
-    const cv::Vec3d g = garment_frame(cv::Vec3d(p[0], p[1], p[2]), grip, rotation_deg);
+    const cv::Vec3d g = turn.to_garment(cv::Vec3d(p[0], p[1], p[2]));
     // 21 bits a coordinate: +-4 km at 4 mm, more than any garment needs.
     int64_t key = 0;
     for (int k = 0; k < 3; ++k)
@@ -31,10 +33,11 @@ void MergedCloud::add_view(const std::vector<cv::Vec3f>& points, cv::Vec3d grip,
 }
 
 std::vector<cv::Vec3f> MergedCloud::in_view(cv::Vec3d grip, double rotation_deg) const {
+  const GripTurn turn(grip, rotation_deg);
   std::vector<cv::Vec3f> out;
   out.reserve(voxels_.size());
   for (const auto& [key, v] : voxels_) {
-    const cv::Vec3d p = camera_frame(v.sum * (1.0 / v.count), grip, rotation_deg);
+    const cv::Vec3d p = turn.to_camera(v.sum * (1.0 / v.count));
     out.emplace_back(static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2]));
   }
   return out;
@@ -42,9 +45,10 @@ std::vector<cv::Vec3f> MergedCloud::in_view(cv::Vec3d grip, double rotation_deg)
 
 void FoldVotes::add_view(int view, const std::vector<OutlineCandidate>& candidates, cv::Vec3d grip,
                          double rotation_deg) {
+  const GripTurn turn(grip, rotation_deg);
   for (const OutlineCandidate& c : candidates) {
     if (!c.fold) continue;
-    const cv::Vec3d at = garment_frame(c.point, grip, rotation_deg);
+    const cv::Vec3d at = turn.to_garment(c.point);
     Fold* nearest = nullptr;
     double best = settings_.match_m;
     for (Fold& f : folds_) {

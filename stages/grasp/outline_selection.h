@@ -25,13 +25,20 @@
 
 namespace graspflow::vision {
 
-/// `p` (camera frame) in the garment's frame: turned back by `rotation_deg` about the vertical
-/// through `grip`, the sense sim::ClothSim turns the grip in.
-cv::Vec3d garment_frame(cv::Vec3d p, cv::Vec3d grip, double rotation_deg);
+/// The grip's turn by `rotation_deg` about the vertical through `grip`, in the sense
+/// sim::ClothSim turns it: a point of the garment's frame as the camera sees it then, and back.
+class GripTurn {
+ public:
+  GripTurn(cv::Vec3d grip, double rotation_deg);
+  /// A point the camera sees (camera frame) where it lies on the garment: the turn undone.
+  cv::Vec3d to_garment(cv::Vec3d p) const;
+  /// A point of the garment's frame where the camera sees it: the turn done.
+  cv::Vec3d to_camera(cv::Vec3d p) const;
 
-/// The garment-frame point `p` as the camera sees it with the grip turned by `rotation_deg`
-/// (garment_frame's inverse).
-cv::Vec3d camera_frame(cv::Vec3d p, cv::Vec3d grip, double rotation_deg);
+ private:
+  cv::Vec3d grip_;
+  double c_, s_;  // the turn's cosine and sine, once for all the points it moves
+};
 
 /// The views' point clouds merged into one model of the garment, for the collision test ("it is
 /// rotated up to 360 degrees while several depth images are acquired and associated point clouds

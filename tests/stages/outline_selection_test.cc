@@ -27,12 +27,16 @@ OutlineCandidate fold_at(cv::Vec3d camera) {
   return c;
 }
 
-TEST(OutlineSelection, TheGarmentFrameUndoesTheGripsTurn) {
+TEST(OutlineSelection, TheGarmentFrameUndoesTheGripsTurnAndTheCameraFrameDoesIt) {
   const cv::Vec3d p(0.1, 0.2, 1.05);
-  for (double deg : {0.0, 30.0, 137.0, -60.0}) EXPECT_LT(cv::norm(garment_frame(turned(p, deg), kGrip, deg) - p), 1e-12);
+  for (double deg : {0.0, 30.0, 137.0, -60.0}) {
+    const GripTurn turn(kGrip, deg);
+    EXPECT_LT(cv::norm(turn.to_garment(turned(p, deg)) - p), 1e-12);
+    EXPECT_LT(cv::norm(turn.to_camera(p) - turned(p, deg)), 1e-12);
+  }
   // A quarter turn moves the point, and undoing the wrong turn does not bring it back.
   EXPECT_GT(cv::norm(turned(p, 90) - p), 0.05);
-  EXPECT_GT(cv::norm(garment_frame(turned(p, 90), kGrip, -90) - p), 0.05);
+  EXPECT_GT(cv::norm(GripTurn(kGrip, -90).to_garment(turned(p, 90)) - p), 0.05);
 }
 
 TEST(OutlineSelection, AFoldSeenInMoreThanSixViewsEndsTheRotation) {
