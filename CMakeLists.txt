@@ -165,6 +165,7 @@ add_library(graspflow_stages OBJECT
   stages/debug/fail_on.cc
   stages/debug/join.cc
   stages/debug_images.cc
+  stages/camera_mount.cc
   stages/capture/stereo_dir.cc
   stages/capture/stereo_calibration.cc
   stages/capture/video.cc
@@ -200,6 +201,7 @@ add_library(graspflow_stages OBJECT
   stages/publish/lcm.cc
   stages/capture/lcm.cc
   stages/capture/lcm_stereo.cc
+  stages/capture/lcm_rgbd.cc
   stages/act/grasp.cc
   stages/report/results.cc
   stages/report/describe.cc
@@ -229,7 +231,7 @@ add_executable(graspflow
   cli/mixed.cc
   cli/detector.cc
 )
-target_link_libraries(graspflow PRIVATE graspflow_stages graspflow_detector_stages graspflow_detector graspflow_garment graspflow_tactile graspflow_fold graspflow_fold_cell graspflow_eval
+target_link_libraries(graspflow PRIVATE graspflow_stages graspflow_detector_stages graspflow_detector graspflow_garment graspflow_tactile graspflow_fold graspflow_fold_cell graspflow_unfold_cell graspflow_eval
                       graspflow_sim graspflow_bus graspflow_engine CLI11::CLI11)
 # Where `graspflow spy` finds the jar of our types (GRASPFLOW_MSGS_JAR in the environment wins).
 target_compile_definitions(graspflow PRIVATE GRASPFLOW_MSGS_JAR="${GRASPFLOW_MSGS_JAR}"
@@ -250,13 +252,16 @@ add_executable(graspflow-gripper-driver drivers/gripper/main.cc drivers/gripper/
 target_link_libraries(graspflow-gripper-driver PRIVATE graspflow_driver_common graspflow_tactile)
 
 # The simulated robot cell (docs/world.md): its physics and cameras, and the process around them.
-add_library(graspflow_world STATIC world/cell.cc world/messages.cc world/client.cc)
+add_library(graspflow_world STATIC world/cell.cc world/messages.cc world/client.cc world/live_graph.cc)
 target_link_libraries(graspflow_world PUBLIC graspflow_sim graspflow_bus)
 # A folding trial in the cell: the procedure's steps through the drivers, its eyes a graph.
 add_library(graspflow_fold_cell STATIC fold/cell_trial.cc)
 # Its stage helpers (image decoding, the tool pose of a grasp) come from graspflow_stages, which
 # the executable links whole.
 target_link_libraries(graspflow_fold_cell PUBLIC graspflow_fold graspflow_world graspflow_driver_common graspflow_engine)
+# Source 003's lowest-point regrasp in the cell: the same drivers and world, its eyes a graph.
+add_library(graspflow_unfold_cell STATIC unfold/lowest_point_trial.cc)
+target_link_libraries(graspflow_unfold_cell PUBLIC graspflow_world graspflow_driver_common graspflow_engine)
 add_executable(graspflow-world world/main.cc)
 target_link_libraries(graspflow-world PRIVATE graspflow_world graspflow_driver_common)
 add_executable(graspflow-world-demo world/demo.cc)

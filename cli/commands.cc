@@ -179,6 +179,28 @@ const std::string kDotNewline = "\\n";
 
 }  // namespace
 
+int cell_trial_command(const std::function<int(const std::atomic<bool>& interrupted)>& trial,
+                       const std::function<std::string()>& text, const std::string& report) {
+  std::atomic<bool> interrupted{false};
+  int status = 0;
+  {
+    SignalWatcher signals([&interrupted] { interrupted = true; }, "ending the trial after the motion in progress");
+    status = trial(interrupted);
+  }
+  if (status == 2) return 2;
+  const std::string out = text();
+  std::fputs(out.c_str(), stdout);
+  if (!report.empty()) {
+    std::ofstream file(report);
+    file << out;
+    if (!file) {
+      log_note("cannot write " + report);
+      return 1;
+    }
+  }
+  return status;
+}
+
 int run(const RunCommand& command) {
   auto graph = load_or_report(command.graph, command.overrides);
   if (!graph) return 2;

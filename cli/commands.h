@@ -5,6 +5,7 @@
 #include <signal.h>
 
 #include <cstdint>
+#include <atomic>
 #include <functional>
 #include <optional>
 #include <string>
@@ -48,6 +49,13 @@ class SignalWatcher {
   sigset_t set_;
   std::thread thread_;
 };
+
+/// A trial in the simulated cell as a command (graspflow fold, graspflow hanging trial): runs
+/// `trial`, told through `interrupted` when SIGINT asks it to end after the motion in progress,
+/// then prints `text()` of its result, and writes it to `report` too when one is given. The
+/// trial's status; on 2 (a setup error, already said) nothing is printed.
+int cell_trial_command(const std::function<int(const std::atomic<bool>& interrupted)>& trial,
+                       const std::function<std::string()>& text, const std::string& report);
 
 int run(const RunCommand& command);
 /// `graspflow check --predict`: what to predict (docs/cli.md).

@@ -2,11 +2,9 @@
 #include "cli/fold.h"
 
 #include <cstdio>
-#include <fstream>
 #include <string>
 
 #include "cli/commands.h"
-#include "engine/log.h"
 #include "fold/procedure.h"
 
 namespace graspflow::cli {
@@ -30,25 +28,12 @@ int fold_states(bool dot) {
 
 int fold_trial(fold::TrialOptions options, const std::string& report) {
   fold::TrialResult result;
-  std::atomic<bool> interrupted{false};
-  options.interrupted = &interrupted;
-  int status = 0;
-  {
-    SignalWatcher signals([&interrupted] { interrupted = true; }, "ending the trial after the motion in progress");
-    status = fold::run_trial(options, result);
-  }
-  if (status == 2) return 2;
-  const std::string text = fold::to_text(result);
-  std::fputs(text.c_str(), stdout);
-  if (!report.empty()) {
-    std::ofstream out(report);
-    out << text;
-    if (!out) {
-      log_note("cannot write " + report);
-      return 1;
-    }
-  }
-  return status;
+  return cell_trial_command(
+      [&](const std::atomic<bool>& interrupted) {
+        options.interrupted = &interrupted;
+        return fold::run_trial(options, result);
+      },
+      [&] { return fold::to_text(result); }, report);
 }
 
 }  // namespace graspflow::cli

@@ -3,6 +3,7 @@
 #include "cli/hanging.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -13,8 +14,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "cli/commands.h"
 #include "cli/progress.h"
 #include "cli/threads.h"
+#include "engine/log.h"
 #include "eval/hanging.h"
 #include "sim/catalogue.h"
 #include "sim/depth_sensor.h"
@@ -422,6 +425,16 @@ int hanging_eval(const HangingEvalCommand& command) {
     return 1;
   }
   return 0;
+}
+
+int hanging_trial(unfold::LowestPointOptions options, const std::string& report) {
+  unfold::LowestPointResult result;
+  return cell_trial_command(
+      [&](const std::atomic<bool>& interrupted) {
+        options.interrupted = &interrupted;
+        return unfold::run_lowest_point_trial(options, result);
+      },
+      [&] { return unfold::to_text(result); }, report);
 }
 
 }  // namespace graspflow::cli

@@ -1,10 +1,13 @@
-// Hanging garments (source 003, section 4.3; docs/hanging.md): the evaluation of the
+// Hanging garments (source 003, sections 3.3 and 4.3; docs/hanging.md): the evaluation of the
 // outline-point grasps on towels simulated hanging from one gripper, judged by the cloth's truth
-// (graspflow hanging eval).
+// (graspflow hanging eval); and the lowest-point regrasp in the simulated cell (graspflow hanging
+// trial).
 #pragma once
 
 #include <cstdint>
 #include <string>
+
+#include "unfold/lowest_point_trial.h"
 
 namespace graspflow::cli {
 
@@ -25,5 +28,10 @@ struct HangingEvalCommand {
   std::string pictures;
 };
 int hanging_eval(const HangingEvalCommand& command);
+
+/// `graspflow hanging trial`: one lowest-point trial against a running cell (tools/run-cell
+/// --scene hanging); prints what the world's truth says of it and its steps (also to `report`
+/// if given). 0: held by its lowest point; 1: not; 2: a setup error.
+int hanging_trial(unfold::LowestPointOptions options, const std::string& report);
 
 }  // namespace graspflow::cli

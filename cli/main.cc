@@ -181,7 +181,7 @@ int main(int argc, char** argv) {
   garments_eval_cmd->add_option("--threads", garment_eval.threads, "Threads (0: one per core)")->capture_default_str();
 
   auto* hanging_cmd = app.add_subcommand(
-      "hanging", "Grasps at the outline points of a garment hanging from one gripper (source 003, 4.3)");
+      "hanging", "A garment hanging from one gripper (source 003): outline-point grasps (4.3), the lowest point in the cell (3.3.1)");
   hanging_cmd->require_subcommand(1);
   graspflow::cli::HangingEvalCommand hanging_eval;
   auto* hanging_eval_cmd = hanging_cmd->add_subcommand(
@@ -223,6 +223,34 @@ int main(int argc, char** argv) {
   hanging_eval_cmd->add_option("--json", hanging_eval.json, "Also write every trial's checks and the summary to FILE");
   hanging_eval_cmd->add_option("--pictures", hanging_eval.pictures,
                                "Draw each trial's grasp point on its view's depth, edges and folds into DIR");
+
+  graspflow::unfold::LowestPointOptions hanging_trial;
+  std::string hanging_report;
+  auto* hanging_trial_cmd = hanging_cmd->add_subcommand(
+      "trial", "Source 003's lowest-point regrasp (3.3.1) in a running simulated cell (tools/run-cell --scene "
+               "hanging), judged by the world's truth");
+  hanging_trial_cmd->add_option("--key-file", hanging_trial.key_file, "The key the drivers check commands with")
+      ->required();
+  hanging_trial_cmd->add_option("--graph", hanging_trial.graph, "The lowest point's graph, run live on the world's "
+                                "RGB-D camera")->capture_default_str();
+  add_overrides(hanging_trial_cmd, hanging_trial.graph_overrides);
+  hanging_trial_cmd->add_option("--camera", hanging_trial.camera, "The world's camera to take pictures with")
+      ->capture_default_str();
+  hanging_trial_cmd->add_option("--hanging", hanging_trial.hanging, "Where the right gripper holds the towel up to be "
+                                "seen (x y z, the arms' base frame)")->capture_default_str()->expected(3);
+  hanging_trial_cmd->add_option("--max-views", hanging_trial.max_views, "Looks at most, the towel turned between them")
+      ->capture_default_str()->check(CLI::Range(1, 64));
+  hanging_trial_cmd->add_option("--turn-deg", hanging_trial.turn_deg, "Degrees the holding wrist turns between looks")
+      ->capture_default_str()->check(CLI::Range(1.0, 180.0));
+  hanging_trial_cmd->add_option("--speed", hanging_trial.speed, "Arm speed between places (m/s)")->capture_default_str()
+      ->check(CLI::Range(0.01, 0.5));
+  hanging_trial_cmd->add_option("--lowest-within-m", hanging_trial.lowest_within_m,
+                                "A held node this near the towel's true lowest point holds it by that point (m)")
+      ->capture_default_str()->check(CLI::Range(0.001, 1.0));
+  hanging_trial_cmd->add_option("--world", hanging_trial.world, "The world's channel prefix")->capture_default_str();
+  hanging_trial_cmd->add_option("--plan-channel", hanging_trial.plan_channel,
+                                "Where the graph publishes its grasp plans")->capture_default_str();
+  hanging_trial_cmd->add_option("--report", hanging_report, "Also write the trial's report to FILE");
 
   auto* detector_cmd = app.add_subcommand(
       "detector", "The rotated-box detector of objects mixed with towels (source 004): train, evaluate (Table 1), "
@@ -398,6 +426,7 @@ int main(int argc, char** argv) {
   }
   if (*eval_cmd) return graspflow::cli::evaluate(eval);
   if (*hanging_eval_cmd) return graspflow::cli::hanging_eval(hanging_eval);
+  if (*hanging_trial_cmd) return graspflow::cli::hanging_trial(hanging_trial, hanging_report);
   if (*detector_overlaps_cmd) return graspflow::cli::overlap_curve(overlap_curve);
   if (*detector_train_cmd) return graspflow::cli::detector_train(detector_train);
   if (*detector_eval_cmd) return graspflow::cli::detector_eval(detector_eval);

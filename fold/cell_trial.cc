@@ -18,7 +18,6 @@
 
 #include "bus/bus.h"
 #include "bus/lcm_section.h"
-#include "bus/stats_publisher.h"
 #include "drivers/client/robot_client.h"
 #include "engine/log.h"
 #include "engine/registry.h"
@@ -35,6 +34,7 @@
 #include "stages/segment/chroma_key.h"
 #include "world/cell.h"
 #include "world/client.h"
+#include "world/live_graph.h"
 #include "world/messages.h"
 
 namespace graspflow::fold {
@@ -100,8 +100,8 @@ class Trial {
   Trial(const TrialOptions& o, Graph graph, std::shared_ptr<bus::LcmBus> lcm, const bus::CommandKey& key,
         TrialResult& result)
       : o_(o),
-        graph_(std::move(graph)),
         lcm_(std::move(lcm)),
+        graph_(std::move(graph), lcm_, o.graph),
         result_(result),
         planner_(lcm_, key, kSender),
         hands_{Hand{"left", 0, {lcm_, o.left_arm, key, kSender}, {lcm_, o.left_gripper, key, kSender},
@@ -141,45 +141,8 @@ class Trial {
     return Status::ok();
   }
 
-  /// Runs the perception graph on its own thread until stop_graph(), its statistics on the
-  /// graph's stats channel as `graspflow run` has them.
-  Status start_graph() {
-    RunOptions options;
-    options.on_failure = [](const std::string& message) { log_note(message); };
-    options.on_opened = [this] {
-      std::lock_guard lock(mutex_);
-      graph_opened_ = true;
-      changed_.notify_all();
-    };
-    options.on_frame_done = [this](const FrameDone& d) {  // by the world's frame number
-      std::lock_guard lock(mutex_);
-      done_frames_.insert(static_cast<int64_t>(d.source_seq));
-      changed_.notify_all();
-    };
-    scheduler_ = std::make_unique<Scheduler>(graph_, options);
-    const bus::LcmSection section = bus::LcmSection::of(graph_);
-    if (!section.stats_channel.empty())
-      stats_.emplace(*scheduler_, graph_, lcm_, section.stats_channel, section.stats_hz);
-    graph_thread_ = std::thread([this] {
-      RunResult r = scheduler_->run();
-      std::lock_guard lock(mutex_);
-      graph_result_ = std::move(r);
-      changed_.notify_all();
-    });
-    std::unique_lock lock(mutex_);
-    changed_.wait_for(lock, std::chrono::seconds(120), [&] { return graph_opened_ || graph_result_.has_value(); });
-    if (graph_result_) return Status::error(o_.graph + ": " + graph_result_->status.message());
-    if (!graph_opened_) return Status::error(o_.graph + ": its stages did not open within 120 s");
-    return Status::ok();
-  }
-
-  void stop_graph() {
-    if (!scheduler_) return;
-    scheduler_->request_stop();
-    if (graph_thread_.joinable()) graph_thread_.join();
-    stats_.reset();
-  }
-  ~Trial() { stop_graph(); }
+  Status start_graph() { return graph_.start(); }
+  ~Trial() { graph_.stop(); }
 
   int run() {
     const auto wall0 = Clock::now();
@@ -304,10 +267,11 @@ class Trial {
     if (!pair) return Status::error("no RGB-D colour and depth images of one frame came within 5 s of the picture");
     auto colour = vision::from_message(colour_msg);
     if (!colour) return Status::error("the RGB-D colour image: " + colour.message());
-    if (depth_msg.encoding != "mono16" || depth_msg.size != depth_msg.width * depth_msg.height * 2 ||
-        depth_msg.width != colour->bgr.cols || depth_msg.height != colour->bgr.rows)
-      return Status::error("the RGB-D depth image of frame " + std::to_string(truth->frame) + " is not mono16 of the colour's size");
-    const cv::Mat depth(depth_msg.height, depth_msg.width, CV_16U, depth_msg.data.data());
+    auto millimetres = vision::millimetres_from_message(depth_msg);
+    if (!millimetres) return Status::error("the RGB-D depth image of frame " + std::to_string(truth->frame) + ": " + millimetres.message());
+    const cv::Mat& depth = *millimetres;
+    if (depth.size() != colour->bgr.size())
+      return Status::error("the RGB-D depth image of frame " + std::to_string(truth->frame) + " is not of the colour's size");
 
     const world::CameraSpec* rgbd = layout_.cell.camera("rgbd");
     if (!rgbd) return Status::error("the cell has no rgbd camera");
@@ -409,7 +373,7 @@ class Trial {
     for (int i = 0; i < o_.views && !aim && !interrupted(); ++i) {
       // Pipelined, but never more than the graph's depth ahead of it: a loaded machine slows the
       // graph, and views it has not seen yet find no corner (nor should they pile up in its queue).
-      wait_for_view(static_cast<int64_t>(views_.size()) - graph_.pipeline.depth);
+      wait_for_view(static_cast<int64_t>(views_.size()) - graph_.graph().pipeline.depth);
       const double turned = i * o_.turn_deg * kPi / 180;
       if (Status s = turn_to(holder, hold_at, start, turned); !s.is_ok()) return fault(s);
       if (Status s = look(View{state, procedure_.attempt(), turned}); !s.is_ok()) return fault(s);
@@ -520,7 +484,7 @@ class Trial {
   int views_processed(int64_t first_view) {
     std::lock_guard lock(mutex_);
     int n = 0;
-    for (size_t v = static_cast<size_t>(first_view); v < views_.size(); ++v) n += done_frames_.count(views_[v].frame) > 0;
+    for (size_t v = static_cast<size_t>(first_view); v < views_.size(); ++v) n += graph_.done(views_[v].frame);
     return n;
   }
 
@@ -542,7 +506,7 @@ class Trial {
       }
     }
     for (size_t v = static_cast<size_t>(first_view); v < views_.size(); ++v) {
-      if (!done_frames_.count(views_[v].frame)) ++unseen;
+      if (!graph_.done(views_[v].frame)) ++unseen;
       const auto it = plans_.find(views_[v].frame);
       if (it == plans_.end()) continue;
       with += it->second.num_candidates > 0;
@@ -586,34 +550,10 @@ class Trial {
     return best;
   }
 
-  // Until the graph is done with view `v` (at most 30 s), as the engine tells
-  // (RunOptions::on_frame_done), and its plan, if it made one, has had its moment on the bus;
-  // or until its pair is known lost: the graph has finished every frame it got, and it got a
-  // later one (the capture makes frames in the world's order) or has been idle for a second
-  // since the picture. Views before the first are done.
+  // Until the graph is done with view `v`, or its pair is known lost (world::LiveGraph::wait_for).
+  // Views before the first are done.
   void wait_for_view(int64_t v) {
-    if (v < 0) return;
-    const int64_t frame = views_.at(static_cast<size_t>(v)).frame;
-    const auto give_up = Clock::now() + std::chrono::seconds(30);
-    std::optional<Clock::time_point> idle_since;
-    while (Clock::now() < give_up) {
-      bool later_done = false;
-      {
-        std::unique_lock lock(mutex_);
-        if (done_frames_.count(frame)) {
-          lock.unlock();
-          std::this_thread::sleep_for(std::chrono::milliseconds(100));  // its plan, sent before, arrives
-          return;
-        }
-        later_done = !done_frames_.empty() && *done_frames_.rbegin() > frame;
-      }
-      const Progress p = scheduler_->progress();
-      const bool idle = p.admitted == p.completed + p.dropped + p.failed;
-      if (!idle) idle_since.reset();
-      else if (!idle_since) idle_since = Clock::now();
-      if (idle && (later_done || Clock::now() - std::max(*idle_since, looked_at_) > std::chrono::seconds(1))) return;
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
+    if (v >= 0) graph_.wait_for(views_.at(static_cast<size_t>(v)).frame, looked_at_);
   }
 
   // ---- g-j: untwist and check (source 000 IV para 5) -------------------------------------
@@ -1438,8 +1378,8 @@ class Trial {
   }
 
   const TrialOptions& o_;
-  Graph graph_;
   std::shared_ptr<bus::LcmBus> lcm_;
+  world::LiveGraph graph_;
   TrialResult& result_;
   Layout layout_;
   drivers::PlannerPresence planner_;
@@ -1460,18 +1400,11 @@ class Trial {
   std::map<int64_t, graspflow_msgs::grasp_plan_t> plans_;  ///< by the world's frame number
   std::optional<graspflow_msgs::image_t> colour_, depth_;
   std::optional<graspflow_msgs::image_t> picture_;  ///< the image picture() waits for
-  std::set<int64_t> done_frames_;     ///< the world's frames the graph is done with
   std::vector<View> views_;           ///< the main thread's alone
   Clock::time_point looked_at_{};     ///< when the last picture was taken
   std::map<int64_t, graspflow_msgs::corners3d_t> corners_;  ///< the graph's 3-D corners, by frame
   bus::LcmBus::Subscription plan_sub_, corners_sub_;
   std::vector<bus::LcmBus::Subscription> rgbd_subs_;
-
-  std::unique_ptr<Scheduler> scheduler_;
-  std::optional<bus::StatsPublisher> stats_;
-  std::thread graph_thread_;
-  bool graph_opened_ = false;
-  std::optional<RunResult> graph_result_;
 };
 
 }  // namespace
@@ -1485,24 +1418,12 @@ int run_trial(const TrialOptions& o, TrialResult& result) {
       return 2;
     }
   }
-  auto key = bus::CommandKey::load(o.key_file);
-  if (!key) {
-    log_note(key.message());
+  auto start = world::start_procedure(o.key_file, o.graph, o.graph_overrides);
+  if (!start) {
+    log_note(start.message());
     return 2;
   }
-  Diagnostics diags;
-  auto graph = load_graph(o.graph, o.graph_overrides, StageRegistry::global(), diags);
-  if (!graph) {
-    std::fprintf(stderr, "%s%s: not loaded\n", diags.str().c_str(), o.graph.c_str());
-    return 2;
-  }
-  // The graph's LCM, for the procedure too: one --lcm-url moves both.
-  auto lcm = bus::LcmBus::open(bus::LcmSection::of(*graph).url);
-  if (!lcm) {
-    log_note(lcm.message());
-    return 2;
-  }
-  Trial trial(o, std::move(*graph), *lcm, *key, result);
+  Trial trial(o, std::move(start->graph), start->lcm, start->key, result);
   if (Status s = trial.connect(); !s.is_ok()) {
     log_note(s.message());
     return 2;

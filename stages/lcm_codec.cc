@@ -168,6 +168,23 @@ Result<Image> from_message(const graspflow_msgs::image_t& m) {
   return image;
 }
 
+Result<cv::Mat> millimetres_from_message(const graspflow_msgs::image_t& m) {
+  if (m.encoding != "mono16") return Status::error("a depth image's encoding is mono16, not '" + m.encoding + "'");
+  if (m.width <= 0 || m.height <= 0)
+    return Status::error("depth image of " + std::to_string(m.width) + "x" + std::to_string(m.height) + " px");
+  const size_t need = static_cast<size_t>(m.width) * m.height * 2;
+  if (m.data.size() != need)
+    return Status::error("mono16 image of " + std::to_string(m.width) + "x" + std::to_string(m.height) + " carries " +
+                         std::to_string(m.data.size()) + " bytes, not " + std::to_string(need));
+  cv::Mat mm(m.height, m.width, CV_16U);
+  for (int y = 0; y < m.height; ++y) {
+    const uint8_t* in = m.data.data() + static_cast<size_t>(y) * m.width * 2;
+    auto* out = mm.ptr<uint16_t>(y);
+    for (int x = 0; x < m.width; ++x) out[x] = static_cast<uint16_t>(in[2 * x] | (in[2 * x + 1] << 8));  // little-endian
+  }
+  return mm;
+}
+
 graspflow_msgs::fabric_class_t to_message(const tactile::FabricClass& f, const graspflow_msgs::header_t& header) {
   graspflow_msgs::fabric_class_t m;
   m.header = header;

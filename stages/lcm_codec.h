@@ -58,6 +58,10 @@ Corners3D from_message(const graspflow_msgs::corners3d_t& m);
 GraspCandidates from_message(const graspflow_msgs::grasp_plan_t& m);
 /// The image, or what is wrong with the message.
 Result<Image> from_message(const graspflow_msgs::image_t& m);
+/// A depth image's readings: CV_16U millimetres, 0 where the sensor gave none, from a mono16
+/// message (raw rows of little-endian 16-bit millimetres, as ROS's 16UC1 and graspflow-world's
+/// RGB-D camera send them), or what is wrong with the message.
+Result<cv::Mat> millimetres_from_message(const graspflow_msgs::image_t& m);
 
 graspflow_msgs::stereo_rig_t to_message(const StereoRig& rig, const graspflow_msgs::header_t& header);
 graspflow_msgs::frame_info_t to_message(const FrameInfo& info, const graspflow_msgs::header_t& header);

@@ -86,6 +86,7 @@ gtest_discover_tests(fold_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS fold TIME
 # The robot cell's physics: grasps, release, pull-taut, the cameras.
 add_executable(world_tests world/cell_test.cc)
 target_link_libraries(world_tests PRIVATE graspflow_world GTest::gtest_main)
+target_compile_definitions(world_tests PRIVATE GRASPFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(world_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS world TIMEOUT 300)
 
 # The graspflow command as a user runs it: a real process, real files, real signals.

@@ -116,7 +116,15 @@ CellSpec CellSpec::standard() {
   rgbd.size = {640, 480};
   rgbd.focal_px = 525;
   rgbd.depth = true;
-  s.cameras = {stereo, top, rgbd};
+  // An RGB-D sensor 1.3 m before the hanging area, beside the stereo pair and below it, looking
+  // up 15 degrees: source 003's torso-mounted Xtion, before which its robot holds the garment
+  // as high as it can. From below every hem, a towel's lowest point is in sight; level with a
+  // hem (at 1.3 m) its far end hid behind its near one, and the grasp went to the near end.
+  CameraSpec hanging_rgbd = rgbd;
+  hanging_rgbd.name = "hanging_rgbd";
+  hanging_rgbd.position = {-0.6, -0.2, 1.0};
+  hanging_rgbd.pitch_deg = -15;
+  s.cameras = {stereo, top, rgbd, hanging_rgbd};
   return s;
 }
 

@@ -39,21 +39,8 @@ Status LcmStereoCapture::open(const Params& p) {
     return Status::error("left_channel and right_channel are both '" + settings_.left_channel + "'");
   auto bus = bus::LcmBus::open(bus::stage_url(settings_.url, p));
   if (!bus) return bus.status();
-  left_.open(*bus, settings_.left_channel, static_cast<size_t>(settings_.queue));
-  right_.open(*bus, settings_.right_channel, static_cast<size_t>(settings_.queue));
+  eyes_.open(*bus, settings_.left_channel, settings_.right_channel, static_cast<size_t>(settings_.queue));
   return Status::ok();
-}
-
-bool LcmStereoCapture::next_pair(FrameContext& frame, graspflow_msgs::image_t& left, graspflow_msgs::image_t& right) {
-  if (!left_.next(frame, settings_.timeout_s, left) || !right_.next(frame, settings_.timeout_s, right)) return false;
-  // Frame numbers rise on both channels: the older image's other eye is lost; the next of its eye.
-  while (left.header.seq != right.header.seq) {
-    ++unpaired_;
-    const bool more = left.header.seq < right.header.seq ? left_.next(frame, settings_.timeout_s, left)
-                                                         : right_.next(frame, settings_.timeout_s, right);
-    if (!more) return false;
-  }
-  return true;
 }
 
 Status LcmStereoCapture::process(FrameContext& frame) {
@@ -62,7 +49,7 @@ Status LcmStereoCapture::process(FrameContext& frame) {
     return Status::ok();
   }
   graspflow_msgs::image_t left_msg, right_msg;
-  if (!next_pair(frame, left_msg, right_msg)) {
+  if (!eyes_.next(frame, settings_.timeout_s, left_msg, right_msg)) {
     frame.end_of_stream();
     return Status::ok();
   }
@@ -94,10 +81,10 @@ Status LcmStereoCapture::process(FrameContext& frame) {
 }
 
 Status LcmStereoCapture::close() {
-  const int64_t dropped = left_.close() + right_.close();
-  if (dropped + unpaired_ > 0)
+  const int64_t dropped = eyes_.close(), unpaired = eyes_.unpaired();
+  if (dropped + unpaired > 0)
     log_note("capture.lcm_stereo: " + std::to_string(dropped) + " images dropped before the pipeline (queue full or "
-             "not an image_t), " + std::to_string(unpaired_) + " without their other eye");
+             "not an image_t), " + std::to_string(unpaired) + " without their other eye");
   return Status::ok();
 }
 

@@ -41,12 +41,9 @@ class LcmStereoCapture : public Stage {
   Status close() override;
 
  private:
-  /// The next left and right images of one frame number; false when the stream ends.
-  bool next_pair(FrameContext& frame, graspflow_msgs::image_t& left, graspflow_msgs::image_t& right);
-
   Settings settings_;
-  LiveQueue<graspflow_msgs::image_t> left_, right_;
-  int64_t emitted_ = 0, unpaired_ = 0;
+  PairedQueues<graspflow_msgs::image_t> eyes_;
+  int64_t emitted_ = 0;
 };
 
 }  // namespace graspflow::vision

@@ -1,5 +1,6 @@
 // LiveQueue: the messages of one LCM channel, queued for a source stage (capture.lcm's images,
-// capture.tactile's windows).
+// capture.tactile's windows); PairedQueues: two channels' messages paired by the sender's frame
+// number (capture.lcm_stereo's eyes, capture.lcm_rgbd's colour and depth).
 //
 // The bus's thread decodes each message (bus::decode_message: a malformed or oversized one is
 // counted by the bus and dropped here) and queues it; when `capacity` are waiting the oldest is
@@ -74,6 +75,38 @@ class LiveQueue {
   std::condition_variable arrived_;
   std::deque<Msg> queue_;
   int64_t dropped_ = 0;
+};
+
+/// Two channels whose messages carry the sender's frame number (header.seq), rising on both, paired
+/// by it: of two messages with different numbers the older one's partner is lost, so it is
+/// dropped and counted (unpaired()), and the next of its channel taken.
+template <class A, class B = A>
+class PairedQueues {
+ public:
+  void open(const std::shared_ptr<bus::LcmBus>& bus, const std::string& first, const std::string& second,
+            size_t capacity) {
+    first_.open(bus, first, capacity);
+    second_.open(bus, second, capacity);
+  }
+  /// The next pair of one frame number; false when either stream ends.
+  bool next(FrameContext& frame, double timeout_s, A& a, B& b) {
+    if (!first_.next(frame, timeout_s, a) || !second_.next(frame, timeout_s, b)) return false;
+    while (a.header.seq != b.header.seq) {
+      ++unpaired_;
+      const bool more = a.header.seq < b.header.seq ? first_.next(frame, timeout_s, a) : second_.next(frame, timeout_s, b);
+      if (!more) return false;
+    }
+    return true;
+  }
+  /// Stops listening; returns how many messages were dropped before the pipeline (queues full,
+  /// malformed), not counting the unpaired.
+  int64_t close() { return first_.close() + second_.close(); }
+  int64_t unpaired() const { return unpaired_; }
+
+ private:
+  LiveQueue<A> first_;
+  LiveQueue<B> second_;
+  int64_t unpaired_ = 0;
 };
 
 }  // namespace graspflow::vision

@@ -6,7 +6,6 @@
 #include <unordered_map>
 
 #include "engine/registry.h"
-#include "sim/frames.h"
 
 namespace graspflow::vision {
 
@@ -19,13 +18,6 @@ std::string fmt(const char* format, double a, double b = 0, double c = 0) {
 }
 
 }  // namespace
-
-CameraPose CameraPose::from_body(const cv::Vec3d& xyz, double roll, double pitch, double yaw) {
-  CameraPose pose;
-  pose.rotation = sim::rpy_matrix(roll, pitch, yaw) * sim::optical_to_body();
-  pose.translation = xyz;
-  return pose;
-}
 
 std::vector<Box> GripperShape::boxes(const cv::Vec3d& position, const cv::Vec3d& approach,
                                      const cv::Vec3d& closing) const {
@@ -64,13 +56,7 @@ Contract GraspFilter::contract() {
 }
 
 void GraspFilter::Settings::declare(SettingList<Settings>& s) {
-  s.add(&Settings::camera_x_m, "camera_x_m", "m", "the camera body's position in the arm's base frame").range(-100, 100);
-  s.add(&Settings::camera_y_m, "camera_y_m", "m", "").range(-100, 100);
-  s.add(&Settings::camera_z_m, "camera_z_m", "m", "").range(-100, 100);
-  s.add(&Settings::camera_roll_deg, "camera_roll_deg", "deg", "the camera body's orientation (x forward, y left, z up)")
-      .range(-360, 360);
-  s.add(&Settings::camera_pitch_deg, "camera_pitch_deg", "deg", "").range(-360, 360);
-  s.add(&Settings::camera_yaw_deg, "camera_yaw_deg", "deg", "").range(-360, 360);
+  s.include(&Settings::camera);
   s.add(&Settings::workspace_min_x_m, "workspace_min_x_m", "m", "the arm's workspace box in its base frame").range(-100, 100);
   s.add(&Settings::workspace_max_x_m, "workspace_max_x_m", "m", "").range(-100, 100);
   s.add(&Settings::workspace_min_y_m, "workspace_min_y_m", "m", "").range(-100, 100);
@@ -109,10 +95,7 @@ void GripperShape::declare(SettingList<GripperShape>& s) {
 
 Status GraspFilter::open(const Params& p) {
   settings_ = read_settings<Settings>(p);
-  constexpr double deg = M_PI / 180;
-  camera_ = CameraPose::from_body({settings_.camera_x_m, settings_.camera_y_m, settings_.camera_z_m},
-                                  settings_.camera_roll_deg * deg, settings_.camera_pitch_deg * deg,
-                                  settings_.camera_yaw_deg * deg);
+  camera_ = settings_.camera.pose();
   workspace_min_ = {settings_.workspace_min_x_m, settings_.workspace_min_y_m,
                     settings_.workspace_min_z_m};
   workspace_max_ = {settings_.workspace_max_x_m, settings_.workspace_max_y_m,

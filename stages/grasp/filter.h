@@ -21,6 +21,7 @@
 #pragma once
 
 #include "engine/stage.h"
+#include "stages/camera_mount.h"
 #include "stages/grasp/collision.h"
 #include "stages/payload/corners.h"
 #include "stages/payload/foreground.h"
@@ -28,17 +29,6 @@
 #include "stages/payload/points.h"
 
 namespace graspflow::vision {
-
-/// Where the camera is in the arm's base frame: base = rotation * camera + translation.
-struct CameraPose {
-  cv::Matx33d rotation = cv::Matx33d::eye();
-  cv::Vec3d translation;
-  cv::Vec3d point(const cv::Vec3d& camera) const { return rotation * camera + translation; }
-  cv::Vec3d direction(const cv::Vec3d& camera) const { return rotation * camera; }
-  /// From the camera body's position and roll/pitch/yaw in the base frame (x forward, y left,
-  /// z up), with the optical frame (x right, y down, z forward) fixed to the body as in REP 103.
-  static CameraPose from_body(const cv::Vec3d& xyz, double roll, double pitch, double yaw);
-};
 
 struct GripperShape {
   double opening_m = 0.06;
@@ -55,12 +45,7 @@ struct GripperShape {
 class GraspFilter : public Stage {
  public:
   struct Settings {
-    double camera_x_m = -0.6;
-    double camera_y_m = 0.0;
-    double camera_z_m = 1.0;
-    double camera_roll_deg = 0;
-    double camera_pitch_deg = 0;
-    double camera_yaw_deg = 0;
+    CameraMount camera;
     double workspace_min_x_m = 0.1;
     double workspace_max_x_m = 1.0;
     double workspace_min_y_m = -0.6;

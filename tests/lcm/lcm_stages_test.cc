@@ -12,7 +12,10 @@
 #include "bus/lcm_section.h"
 #include "bus/stats_publisher.h"
 #include "engine/registry.h"
+#include "stages/capture/lcm_rgbd.h"
 #include "stages/lcm_codec.h"
+#include "stages/payload/depth.h"
+#include "graspflow_msgs/arm_status_t.hpp"
 #include "graspflow_msgs/image_t.hpp"
 #include "graspflow_msgs/pipeline_stats_t.hpp"
 #include "tests/engine/run_graph.h"
@@ -205,6 +208,125 @@ stages:
   EXPECT_DOUBLE_EQ(rig.focal_px, 64.0) << "1632 px at 1632 px width, scaled to 64";
   EXPECT_DOUBLE_EQ(rig.cx, 32.0);
   EXPECT_DOUBLE_EQ(rig.baseline_m, 0.1);
+}
+
+// capture.lcm_rgbd pairs colour and depth by frame number as capture.lcm_stereo pairs eyes
+// (a frame without its colour is dropped); the depth comes in metres with the intrinsics scaled
+// to the images' width; a depth of another size than its colour fails its frame, named; and the
+// grip is the holding arm's tool, from the status nearest in time to each image, projected
+// through the camera's mount.
+TEST(CaptureLcmRgbd, PairsColourAndDepthAndProjectsTheHoldingArmsTool) {
+  auto opened = bus::LcmBus::open("memq://");
+  ASSERT_TRUE(opened) << opened.message();
+  const std::shared_ptr<bus::LcmBus> bus = *opened;
+  const auto colour = [](int64_t frame, int64_t utime) {
+    vision::Image im;
+    im.bgr = cv::Mat(48, 64, CV_8UC3, cv::Scalar::all(90));
+    graspflow_msgs::header_t h;
+    h.seq = frame;
+    h.utime = utime;
+    h.sender = "test";
+    return vision::to_message(im, h, "bgr8");
+  };
+  const auto depth = [](int64_t frame, int width) {
+    graspflow_msgs::image_t m;
+    m.header.seq = frame;
+    m.width = width;
+    m.height = 48;
+    m.encoding = "mono16";
+    for (int i = 0; i < width * 48; ++i) {
+      const uint16_t mm = i == 0 ? 0 : 1250;  // a hole at (0, 0)
+      m.data.push_back(static_cast<uint8_t>(mm & 0xff));
+      m.data.push_back(static_cast<uint8_t>(mm >> 8));
+    }
+    m.size = static_cast<int32_t>(m.data.size());
+    return m;
+  };
+  const auto status = [](int64_t utime, double y) {
+    graspflow_msgs::arm_status_t m{};
+    m.header.utime = utime;
+    m.position[0] = 0.4, m.position[1] = y, m.position[2] = 1.0;  // 1 m before the camera, y to its left
+    return m;
+  };
+  std::atomic<bool> opened_stages{false};
+  RunOptions options;
+  options.on_opened = [&] { opened_stages = true; };
+  std::optional<RunResult> result;
+  std::thread run([&] {
+    result = testing::run_text(R"(
+graph: rgbd_pairs
+pipeline: { depth: 2, workers: 1, mode: offline, on_error: drop_frame }
+lcm: { url: "memq://" }
+stages:
+  capture:
+    type: capture.lcm_rgbd
+    params: { color_channel: C, depth_channel: D, frames: 2, timeout_s: 5, grip_channel: ARM, camera_x_m: -0.6, camera_z_m: 1.0 }
+  keep_info:  { type: test.keep, in: { in: capture.info }, params: { log: rgbd_info } }
+  keep_depth: { type: test.keep, in: { in: capture.depth }, params: { log: rgbd_depth } }
+)", options);
+  });
+  ASSERT_TRUE(eventually([&] { return opened_stages.load(); }, 10s));
+  bus->publish("ARM", status(1'000'000, 0.1));
+  bus->publish("ARM", status(2'000'000, 0.0));
+  // frame 1 whole (near the first status); 2 without its colour; 3 with a depth of another
+  // size; 4 whole (near the second status)
+  bus->publish("C", colour(1, 1'100'000));
+  bus->publish("D", depth(1, 64));
+  bus->publish("D", depth(2, 64));
+  bus->publish("C", colour(3, 1'500'000));
+  bus->publish("D", depth(3, 32));
+  bus->publish("C", colour(4, 1'950'000));
+  bus->publish("D", depth(4, 64));
+  run.join();
+  ASSERT_TRUE(result.has_value());
+  ASSERT_TRUE(result->status.is_ok()) << result->status.message();
+  EXPECT_EQ(result->stats.frames_failed, 1u) << "frame 3's depth is not of its colour's size";
+  std::vector<int> frames;
+  std::vector<cv::Point2f> grips;
+  for (const Packet& p : testing::PacketLog::get().packets("rgbd_info")) {
+    const auto& info = p.get<vision::FrameInfo>();
+    frames.push_back(info.index);
+    ASSERT_EQ(info.grips.size(), 1u) << "frame " << info.index;
+    grips.push_back(info.grips[0]);
+  }
+  ASSERT_EQ(frames, (std::vector<int>{1, 4}));
+  // f = 525 px at 640 px width: 52.5 px at 64; 0.1 m to the left at 1 m is 5.25 px left of the middle.
+  EXPECT_NEAR(grips[0].x, 32 - 5.25, 1e-3);
+  EXPECT_NEAR(grips[0].y, 24, 1e-3);
+  EXPECT_NEAR(grips[1].x, 32, 1e-3) << "frame 4 took the status nearest its time";
+  const auto depths = testing::PacketLog::get().packets("rgbd_depth");
+  ASSERT_FALSE(depths.empty());
+  const auto& d = depths.front().get<vision::DepthImage>();
+  EXPECT_DOUBLE_EQ(d.fx, 52.5);
+  EXPECT_DOUBLE_EQ(d.cx, 32.0);
+  EXPECT_FLOAT_EQ(d.metres.at<float>(0, 0), 0.0f) << "a hole stays a hole";
+  EXPECT_FLOAT_EQ(d.metres.at<float>(10, 10), 1.25f);
+}
+
+// A tool behind the camera or outside its image gives no grip.
+TEST(CaptureLcmRgbd, AToolBehindTheCameraOrOutOfViewIsNoGrip) {
+  const vision::CameraPose pose = vision::CameraPose::from_body({-0.6, 0, 1.0}, 0, 0, 0);
+  EXPECT_TRUE(vision::LcmRgbdCapture::project(pose, {0.4, 0, 1.0}, 52.5, {64, 48}).has_value());
+  EXPECT_FALSE(vision::LcmRgbdCapture::project(pose, {-1.6, 0, 1.0}, 52.5, {64, 48}).has_value()) << "behind";
+  EXPECT_FALSE(vision::LcmRgbdCapture::project(pose, {0.4, 1.0, 1.0}, 52.5, {64, 48}).has_value()) << "far left";
+}
+
+// A mono16 message's rows are little-endian millimetres; one cut short names its size.
+TEST(MillimetresFromMessage, ReadsLittleEndianRowsAndRefusesAShortOne) {
+  graspflow_msgs::image_t m;
+  m.width = 2, m.height = 1, m.encoding = "mono16";
+  m.data = {0x34, 0x12, 0x00, 0x00};
+  m.size = 4;
+  auto mm = vision::millimetres_from_message(m);
+  ASSERT_TRUE(mm) << mm.message();
+  EXPECT_EQ(mm->at<uint16_t>(0, 0), 0x1234);
+  EXPECT_EQ(mm->at<uint16_t>(0, 1), 0);
+  m.data.pop_back();
+  const auto short_one = vision::millimetres_from_message(m);
+  ASSERT_FALSE(short_one);
+  EXPECT_NE(short_one.message().find("carries 3 bytes, not 4"), std::string::npos) << short_one.message();
+  m.encoding = "bgr8";
+  EXPECT_FALSE(vision::millimetres_from_message(m));
 }
 
 TEST(StatsChannel, CarriesTheEnginesFiguresPerStageAndEdge) {

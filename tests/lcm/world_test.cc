@@ -478,6 +478,38 @@ TEST_F(WorldCell, AFoldingTrialGraspsACornerItDetected) {
 }
 
 
+// The lowest-point regrasp (source 003 section 3.3.1; graspflow hanging trial) on a towel the
+// cell starts holding at a random point: the procedure holds it up before the RGB-D camera,
+// graphs/cell_lowest_point.yaml plans the grasp from the depth, the left gripper takes it and
+// the right lets go. It exits 0 only when the world's truth says the lowest held cloth was within
+// 3 cm of the towel's lowest point; read here, the towel hangs from the left gripper alone, in
+// the air, and its lowest point now lies far below the left grip (it hangs by the other end).
+TEST_F(WorldCell, ALowestPointTrialLeavesTheTowelHangingByItsLowestPoint) {
+  ASSERT_TRUE(start_cell({"--scene", "hanging", "--towel-seed", "1", "--image-scale", "1"}));
+  const auto start = settled();
+  const double start_lowest = lowest(start.towels[0]);
+  const std::string report = (dir_ / "report.txt").string();
+  Process trial({GRASPFLOW_BIN, "hanging", "trial", "--lcm-url", url_, "--key-file", key_path_, "--graph",
+                 std::string(GRASPFLOW_SOURCE_DIR) + "/graphs/cell_lowest_point.yaml", "--report", report},
+                (dir_ / "trial.log").string());
+  int status = trial.wait(150s);
+  if (status < 0) {
+    trial.signal(SIGINT);
+    status = trial.wait(20s);
+  }
+  std::ifstream in(report);
+  std::stringstream text;
+  text << in.rdbuf();
+  ASSERT_EQ(status, 0) << text.str() << trial.log_text() << logs();
+  EXPECT_NE(text.str().find("trial: held by its lowest point"), std::string::npos) << text.str();
+  const auto end = settled();
+  EXPECT_GT(end.grippers[0].num_held, 0) << "the left gripper holds nothing";
+  EXPECT_EQ(end.grippers[1].num_held, 0) << "the right gripper did not let go";
+  EXPECT_GT(lowest(end.towels[0]), 0.05) << "the towel is on the floor";
+  EXPECT_LT(lowest(end.towels[0]), tool_of(end, 0)[2] - 0.2) << "hung from its old lowest point, it hangs long below the grip";
+  EXPECT_GT(start_lowest, 0.3) << "the scene's towel was held up";
+}
+
 // The untwist and check (source 000 IV para 5) on a towel the cell starts holding by two
 // adjacent corners (graspflow-world --scene two_corners): graspflow fold --from untwist pulls it
 // taut until the grips feel it slide, fits the rectangle to what the left eye sees and says

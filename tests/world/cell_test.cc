@@ -6,8 +6,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <optional>
 #include <set>
 #include <tuple>
+
+#include "engine/graph_file.h"
 
 namespace graspflow::world {
 namespace {
@@ -351,6 +355,55 @@ TEST(Cell, TheRgbdCameraSeesThePileTableAtItsDistance) {
   EXPECT_GT(centre_m, 1.0);
   EXPECT_LT(centre_m, 1.095);
   EXPECT_EQ(seen.depth.at<uint16_t>(2, seen.depth.cols - 3), 0) << "the background is nothing, so no depth";
+}
+
+// The graphs that watch the cell carry its calibration as parameters: graphs/cell_lowest_point.yaml's
+// capture and filter name the hanging_rgbd camera's pose, and its `down` (the robot's vertical,
+// in the camera's optical frame) is that pose's, so the cone hangs straight down from the grip.
+TEST(CellGraphs, TheLowestPointGraphHasTheHangingCamerasCalibration) {
+  const CellSpec cell = CellSpec::standard();
+  const CameraSpec* cam = cell.camera("hanging_rgbd");
+  ASSERT_NE(cam, nullptr);
+  ASSERT_TRUE(cam->depth);
+  Diagnostics diags;
+  const GraphFile file = read_graph_file(std::string(GRASPFLOW_SOURCE_DIR) + "/graphs/cell_lowest_point.yaml", diags);
+  ASSERT_TRUE(diags.empty()) << diags.str();
+  const auto param = [&](const std::string& stage, const std::string& name) -> std::optional<std::string> {
+    for (const StageSpec& s : file.stages)
+      if (s.name == stage)
+        for (const WrittenSetting& w : s.params)
+          if (w.name == name) return w.value.text;
+    return std::nullopt;
+  };
+  const auto number = [&](const std::string& stage, const std::string& name) {
+    const auto text = param(stage, name);
+    return text ? std::stod(*text) : 0.0;  // an angle not written is the stage's default, 0
+  };
+  for (const char* stage : {"capture", "filter"}) {
+    EXPECT_DOUBLE_EQ(number(stage, "camera_x_m"), cam->position[0]) << stage;
+    EXPECT_DOUBLE_EQ(number(stage, "camera_y_m"), cam->position[1]) << stage;
+    EXPECT_DOUBLE_EQ(number(stage, "camera_z_m"), cam->position[2]) << stage;
+    EXPECT_DOUBLE_EQ(number(stage, "camera_roll_deg"), cam->roll_deg) << stage;
+    EXPECT_DOUBLE_EQ(number(stage, "camera_pitch_deg"), cam->pitch_deg) << stage;
+    EXPECT_DOUBLE_EQ(number(stage, "camera_yaw_deg"), cam->yaw_deg) << stage;
+  }
+  // The cell's down, (0, 0, -1), in the optical frame: its dot with each optical axis.
+  const cv::Vec3d origin = optical_to_cell(*cam, {0, 0, 0});
+  cv::Vec3d down;
+  for (int axis = 0; axis < 3; ++axis) {
+    cv::Vec3d e(0, 0, 0);
+    e[axis] = 1;
+    down[axis] = (optical_to_cell(*cam, e) - origin).dot(cv::Vec3d(0, 0, -1));
+  }
+  for (const char* stage : {"segment", "lowest"}) {
+    const auto text = param(stage, "down");
+    ASSERT_TRUE(text) << stage << " has no down";
+    double x = 0, y = 0, z = 0;
+    ASSERT_EQ(std::sscanf(text->c_str(), "%lf,%lf,%lf", &x, &y, &z), 3) << *text;
+    EXPECT_NEAR(cv::norm(cv::Vec3d(x, y, z) - down), 0, 1e-5) << stage << ": " << *text << ", the camera's down is " << down;
+  }
+  EXPECT_EQ(param("capture", "color_channel"), "WORLD_HANGING_RGBD_COLOR");
+  EXPECT_EQ(param("capture", "depth_channel"), "WORLD_HANGING_RGBD_DEPTH");
 }
 
 }  // namespace
