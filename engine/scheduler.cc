@@ -300,8 +300,13 @@ void Scheduler::tick_loop() {
   std::vector<Clock::time_point> due(ticking_.size(), Clock::now());
   std::unique_lock lock(ticker_mutex_);
   while (!ticker_stop_) {
-    const auto next = *std::min_element(due.begin(), due.end());
-    if (ticker_cv_.wait_until(lock, next, [this] { return ticker_stop_; })) break;
+    auto next = *std::min_element(due.begin(), due.end());
+    // Draining, busy() is asked every 10 ms: the run ends as soon as the stages are idle, not a
+    // whole tick period after its last frame (a split graph's sender ticks every 2 s).
+    if (ticker_draining_) next = std::min(next, Clock::now() + std::chrono::milliseconds(10));
+    const bool was_draining = ticker_draining_;
+    ticker_cv_.wait_until(lock, next, [&] { return ticker_stop_ || ticker_draining_ != was_draining; });
+    if (ticker_stop_) break;
     const bool draining = ticker_draining_;
     lock.unlock();  // a tick may take a while; run() must still be able to ask for the drain
     bool busy = false;
@@ -335,6 +340,7 @@ void Scheduler::drain_ticking_stages() {
   {
     std::unique_lock lock(ticker_mutex_);
     ticker_draining_ = true;
+    ticker_cv_.notify_all();
     ticker_cv_.wait(lock, [this] { return ticker_stop_; });
   }
   ticker_.join();

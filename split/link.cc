@@ -199,6 +199,16 @@ Status PartSend::close() {
   return Status::ok();
 }
 
+Clock::duration PartSend::tick_period() const {
+  return std::chrono::duration_cast<Clock::duration>(std::min(std::chrono::duration<double>(end_.timeout_s / 4),
+                                                              std::chrono::duration<double>(kProbeAfter)));
+}
+
+Status PartSend::tick() {
+  if (bus_) publish_marker(false);
+  return Status::ok();
+}
+
 std::string PartSend::report() const {
   std::string r = "sent " + std::to_string(sent_) + " frames (" + mib(bytes_) + ") to part '" + link_.to + "' on " +
                   link_.channel;

@@ -7,7 +7,10 @@
 // frames the receiver has granted (part_credit_t): offline it waits for a grant, so that a
 // slow receiver holds the sender back as a full queue holds back a stage; in real time it
 // drops the frame instead and counts it. Waiting long, it sends a probe that tells the
-// receiver how many it has sent (so that frames lost on the way are granted again).
+// receiver how many it has sent (so that frames lost on the way are granted again). Between
+// frames it beats a heartbeat, the same probe, every quarter of `timeout_s` (at most every 2 s):
+// a part that computes long or waits on a slow camera is alive, and its receiver waits for it;
+// a part that died falls silent, and its receiver's timeout says so.
 //
 // PartReceive (`part.receive`, the source of every part that does not run the graph's) takes
 // the frames of every link into its part, matches them by frame number (header.seq, as the
@@ -57,6 +60,9 @@ class PartSend : public Stage {
   Status process(FrameContext& frame) override;
   Status close() override;
   std::string report() const override;
+  Clock::duration tick_period() const override;
+  /// The heartbeat (the engine serialises it with process(), so it never interrupts a frame).
+  Status tick() override;
 
  private:
   /// A message of this link numbered as the next frame sent, without ports.

@@ -271,6 +271,53 @@ long count_before(const std::string& report, const std::string& what) {
   return std::stol(report.substr(start + 1, at - start - 1));
 }
 
+// A part whose frames come slower than the links' timeout (a slow camera) beats a heartbeat
+// between them: its receiver waits for every frame instead of failing the run as silent; and
+// when the sending part is gone (never started here), the receiver's timeout still says so.
+TEST(SplitLink, ASenderBetweenSlowFramesBeatsAHeartbeatAndIsWaitedFor) {
+  Diagnostics diags;
+  GraphFile file = parse_graph_text(R"(
+graph: slow_source
+pipeline: { depth: 2, workers: 1, mode: offline, on_error: stop }
+lcm: { url: "memq://" }
+split: { timeout_s: 0.4 }
+stages:
+  source: { type: debug.counter, process: camera, params: { frames: 3, rate: 1.25 } }
+  check:  { type: debug.check_order, process: after, in: { in: source.out } }
+)",
+                                    "slow_source.yaml", diags);
+  auto whole = build_graph(file, StageRegistry::global(), diags);
+  ASSERT_TRUE(whole) << diags.str();
+  const auto plan = split::plan_of(*whole, diags);
+  ASSERT_TRUE(plan) << diags.str();
+  auto camera = split::part_graph(*whole, *plan, "camera", diags);
+  auto after = split::part_graph(*whole, *plan, "after", diags);
+  ASSERT_TRUE(camera && after) << diags.str();
+  RunResult camera_result, after_result;
+  std::thread after_run([&] {
+    Scheduler scheduler(*after, {});
+    after_result = scheduler.run();
+  });
+  {
+    Scheduler scheduler(*camera, {});  // 0.8 s between frames, twice the timeout
+    camera_result = scheduler.run();
+  }
+  after_run.join();
+  ASSERT_TRUE(camera_result.status.is_ok()) << camera_result.status.message();
+  ASSERT_TRUE(after_result.status.is_ok()) << after_result.status.message();
+  EXPECT_EQ(after_result.stats.frames_completed, 3u);
+
+  Scheduler alone(*after, {});  // no sender at all: silent past the timeout
+  const RunResult silent = alone.run();
+  EXPECT_FALSE(silent.status.is_ok());
+  EXPECT_NE(silent.status.message().find("nothing from part 'camera'"), std::string::npos) << silent.status.message();
+}
+
+// In real time a sender does not wait for a grant: frames its receiver has not granted are
+// dropped at the sender and counted. Here the receiving part starts 0.2 s after the sending
+// one, whose source makes 200 frames a second: the frames before its first grant (some 40)
+// cannot go. Every frame is accounted for (sent, dropped unsent, or dropped by the sending
+// part's engine), and what went arrived, none lost, in order.
 TEST(SplitLink, InRealTimeASenderWithoutAGrantDropsTheFrameAndCountsIt) {
   Diagnostics diags;
   GraphFile file = parse_graph_text(R"(
@@ -279,7 +326,7 @@ pipeline: { depth: 2, workers: 2, mode: realtime, on_error: stop }
 lcm: { url: "memq://" }
 split: { window: 1, timeout_s: 5 }
 stages:
-  source: { type: debug.counter, process: fast, params: { frames: 100, rate: 400 } }
+  source: { type: debug.counter, process: fast, params: { frames: 100, rate: 200 } }
   slow:   { type: debug.busy, process: slow, in: { in: source.out }, params: { ms: 10, mode: sleep, serial: true } }
   check:  { type: debug.check_order, process: slow, in: { in: slow.out }, params: { numbered_ticks: true } }
 )",
@@ -292,16 +339,16 @@ stages:
   auto slow = split::part_graph(*whole, *plan, "slow", diags);
   ASSERT_TRUE(fast && slow) << diags.str();
   RunResult fast_result, slow_result;
-  std::thread slow_run([&] {
-    Scheduler scheduler(*slow, {});
-    slow_result = scheduler.run();
-  });
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the receiver's first grant is out
-  {
+  std::thread fast_run([&] {
     Scheduler scheduler(*fast, {});
     fast_result = scheduler.run();
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // no receiver yet: no grant
+  {
+    Scheduler scheduler(*slow, {});
+    slow_result = scheduler.run();
   }
-  slow_run.join();
+  fast_run.join();
   ASSERT_TRUE(fast_result.status.is_ok()) << fast_result.status.message();
   ASSERT_TRUE(slow_result.status.is_ok()) << slow_result.status.message();
   std::string sent, received;
@@ -309,10 +356,10 @@ stages:
     if (stage == "to:slow") sent = text;
   for (const auto& [stage, text] : slow_result.reports)
     if (stage == "from:fast") received = text;
-  // 400 frames/s against 100 a second taken: most are dropped at the sender, never queued.
   const long went = count_before(sent, "frames (");
   const long dropped = count_before(sent, "frames it had not granted");
-  EXPECT_GT(dropped, 30) << sent;
+  EXPECT_GE(dropped, 25) << sent;
+  EXPECT_GT(went, 0) << sent;
   EXPECT_EQ(went + dropped + static_cast<long>(fast_result.stats.frames_dropped()), 100) << sent;
   // What went arrived, none lost, in order (check_order), each with its own tick.
   EXPECT_NE(received.find("received " + std::to_string(went) + ", lost on the way 0"), std::string::npos) << received;
