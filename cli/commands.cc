@@ -299,22 +299,31 @@ int check(const std::string& path, const Overrides& overrides, const PredictOpti
       std::printf("\n");
     }
   }
-  if (predict.profile.empty()) return 0;
-  auto profile = read_profile(predict.profile);
-  if (!profile) {
-    std::fprintf(stderr, "graspflow check: %s\n", profile.message().c_str());
-    return 2;
+  if (predict.profiles.empty()) return 0;
+  std::vector<Profile> profiles;
+  for (const std::string& path : predict.profiles) {
+    auto profile = read_profile(path);
+    if (!profile) {
+      std::fprintf(stderr, "graspflow check: %s\n", profile.message().c_str());
+      return 2;
+    }
+    profiles.push_back(std::move(*profile));
   }
   const int cores = predict.cores > 0 ? predict.cores : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const std::vector<int> depths = predict.depths.empty() ? std::vector<int>{graph->pipeline.depth} : predict.depths;
   const std::vector<int> workers = predict.workers.empty() ? std::vector<int>{graph->pipeline.workers} : predict.workers;
-  const int frames = predict.frames > 0 ? predict.frames : static_cast<int>(std::min<uint64_t>(profile->frames, 100000));
-  std::printf("predicted from %s (graph '%s' at depth %d, %d workers, %llu frames) for a run of %d frames on %d "
-              "cores, offline:\n",
-              predict.profile.c_str(), profile->graph.c_str(), profile->depth, profile->workers,
-              static_cast<unsigned long long>(profile->frames), frames, cores);
-  std::printf("  %5s %7s %10s %11s  %s\n", "depth", "workers", "frames/s", "latency_ms", "bottleneck (busy)");
-  for (int w : workers)
+  for (int w : workers) {
+    const Profile* profile = &profiles.front();
+    for (const Profile& p : profiles)
+      if (std::abs(p.workers - w) < std::abs(profile->workers - w) ||
+          (std::abs(p.workers - w) == std::abs(profile->workers - w) && p.workers < profile->workers))
+        profile = &p;
+    const int frames = predict.frames > 0 ? predict.frames : static_cast<int>(std::min<uint64_t>(profile->frames, 100000));
+    std::printf("predicted from %s (graph '%s' at depth %d, %d workers, %llu frames) for a run of %d frames on %d "
+                "cores, offline:\n",
+                profile->file.c_str(), profile->graph.c_str(), profile->depth, profile->workers,
+                static_cast<unsigned long long>(profile->frames), frames, cores);
+    std::printf("  %5s %7s %10s %11s  %s\n", "depth", "workers", "frames/s", "latency_ms", "bottleneck (busy)");
     for (int d : depths) {
       auto p = graspflow::predict(*graph, *profile, d, w, cores, frames);
       if (!p) {
@@ -324,6 +333,7 @@ int check(const std::string& path, const Overrides& overrides, const PredictOpti
       std::printf("  %5d %7d %10.2f %11.1f  %s (%.0f %%)\n", d, w, p->frames_per_second, p->latency_ms,
                   p->bottleneck.c_str(), 100 * p->bottleneck_use);
     }
+  }
   return 0;
 }
 

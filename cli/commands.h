@@ -60,7 +60,10 @@ int cell_trial_command(const std::function<int(const std::atomic<bool>& interrup
 int run(const RunCommand& command);
 /// `graspflow check --predict`: what to predict (docs/cli.md).
 struct PredictOptions {
-  std::string profile;  ///< empty: no prediction
+  /// Earlier runs' statistics; empty: no prediction. Each worker count is predicted from the
+  /// profile run with the nearest worker count (fewer on a tie): a profile at two workers
+  /// carries what two image stages cost each other on shared memory and caches.
+  std::vector<std::string> profiles;
   std::vector<int> depths, workers;
   int cores = 0;   ///< 0: std::thread::hardware_concurrency()
   int frames = 0;  ///< a run of this many frames; 0: as many as the profile's run

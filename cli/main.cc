@@ -62,9 +62,11 @@ int main(int argc, char** argv) {
   auto* check_cmd = app.add_subcommand("check", "Validate a graph file without running it (exit 2 on errors)");
   check_cmd->add_option("graph", check_graph, "The graph file (YAML)")->required();
   add_overrides(check_cmd, check_overrides);
-  check_cmd->add_option("--predict", predict.profile,
+  check_cmd->add_option("--predict", predict.profiles,
                         "Predict throughput, latency and bottleneck from the per-stage costs of an earlier run's "
-                        "--stats-json (best profiled at --depth 1 --workers 1 --cpu-time)")
+                        "--stats-json (profiled with --cpu-time: at --depth 1 --workers 1, and for more workers "
+                        "best also at that many; given twice or more, each worker count takes the profile of the "
+                        "nearest)")
       ->check(CLI::ExistingFile);
   check_cmd->add_option("--predict-depths", predict.depths, "Depths to predict at (default: the graph's)")
       ->delimiter(',')->check(CLI::Range(1, 64));

@@ -1,8 +1,9 @@
 // Throughput, latency and bottleneck of a graph predicted before it runs (docs/benchmarks.md,
 // "Predicted at load"): each stage's cost per frame, measured by an earlier run
-// (`graspflow run --stats-json`, best at depth 1 with one worker, so that no stage waited for a
-// core), played through a model of the engine's scheduling at the depth and worker count
-// asked. The model is a simulation, not a formula, so that it takes into account what a
+// (`graspflow run --stats-json`: at depth 1 with one worker, so that no stage waited for a
+// core, and for more workers best also at that many, whose costs include what stages running
+// at once cost each other on shared memory and caches), played through a model of the
+// engine's scheduling at the depth and worker count asked. The model is a simulation, not a formula, so that it takes into account what a
 // formula leaves out: the source's own cost (a task on the workers, one call at a time) and
 // its gate, serial stages taking frames in order, windows waiting for the producer's earlier
 // frames, joins, stages skipped on some frames (their cost counts in the proportion they ran),

@@ -103,6 +103,34 @@ TEST_F(CliTest, RunWritesStatsJsonWithTheDocumentedKeysAndBalancedCounts) {
   EXPECT_EQ(j["edges"]["work8.out->check.in"]["drops"], 0);
 }
 
+// `check --predict` with two profiles predicts each worker count from the profile run with the
+// nearest (a profile at two workers carries what the stages cost each other there): here the
+// one-worker profile's work1 takes 2 ms and the two-worker one's 0.2 ms, so the two blocks name
+// their own profile and the one-worker prediction is the slower per worker.
+TEST_F(CliTest, CheckPredictsEachWorkerCountFromTheProfileNearestIt) {
+  const std::string one = (dir_ / "one.json").string(), two = (dir_ / "two.json").string();
+  ASSERT_EQ(graspflow("run " + kGraphs + "busy_chain.yaml --frames 40 --depth 1 --workers 1 --set work1.ms=2 --stats-json " + one).status, 0);
+  ASSERT_EQ(graspflow("run " + kGraphs + "busy_chain.yaml --frames 40 --depth 4 --workers 2 --set work1.ms=0.2 --stats-json " + two).status, 0);
+  Output o = graspflow("check " + kGraphs + "busy_chain.yaml --predict " + two + " --predict " + one +
+                       " --predict-workers 1,2 --predict-depths 1");
+  ASSERT_EQ(o.status, 0) << o.text;
+  const size_t first = o.text.find("predicted from " + one + " (graph 'busy_chain' at depth 1, 1 workers");
+  const size_t second = o.text.find("predicted from " + two + " (graph 'busy_chain' at depth 4, 2 workers");
+  ASSERT_NE(first, std::string::npos) << o.text;
+  ASSERT_NE(second, std::string::npos) << o.text;
+  EXPECT_LT(first, second) << "the worker counts in the order asked";
+  // One frame in flight (depth 1): 9 ms a frame from the first profile, 7.2 from the second.
+  std::map<int, double> fps;  // by workers, at depth 1
+  std::istringstream lines(o.text);
+  for (std::string line; std::getline(lines, line);) {
+    int d = 0, w = 0;
+    double f = 0;
+    if (std::sscanf(line.c_str(), " %d %d %lf", &d, &w, &f) == 3) fps[w] = f;
+  }
+  ASSERT_EQ(fps.size(), 2u) << o.text;
+  EXPECT_LT(fps[1], fps[2] * 0.9) << o.text;
+}
+
 // graphs/supersede.yaml: the frames the planner passed for a newer one are counted apart, in
 // the summary and in the stats, and every completed frame was planned or superseded.
 TEST_F(CliTest, SupersededFramesAreCountedApartFromDropsAndSkips) {
