@@ -112,13 +112,12 @@ void PartSend::publish_marker(bool end) {
   bus_->publish(link_.channel, m);
 }
 
-Status PartSend::wait_for_grant(FrameContext& frame, bool& dropped) {
+Result<PartSend::Grant> PartSend::wait_for_grant(FrameContext& frame) {
   std::unique_lock lock(mutex_);
-  if (sent_ < granted_) return Status::ok();
+  if (sent_ < granted_) return Grant::Go;
   if (end_.realtime) {  // a real-time graph does not wait: the frame is dropped here, counted
-    dropped = true;
     ++dropped_no_grant_;
-    return Status::ok();
+    return Grant::Dropped;
   }
   const auto began = Clock::now();
   auto probe_at = began + kProbeAfter;
@@ -144,7 +143,7 @@ Status PartSend::wait_for_grant(FrameContext& frame, bool& dropped) {
                            "` running, on a network that carries this LCM URL (" + end_.url + ")?");
   }
   waited_s_ += seconds(Clock::now() - began);
-  return Status::ok();
+  return Grant::Go;
 }
 
 Status PartSend::process(FrameContext& frame) {
@@ -152,11 +151,12 @@ Status PartSend::process(FrameContext& frame) {
     ++not_sent_;
     return Status::ok();
   }
-  bool dropped = false;
-  if (Status s = wait_for_grant(frame, dropped); !s.is_ok() || dropped) {
-    if (!s.is_ok() && !frame.stop_requested()) gave_up_ = s.message();
-    return s;
+  const auto grant = wait_for_grant(frame);
+  if (!grant) {
+    if (!frame.stop_requested()) gave_up_ = grant.message();
+    return grant.status();
   }
+  if (*grant == Grant::Dropped) return Status::ok();
   graspflow_msgs::part_frame_t m = message(vision::make_header(frame.source_seq(), sender_, frame.provenance()));
   // The payloads' own headers carry the frame's number only: its record travels once, above.
   const graspflow_msgs::header_t inner = vision::make_header(frame.source_seq(), sender_);

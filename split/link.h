@@ -68,7 +68,12 @@ class PartSend : public Stage {
   /// A message of this link numbered as the next frame sent, without ports.
   graspflow_msgs::part_frame_t message(graspflow_msgs::header_t header) const;
   void publish_marker(bool end);
-  Status wait_for_grant(FrameContext& frame, bool& dropped);
+  /// What became of a frame waiting to be sent: it may go, or (real time, no grant) it was
+  /// dropped and counted.
+  enum class Grant { Go, Dropped };
+  /// Until the receiver grants the next frame (offline), or at once (real time); an error when
+  /// the run stops or the receiver is silent past the timeout.
+  Result<Grant> wait_for_grant(FrameContext& frame);
 
   Link link_;
   LinkEnd end_;
