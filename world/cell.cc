@@ -1,6 +1,7 @@
 #include "world/cell.h"
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 
 #include <opencv2/calib3d.hpp>
@@ -61,12 +62,26 @@ cv::Mat sensor_depth(const cv::Mat& true_depth, const CameraSpec& camera, uint64
   cv::RNG rng(seed);
   rng.fill(noise, cv::RNG::NORMAL, 0, camera.disparity_noise_px);
   cv::Mat out(true_depth.size(), CV_16U, cv::Scalar(0));
+  std::vector<bool> shadowed(static_cast<size_t>(true_depth.cols));
   for (int y = 0; y < true_depth.rows; ++y) {
     const float* z = true_depth.ptr<float>(y);
     const float* n = noise.ptr<float>(y);
     uint16_t* o = out.ptr<uint16_t>(y);
+    // The projector's shadow: the projector sits depth_baseline_m along the image's +x, so a
+    // surface point at x lies on the projector's ray x - f b / z, and a nearer surface to its
+    // right whose ray is at or left of that one hides the pattern from it. Scanned right to
+    // left, keeping the leftmost ray seen so far: a near edge leaves a hole f b (1/z_near -
+    // 1/z_far) px wide on the far surface to its left, as a Kinect's does beside its edges.
+    double leftmost_ray = std::numeric_limits<double>::infinity();
+    for (int x = true_depth.cols - 1; x >= 0; --x) {
+      shadowed[static_cast<size_t>(x)] = false;
+      if (!(z[x] > 0)) continue;
+      const double ray = x - fb / z[x];
+      shadowed[static_cast<size_t>(x)] = ray > leftmost_ray + 0.5;
+      leftmost_ray = std::min(leftmost_ray, ray);
+    }
     for (int x = 0; x < true_depth.cols; ++x) {
-      if (!(z[x] >= camera.min_depth_m && z[x] <= camera.max_depth_m)) continue;
+      if (!(z[x] >= camera.min_depth_m && z[x] <= camera.max_depth_m) || shadowed[static_cast<size_t>(x)]) continue;
       const double disparity = std::round((fb / z[x] + n[x]) / camera.disparity_step_px) * camera.disparity_step_px;
       if (disparity <= 0) continue;
       const double measured = fb / disparity;

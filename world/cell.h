@@ -103,7 +103,9 @@ struct CameraSpec {
   /// one: depth from a disparity against a projector `depth_baseline_m` away, quantised to
   /// `disparity_step_px` and noised by `disparity_noise_px` before it (so the error grows with
   /// the square of the depth, as Khoshelham and Elberink measured the Kinect's), valid between
-  /// `min_depth_m` and `max_depth_m`, 0 elsewhere and where nothing is seen.
+  /// `min_depth_m` and `max_depth_m`, 0 elsewhere, where nothing is seen, and in the projector's
+  /// shadow (the projector along the image's +x: a hole f b (1/z_near - 1/z_far) px wide left of
+  /// a near edge).
   bool depth = false;
   double depth_baseline_m = 0.075;
   double disparity_step_px = 0.125;

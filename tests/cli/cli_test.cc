@@ -104,13 +104,18 @@ TEST_F(CliTest, RunWritesStatsJsonWithTheDocumentedKeysAndBalancedCounts) {
 }
 
 // `check --predict` with two profiles predicts each worker count from the profile run with the
-// nearest (a profile at two workers carries what the stages cost each other there): here the
-// one-worker profile's work1 takes 2 ms and the two-worker one's 0.2 ms, so the two blocks name
-// their own profile and the one-worker prediction is the slower per worker.
+// nearest: the second profile here is the first's run made out to be at two workers, its work1
+// ten times dearer, so the two blocks name their own profile and the two-worker prediction (one
+// frame in flight) is the slower.
 TEST_F(CliTest, CheckPredictsEachWorkerCountFromTheProfileNearestIt) {
   const std::string one = (dir_ / "one.json").string(), two = (dir_ / "two.json").string();
-  ASSERT_EQ(graspflow("run " + kGraphs + "busy_chain.yaml --frames 40 --depth 1 --workers 1 --set work1.ms=2 --stats-json " + one).status, 0);
-  ASSERT_EQ(graspflow("run " + kGraphs + "busy_chain.yaml --frames 40 --depth 4 --workers 2 --set work1.ms=0.2 --stats-json " + two).status, 0);
+  ASSERT_EQ(graspflow("run " + kGraphs + "busy_chain.yaml --frames 40 --depth 1 --workers 1 --stats-json " + one).status, 0);
+  nlohmann::json j = read_json(one);
+  j["workers"] = 2;
+  j["depth"] = 4;
+  for (const char* key : {"busy_seconds", "cpu_seconds"})
+    if (j["stages"]["work1"].contains(key)) j["stages"]["work1"][key] = j["stages"]["work1"][key].get<double>() * 10;
+  std::ofstream(two) << j.dump();
   Output o = graspflow("check " + kGraphs + "busy_chain.yaml --predict " + two + " --predict " + one +
                        " --predict-workers 1,2 --predict-depths 1");
   ASSERT_EQ(o.status, 0) << o.text;
@@ -119,7 +124,6 @@ TEST_F(CliTest, CheckPredictsEachWorkerCountFromTheProfileNearestIt) {
   ASSERT_NE(first, std::string::npos) << o.text;
   ASSERT_NE(second, std::string::npos) << o.text;
   EXPECT_LT(first, second) << "the worker counts in the order asked";
-  // One frame in flight (depth 1): 9 ms a frame from the first profile, 7.2 from the second.
   std::map<int, double> fps;  // by workers, at depth 1
   std::istringstream lines(o.text);
   for (std::string line; std::getline(lines, line);) {
@@ -128,7 +132,7 @@ TEST_F(CliTest, CheckPredictsEachWorkerCountFromTheProfileNearestIt) {
     if (std::sscanf(line.c_str(), " %d %d %lf", &d, &w, &f) == 3) fps[w] = f;
   }
   ASSERT_EQ(fps.size(), 2u) << o.text;
-  EXPECT_LT(fps[1], fps[2] * 0.9) << o.text;
+  EXPECT_LT(fps[2], fps[1] * 0.7) << o.text;
 }
 
 // graphs/supersede.yaml: the frames the planner passed for a newer one are counted apart, in

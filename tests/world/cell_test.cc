@@ -341,6 +341,25 @@ TEST(SensorDepth, IsQuantisedInDisparityAndNoisierFarAway) {
   EXPECT_EQ(cv::countNonZero(beyond), 0) << "beyond the range is 0";
 }
 
+// The projector's shadow: a box 1 m away before a wall 2 m away leaves a hole on the wall left
+// of the box (the projector is to the camera's right), f b (1/1 - 1/2) = 525 x 0.075 / 2 =
+// 19.7 px wide; the wall right of the box and the box itself are seen.
+TEST(SensorDepth, ANearEdgeShadowsTheFarSurfaceOnTheProjectorsOtherSide) {
+  CameraSpec kinect;
+  kinect.depth = true;
+  kinect.focal_px = 525;
+  cv::Mat truth(40, 200, CV_32F, cv::Scalar(2.0f));
+  truth(cv::Rect(100, 0, 40, 40)).setTo(1.0f);
+  const cv::Mat seen = sensor_depth(truth, kinect, 5);
+  const int row = 20;
+  int hole = 0;
+  for (int x = 99; x >= 0 && seen.at<uint16_t>(row, x) == 0; --x) ++hole;
+  EXPECT_NEAR(hole, 19, 1) << "the shadow left of the box";
+  EXPECT_EQ(cv::countNonZero(seen(cv::Rect(0, row, 75, 1))), 75) << "the wall farther left is seen";
+  EXPECT_EQ(cv::countNonZero(seen(cv::Rect(100, row, 40, 1))), 40) << "the box is seen";
+  EXPECT_EQ(cv::countNonZero(seen(cv::Rect(140, row, 60, 1))), 60) << "no shadow right of the box";
+}
+
 TEST(Cell, TheRgbdCameraSeesThePileTableAtItsDistance) {
   CellSpec s = flat_towel(21);
   s.cameras = CellSpec::standard().cameras;
