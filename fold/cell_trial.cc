@@ -328,7 +328,7 @@ class Trial {
                                         std::string(name(o_.until))};
     }
     Hand& hand = hands_[1];  // the right arm reaches the pile table (y < 0)
-    if (Status s = in_order({[&] { return hands_[0].jaws.open(0.085); }, [&] { return hand.jaws.open(0.085); },
+    if (Status s = drivers::in_order({[&] { return hands_[0].jaws.open(0.085); }, [&] { return hand.jaws.open(0.085); },
                              [&] { return park(hands_[0]); }});
         !s.is_ok())
       return fault(s);
@@ -341,7 +341,7 @@ class Trial {
     char where[96];
     std::snprintf(where, sizeof where, "the pile's middle at (%.3f, %.3f, %.3f)", c[0], c[1], c[2]);
     const drivers::Vec3d down{kPi, 0, 0};  // perpendicular to the table
-    if (Status s = in_order({[&] { return hand.arm.move(v3(c + cv::Vec3d(0, 0, 0.15)), down, o_.speed, "approach"); },
+    if (Status s = drivers::in_order({[&] { return hand.arm.move(v3(c + cv::Vec3d(0, 0, 0.15)), down, o_.speed, "approach"); },
                              [&] { return hand.arm.move(v3(c - cv::Vec3d(0, 0, 0.015)), down, 0.1, "grasp"); },
                              [&] { return hand.jaws.close(20); },
                              [&] { return hand.arm.move(v3(c + cv::Vec3d(0, 0, layout_.lift_m)), down, o_.speed, "lift"); },
@@ -361,7 +361,7 @@ class Trial {
     const State state = second ? State::SecondCorner : State::FirstCorner;
     const std::string key(name(state));
     if (!holder.holding()) return {Event::TowelDropped, "the " + holder.name + " gripper no longer holds the towel"};
-    if (Status s = in_order({[&] { return grasper.jaws.open(0.085); }, [&] { return park(grasper); },
+    if (Status s = drivers::in_order({[&] { return grasper.jaws.open(0.085); }, [&] { return park(grasper); },
                              [&] { return shake(holder); }});
         !s.is_ok())
       return fault(s);
@@ -403,7 +403,7 @@ class Trial {
     const drivers::Vec3d r{rpy[0], rpy[1], rpy[2]};
     // A motion the arm driver refuses (out of its workspace) fails the attempt, as a grasp that
     // cannot be carried out.
-    if (Status s = in_order({[&] { return grasper.jaws.open(0.085); },
+    if (Status s = drivers::in_order({[&] { return grasper.jaws.open(0.085); },
                              [&] { return grasper.arm.move(v3(aim->position - aim->approach * 0.1), r, o_.speed, "approach"); },
                              [&] { return grasper.arm.move(v3(aim->position), r, 0.1, "grasp"); },
                              [&] { return grasper.jaws.close(20); }});
@@ -436,7 +436,7 @@ class Trial {
       level[2] = 0;
       const double yaw = cv::norm(level) > 1e-6 ? std::atan2(level[0], -level[1]) : 0.0;
       const drivers::Vec3d down{kPi, 0, yaw};
-      if (Status s = in_order({[&] { return holder.jaws.open(0.085); }, [&] { return park(holder); },
+      if (Status s = drivers::in_order({[&] { return holder.jaws.open(0.085); }, [&] { return park(holder); },
                                [&] { return grasper.arm.move(v3(layout_.hanging), down, o_.speed, "hang"); },
                                [&] { return world_.request(0.1, 3).status(); }});
           !s.is_ok())
@@ -769,7 +769,7 @@ class Trial {
   Status let_go_of_second_corner() {
     Hand& second = hands_[static_cast<size_t>(1 - holder_)];
     Hand& first = hands_[static_cast<size_t>(holder_)];
-    return in_order({[&] { return second.jaws.open(0.085); }, [&] { return park(second); },
+    return drivers::in_order({[&] { return second.jaws.open(0.085); }, [&] { return park(second); },
                      [&] { return first.arm.move(v3(layout_.hanging), {kPi, 0, yaw_[static_cast<size_t>(holder_)]}, o_.speed, "hang"); }});
   }
 
@@ -922,7 +922,7 @@ class Trial {
     const cv::Vec3d at = h.at();
     const cv::Vec3d rpy = sim::rpy_of(h.rotation());
     const cv::Vec3d away = h.index == 0 ? cv::Vec3d(0.3, 0.05, 1.4) : h.start;
-    return in_order({[&] { return h.arm.move(v3({at[0], at[1], std::max(at[2], layout_.cell.folding.centre[2] + 0.2)}),
+    return drivers::in_order({[&] { return h.arm.move(v3({at[0], at[1], std::max(at[2], layout_.cell.folding.centre[2] + 0.2)}),
                                                {rpy[0], rpy[1], rpy[2]}, o_.speed, "up"); },
                      [&] { return h.arm.move(v3(away), {kPi, 0, 0}, o_.speed, "clear"); }});
   }
@@ -1007,7 +1007,7 @@ class Trial {
   Status grasp_on_table(std::array<cv::Vec2d, 2>& grasped) {
     const double top = layout_.cell.folding.centre[2];
     for (Hand& h : hands_)
-      if (Status s = in_order({[&] { return h.jaws.open(0.085); }, [&] { return clear_of_table(h); }}); !s.is_ok()) return s;
+      if (Status s = drivers::in_order({[&] { return h.jaws.open(0.085); }, [&] { return clear_of_table(h); }}); !s.is_ok()) return s;
     auto seen = towel_on_table();
     if (!seen) return Status::refused("missed", "the towel is no longer seen on the table: " + seen.message());
     cv::Vec2d middle(0, 0);
@@ -1174,24 +1174,17 @@ class Trial {
     const cv::Vec3d over(pile.centre[0], pile.centre[1], pile.centre[2] + 0.5);
     for (Hand& h : hands_)
       if (h.holding())
-        if (Status s = in_order({[&] { return h.arm.move(v3(over), {kPi, 0, 0}, o_.speed, "over the pile"); },
+        if (Status s = drivers::in_order({[&] { return h.arm.move(v3(over), {kPi, 0, 0}, o_.speed, "over the pile"); },
                                  [&] { return h.jaws.open(0.085); }});
             !s.is_ok())
           return fault(s);
     for (Hand& h : hands_)
-      if (Status s = in_order({[&] { return h.jaws.open(0.085); }, [&] { return park(h); }}); !s.is_ok()) return fault(s);
+      if (Status s = drivers::in_order({[&] { return h.jaws.open(0.085); }, [&] { return park(h); }}); !s.is_ok()) return fault(s);
     if (auto settled = world_.request(0.1, 4); !settled) return fault(settled.status());
     return {Event::Dropped, "the towel let fall over the pile"};
   }
 
   // ---- motions -------------------------------------------------------------------------------
-
-  // Runs the motions in order; the first that fails ends them, with its reason.
-  static Status in_order(std::initializer_list<std::function<Status()>> motions) {
-    for (const auto& motion : motions)
-      if (Status s = motion(); !s.is_ok()) return s;
-    return Status::ok();
-  }
 
   // A motion the cell refused, or a world that stopped answering: the trial cannot go on.
   std::pair<Event, std::string> fault(const Status& s) {
@@ -1210,7 +1203,7 @@ class Trial {
 
   // A failed grasp: the jaws open and the arm backs off to its place.
   std::pair<Event, std::string> retreat(Hand& h, std::pair<Event, std::string> outcome) {
-    if (Status s = in_order({[&] { return h.jaws.open(0.085); }, [&] { return park(h); }}); !s.is_ok()) return fault(s);
+    if (Status s = drivers::in_order({[&] { return h.jaws.open(0.085); }, [&] { return park(h); }}); !s.is_ok()) return fault(s);
     return outcome;
   }
 
@@ -1219,7 +1212,7 @@ class Trial {
     // Up first, then over: a hand under the hanging towel does not drag through it.
     const cv::Vec3d at = h.at();
     const cv::Vec3d rpy = sim::rpy_of(h.rotation());
-    return in_order({[&] { return h.arm.move(v3({at[0] - 0.15, at[1], at[2]}), {rpy[0], rpy[1], rpy[2]}, o_.speed, "back off"); },
+    return drivers::in_order({[&] { return h.arm.move(v3({at[0] - 0.15, at[1], at[2]}), {rpy[0], rpy[1], rpy[2]}, o_.speed, "back off"); },
                      [&] { return h.arm.move(v3(h.start), {kPi, 0, 0}, o_.speed, "park"); }});
   }
 
@@ -1228,7 +1221,7 @@ class Trial {
     const cv::Vec3d at = h.at();
     const cv::Vec3d rpy = sim::rpy_of(h.rotation());
     const drivers::Vec3d r{rpy[0], rpy[1], rpy[2]};
-    return in_order({[&] { return h.arm.move(v3(at + cv::Vec3d(0, 0, 0.06)), r, 0.5, "shake"); },
+    return drivers::in_order({[&] { return h.arm.move(v3(at + cv::Vec3d(0, 0, 0.06)), r, 0.5, "shake"); },
                      [&] { return h.arm.move(v3(at), r, 0.5, "shake"); }});
   }
 

@@ -111,7 +111,7 @@ class Trial {
  private:
   int procedure() {
     const cv::Vec3d hanging(o_.hanging.at(0), o_.hanging.at(1), o_.hanging.at(2));
-    if (Status s = in_order({[&] { return left_jaws_.open(0.085); },
+    if (Status s = drivers::in_order({[&] { return left_jaws_.open(0.085); },
                              [&] { return right_arm_.move(v3(hanging), {kPi, 0, 0}, o_.speed, "hold up"); }});
         !s.is_ok())
       return fault(s);
@@ -161,7 +161,7 @@ class Trial {
     // The left gripper takes it: in along the approach from 10 cm back, and closes.
     const cv::Vec3d rpy = vision::GraspActor::tool_rpy(aim->approach, aim->closing);
     const drivers::Vec3d r{rpy[0], rpy[1], rpy[2]};
-    if (Status s = in_order({[&] { return left_arm_.move(v3(aim->position - aim->approach * 0.1), r, o_.speed, "approach"); },
+    if (Status s = drivers::in_order({[&] { return left_arm_.move(v3(aim->position - aim->approach * 0.1), r, o_.speed, "approach"); },
                              [&] { return left_arm_.move(v3(aim->position), r, 0.1, "grasp"); },
                              [&] { return left_jaws_.close(20); }});
         !s.is_ok()) {
@@ -197,11 +197,6 @@ class Trial {
     return result_.by_lowest_point ? 0 : 1;
   }
 
-  static Status in_order(std::initializer_list<std::function<Status()>> motions) {
-    for (const auto& m : motions)
-      if (Status s = m(); !s.is_ok()) return s;
-    return Status::ok();
-  }
   int fault(const Status& s) { return stop("the cell failed: " + s.message()); }
   int stop(const std::string& why) {
     result_.stopped = why;

@@ -9,6 +9,8 @@
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
+#include <initializer_list>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -114,6 +116,14 @@ class GripperClient {
   Status command(const std::string& action, double width_m, double force_n, double timeout_s);
   CommandSender<graspflow_msgs::gripper_status_t, graspflow_msgs::gripper_command_t> sender_;
 };
+
+/// Motions carried out one after the other (each a call that sends a command and waits for
+/// it); the first that fails ends them, and its Status is the result.
+inline Status in_order(std::initializer_list<std::function<Status()>> motions) {
+  for (const auto& motion : motions)
+    if (Status s = motion(); !s.is_ok()) return s;
+  return Status::ok();
+}
 
 /// The planner's heartbeat on its channel while this lives.
 class PlannerPresence {
