@@ -84,7 +84,8 @@ EngineRun run_engine(const Graph& g, uint64_t frames, bool cpu_time) {
   Scheduler s(g, o);
   RunResult r = s.run();
   if (!r.status.is_ok() || r.stats.frames_completed != frames) {
-    std::fprintf(stderr, "engine_bench: run failed: %s\n", r.status.message().c_str());
+    std::fprintf(stderr, "engine_bench: run failed: %s (%llu of %llu frames completed)\n", r.status.message().c_str(),
+                 static_cast<unsigned long long>(r.stats.frames_completed), static_cast<unsigned long long>(frames));
     std::exit(1);
   }
   double busy = 0;
@@ -283,14 +284,18 @@ int main(int argc, char** argv) {
   int repeats = 5;
   std::string json_path, markdown_path, plot_path;
   bool quick = false;
+  std::string only;  // one part alone: sweep, overhead, peers or memory
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--repeats") && i + 1 < argc) repeats = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--json") && i + 1 < argc) json_path = argv[++i];
     else if (!std::strcmp(argv[i], "--markdown") && i + 1 < argc) markdown_path = argv[++i];
     else if (!std::strcmp(argv[i], "--plot-data") && i + 1 < argc) plot_path = argv[++i];
     else if (!std::strcmp(argv[i], "--quick")) quick = true;
+    else if (!std::strcmp(argv[i], "--only") && i + 1 < argc) only = argv[++i];
     else {
-      std::fprintf(stderr, "usage: engine_bench [--repeats N] [--json FILE] [--markdown FILE] [--plot-data FILE] [--quick]\n");
+      std::fprintf(stderr,
+                   "usage: engine_bench [--repeats N] [--json FILE] [--markdown FILE] [--plot-data FILE] [--quick]\n"
+                   "                    [--only sweep|overhead|peers|memory]\n");
       return 2;
     }
   }
@@ -298,140 +303,151 @@ int main(int argc, char** argv) {
   std::string md;
   char line[512];
 
+  const auto wanted = [&only](const char* part) { return only.empty() || only == part; };
+  const uint64_t overhead_frames = quick ? 2000 : 20000;
+
   // --- Depth sweep -------------------------------------------------------------------------
-  const int workers = 2;
-  const uint64_t sweep_frames = quick ? 60 : 300;
-  md += "### Depth sweep: 8 x 1 ms stages, 2 workers\n\n";
-  md += "| depth | frames/s (median) | min | max | speedup over depth 1 | of the two-core bound |\n";
-  md += "|---:|---:|---:|---:|---:|---:|\n";
-  double depth1 = 0;
-  for (int depth : {1, 2, 3, 4, 6, 8}) {
-    const Graph g = load(chain_yaml(8, 1.0, depth, workers));
-    std::vector<double> fps, bound_fraction;
-    for (int r = 0; r < repeats; ++r) {
-      EngineRun e = run_engine(g, sweep_frames, true);
-      fps.push_back(static_cast<double>(e.frames) / e.seconds);
-      // Work-conserving bound: two cores can do at most 2 * wall seconds of stage work.
-      const double bound_fps = workers * static_cast<double>(e.frames) / e.busy_seconds;
-      bound_fraction.push_back(fps.back() / bound_fps);
+  if (wanted("sweep")) {
+    const int workers = 2;
+    const uint64_t sweep_frames = quick ? 60 : 300;
+    md += "### Depth sweep: 8 x 1 ms stages, 2 workers\n\n";
+    md += "| depth | frames/s (median) | min | max | speedup over depth 1 | of the two-core bound |\n";
+    md += "|---:|---:|---:|---:|---:|---:|\n";
+    double depth1 = 0;
+    for (int depth : {1, 2, 3, 4, 6, 8}) {
+      const Graph g = load(chain_yaml(8, 1.0, depth, workers));
+      std::vector<double> fps, bound_fraction;
+      for (int r = 0; r < repeats; ++r) {
+        EngineRun e = run_engine(g, sweep_frames, true);
+        fps.push_back(static_cast<double>(e.frames) / e.seconds);
+        // Work-conserving bound: two cores can do at most 2 * wall seconds of stage work.
+        const double bound_fps = workers * static_cast<double>(e.frames) / e.busy_seconds;
+        bound_fraction.push_back(fps.back() / bound_fps);
+      }
+      const Spread f = spread(fps), b = spread(bound_fraction);
+      if (depth == 1) depth1 = f.median;
+      out["depth_sweep"].push_back({{"depth", depth},
+                                    {"fps_median", f.median},
+                                    {"fps_min", f.min},
+                                    {"fps_max", f.max},
+                                    {"speedup", f.median / depth1},
+                                    {"bound_fraction", b.median}});
+      std::snprintf(line, sizeof line, "| %d | %.1f | %.1f | %.1f | %.2fx | %.3f |\n", depth, f.median, f.min, f.max,
+                    f.median / depth1, b.median);
+      md += line;
+      std::fprintf(stderr, "depth %d: %.1f frames/s (%.2fx), %.3f of the bound\n", depth, f.median, f.median / depth1,
+                   b.median);
     }
-    const Spread f = spread(fps), b = spread(bound_fraction);
-    if (depth == 1) depth1 = f.median;
-    out["depth_sweep"].push_back({{"depth", depth},
-                                  {"fps_median", f.median},
-                                  {"fps_min", f.min},
-                                  {"fps_max", f.max},
-                                  {"speedup", f.median / depth1},
-                                  {"bound_fraction", b.median}});
-    std::snprintf(line, sizeof line, "| %d | %.1f | %.1f | %.1f | %.2fx | %.3f |\n", depth, f.median, f.min, f.max,
-                  f.median / depth1, b.median);
-    md += line;
-    std::fprintf(stderr, "depth %d: %.1f frames/s (%.2fx), %.3f of the bound\n", depth, f.median, f.median / depth1,
-                 b.median);
   }
 
   // --- Overhead ----------------------------------------------------------------------------
-  const uint64_t overhead_frames = quick ? 2000 : 20000;
-  md += "\n### Engine overhead: stages that do nothing\n\n";
-  md += "| stages | depth | workers | plain loop us/frame | engine us/frame | overhead us per stage per frame (median) "
-        "| min | max |\n";
-  md += "|---:|---:|---:|---:|---:|---:|---:|---:|\n";
-  // Overhead per frame = fixed + marginal * stages, fitted by least squares per configuration:
-  // the fixed part is the frame's admission and its two trips through the lock, the marginal
-  // part what one more stage costs.
-  std::map<std::pair<int, int>, std::vector<std::pair<double, double>>> fit_points;
-  for (int stages : {1, 4, 16}) {
-    for (auto [depth, w] : {std::pair{1, 1}, std::pair{4, 2}}) {
-      const Graph g = load(chain_yaml(stages, 0.0, depth, w));
-      std::vector<double> per_stage, engine_us, loop_us;
-      for (int r = 0; r < repeats; ++r) {
-        const double loop = run_plain_loop(g, overhead_frames);
-        const EngineRun e = run_engine(g, overhead_frames, false);
-        loop_us.push_back(loop / overhead_frames * 1e6);
-        engine_us.push_back(e.seconds / overhead_frames * 1e6);
-        per_stage.push_back((e.seconds - loop) / overhead_frames / stages * 1e6);
+  if (wanted("overhead")) {
+    md += "\n### Engine overhead: stages that do nothing\n\n";
+    md += "| stages | depth | workers | plain loop us/frame | engine us/frame | overhead us per stage per frame (median) "
+          "| min | max |\n";
+    md += "|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+    // Overhead per frame = fixed + marginal * stages, fitted by least squares per configuration:
+    // the fixed part is the frame's admission and its two trips through the lock, the marginal
+    // part what one more stage costs.
+    std::map<std::pair<int, int>, std::vector<std::pair<double, double>>> fit_points;
+    for (int stages : {1, 4, 16}) {
+      for (auto [depth, w] : {std::pair{1, 1}, std::pair{4, 2}}) {
+        const Graph g = load(chain_yaml(stages, 0.0, depth, w));
+        std::vector<double> per_stage, engine_us, loop_us;
+        for (int r = 0; r < repeats; ++r) {
+          const double loop = run_plain_loop(g, overhead_frames);
+          const EngineRun e = run_engine(g, overhead_frames, false);
+          loop_us.push_back(loop / overhead_frames * 1e6);
+          engine_us.push_back(e.seconds / overhead_frames * 1e6);
+          per_stage.push_back((e.seconds - loop) / overhead_frames / stages * 1e6);
+        }
+        const Spread p = spread(per_stage);
+        fit_points[{depth, w}].push_back({static_cast<double>(stages), p.median * stages});
+        out["overhead"].push_back({{"stages", stages},
+                                   {"depth", depth},
+                                   {"workers", w},
+                                   {"loop_us_per_frame", spread(loop_us).median},
+                                   {"engine_us_per_frame", spread(engine_us).median},
+                                   {"overhead_us_per_stage_median", p.median},
+                                   {"overhead_us_per_stage_min", p.min},
+                                   {"overhead_us_per_stage_max", p.max}});
+        std::snprintf(line, sizeof line, "| %d | %d | %d | %.2f | %.2f | %.2f | %.2f | %.2f |\n", stages, depth, w,
+                      spread(loop_us).median, spread(engine_us).median, p.median, p.min, p.max);
+        md += line;
+        std::fprintf(stderr, "%2d no-op stages, depth %d, %d workers: %.2f us per stage per frame\n", stages, depth, w,
+                     p.median);
       }
-      const Spread p = spread(per_stage);
-      fit_points[{depth, w}].push_back({static_cast<double>(stages), p.median * stages});
-      out["overhead"].push_back({{"stages", stages},
-                                 {"depth", depth},
-                                 {"workers", w},
-                                 {"loop_us_per_frame", spread(loop_us).median},
-                                 {"engine_us_per_frame", spread(engine_us).median},
-                                 {"overhead_us_per_stage_median", p.median},
-                                 {"overhead_us_per_stage_min", p.min},
-                                 {"overhead_us_per_stage_max", p.max}});
-      std::snprintf(line, sizeof line, "| %d | %d | %d | %.2f | %.2f | %.2f | %.2f | %.2f |\n", stages, depth, w,
-                    spread(loop_us).median, spread(engine_us).median, p.median, p.min, p.max);
-      md += line;
-      std::fprintf(stderr, "%2d no-op stages, depth %d, %d workers: %.2f us per stage per frame\n", stages, depth, w,
-                   p.median);
     }
-  }
-  md += "\n| depth | workers | fixed us per frame | marginal us per stage per frame |\n|---:|---:|---:|---:|\n";
-  for (const auto& [config, points] : fit_points) {
-    double sx = 0, sy = 0, sxx = 0, sxy = 0;
-    for (auto [x, y] : points) sx += x, sy += y, sxx += x * x, sxy += x * y;
-    const double n = static_cast<double>(points.size());
-    const double marginal = (n * sxy - sx * sy) / (n * sxx - sx * sx);
-    const double fixed = (sy - marginal * sx) / n;
-    out["overhead_fit"].push_back(
-        {{"depth", config.first}, {"workers", config.second}, {"fixed_us_per_frame", fixed}, {"marginal_us_per_stage", marginal}});
-    std::snprintf(line, sizeof line, "| %d | %d | %.2f | %.2f |\n", config.first, config.second, fixed, marginal);
-    md += line;
+    md += "\n| depth | workers | fixed us per frame | marginal us per stage per frame |\n|---:|---:|---:|---:|\n";
+    for (const auto& [config, points] : fit_points) {
+      double sx = 0, sy = 0, sxx = 0, sxy = 0;
+      for (auto [x, y] : points) sx += x, sy += y, sxx += x * x, sxy += x * y;
+      const double n = static_cast<double>(points.size());
+      const double marginal = (n * sxy - sx * sy) / (n * sxx - sx * sx);
+      const double fixed = (sy - marginal * sx) / n;
+      out["overhead_fit"].push_back(
+          {{"depth", config.first},
+           {"workers", config.second},
+           {"fixed_us_per_frame", fixed},
+           {"marginal_us_per_stage", marginal}});
+      std::snprintf(line, sizeof line, "| %d | %d | %.2f | %.2f |\n", config.first, config.second, fixed, marginal);
+      md += line;
+    }
   }
 
   // --- Peers: oneTBB on the same stage objects ---------------------------------------------
-  md += "\n### Against oneTBB: the same stage objects, depth 4, 2 threads for the stages\n\n";
-  md += "| chain | graspflow us/frame | parallel_pipeline us/frame | flow graph us/frame | graspflow / "
-        "parallel_pipeline | graspflow / flow graph |\n|---|---:|---:|---:|---:|---:|\n";
-  for (auto [stages, ms] : {std::pair{1, 0.0}, std::pair{4, 0.0}, std::pair{16, 0.0}, std::pair{8, 1.0}}) {
-    const Graph g = load(chain_yaml(stages, ms, 4, 2));
-    const uint64_t frames = ms > 0 ? (quick ? 60 : 300) : overhead_frames;
-    std::vector<double> ours, pipeline, flow, r_pipeline, r_flow;
-    for (int r = 0; r < repeats; ++r) {
-      ours.push_back(run_engine(g, frames, false).seconds / frames * 1e6);
-      pipeline.push_back(run_tbb_pipeline(g, frames, 4, 2) / frames * 1e6);
-      flow.push_back(run_tbb_flow_graph(g, frames, 4, 2) / frames * 1e6);
-      r_pipeline.push_back(ours.back() / pipeline.back());
-      r_flow.push_back(ours.back() / flow.back());
+  if (wanted("peers")) {
+    md += "\n### Against oneTBB: the same stage objects, depth 4, 2 threads for the stages\n\n";
+    md += "| chain | graspflow us/frame | parallel_pipeline us/frame | flow graph us/frame | graspflow / "
+          "parallel_pipeline | graspflow / flow graph |\n|---|---:|---:|---:|---:|---:|\n";
+    for (auto [stages, ms] : {std::pair{1, 0.0}, std::pair{4, 0.0}, std::pair{16, 0.0}, std::pair{8, 1.0}}) {
+      const Graph g = load(chain_yaml(stages, ms, 4, 2));
+      const uint64_t frames = ms > 0 ? (quick ? 60 : 300) : overhead_frames;
+      std::vector<double> ours, pipeline, flow, r_pipeline, r_flow;
+      for (int r = 0; r < repeats; ++r) {
+        ours.push_back(run_engine(g, frames, false).seconds / frames * 1e6);
+        pipeline.push_back(run_tbb_pipeline(g, frames, 4, 2) / frames * 1e6);
+        flow.push_back(run_tbb_flow_graph(g, frames, 4, 2) / frames * 1e6);
+        r_pipeline.push_back(ours.back() / pipeline.back());
+        r_flow.push_back(ours.back() / flow.back());
+      }
+      const std::string name = std::to_string(stages) + (ms > 0 ? " x 1 ms" : " x nothing");
+      out["peers"].push_back({{"chain", name},
+                              {"graspflow_us_per_frame", spread(ours).median},
+                              {"tbb_parallel_pipeline_us_per_frame", spread(pipeline).median},
+                              {"tbb_flow_graph_us_per_frame", spread(flow).median},
+                              {"ratio_to_parallel_pipeline", spread(r_pipeline).median},
+                              {"ratio_to_flow_graph", spread(r_flow).median}});
+      std::snprintf(line, sizeof line, "| %s | %.2f | %.2f | %.2f | %.2f | %.2f |\n", name.c_str(), spread(ours).median,
+                    spread(pipeline).median, spread(flow).median, spread(r_pipeline).median, spread(r_flow).median);
+      md += line;
+      std::fprintf(stderr, "%s: graspflow %.2f us/frame, parallel_pipeline %.2f, flow graph %.2f\n", name.c_str(),
+                   spread(ours).median, spread(pipeline).median, spread(flow).median);
     }
-    const std::string name = std::to_string(stages) + (ms > 0 ? " x 1 ms" : " x nothing");
-    out["peers"].push_back({{"chain", name},
-                            {"graspflow_us_per_frame", spread(ours).median},
-                            {"tbb_parallel_pipeline_us_per_frame", spread(pipeline).median},
-                            {"tbb_flow_graph_us_per_frame", spread(flow).median},
-                            {"ratio_to_parallel_pipeline", spread(r_pipeline).median},
-                            {"ratio_to_flow_graph", spread(r_flow).median}});
-    std::snprintf(line, sizeof line, "| %s | %.2f | %.2f | %.2f | %.2f | %.2f |\n", name.c_str(), spread(ours).median,
-                  spread(pipeline).median, spread(flow).median, spread(r_pipeline).median, spread(r_flow).median);
-    md += line;
-    std::fprintf(stderr, "%s: graspflow %.2f us/frame, parallel_pipeline %.2f, flow graph %.2f\n", name.c_str(),
-                 spread(ours).median, spread(pipeline).median, spread(flow).median);
-  }
 
-  // A join-heavy graph, where fused links do not help: only the flow graph can express it.
-  {
-    const Graph g = load(join_yaml(8, 0.0, 4, 2));
-    std::vector<double> ours, flow, ratio;
-    for (int r = 0; r < repeats; ++r) {
-      ours.push_back(run_engine(g, overhead_frames, false).seconds / overhead_frames * 1e6);
-      flow.push_back(run_tbb_flow_graph_join(g, overhead_frames, 4, 2) / overhead_frames * 1e6);
-      ratio.push_back(ours.back() / flow.back());
+    // A join-heavy graph, where fused links do not help: only the flow graph can express it.
+    {
+      const Graph g = load(join_yaml(8, 0.0, 4, 2));
+      std::vector<double> ours, flow, ratio;
+      for (int r = 0; r < repeats; ++r) {
+        ours.push_back(run_engine(g, overhead_frames, false).seconds / overhead_frames * 1e6);
+        flow.push_back(run_tbb_flow_graph_join(g, overhead_frames, 4, 2) / overhead_frames * 1e6);
+        ratio.push_back(ours.back() / flow.back());
+      }
+      out["peers"].push_back({{"chain", "8 branches x nothing, joined"},
+                              {"graspflow_us_per_frame", spread(ours).median},
+                              {"tbb_flow_graph_us_per_frame", spread(flow).median},
+                              {"ratio_to_flow_graph", spread(ratio).median}});
+      std::snprintf(line, sizeof line, "| 8 branches x nothing, joined | %.2f | - | %.2f | - | %.2f |\n",
+                    spread(ours).median, spread(flow).median, spread(ratio).median);
+      md += line;
+      std::fprintf(stderr, "8 branches joined: graspflow %.2f us/frame, flow graph %.2f\n", spread(ours).median,
+                   spread(flow).median);
     }
-    out["peers"].push_back({{"chain", "8 branches x nothing, joined"},
-                            {"graspflow_us_per_frame", spread(ours).median},
-                            {"tbb_flow_graph_us_per_frame", spread(flow).median},
-                            {"ratio_to_flow_graph", spread(ratio).median}});
-    std::snprintf(line, sizeof line, "| 8 branches x nothing, joined | %.2f | - | %.2f | - | %.2f |\n",
-                  spread(ours).median, spread(flow).median, spread(ratio).median);
-    md += line;
-    std::fprintf(stderr, "8 branches joined: graspflow %.2f us/frame, flow graph %.2f\n", spread(ours).median,
-                 spread(flow).median);
   }
 
   // --- Memory -------------------------------------------------------------------------------
-  {
+  if (wanted("memory")) {
     const uint64_t frames = 10000;
     const Graph g = load(chain_yaml(8, 0.05, 4, 2));
     const MemoryRun m = run_for_memory(g, frames);

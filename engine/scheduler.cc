@@ -88,7 +88,7 @@ void insert_sorted(std::vector<T>& items, T item) {
 }  // namespace
 
 Scheduler::Scheduler(const Graph& graph, RunOptions options)
-    : graph_(graph), options_(std::move(options)) {
+    : graph_(graph), options_(std::move(options)), call_stats_(static_cast<size_t>(graph.pipeline.workers) + 1) {
   queues_.resize(graph_.edges.size());
   serial_busy_.assign(graph_.stages.size(), false);
   stats_.graph = graph_.name;
@@ -108,7 +108,6 @@ Scheduler::Scheduler(const Graph& graph, RunOptions options)
   source_on_workers_ = graph_.pipeline.mode != RunMode::Realtime;
   spin_ = source_on_workers_ &&
           graph_.pipeline.workers <= static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  call_stats_.resize(static_cast<size_t>(graph_.pipeline.workers) + 1);
   for (auto& slot : call_stats_) slot.stages = stats_.stages;
   for (const auto& s : graph_.stages) keep_provenance_ = keep_provenance_ || s.type->contract.provenance;
   // A graph file without a `graph:` name is named by its file.
@@ -130,22 +129,43 @@ Scheduler::Scheduler(const Graph& graph, RunOptions options)
           return false;
     return true;
   };
-  for (size_t s = 0; s < graph_.stages.size(); ++s) {
-    const StageNode& n = graph_.stages[s];
-    if (static_cast<int>(s) == graph_.source || n.concurrency != Concurrency::Parallel) continue;
+  // The one edge out of stage s whose consumer may run right after s on the same worker, or -1.
+  const auto fusable_link = [&](const StageNode& n) {
     size_t out = 0;
     for (const auto& port : n.output_edges) out += port.size();
-    if (out != 1) continue;
+    if (out != 1) return -1;
     int e = -1;
     for (const auto& port : n.output_edges)
       if (!port.empty()) e = port[0];
     const Edge& link = graph_.edges[e];
     const StageNode& c = graph_.stages[link.to_stage];
     const auto connected = std::count_if(c.input_edge.begin(), c.input_edge.end(), [](int i) { return i >= 0; });
-    if (link.window == 1 && !link.supersede && c.concurrency == Concurrency::Parallel && connected == 1 &&
-        queues_never_block(c))
-      fused_edge_[s] = e;
+    const bool fusable = link.window == 1 && !link.supersede && c.concurrency == Concurrency::Parallel &&
+                         connected == 1 && queues_never_block(c);
+    return fusable ? e : -1;
+  };
+  for (size_t s = 0; s < graph_.stages.size(); ++s) {
+    const StageNode& n = graph_.stages[s];
+    if (static_cast<int>(s) != graph_.source && n.concurrency == Concurrency::Parallel)
+      fused_edge_[s] = fusable_link(n);
   }
+  // The stages whose count of earlier frames not passed a start checks: serial stages, and the
+  // producers of windows.
+  for (size_t s = 0; s < graph_.stages.size(); ++s) {
+    bool checked = graph_.stages[s].concurrency == Concurrency::Serial;
+    for (const auto& port : graph_.stages[s].output_edges)
+      for (int e : port) checked = checked || graph_.edges[e].window > 1;
+    if (checked) order_checked_.push_back(static_cast<int>(s));
+  }
+  // The lead chain (scheduler.h): offline only, where the source waits for room rather than
+  // dropping; not where a stage reads provenance, which it builds from the frame's record under
+  // the lock while the lead frame's record is still being made.
+  if (source_on_workers_ && !keep_provenance_) lead_edge_ = fusable_link(graph_.stages[graph_.source]);
+  if (lead_edge_ >= 0)
+    for (int c = graph_.edges[lead_edge_].to_stage;; c = graph_.edges[fused_edge_[c]].to_stage) {
+      lead_chain_.push_back(c);
+      if (fused_edge_[c] < 0) break;
+    }
 }
 
 Scheduler::~Scheduler() {
@@ -379,7 +399,8 @@ bool Scheduler::block_queues_have_room(int s, size_t also_pending) const {
 
 RunStats Scheduler::stats() const {
   RunStats all = stats_;
-  for (const CallStats& slot : call_stats_)
+  for (const CallStats& slot : call_stats_) {
+    std::lock_guard lock(slot.mutex);
     for (size_t s = 0; s < all.stages.size(); ++s) {
       StageStats& to = all.stages[s];
       const StageStats& from = slot.stages[s];
@@ -389,13 +410,15 @@ RunStats Scheduler::stats() const {
       to.latency.merge(from.latency);
       for (size_t p = 0; p < to.outputs.size(); ++p) to.outputs[p].carried += from.outputs[p].carried;
     }
+  }
   return all;
 }
 
-void Scheduler::record_call(int s, int slot, uint64_t seq, uint64_t source_seq, int track, Clock::time_point begin,
-                            Clock::time_point end, uint64_t cpu_ns, const Status& status,
-                            const std::vector<Packet>& outputs, const Provenance* arrived) {
-  StageStats& st = call_stats_[static_cast<size_t>(slot)].stages[s];
+namespace {
+
+/// One call's figures in a thread's slot: calls, outputs carried, busy and CPU time, latency.
+void add_call(StageStats& st, Clock::time_point begin, Clock::time_point end, uint64_t cpu_ns, const Status& status,
+              const std::vector<Packet>& outputs) {
   ++st.frames;
   if (status.is_ok())  // a failed call's outputs are thrown away with its frame
     for (size_t p = 0; p < outputs.size() && p < st.outputs.size(); ++p)
@@ -403,7 +426,26 @@ void Scheduler::record_call(int s, int slot, uint64_t seq, uint64_t source_seq, 
   st.busy_ns += nanos(end - begin);
   st.cpu_ns += cpu_ns;
   st.latency.record(nanos(end - begin));
+}
+
+}  // namespace
+
+void Scheduler::record_call(int s, int slot, uint64_t seq, uint64_t source_seq, int track, Clock::time_point begin,
+                            Clock::time_point end, uint64_t cpu_ns, const Status& status,
+                            const std::vector<Packet>& outputs, const Provenance* arrived) {
+  {
+    CallStats& mine = call_stats_[static_cast<size_t>(slot)];
+    std::lock_guard lock(mine.mutex);
+    add_call(mine.stages[s], begin, end, cpu_ns, status, outputs);
+  }
   if (trace_) trace_->slice(s, seq, source_seq, track, begin, end, arrived);
+}
+
+void Scheduler::record_steps(int slot, const std::vector<StepResult>& steps) {
+  CallStats& mine = call_stats_[static_cast<size_t>(slot)];
+  std::lock_guard lock(mine.mutex);
+  for (const StepResult& r : steps)
+    if (r.ran) add_call(mine.stages[r.stage], r.begin, r.end, r.cpu_ns, r.status, r.outputs);
 }
 
 std::string Scheduler::record_failure(int s, uint64_t seq, const Status& status) {
@@ -468,23 +510,9 @@ void Scheduler::take_source_frame(int slot, FrameContext& ctx, Clock::time_point
     if (options_.on_frame_done) done_.push_back({seq, ctx.source_seq(), FrameDone::Outcome::Failed});
     return;
   }
-  // A retired frame's record is used again: no allocation under the lock.
-  std::unique_ptr<FrameRecord> frame;
-  if (spare_frames_.empty()) {
-    frame = std::make_unique<FrameRecord>();
-  } else {
-    frame = std::move(spare_frames_.back());
-    spare_frames_.pop_back();
-    frame->fate = Fate::Alive;
-    frame->reason.clear();
-    frame->inherited = Provenance();
-    frame->calls.clear();
-  }
-  frame->seq = seq;
+  std::unique_ptr<FrameRecord> frame = fresh_frame_record(seq);
   frame->source_seq = ctx.source_seq();
   frame->capture = ctx.capture_time();
-  frame->visit.assign(graph_.stages.size(), Visit::Pending);
-  frame->unpassed = static_cast<int>(graph_.stages.size());
   if (keep_provenance_) {
     frame->inherited = ctx.provenance();
     frame->calls.reserve(graph_.stages.size());
@@ -504,9 +532,33 @@ void Scheduler::take_source_frame(int slot, FrameContext& ctx, Clock::time_point
   }
 }
 
+std::unique_ptr<Scheduler::FrameRecord> Scheduler::fresh_frame_record(uint64_t seq) {
+  // A retired frame's record is used again: no allocation under the lock.
+  std::unique_ptr<FrameRecord> frame;
+  if (spare_frames_.empty()) {
+    frame = std::make_unique<FrameRecord>();
+  } else {
+    frame = std::move(spare_frames_.back());
+    spare_frames_.pop_back();
+    frame->fate = Fate::Alive;
+    frame->reason.clear();
+    frame->inherited = Provenance();
+    frame->calls.clear();
+  }
+  frame->seq = seq;
+  frame->visit.assign(graph_.stages.size(), Visit::Pending);
+  frame->unpassed = static_cast<int>(graph_.stages.size());
+  return frame;
+}
+
 void Scheduler::offer_source() {
   if (!source_on_workers_ || source_claimed_ || source_done_) return;
-  if (stop_.requested() || (options_.max_frames > 0 && next_seq_ >= options_.max_frames)) {
+  const bool nothing_more = !source_may_go_on();
+  if (lead_edge_ >= 0) {  // the source is a turn that workers take, not a task (take_source_turn)
+    if (nothing_more && !source_turn_.load()) end_source();
+    return;
+  }
+  if (nothing_more) {
     end_source();  // nothing more to make; the frames in flight drain
     return;
   }
@@ -537,12 +589,101 @@ void Scheduler::run_source_task(std::unique_lock<std::mutex>& lock, int worker, 
   const SourceCall call = call_source(ctx);
   lock_spinning(lock);
   source_claimed_ = false;
+  source_turn_.store(false);  // a lead chain's gate call (take_source_turn)
   if (call.status.is_ok() && ctx.at_end_of_stream()) {
     end_source();
     return;
   }
   take_source_frame(1 + worker, ctx, begin, call.end, call.cpu_ns, call.status, failures);
   offer_source();
+}
+
+bool Scheduler::source_may_go_on() const {
+  return !stop_.requested() && (options_.max_frames == 0 || next_seq_ < options_.max_frames);
+}
+
+bool Scheduler::source_turn_open() const {
+  // No more frames to make: the turn stays shut, and the next offer_source() ends the source.
+  if (lead_edge_ < 0 || source_done_ || source_turn_.load() || !source_may_go_on()) return false;
+  return (gate_.empty() && source_has_room()) || gate_.size() < static_cast<size_t>(graph_.pipeline.prefetch);
+}
+
+Scheduler::SourceTurn Scheduler::take_source_turn(FrameRecord*& frame) {
+  source_turn_.store(true);
+  // Room in the pipeline, and no earlier frame at the gate: this frame runs its chain at once
+  // and is in flight from now on, its record made now so that it stays in order among the
+  // frames alive (a serial stage downstream waits for it as for any earlier frame).
+  if (!gate_.empty() || !source_has_room()) return SourceTurn::Gate;
+  std::unique_ptr<FrameRecord> record = fresh_frame_record(next_seq_++);
+  record->visit[graph_.source] = Visit::Running;
+  for (int c : lead_chain_) record->visit[c] = Visit::Running;
+  frame = record.get();
+  alive_.push_back(std::move(record));  // seq grows, so the list stays sorted
+  stats_.in_flight_max = std::max<uint64_t>(stats_.in_flight_max, alive_.size());
+  return SourceTurn::Lead;
+}
+
+void Scheduler::release_source_turn() {
+  source_turn_.store(false);
+  post_work();  // a spinning worker takes it
+  // Against a worker that checked the turn and is about to sleep: it counts itself idle, then
+  // looks again, both sequentially consistent, so either it sees the turn free or this sees it.
+  if (spinning_workers_.load() == 0 && idle_workers_.load() > 0) {
+    std::lock_guard lock(mutex_);
+    if (source_turn_open()) work_cv_.notify_one();
+  }
+}
+
+void Scheduler::run_lead_frame(std::unique_lock<std::mutex>& lock, FrameRecord& f, std::vector<StepResult>& steps,
+                               int worker, std::vector<std::string>& failures) {
+  const int s = graph_.source;
+  lock.unlock();
+  const auto begin = Clock::now();
+  FrameContext ctx(graph_.stages[s].type->contract, f.seq, begin, {}, &stop_);
+  const SourceCall call = call_source(ctx);
+  const bool made = call.status.is_ok() && !ctx.at_end_of_stream();
+  steps.clear();
+  if (made) {
+    release_source_turn();  // the next frame's call overlaps this frame's chain
+    StepResult source;
+    source.stage = s;
+    source.ran = true;
+    source.outputs = std::move(ctx.outputs());
+    source.begin = begin;
+    source.end = call.end;
+    source.cpu_ns = call.cpu_ns;
+    steps.push_back(std::move(source));
+    run_fused(f, lead_chain_, steps);
+    record_steps(1 + worker, steps);
+  }
+  lock_spinning(lock);
+  if (!made) {
+    // The source ended, or failed: the place its frame was given is freed without a retirement.
+    const auto at = std::find_if(alive_.begin(), alive_.end(), [&](const auto& a) { return a.get() == &f; });
+    spare_frames_.push_back(std::move(*at));
+    alive_.erase(at);
+    source_turn_.store(false);
+    if (call.status.is_ok()) {
+      end_source();
+      return;
+    }
+    take_source_frame(1 + worker, ctx, begin, call.end, call.cpu_ns, call.status, failures);  // counts the failure
+    offer_source();
+    return;
+  }
+  if (trace_)  // the source's figures: record_steps
+    trace_->slice(s, f.seq, ctx.source_seq(), TraceRecorder::kSourceTrack, begin, call.end, &ctx.provenance());
+  ++stats_.frames_admitted;
+  f.source_seq = ctx.source_seq();
+  f.capture = ctx.capture_time();
+  f.admitted = std::max(call.end, f.capture);
+  ++queues_[lead_edge_].stats.packets;  // the lead link, counted as a queue would count it
+  pass(f, s);
+  finish_steps(f, steps, 1, worker, failures);
+  schedule();
+  retire_finished(steps.back().ran ? steps.back().end : Clock::now());
+  offer_source();
+  wake_workers(static_cast<int>(ready_.size()) - 1);  // this worker takes one itself
 }
 
 void Scheduler::admit(std::unique_ptr<FrameRecord> frame, std::vector<Packet>& outputs, Clock::time_point now) {
@@ -564,13 +705,15 @@ void Scheduler::wake_workers(int tasks) {
   // spinning worker takes a task without being woken.
   // Told last, just before the lock is let go, so that a spinning worker does not contend for
   // it while its holder is still queueing the tasks.
-  if (tasks > 0 && spinning_workers_ > 0) post_work();
-  for (int i = 0; i < std::min(tasks - spinning_workers_, idle_workers_); ++i) work_cv_.notify_one();
+  if (source_turn_open()) ++tasks;  // a lead chain's source turn is work as a task is
+  const int spinning = spinning_workers_.load();
+  if (tasks > 0 && spinning > 0) post_work();
+  for (int i = 0; i < std::min(tasks - spinning, idle_workers_.load()); ++i) work_cv_.notify_one();
 }
 
 bool Scheduler::run_over() const {
   if (!ready_.empty() || !alive_.empty() || !gate_.empty()) return false;
-  return source_on_workers_ ? source_done_ && !source_claimed_ : source_done_;
+  return source_on_workers_ ? source_done_ && !source_claimed_ && !source_turn_.load() : source_done_;
 }
 
 void Scheduler::spin_for_work(std::unique_lock<std::mutex>& lock) {
@@ -635,31 +778,29 @@ void Scheduler::worker_loop(int worker) {
   std::vector<StepResult> steps;
   std::unique_lock lock(mutex_, std::defer_lock);
   lock_spinning(lock);
+  const auto nothing_to_do = [this] { return ready_.empty() && !run_over() && !source_turn_open(); };
   for (;;) {
-    while (ready_.empty() && !run_over()) {
+    while (nothing_to_do()) {
       spin_for_work(lock);
-      if (!ready_.empty() || run_over()) break;
+      if (!nothing_to_do()) break;
       ++idle_workers_;
-      work_cv_.wait(lock);
+      if (nothing_to_do()) work_cv_.wait(lock);  // looked at again once counted idle (release_source_turn)
       --idle_workers_;
     }
-    if (ready_.empty()) break;
-
-    // The earliest frame first, and within it the deepest stage: finishing frames frees slots.
-    // The source's task makes the next frame, so it comes after every frame already made.
-    const auto order = [](const Task& t) { return t.frame ? t.frame->seq : UINT64_MAX; };
-    auto best = std::min_element(ready_.begin(), ready_.end(), [&](const Task& a, const Task& b) {
-      return order(a) != order(b) ? order(a) < order(b) : a.stage > b.stage;
-    });
-    Task task = std::move(*best);
-    *best = std::move(ready_.back());
-    ready_.pop_back();
-
-    if (!task.frame) {
-      run_source_task(lock, worker, failures);
-      wake_workers(static_cast<int>(ready_.size()) - 1);  // this worker takes one itself
+    // A lead chain's source turn comes after every task of a frame already made, as the
+    // source's task does.
+    if (ready_.empty() && source_turn_open()) {
+      FrameRecord* frame = nullptr;
+      if (take_source_turn(frame) == SourceTurn::Lead) {
+        run_lead_frame(lock, *frame, steps, worker, failures);
+      } else {
+        run_source_task(lock, worker, failures);
+        wake_workers(static_cast<int>(ready_.size()) - 1);
+      }
+    } else if (ready_.empty()) {
+      break;
     } else {
-      run_task(lock, task, steps, worker, failures);
+      run_next_task(lock, steps, worker, failures);
     }
     if (!failures.empty() && options_.on_failure) {
       lock.unlock();  // the callback may print or take locks of its own
@@ -676,15 +817,41 @@ void Scheduler::worker_loop(int worker) {
   work_cv_.notify_all();  // the others see the end too
 }
 
+void Scheduler::run_next_task(std::unique_lock<std::mutex>& lock, std::vector<StepResult>& steps, int worker,
+                              std::vector<std::string>& failures) {
+  // The earliest frame first, and within it the deepest stage: finishing frames frees slots.
+  // The source's task makes the next frame, so it comes after every frame already made.
+  const auto order = [](const Task& t) { return t.frame ? t.frame->seq : UINT64_MAX; };
+  auto best = std::min_element(ready_.begin(), ready_.end(), [&](const Task& a, const Task& b) {
+    return order(a) != order(b) ? order(a) < order(b) : a.stage > b.stage;
+  });
+  Task task = std::move(*best);
+  *best = std::move(ready_.back());
+  ready_.pop_back();
+  if (!task.frame) {
+    run_source_task(lock, worker, failures);
+    wake_workers(static_cast<int>(ready_.size()) - 1);  // this worker takes one itself
+  } else {
+    run_task(lock, task, steps, worker, failures);
+  }
+}
+
 void Scheduler::run_task(std::unique_lock<std::mutex>& lock, Task& task, std::vector<StepResult>& steps, int worker,
                          std::vector<std::string>& failures) {
   lock.unlock();
   // The task's stage, then the stages fused after it, each on the packet the one before made.
   steps.clear();
   steps.push_back(run_step(task.stage, *task.frame, std::move(task.inputs), steps, Clock::now()));
-  for (int c : task.chain) {
+  run_fused(*task.frame, task.chain, steps);
+  record_steps(1 + worker, steps);
+  lock_spinning(lock);
+  finish(task, steps, worker, failures);
+}
+
+void Scheduler::run_fused(const FrameRecord& frame, const std::vector<int>& chain, std::vector<StepResult>& steps) {
+  for (int c : chain) {
     const StepResult& before = steps.back();
-    const Edge& link = graph_.edges[fused_edge_[before.stage]];
+    const Edge& link = graph_.edges[link_after(before.stage)];
     if (!before.ran || !before.status.is_ok() ||
         (before.outputs[link.from_port].empty() &&
          graph_.stages[c].type->contract.inputs[link.to_port].skips_when_empty())) {
@@ -696,10 +863,8 @@ void Scheduler::run_task(std::unique_lock<std::mutex>& lock, Task& task, std::ve
     std::vector<std::vector<Packet>> inputs(graph_.stages[c].input_edge.size());
     inputs[link.to_port].push_back(before.outputs[link.from_port]);
     // One clock reading between two fused calls: the first's end is the second's beginning.
-    steps.push_back(run_step(c, *task.frame, std::move(inputs), steps, before.end));
+    steps.push_back(run_step(c, frame, std::move(inputs), steps, before.end));
   }
-  lock_spinning(lock);
-  finish(task, steps, worker, failures);
 }
 
 void Scheduler::report_done() {
@@ -717,12 +882,20 @@ void Scheduler::finish(Task& task, std::vector<StepResult>& steps, int track, st
   for (const auto& port : graph_.stages[task.stage].output_edges)
     for (int e : port) --queues_[e].reserved;
   serial_busy_[task.stage] = false;
+  finish_steps(f, steps, 0, track, failures);
+  schedule();
+  retire_finished(steps.back().ran ? steps.back().end : Clock::now());
+  offer_source();
+  wake_workers(static_cast<int>(ready_.size()) - 1);  // this worker takes one itself
+}
 
-  for (size_t i = 0; i < steps.size(); ++i) {
+void Scheduler::finish_steps(FrameRecord& f, std::vector<StepResult>& steps, size_t first, int track,
+                             std::vector<std::string>& failures) {
+  for (size_t i = first; i < steps.size(); ++i) {
     StepResult& r = steps[i];
     const int s = r.stage;
     if (r.ran) {
-      record_call(s, 1 + track, f.seq, f.source_seq, track, r.begin, r.end, r.cpu_ns, r.status, r.outputs);
+      if (trace_) trace_->slice(s, f.seq, f.source_seq, track, r.begin, r.end);  // its figures: record_steps
       if (keep_provenance_) f.calls.push_back({s, r.begin, r.end});
       if (!r.status.is_ok()) {
         failures.push_back(record_failure(s, f.seq, r.status));
@@ -733,16 +906,12 @@ void Scheduler::finish(Task& task, std::vector<StepResult>& steps, int track, st
     }
     if (i + 1 < steps.size()) {
       // A fused link: handed over directly, counted as a queue would count it.
-      if (f.fate == Fate::Alive) ++queues_[fused_edge_[s]].stats.packets;
+      if (f.fate == Fate::Alive) ++queues_[link_after(s)].stats.packets;
     } else {
       push_outputs(s, f, r.ran ? &r.outputs : nullptr);
     }
     pass(f, s);
   }
-  schedule();
-  retire_finished(steps.back().ran ? steps.back().end : Clock::now());
-  offer_source();
-  wake_workers(static_cast<int>(ready_.size()) - 1);  // this worker takes one itself
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -763,6 +932,12 @@ void Scheduler::schedule() {
     earlier_.pending.assign(n, 0);
     for (size_t fi = 0; fi < alive_.size(); ++fi) {
       FrameRecord& f = *alive_[fi];
+      if (std::find(f.visit.begin(), f.visit.end(), Visit::Pending) == f.visit.end()) {
+        // Nothing to start on f (every stage running or passed, as a chain's are from its
+        // start): only the counts a check reads change, and `pending` not at all.
+        for (int s : order_checked_) earlier_.not_passed[s] += f.visit[s] != Visit::Passed;
+        continue;
+      }
       for (size_t s = 0; s < n; ++s) {
         if (f.visit[s] == Visit::Pending) try_start(static_cast<int>(s), f, earlier_);
         earlier_.not_passed[s] += f.visit[s] != Visit::Passed;

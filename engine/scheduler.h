@@ -8,6 +8,7 @@
 //   one call at a time, when a frame    outputs onto its edges' queues            push outputs,
 //   can be admitted or wait at the      (pipeline full: f waits at the gate,      mark s passed
 //   gate (up to `prefetch` frames)      up to `prefetch` frames)
+//   (a lead chain's: a turn, below)      │
 //   realtime: its own thread; admit,     │
 //   or drop if full                      ▼
 //                                       schedule(): for each frame in order,
@@ -32,6 +33,15 @@
 // first then runs the second too, without putting the packet through the queue and without
 // the lock in between: the bookkeeping for both is done once, afterwards, as if they had run
 // one after the other. This is what keeps a chain of short stages cheap.
+//
+// The lead chain: offline, where the source's one out-edge is a link that would be fused (its
+// consumer parallel, fed by nothing else), the worker that calls the source runs that chain
+// on the frame at once, as oneTBB's parallel_pipeline carries a token through its filters. The
+// frame's record is made, in order and counted in flight, when the worker takes the source's
+// turn (under the lock, usually in the same hold as its last frame's bookkeeping); the turn is
+// passed on by an atomic as soon as the source's call returns, so the next frame's call overlaps
+// this frame's chain; and the frame is admitted and finished in one hold at the chain's end. A
+// frame takes one hold instead of three.
 //
 // Why the block policy cannot deadlock: a stage starts frame g only if each of its block
 // queues has room for g *and* for every earlier frame still pending at that stage. The
@@ -185,12 +195,33 @@ class Scheduler {
   void end_source();
   /// Runs the source task on a worker: called and returns with the lock held.
   void run_source_task(std::unique_lock<std::mutex>& lock, int worker, std::vector<std::string>& failures);
+  /// Neither a stop asked for nor max_frames made: the source may make another frame.
+  bool source_may_go_on() const;
+  /// A graph with a lead chain: under the lock, whether a worker may take the source's turn now.
+  bool source_turn_open() const;
+  /// What a worker that takes the source's turn does with its call: make a frame that runs its
+  /// lead chain at once (its record already in flight), or one that waits at the gate.
+  enum class SourceTurn { Lead, Gate };
+  /// Takes the source's turn (source_turn_open() is true); for SourceTurn::Lead, `frame` is the
+  /// new frame's record, in flight from now on.
+  SourceTurn take_source_turn(FrameRecord*& frame);
+  /// Calls the source and runs the lead chain on its frame without the lock, then admits and
+  /// finishes the frame; called and returns with the lock held.
+  void run_lead_frame(std::unique_lock<std::mutex>& lock, FrameRecord& frame, std::vector<StepResult>& steps,
+                      int worker, std::vector<std::string>& failures);
+  /// After a lead frame's source call, without the lock: the next call may begin.
+  void release_source_turn();
+  /// A frame record for the source's frame `seq`, every stage pending: a retired one reused.
+  std::unique_ptr<FrameRecord> fresh_frame_record(uint64_t seq);
   /// No frame is left to make or to finish: the workers end.
   bool run_over() const;
   /// Before sleeping, a worker watches for new work for a moment without the lock (a sleep and
   /// a wake-up cost more than a short stage); returns with the lock held.
   void spin_for_work(std::unique_lock<std::mutex>& lock);
   void worker_loop(int worker);
+  /// Takes the best task of ready_ (not empty) and runs it; called and returns with the lock held.
+  void run_next_task(std::unique_lock<std::mutex>& lock, std::vector<StepResult>& steps, int worker,
+                     std::vector<std::string>& failures);
   /// Runs a frame's task (its stage and the stages fused after it) without the lock, then
   /// finishes it; called and returns with the lock held.
   void run_task(std::unique_lock<std::mutex>& lock, Task& task, std::vector<StepResult>& steps, int worker,
@@ -204,6 +235,14 @@ class Scheduler {
   /// The frame's provenance as a stage that reads it sees it: takes the lock itself.
   Provenance provenance(const FrameRecord& frame, const std::vector<StepResult>& fused_before) const;
   void finish(Task& task, std::vector<StepResult>& steps, int track, std::vector<std::string>& failures);
+  /// Runs the stages fused after steps.back()'s, each on the packet the one before made.
+  void run_fused(const FrameRecord& frame, const std::vector<int>& chain, std::vector<StepResult>& steps);
+  /// The bookkeeping of steps [first, end) of one frame, run one after the other by one worker.
+  void finish_steps(FrameRecord& frame, std::vector<StepResult>& steps, size_t first, int track,
+                    std::vector<std::string>& failures);
+  /// The edge a stage's packet goes along to the next stage of its task: its fused link, or for
+  /// the source the lead chain's first link.
+  int link_after(int stage) const { return stage == graph_.source ? lead_edge_ : fused_edge_[stage]; }
   void schedule();
   bool try_start(int stage, FrameRecord& frame, const EarlierFrames& earlier);
   void push(int edge, uint64_t seq, const Packet& packet);
@@ -218,6 +257,9 @@ class Scheduler {
   void record_call(int stage, int slot, uint64_t seq, uint64_t source_seq, int track, Clock::time_point begin,
                    Clock::time_point end, uint64_t cpu_ns, const Status& status, const std::vector<Packet>& outputs,
                    const Provenance* arrived = nullptr);
+  /// The figures of a task's calls (the steps that ran), into the calling thread's slot, without
+  /// the engine's lock; their trace slices are cut under it (finish_steps).
+  void record_steps(int slot, const std::vector<StepResult>& steps);
   /// A call that failed: counted, and under on_error: stop the run's error; returns the message.
   std::string record_failure(int stage, uint64_t seq, const Status& status);
   /// The windowed inputs of `stage` keep only what a frame not yet started there needs.
@@ -266,11 +308,18 @@ class Scheduler {
   /// the same worker, with no bookkeeping between), or -1. See the constructor for when.
   std::vector<int> fused_edge_;
   std::vector<bool> supersedes_;  // per stage: an input with `supersede`
+  /// The lead chain (see the top of this file): the source's one out-edge and the stages it
+  /// runs, in order; -1 and empty when the graph has none (real time, provenance read, the
+  /// source's link not fusable).
+  int lead_edge_ = -1;
+  std::vector<int> lead_chain_;
   EarlierFrames earlier_;
+  std::vector<int> order_checked_;  // stages whose earlier_.not_passed try_start() reads
   bool rescan_ = false;  // schedule(): a start may have enabled a frame already passed over
   std::deque<GateFrame> gate_;  // at most pipeline.prefetch frames
-  int idle_workers_ = 0;      // asleep on work_cv_
-  int spinning_workers_ = 0;  // in spin_for_work()
+  // Changed under the lock; atomic because release_source_turn() reads them without it.
+  std::atomic<int> idle_workers_{0};      // asleep on work_cv_
+  std::atomic<int> spinning_workers_{0};  // in spin_for_work()
   // On a cache line of its own: spinning workers read it all the time, and a line shared with
   // the state the lock's holder writes would pass to and fro on each of those writes.
   alignas(64) std::atomic<uint64_t> work_posted_{0};
@@ -278,6 +327,10 @@ class Scheduler {
   bool spin_ = false;           // offline, and no more workers than cores: spin before sleeping
   bool source_on_workers_ = false;  // offline mode: the source is a task (offer_source)
   bool source_claimed_ = false;     // the source's task is queued or running
+  // A graph with a lead chain: a worker is calling the source. Taken under the lock, given back
+  // without it (release_source_turn) once a lead frame's call has returned.
+  alignas(64) std::atomic<bool> source_turn_{false};
+  char after_source_turn_[64 - sizeof(std::atomic<bool>)] = {};
   bool source_done_ = false;
   uint64_t next_seq_ = 0;
   std::string first_error_;
@@ -297,6 +350,9 @@ class Scheduler {
   /// that each wrote the same stage's counters would pass their cache lines to and fro on every
   /// call.
   struct alignas(64) CallStats {
+    /// Its thread adds a task's figures without the engine's lock, and stats() reads them under
+    /// it: a lock of the slot's own, which only a read of the statistics ever contends for.
+    mutable std::mutex mutex;
     std::vector<StageStats> stages;
   };
   std::vector<CallStats> call_stats_;

@@ -553,6 +553,63 @@ stages:
   }
 }
 
+// The lead chain (engine/scheduler.h): offline, where the source feeds a fused chain, the
+// worker that makes a frame runs that chain on it at once, as parallel_pipeline carries a
+// token through its filters: every frame's source call and sink ran on one thread, while the
+// two workers both made frames.
+TEST_F(SchedulerTest, OfflineTheWorkerThatMakesAFrameRunsTheChainItFeeds) {
+  RunResult r = run_text(R"(
+pipeline: { depth: 4, workers: 2 }
+stages:
+  src:  { type: test.thread_source, params: { frames: 400 } }
+  work: { type: debug.busy, in: { in: src.out }, params: { ms: 0.05 } }
+  sink: { type: test.thread_sink, in: { in: work.out } }
+)");
+  ASSERT_TRUE(r.status.is_ok()) << r.status.message();
+  EXPECT_EQ(r.stats.frames_completed, 400u);
+  std::map<uint64_t, uint64_t> made_on;
+  std::set<uint64_t> makers;
+  for (const auto& e : ProbeLog::get().entries("thread_source")) made_on[e[0]] = e[1], makers.insert(e[1]);
+  const auto sunk = ProbeLog::get().entries("thread_sink");
+  ASSERT_EQ(sunk.size(), 400u);
+  for (const auto& e : sunk) EXPECT_EQ(e[1], made_on.at(e[0])) << "frame " << e[0] << " changed threads";
+  EXPECT_EQ(makers.size(), 2u) << "one worker made every frame: the source's turn was not passed on";
+  // The link the chain took is counted as a queue would count it.
+  EXPECT_EQ(r.stats.edges[0].packets, 400u);
+  EXPECT_EQ(r.stats.edges[0].queue_max, 0u);
+}
+
+// A lead chain's source that fails on some calls: those frames are counted failed, named, and
+// the run goes on with the others, in order past a serial stage.
+TEST_F(SchedulerTest, ALeadChainsSourceThatFailsAFrameCountsItAndGoesOn) {
+  std::vector<std::string> reported;
+  std::mutex m;
+  RunOptions options;
+  options.on_failure = [&](const std::string& s) {
+    std::lock_guard lock(m);
+    reported.push_back(s);
+  };
+  RunResult r = run_text(R"(
+pipeline: { depth: 3, workers: 2, on_error: drop_frame }
+stages:
+  src:  { type: test.thread_source, params: { frames: 30, fail_every: 4 } }
+  work: { type: debug.busy, in: { in: src.out }, params: { ms: 0, jitter_ms: 1, mode: sleep } }
+  rec:  { type: test.record, in: { in: work.out }, params: { serial: true, log: rec } }
+)",
+                         options);
+  ASSERT_TRUE(r.status.is_ok()) << r.status.message();
+  EXPECT_EQ(r.stats.frames_failed, 8u);  // calls 0, 4, ..., 28
+  EXPECT_EQ(r.stats.frames_completed, 22u);
+  EXPECT_TRUE(r.stats.balanced());
+  std::vector<uint64_t> expected;
+  for (uint64_t seq = 0; seq < 30; ++seq)
+    if (seq % 4 != 0) expected.push_back(seq);
+  EXPECT_EQ(seqs("rec"), expected);
+  ASSERT_EQ(reported.size(), 8u);
+  std::sort(reported.begin(), reported.end());
+  EXPECT_EQ(reported[0], "stage 'src' failed on frame 0: failing on purpose");
+}
+
 // The engine benchmark's join-heavy graph: eight branches of every frame, joined by
 // debug.join, which fails a frame whose branches came from different frames.
 TEST_F(SchedulerTest, EightBranchesOfEachFrameAreJoinedBackTogether) {
@@ -602,6 +659,20 @@ stages:
 )",
                          options);
   EXPECT_EQ(r.stats.frames_completed, 7u);
+  // A lead chain's source turn held through a paced call while the other worker finishes the
+  // frame before and finds the turn taken: the last frame is still the max_frames-th.
+  options.max_frames = 20;
+  for (int run = 0; run < 3; ++run) {
+    RunResult paced = run_text(R"(
+pipeline: { depth: 4, workers: 2 }
+stages:
+  src:  { type: debug.counter, params: { frames: 0, rate: 2000 } }
+  work: { type: debug.busy, in: { in: src.out }, params: { ms: 0.2 } }
+)",
+                               options);
+    ASSERT_EQ(paced.stats.frames_admitted, 20u) << "run " << run;
+    ASSERT_EQ(paced.stats.frames_completed, 20u) << "run " << run;
+  }
 }
 
 TEST_F(SchedulerTest, CpuTimeTellsWorkFromWaiting) {

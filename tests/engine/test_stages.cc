@@ -468,14 +468,17 @@ class TextSource : public Stage {
 /// The calling thread, as a number for ProbeLog.
 uint64_t this_thread_number() { return std::hash<std::thread::id>()(std::this_thread::get_id()); }
 
-/// test.thread_source: a source of `frames` ticks that records {seq, the calling thread}.
+/// test.thread_source: a source of `frames` ticks that records {seq, the calling thread}; its
+/// calls numbered by `fail_every` (1 in so many, from the first) fail instead.
 class ThreadSource : public Stage {
  public:
   struct Settings {
     int64_t frames = 10;
+    int64_t fail_every = 0;
     std::string log = "thread_source";
     static void declare(SettingList<Settings>& s) {
       s.add(&Settings::frames, "frames", "frames", "frames").at_least(0);
+      s.add(&Settings::fail_every, "fail_every", "calls", "fail one call in so many; 0 for none").at_least(0);
       s.add(&Settings::log, "log", "", "probe log key");
     }
   };
@@ -494,8 +497,10 @@ class ThreadSource : public Stage {
       f.end_of_stream();
       return Status::ok();
     }
+    const int64_t call = n_++;
+    if (settings_.fail_every > 0 && call % settings_.fail_every == 0) return Status::error("failing on purpose");
     ProbeLog::get().record(settings_.log, {f.seq(), this_thread_number()});
-    f.out("out", debug::Tick{static_cast<uint64_t>(n_++)});
+    f.out("out", debug::Tick{static_cast<uint64_t>(call)});
     return Status::ok();
   }
 
