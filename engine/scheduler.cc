@@ -90,6 +90,7 @@ void insert_sorted(std::vector<T>& items, T item) {
 Scheduler::Scheduler(const Graph& graph, RunOptions options)
     : graph_(graph), options_(std::move(options)), call_stats_(static_cast<size_t>(graph.pipeline.workers) + 1) {
   queues_.resize(graph_.edges.size());
+  handed_over_.assign(graph_.edges.size(), 0);
   serial_busy_.assign(graph_.stages.size(), false);
   stats_.graph = graph_.name;
   stats_.depth = graph_.pipeline.depth;
@@ -161,11 +162,14 @@ Scheduler::Scheduler(const Graph& graph, RunOptions options)
   // dropping; not where a stage reads provenance, which it builds from the frame's record under
   // the lock while the lead frame's record is still being made.
   if (source_on_workers_ && !keep_provenance_) lead_edge_ = fusable_link(graph_.stages[graph_.source]);
-  if (lead_edge_ >= 0)
+  if (lead_edge_ >= 0) {
     for (int c = graph_.edges[lead_edge_].to_stage;; c = graph_.edges[fused_edge_[c]].to_stage) {
       lead_chain_.push_back(c);
       if (fused_edge_[c] < 0) break;
     }
+    const auto& last_out = graph_.stages[lead_chain_.back()].output_edges;
+    lead_ends_in_sink_ = std::all_of(last_out.begin(), last_out.end(), [](const auto& port) { return port.empty(); });
+  }
 }
 
 Scheduler::~Scheduler() {
@@ -202,7 +206,7 @@ RunStats Scheduler::snapshot(uint64_t* in_flight) const {
   std::lock_guard lock(mutex_);
   RunStats s = stats();
   if (s.edges.empty())  // still running: the edges' figures are moved in at the end
-    for (const auto& q : queues_) s.edges.push_back(q.stats);
+    for (size_t e = 0; e < queues_.size(); ++e) s.edges.push_back(edge_stats(e));
   if (source_started_ != Clock::time_point{} && s.wall_seconds == 0)
     s.wall_seconds = std::chrono::duration<double>(Clock::now() - source_started_).count();
   if (in_flight) *in_flight = alive_.size();
@@ -286,7 +290,7 @@ RunResult Scheduler::run() {
   assert(alive_.empty() && ready_.empty());
   stats_.wall_seconds = std::chrono::duration<double>(finished - source_started_).count();
   stats_.finished_utime = finished_utime;
-  for (size_t e = 0; e < queues_.size(); ++e) stats_.edges.push_back(queues_[e].stats);
+  for (size_t e = 0; e < queues_.size(); ++e) stats_.edges.push_back(edge_stats(e));
   result.stats = stats();
   result.trace = std::move(trace_);
   if (!first_error_.empty())
@@ -395,6 +399,12 @@ bool Scheduler::block_queues_have_room(int s, size_t also_pending) const {
         return false;
     }
   return true;
+}
+
+EdgeStats Scheduler::edge_stats(size_t e) const {
+  EdgeStats st = queues_[e].stats;
+  st.packets += handed_over_[e];
+  return st;
 }
 
 RunStats Scheduler::stats() const {
@@ -677,10 +687,12 @@ void Scheduler::run_lead_frame(std::unique_lock<std::mutex>& lock, FrameRecord& 
   f.source_seq = ctx.source_seq();
   f.capture = ctx.capture_time();
   f.admitted = std::max(call.end, f.capture);
-  ++queues_[lead_edge_].stats.packets;  // the lead link, counted as a queue would count it
+  ++handed_over_[static_cast<size_t>(lead_edge_)];  // the lead link, counted as a queue would count it
   pass(f, s);
   finish_steps(f, steps, 1, worker, failures);
-  schedule();
+  // A chain that ends in a sink, on a frame still alive, pushed nothing and freed no queue:
+  // nothing new can start (the whole graph is the chain), and a pass would find nothing.
+  if (!lead_ends_in_sink_ || f.fate != Fate::Alive) schedule();
   retire_finished(steps.back().ran ? steps.back().end : Clock::now());
   offer_source();
   wake_workers(static_cast<int>(ready_.size()) - 1);  // this worker takes one itself
@@ -775,7 +787,9 @@ Scheduler::StepResult Scheduler::run_step(int stage, const FrameRecord& frame,
 
 void Scheduler::worker_loop(int worker) {
   std::vector<std::string> failures;
-  std::vector<StepResult> steps;
+  std::vector<StepResult> steps;                     // a lead frame's
+  std::vector<Task> batch;                           // the tasks taken at once (run_next_tasks)
+  std::vector<std::vector<StepResult>> batch_steps;  // theirs
   std::unique_lock lock(mutex_, std::defer_lock);
   lock_spinning(lock);
   const auto nothing_to_do = [this] { return ready_.empty() && !run_over() && !source_turn_open(); };
@@ -800,7 +814,7 @@ void Scheduler::worker_loop(int worker) {
     } else if (ready_.empty()) {
       break;
     } else {
-      run_next_task(lock, steps, worker, failures);
+      run_next_tasks(lock, batch, batch_steps, worker, failures);
     }
     if (!failures.empty() && options_.on_failure) {
       lock.unlock();  // the callback may print or take locks of its own
@@ -817,35 +831,89 @@ void Scheduler::worker_loop(int worker) {
   work_cv_.notify_all();  // the others see the end too
 }
 
-void Scheduler::run_next_task(std::unique_lock<std::mutex>& lock, std::vector<StepResult>& steps, int worker,
-                              std::vector<std::string>& failures) {
+void Scheduler::run_next_tasks(std::unique_lock<std::mutex>& lock, std::vector<Task>& batch,
+                               std::vector<std::vector<StepResult>>& steps, int worker,
+                               std::vector<std::string>& failures) {
   // The earliest frame first, and within it the deepest stage: finishing frames frees slots.
   // The source's task makes the next frame, so it comes after every frame already made.
   const auto order = [](const Task& t) { return t.frame ? t.frame->seq : UINT64_MAX; };
-  auto best = std::min_element(ready_.begin(), ready_.end(), [&](const Task& a, const Task& b) {
-    return order(a) != order(b) ? order(a) < order(b) : a.stage > b.stage;
-  });
-  Task task = std::move(*best);
-  *best = std::move(ready_.back());
-  ready_.pop_back();
-  if (!task.frame) {
+  const auto take_best = [&](auto&& eligible) {
+    auto best = ready_.end();
+    for (auto t = ready_.begin(); t != ready_.end(); ++t)
+      if (eligible(*t) && (best == ready_.end() || order(*t) < order(*best) ||
+                           (order(*t) == order(*best) && t->stage > best->stage)))
+        best = t;
+    if (best == ready_.end()) return false;
+    batch.push_back(std::move(*best));
+    *best = std::move(ready_.back());
+    ready_.pop_back();
+    return true;
+  };
+  batch.clear();
+  take_best([](const Task&) { return true; });
+  if (!batch.front().frame) {
     run_source_task(lock, worker, failures);
     wake_workers(static_cast<int>(ready_.size()) - 1);  // this worker takes one itself
-  } else {
-    run_task(lock, task, steps, worker, failures);
+    return;
   }
+  // Short tasks go in shares: a worker takes its share of the short ones ready (all of them
+  // over the number of workers), runs them one after the other and does their bookkeeping in
+  // one hold. Eight short branches of a frame then cost two holds of the lock, not eight.
+  const auto is_short = [&](const Task& t) { return t.frame && short_task(t, worker); };
+  if (is_short(batch.front())) {
+    const auto ready_short = static_cast<size_t>(std::count_if(ready_.begin(), ready_.end(), is_short)) + 1;
+    const auto workers = static_cast<size_t>(graph_.pipeline.workers);
+    const size_t share = (ready_short + workers - 1) / workers;
+    while (batch.size() < share && take_best(is_short)) {
+    }
+  }
+  run_tasks(lock, batch, steps, worker, failures);
 }
 
-void Scheduler::run_task(std::unique_lock<std::mutex>& lock, Task& task, std::vector<StepResult>& steps, int worker,
-                         std::vector<std::string>& failures) {
+bool Scheduler::short_task(const Task& task, int worker) const {
+  // By this worker's own figures: only it writes its slot, so it reads it without the slot's
+  // lock. Parallel stages only (a serial one may wait on the order of frames), not ticking
+  // ones (they wait on their tick), each seen 8 times.
+  constexpr uint64_t kShortNs = 20'000;
+  const std::vector<StageStats>& mine = call_stats_[static_cast<size_t>(1 + worker)].stages;
+  uint64_t expected = 0;
+  const auto add = [&](int s) {
+    const StageStats& st = mine[static_cast<size_t>(s)];
+    if (graph_.stages[s].concurrency != Concurrency::Parallel || (!call_mutex_.empty() && call_mutex_[s]) ||
+        st.frames < 8)
+      return false;
+    expected += st.busy_ns / st.frames;
+    return true;
+  };
+  if (!add(task.stage)) return false;
+  for (int c : task.chain)
+    if (!add(c)) return false;
+  return expected < kShortNs;
+}
+
+void Scheduler::run_tasks(std::unique_lock<std::mutex>& lock, std::vector<Task>& batch,
+                          std::vector<std::vector<StepResult>>& steps, int worker,
+                          std::vector<std::string>& failures) {
   lock.unlock();
-  // The task's stage, then the stages fused after it, each on the packet the one before made.
-  steps.clear();
-  steps.push_back(run_step(task.stage, *task.frame, std::move(task.inputs), steps, Clock::now()));
-  run_fused(*task.frame, task.chain, steps);
-  record_steps(1 + worker, steps);
+  if (steps.size() < batch.size()) steps.resize(batch.size());
+  // Each task's stage, then the stages fused after it, each on the packet the one before made.
+  for (size_t i = 0; i < batch.size(); ++i) {
+    Task& task = batch[i];
+    steps[i].clear();
+    steps[i].push_back(run_step(task.stage, *task.frame, std::move(task.inputs), steps[i], Clock::now()));
+    run_fused(*task.frame, task.chain, steps[i]);
+    record_steps(1 + worker, steps[i]);
+  }
   lock_spinning(lock);
-  finish(task, steps, worker, failures);
+  Clock::time_point last{};
+  for (size_t i = 0; i < batch.size(); ++i) {
+    finish(batch[i], steps[i], worker, failures);
+    last = std::max(last, steps[i].back().ran ? steps[i].back().end : Clock::now());
+  }
+  schedule();
+  retire_finished(last);
+  offer_source();
+  wake_workers(static_cast<int>(ready_.size()) - 1);  // this worker takes one itself
 }
 
 void Scheduler::run_fused(const FrameRecord& frame, const std::vector<int>& chain, std::vector<StepResult>& steps) {
@@ -878,15 +946,10 @@ void Scheduler::report_done() {
 }
 
 void Scheduler::finish(Task& task, std::vector<StepResult>& steps, int track, std::vector<std::string>& failures) {
-  FrameRecord& f = *task.frame;
   for (const auto& port : graph_.stages[task.stage].output_edges)
     for (int e : port) --queues_[e].reserved;
   serial_busy_[task.stage] = false;
-  finish_steps(f, steps, 0, track, failures);
-  schedule();
-  retire_finished(steps.back().ran ? steps.back().end : Clock::now());
-  offer_source();
-  wake_workers(static_cast<int>(ready_.size()) - 1);  // this worker takes one itself
+  finish_steps(*task.frame, steps, 0, track, failures);
 }
 
 void Scheduler::finish_steps(FrameRecord& f, std::vector<StepResult>& steps, size_t first, int track,
@@ -906,7 +969,7 @@ void Scheduler::finish_steps(FrameRecord& f, std::vector<StepResult>& steps, siz
     }
     if (i + 1 < steps.size()) {
       // A fused link: handed over directly, counted as a queue would count it.
-      if (f.fate == Fate::Alive) ++queues_[link_after(s)].stats.packets;
+      if (f.fate == Fate::Alive) ++handed_over_[static_cast<size_t>(link_after(s))];
     } else {
       push_outputs(s, f, r.ran ? &r.outputs : nullptr);
     }

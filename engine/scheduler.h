@@ -219,13 +219,17 @@ class Scheduler {
   /// a wake-up cost more than a short stage); returns with the lock held.
   void spin_for_work(std::unique_lock<std::mutex>& lock);
   void worker_loop(int worker);
-  /// Takes the best task of ready_ (not empty) and runs it; called and returns with the lock held.
-  void run_next_task(std::unique_lock<std::mutex>& lock, std::vector<StepResult>& steps, int worker,
-                     std::vector<std::string>& failures);
-  /// Runs a frame's task (its stage and the stages fused after it) without the lock, then
-  /// finishes it; called and returns with the lock held.
-  void run_task(std::unique_lock<std::mutex>& lock, Task& task, std::vector<StepResult>& steps, int worker,
-                std::vector<std::string>& failures);
+  /// Takes the best task of ready_ (not empty), and with a short one this worker's share of the
+  /// short tasks ready, and runs them; called and returns with the lock held.
+  void run_next_tasks(std::unique_lock<std::mutex>& lock, std::vector<Task>& batch,
+                      std::vector<std::vector<StepResult>>& steps, int worker, std::vector<std::string>& failures);
+  /// Whether a task's stages have been short on this worker (under 20 us a call, summed over
+  /// the task's stages), so that running several at once delays none of them by much.
+  bool short_task(const Task& task, int worker) const;
+  /// Runs frames' tasks (each its stage and the stages fused after it) one after the other
+  /// without the lock, then finishes them in one hold; called and returns with the lock held.
+  void run_tasks(std::unique_lock<std::mutex>& lock, std::vector<Task>& batch,
+                 std::vector<std::vector<StepResult>>& steps, int worker, std::vector<std::string>& failures);
   bool source_has_room() const;
   void admit(std::unique_ptr<FrameRecord> frame, std::vector<Packet>& outputs, Clock::time_point now);
   /// `fused_before`: the steps of the same task that ran before it (their calls are not yet in
@@ -234,6 +238,7 @@ class Scheduler {
                       const std::vector<StepResult>& fused_before, Clock::time_point begin);
   /// The frame's provenance as a stage that reads it sees it: takes the lock itself.
   Provenance provenance(const FrameRecord& frame, const std::vector<StepResult>& fused_before) const;
+  /// A task's bookkeeping under the lock: its reservations given back, its steps finished.
   void finish(Task& task, std::vector<StepResult>& steps, int track, std::vector<std::string>& failures);
   /// Runs the stages fused after steps.back()'s, each on the packet the one before made.
   void run_fused(const FrameRecord& frame, const std::vector<int>& chain, std::vector<StepResult>& steps);
@@ -302,6 +307,11 @@ class Scheduler {
   std::vector<std::unique_ptr<FrameRecord>> spare_frames_;  // retired, for the source's next frames
   std::vector<FrameDone> done_;  // retired, for on_frame_done (only when it is set)
   std::vector<EdgeQueue> queues_;
+  /// Per edge, the packets handed over along it as a fused link (or the lead chain's): kept
+  /// together, not in each queue's stats, so that finishing a chain of 16 stages touches two
+  /// cache lines for them instead of 16 that the other worker last wrote.
+  std::vector<uint64_t> handed_over_;
+  EdgeStats edge_stats(size_t e) const;  ///< a queue's figures with its hand-overs added in
   std::vector<Task> ready_;
   std::vector<bool> serial_busy_;
   /// Per stage: its one out-edge when that link is fused (its consumer runs right after it, on
@@ -313,6 +323,7 @@ class Scheduler {
   /// source's link not fusable).
   int lead_edge_ = -1;
   std::vector<int> lead_chain_;
+  bool lead_ends_in_sink_ = false;  // the lead chain's last stage feeds nothing: it is the graph
   EarlierFrames earlier_;
   std::vector<int> order_checked_;  // stages whose earlier_.not_passed try_start() reads
   bool rescan_ = false;  // schedule(): a start may have enabled a frame already passed over

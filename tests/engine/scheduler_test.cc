@@ -629,6 +629,33 @@ TEST_F(SchedulerTest, EightBranchesOfEachFrameAreJoinedBackTogether) {
   EXPECT_EQ(got, iota(300));
 }
 
+// Branches that take microseconds go to the workers in shares (engine/scheduler.h: a worker
+// runs its share of the short tasks ready, then does their bookkeeping in one hold): each
+// frame's eight still join as one, and a branch's failures fail exactly their frames.
+TEST_F(SchedulerTest, ShortBranchesTakenInSharesStillJoinByFrameAndFailOnlyTheirFrames) {
+  std::string yaml = "pipeline: { depth: 4, workers: 2, on_error: drop_frame }\nstages:\n"
+                     "  src: { type: debug.counter, params: { frames: 400 } }\n";
+  std::string join = "  join: { type: debug.join, in: { ";
+  for (int i = 1; i <= 8; ++i) {
+    const std::string b = "b" + std::to_string(i);
+    yaml += i == 3 ? "  b3: { type: debug.fail_on, in: { in: src.out }, params: { every: 10 } }\n"
+                   : "  " + b + ": { type: debug.busy, in: { in: src.out }, params: { ms: 0 } }\n";
+    join += (i > 1 ? ", in" : "in") + std::to_string(i) + ": " + b + ".out";
+  }
+  yaml += join + " } }\n  rec: { type: test.record, in: { in: join.out }, params: { log: rec } }\n";
+  RunResult r = run_text(yaml);
+  ASSERT_TRUE(r.status.is_ok()) << r.status.message();
+  EXPECT_EQ(r.stats.frames_failed, 40u);  // 0, 10, ..., 390: b3's, and no join of mixed frames
+  EXPECT_EQ(r.stats.frames_completed, 360u);
+  EXPECT_TRUE(r.stats.balanced());
+  auto got = seqs("rec");
+  std::sort(got.begin(), got.end());
+  std::vector<uint64_t> expected;
+  for (uint64_t seq = 0; seq < 400; ++seq)
+    if (seq % 10 != 0) expected.push_back(seq);
+  EXPECT_EQ(got, expected);
+}
+
 TEST(DebugJoin, TicksOfDifferentFramesFailTheFrameNamingTheInput) {
   const Contract contract = debug::JoinStage::contract();
   std::vector<std::vector<Packet>> inputs(contract.inputs.size());
