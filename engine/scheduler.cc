@@ -562,10 +562,10 @@ std::unique_ptr<Scheduler::FrameRecord> Scheduler::fresh_frame_record(uint64_t s
 }
 
 void Scheduler::offer_source() {
-  if (!source_on_workers_ || source_claimed_ || source_done_) return;
+  if (!source_on_workers_ || source_claimed_.load() || source_done_) return;
   const bool nothing_more = !source_may_go_on();
   if (lead_edge_ >= 0) {  // the source is a turn that workers take, not a task (take_source_turn)
-    if (nothing_more && !source_turn_.load()) end_source();
+    if (nothing_more) end_source();
     return;
   }
   if (nothing_more) {
@@ -575,7 +575,7 @@ void Scheduler::offer_source() {
   // Made only when it can be admitted, or while fewer than `prefetch` frames wait at the gate.
   const bool room = gate_.empty() ? source_has_room() : false;
   if (!room && gate_.size() >= static_cast<size_t>(graph_.pipeline.prefetch)) return;
-  source_claimed_ = true;
+  source_claimed_.store(true);
   ready_.push_back(Task{graph_.source, nullptr, {}, {}});
 }
 
@@ -588,7 +588,7 @@ void Scheduler::end_source() {
 void Scheduler::run_source_task(std::unique_lock<std::mutex>& lock, int worker, std::vector<std::string>& failures) {
   const int s = graph_.source;
   if (stop_.requested()) {  // asked after the task was queued: no more frames
-    source_claimed_ = false;
+    source_claimed_.store(false);
     offer_source();
     return;
   }
@@ -598,8 +598,7 @@ void Scheduler::run_source_task(std::unique_lock<std::mutex>& lock, int worker, 
   FrameContext ctx(graph_.stages[s].type->contract, seq, begin, {}, &stop_);
   const SourceCall call = call_source(ctx);
   lock_spinning(lock);
-  source_claimed_ = false;
-  source_turn_.store(false);  // a lead chain's gate call (take_source_turn)
+  source_claimed_.store(false);
   if (call.status.is_ok() && ctx.at_end_of_stream()) {
     end_source();
     return;
@@ -614,12 +613,12 @@ bool Scheduler::source_may_go_on() const {
 
 bool Scheduler::source_turn_open() const {
   // No more frames to make: the turn stays shut, and the next offer_source() ends the source.
-  if (lead_edge_ < 0 || source_done_ || source_turn_.load() || !source_may_go_on()) return false;
+  if (lead_edge_ < 0 || source_done_ || source_claimed_.load() || !source_may_go_on()) return false;
   return (gate_.empty() && source_has_room()) || gate_.size() < static_cast<size_t>(graph_.pipeline.prefetch);
 }
 
 Scheduler::SourceTurn Scheduler::take_source_turn(FrameRecord*& frame) {
-  source_turn_.store(true);
+  source_claimed_.store(true);
   // Room in the pipeline, and no earlier frame at the gate: this frame runs its chain at once
   // and is in flight from now on, its record made now so that it stays in order among the
   // frames alive (a serial stage downstream waits for it as for any earlier frame).
@@ -634,7 +633,7 @@ Scheduler::SourceTurn Scheduler::take_source_turn(FrameRecord*& frame) {
 }
 
 void Scheduler::release_source_turn() {
-  source_turn_.store(false);
+  source_claimed_.store(false);
   post_work();  // a spinning worker takes it
   // Against a worker that checked the turn and is about to sleep: it counts itself idle, then
   // looks again, both sequentially consistent, so either it sees the turn free or this sees it.
@@ -672,7 +671,7 @@ void Scheduler::run_lead_frame(std::unique_lock<std::mutex>& lock, FrameRecord& 
     const auto at = std::find_if(alive_.begin(), alive_.end(), [&](const auto& a) { return a.get() == &f; });
     spare_frames_.push_back(std::move(*at));
     alive_.erase(at);
-    source_turn_.store(false);
+    source_claimed_.store(false);
     if (call.status.is_ok()) {
       end_source();
       return;
@@ -725,7 +724,7 @@ void Scheduler::wake_workers(int tasks) {
 
 bool Scheduler::run_over() const {
   if (!ready_.empty() || !alive_.empty() || !gate_.empty()) return false;
-  return source_on_workers_ ? source_done_ && !source_claimed_ && !source_turn_.load() : source_done_;
+  return source_on_workers_ ? source_done_ && !source_claimed_.load() : source_done_;
 }
 
 void Scheduler::spin_for_work(std::unique_lock<std::mutex>& lock) {

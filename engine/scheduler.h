@@ -337,11 +337,11 @@ class Scheduler {
   char after_work_posted_[64 - sizeof(std::atomic<uint64_t>)] = {};
   bool spin_ = false;           // offline, and no more workers than cores: spin before sleeping
   bool source_on_workers_ = false;  // offline mode: the source is a task (offer_source)
-  bool source_claimed_ = false;     // the source's task is queued or running
-  // A graph with a lead chain: a worker is calling the source. Taken under the lock, given back
-  // without it (release_source_turn) once a lead frame's call has returned.
-  alignas(64) std::atomic<bool> source_turn_{false};
-  char after_source_turn_[64 - sizeof(std::atomic<bool>)] = {};
+  // The source's task is queued or running; with a lead chain, a worker has the source's turn.
+  // Set under the lock; a lead frame's turn is given back without it (release_source_turn), so
+  // atomic, on a line of its own.
+  alignas(64) std::atomic<bool> source_claimed_{false};
+  char after_source_claimed_[64 - sizeof(std::atomic<bool>)] = {};
   bool source_done_ = false;
   uint64_t next_seq_ = 0;
   std::string first_error_;
