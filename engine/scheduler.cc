@@ -691,8 +691,12 @@ void Scheduler::run_lead_frame(std::unique_lock<std::mutex>& lock, FrameRecord& 
   finish_steps(f, steps, 1, worker, failures);
   // A chain that ends in a sink, on a frame still alive, pushed nothing and freed no queue:
   // nothing new can start (the whole graph is the chain), and a pass would find nothing.
-  if (!lead_ends_in_sink_ || f.fate != Fate::Alive) schedule();
-  retire_finished(steps.back().ran ? steps.back().end : Clock::now());
+  settle(steps.back().ran ? steps.back().end : Clock::now(), !lead_ends_in_sink_ || f.fate != Fate::Alive);
+}
+
+void Scheduler::settle(Clock::time_point end, bool may_enable) {
+  if (may_enable) schedule();
+  retire_finished(end);
   offer_source();
   wake_workers(static_cast<int>(ready_.size()) - 1);  // this worker takes one itself
 }
@@ -909,10 +913,7 @@ void Scheduler::run_tasks(std::unique_lock<std::mutex>& lock, std::vector<Task>&
     finish(batch[i], steps[i], worker, failures);
     last = std::max(last, steps[i].back().ran ? steps[i].back().end : Clock::now());
   }
-  schedule();
-  retire_finished(last);
-  offer_source();
-  wake_workers(static_cast<int>(ready_.size()) - 1);  // this worker takes one itself
+  settle(last, true);
 }
 
 void Scheduler::run_fused(const FrameRecord& frame, const std::vector<int>& chain, std::vector<StepResult>& steps) {

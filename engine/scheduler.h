@@ -238,6 +238,11 @@ class Scheduler {
                       const std::vector<StepResult>& fused_before, Clock::time_point begin);
   /// The frame's provenance as a stage that reads it sees it: takes the lock itself.
   Provenance provenance(const FrameRecord& frame, const std::vector<StepResult>& fused_before) const;
+  /// After frames' work was finished, under the lock: a schedule() pass unless nothing the
+  /// work did can have let another start (`may_enable`), then the frames that are done retire,
+  /// the source is offered and as many workers woken as there are more tasks. `end`: when the
+  /// work ended (the frames' latency).
+  void settle(Clock::time_point end, bool may_enable);
   /// A task's bookkeeping under the lock: its reservations given back, its steps finished.
   void finish(Task& task, std::vector<StepResult>& steps, int track, std::vector<std::string>& failures);
   /// Runs the stages fused after steps.back()'s, each on the packet the one before made.
