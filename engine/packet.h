@@ -58,6 +58,15 @@ class Packet {
     return p;
   }
 
+  /// The same payload, shared, as frame `seq`'s: for a payload made before its frame was (a
+  /// split graph's receiver decodes a frame's payloads as they arrive, split/link.h).
+  Packet as_frame(uint64_t seq, Clock::time_point capture_time) const {
+    Packet p = *this;
+    p.seq_ = seq;
+    p.capture_time_ = capture_time;
+    return p;
+  }
+
   /// True when the frame carried nothing on this port.
   bool empty() const { return data_ == nullptr; }
   uint64_t seq() const { return seq_; }

@@ -8,6 +8,7 @@
 #include <tuple>
 
 #include "bus/provenance.h"
+#include "bus/wire.h"
 #include "stages/lcm_codec.h"
 
 namespace graspflow::split {
@@ -146,6 +147,13 @@ Result<PartSend::Grant> PartSend::wait_for_grant(FrameContext& frame) {
   return Grant::Go;
 }
 
+bool PartSend::unread(const CrossingPort& port, const std::vector<const Packet*>& packets) {
+  if (port.readers_skipped_by.empty()) return false;
+  return std::all_of(port.readers_skipped_by.begin(), port.readers_skipped_by.end(), [&](const std::vector<int>& by) {
+    return std::any_of(by.begin(), by.end(), [&](int k) { return packets[static_cast<size_t>(k)] == nullptr; });
+  });
+}
+
 Status PartSend::process(FrameContext& frame) {
   if (!gave_up_.empty()) {  // said once, as the frame's failure; the run fails at close()
     ++not_sent_;
@@ -157,26 +165,38 @@ Status PartSend::process(FrameContext& frame) {
     return grant.status();
   }
   if (*grant == Grant::Dropped) return Status::ok();
+  // One buffer, written in place (bus/wire.h): the message without its ports, then each
+  // port's packet with its payload's message as its data, so that an image's rows are copied
+  // once, into the buffer, which is kept from frame to frame.
   graspflow_msgs::part_frame_t m = message(vision::make_header(frame.source_seq(), sender_, frame.provenance()));
+  wire_.clear();
+  bus::wire::append(m, wire_);
+  bus::wire::set_last_int32(wire_, static_cast<int32_t>(link_.ports.size()));  // num_ports
   // The payloads' own headers carry the frame's number only: its record travels once, above.
   const graspflow_msgs::header_t inner = vision::make_header(frame.source_seq(), sender_);
-  for (const CrossingPort& port : link_.ports) {
+  std::vector<const Packet*> packets;
+  for (const CrossingPort& port : link_.ports) packets.push_back(frame.packet_optional(port.name));
+  for (size_t k = 0; k < link_.ports.size(); ++k) {
+    const CrossingPort& port = link_.ports[k];
     graspflow_msgs::port_packet_t p;
     p.port = port.name;
     p.size = 0;
-    if (const Packet* packet = frame.packet_optional(port.name)) {
-      const vision::PortCodec* codec = vision::find_port_codec(packet->type());
-      if (!codec)  // plan_split checked the declared types; a port of type `any` could still
-        return Status::error(port.name + ": no LCM message carries this frame's payload to part '" + link_.to + "'");
-      p.lcm_type = codec->lcm_type;
-      p.data = codec->encode(*packet, inner, end_.image_encoding);
-      p.size = static_cast<int32_t>(p.data.size());
+    const Packet* packet = packets[k];
+    if (packet && unread(port, packets)) {
+      ++unread_;  // sent empty: the receiving part would skip every stage that reads it
+      packet = nullptr;
     }
-    m.ports.push_back(std::move(p));
+    const vision::PortCodec* codec = packet ? vision::find_port_codec(packet->type()) : nullptr;
+    if (packet && !codec)  // plan_split checked the declared types; a port of type `any` could still
+      return Status::error(port.name + ": no LCM message carries this frame's payload to part '" + link_.to + "'");
+    if (codec) p.lcm_type = codec->lcm_type;
+    bus::wire::append(p, wire_, false);
+    const size_t data = wire_.size();
+    if (codec) codec->encode(*packet, inner, end_.image_encoding, wire_);
+    bus::wire::end_blob(wire_, data);
   }
-  m.num_ports = static_cast<int32_t>(m.ports.size());
-  const int size = m.getEncodedSize();
-  if (!bus_->publish(link_.channel, m))
+  const auto size = static_cast<int>(wire_.size());
+  if (!bus_->publish_raw(link_.channel, wire_.data(), static_cast<unsigned>(size)))
     return Status::error("LCM refused frame " + std::to_string(frame.source_seq()) + " for part '" + link_.to +
                          "' (" + mib(static_cast<uint64_t>(size)) + " on " + link_.channel + ")");
   ++sent_;
@@ -216,6 +236,9 @@ std::string PartSend::report() const {
   std::snprintf(buf, sizeof buf, "; waited %.2f s for its grants", waited_s_);
   r += buf;
   if (probes_) r += ", probed " + std::to_string(probes_) + " times";
+  if (unread_)
+    r += "; " + std::to_string(unread_) + " payloads not sent, part '" + link_.to +
+         "' skipping every stage that reads them on their frames";
   if (dropped_no_grant_) r += "; dropped " + std::to_string(dropped_no_grant_) + " frames it had not granted (real time)";
   return r;
 }
@@ -241,7 +264,7 @@ Status PartReceive::open(const Params& params) {
   int next = 0;
   for (const Link& l : links_)
     for (const CrossingPort& p : l.ports)
-      if (named.insert(p.name).second) output_of_[p.name] = next++;
+      if (named.insert(p.name).second) output_of_[p.name] = {next++, vision::find_port_codec(p.type.index)};
   auto bus = bus::LcmBus::open(end_.url);
   if (!bus) return bus.status();
   bus_ = *bus;
@@ -250,10 +273,9 @@ Status PartReceive::open(const Params& params) {
     state_[i].link = &links_[i];
     state_[i].last_heard = Clock::now();
     LinkState* link = &state_[i];
-    subscriptions_.push_back(bus_->subscribe<graspflow_msgs::part_frame_t>(
-        links_[i].channel, [this, link](graspflow_msgs::part_frame_t& m, const bus::LcmBus::Received&) {
-          on_frame(*link, m);
-        }));
+    subscriptions_.push_back(bus_->subscribe_raw(
+        links_[i].channel,
+        [this, link](const lcm::ReceiveBuffer& buffer, const std::string& channel) { on_frame(*link, buffer, channel); }));
   }
   publish_grants();
   granting_ = std::thread([this] {
@@ -269,8 +291,53 @@ Status PartReceive::open(const Params& params) {
   return Status::ok();
 }
 
-void PartReceive::on_frame(LinkState& link, graspflow_msgs::part_frame_t& m) {
+Status PartReceive::read(const uint8_t* data, size_t size, Arrived& out) {
+  graspflow_msgs::part_frame_t& m = out.m;
+  bus::wire::Reader r(data, size);
+  r.hash<graspflow_msgs::part_frame_t>();
+  r.nested(m.header);
+  m.graph = r.string();
+  m.from_part = r.string();
+  m.to_part = r.string();
+  m.session = r.int64();
+  m.sent = r.int64();
+  m.end = r.boolean();
+  m.probe = r.boolean();
+  m.num_ports = r.int32();
+  if (m.num_ports < 0) return Status::refused("malformed", "does not decode as part_frame_t: ports of " +
+                                                               std::to_string(m.num_ports));
+  if (static_cast<size_t>(m.num_ports) > bus::kMaxPartPorts)  // before reading them
+    return Status::refused("oversized", "ports: " + std::to_string(m.num_ports) + " entries, above " +
+                                            std::to_string(bus::kMaxPartPorts));
+  for (int32_t i = 0; i < m.num_ports && r.ok(); ++i) {
+    graspflow_msgs::port_packet_t p;
+    p.port = r.string();
+    p.lcm_type = r.string();
+    p.size = r.int32();
+    const uint8_t* at = r.blob(p.size);
+    out.data.emplace_back(at ? static_cast<size_t>(at - data) : 0, static_cast<size_t>(std::max(p.size, 0)));
+    m.ports.push_back(std::move(p));
+  }
+  if (Status s = r.finish(); !s.is_ok()) return s;
+  if (Status s = bus::within_limits(m); !s.is_ok()) return s;  // the ports' data aside:
+  for (const auto& [offset, n] : out.data)
+    if (n > bus::kMaxImageBytes)
+      return Status::refused("oversized", "ports[].data: " + std::to_string(n) + " entries, above " +
+                                              std::to_string(bus::kMaxImageBytes));
+  return Status::ok();
+}
+
+void PartReceive::on_frame(LinkState& link, const lcm::ReceiveBuffer& buffer, const std::string& channel) {
+  Arrived arrived;
+  const auto* bytes = static_cast<const uint8_t*>(buffer.data);
+  if (Status s = read(bytes, buffer.data_size, arrived); !s.is_ok()) {
+    bus_->count_malformed(channel, s);
+    return;
+  }
+  const graspflow_msgs::part_frame_t& m = arrived.m;
   if (m.graph != end_.graph || m.from_part != link.link->from || m.to_part != link.link->to) return;
+  // Decoded before the lock, which process() waits on; LCM's buffer lives until we return.
+  if (!m.end && !m.probe) decode_payloads(arrived, bytes);
   bool grant = false;
   {
     std::lock_guard lock(mutex_);
@@ -304,7 +371,7 @@ void PartReceive::on_frame(LinkState& link, graspflow_msgs::part_frame_t& m) {
       } else {
         const int64_t seq = m.header.seq;
         link.max_seq = seq;
-        link.pending.emplace(seq, std::move(m));
+        link.pending.emplace(seq, std::move(arrived));
       }
     }
     arrived_.notify_all();
@@ -332,7 +399,7 @@ void PartReceive::publish_grants() {
 }
 
 Status PartReceive::process(FrameContext& frame) {
-  std::vector<graspflow_msgs::part_frame_t> parts;
+  std::vector<Arrived> parts;
   {
     std::unique_lock lock(mutex_);
     for (;;) {
@@ -385,29 +452,43 @@ Status PartReceive::process(FrameContext& frame) {
   return decode_into(frame, parts);
 }
 
-Status PartReceive::decode_into(FrameContext& frame, const std::vector<graspflow_msgs::part_frame_t>& parts) {
+void PartReceive::decode_payloads(Arrived& frame, const uint8_t* bytes) const {
+  const std::string from = "frame " + std::to_string(frame.m.header.seq) + " from part '" + frame.m.from_part + "': ";
+  frame.payloads.resize(frame.m.ports.size());
+  for (size_t k = 0; k < frame.m.ports.size() && frame.fault.empty(); ++k) {
+    const graspflow_msgs::port_packet_t& port = frame.m.ports[k];
+    auto out = output_of_.find(port.port);
+    if (out == output_of_.end()) {
+      frame.fault = from + "port '" + port.port + "', which this part does not read";
+    } else if (port.size == 0) {
+      continue;  // the frame carried nothing there
+    } else if (port.lcm_type != out->second.codec->lcm_type) {
+      frame.fault = from + port.port + " came as a " + port.lcm_type + ", not a " + out->second.codec->lcm_type;
+    } else {
+      const auto [offset, size] = frame.data[k];
+      // Stamped as its frame in this part when process() hands it on.
+      auto packet = out->second.codec->decode(bytes + offset, size, 0, Clock::time_point{});
+      if (packet)
+        frame.payloads[k] = std::move(*packet);
+      else
+        frame.fault = from + port.port + ": " + packet.message();
+    }
+  }
+}
+
+Status PartReceive::decode_into(FrameContext& frame, const std::vector<Arrived>& parts) {
   frame.set_capture_time(Clock::now());
-  const int64_t seq = parts.front().header.seq;
+  const int64_t seq = parts.front().m.header.seq;
   if (seq >= 0) frame.set_source_seq(static_cast<uint64_t>(seq));
   std::vector<Provenance> records;
-  for (const auto& p : parts) records.push_back(bus::arrived_with(p.header));
+  for (const Arrived& p : parts) records.push_back(bus::arrived_with(p.m.header));
   frame.continue_provenance(merged(std::move(records)));
-  const std::string what = "frame " + std::to_string(seq) + " from part '";
-  for (const auto& p : parts)
-    for (const graspflow_msgs::port_packet_t& port : p.ports) {
-      auto out = output_of_.find(port.port);
-      if (out == output_of_.end())
-        return Status::error(what + p.from_part + "': port '" + port.port + "', which this part does not read");
-      if (port.size == 0) continue;  // the frame carried nothing there
-      const PortType& type = frame.output_type(out->second);
-      const vision::PortCodec* codec = vision::find_port_codec(type.index);
-      if (port.lcm_type != codec->lcm_type)
-        return Status::error(what + p.from_part + "': " + port.port + " came as a " + port.lcm_type + ", not a " +
-                             codec->lcm_type);
-      auto packet = codec->decode(port.data, frame.seq(), frame.capture_time());
-      if (!packet) return Status::error(what + p.from_part + "': " + port.port + ": " + packet.message());
-      frame.out_packet(out->second, std::move(*packet));
-    }
+  for (const Arrived& p : parts) {
+    if (!p.fault.empty()) return Status::error(p.fault);
+    for (size_t k = 0; k < p.m.ports.size(); ++k)
+      if (!p.payloads[k].empty())
+        frame.out_packet(output_of_.at(p.m.ports[k].port).index, p.payloads[k].as_frame(frame.seq(), frame.capture_time()));
+  }
   return Status::ok();
 }
 

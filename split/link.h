@@ -3,8 +3,9 @@
 //
 // PartSend (`part.send`, a serial sink, one per link out of a part) sends each frame's
 // crossing ports as one graspflow_msgs.part_frame_t, every payload encoded as its port type's
-// own message (stages/lcm_codec.h), a port that carried nothing sent empty. It sends only
-// frames the receiver has granted (part_credit_t): offline it waits for a grant, so that a
+// own message (stages/lcm_codec.h), a port that carried nothing sent empty (and so is a port
+// whose every reader there would be skipped on this frame: CrossingPort::readers_skipped_by).
+// It sends only frames the receiver has granted (part_credit_t): offline it waits for a grant, so that a
 // slow receiver holds the sender back as a full queue holds back a stage; in real time it
 // drops the frame instead and counts it. Waiting long, it sends a probe that tells the
 // receiver how many it has sent (so that frames lost on the way are granted again). Between
@@ -35,6 +36,7 @@
 #include "graspflow_msgs/part_credit_t.hpp"
 #include "graspflow_msgs/part_frame_t.hpp"
 #include "split/plan.h"
+#include "stages/lcm_codec.h"
 
 namespace graspflow::split {
 
@@ -74,6 +76,9 @@ class PartSend : public Stage {
   /// Until the receiver grants the next frame (offline), or at once (real time); an error when
   /// the run stops or the receiver is silent past the timeout.
   Result<Grant> wait_for_grant(FrameContext& frame);
+  /// Whether the port, carrying something on this frame (`packets`, per port of the link), need
+  /// not cross: every reader on the other side would be skipped (CrossingPort::readers_skipped_by).
+  static bool unread(const CrossingPort& port, const std::vector<const Packet*>& packets);
 
   Link link_;
   LinkEnd end_;
@@ -92,6 +97,8 @@ class PartSend : public Stage {
   uint64_t bytes_ = 0;
   uint64_t probes_ = 0;
   uint64_t dropped_no_grant_ = 0;
+  uint64_t unread_ = 0;     ///< payloads sent empty: nothing there would have read them
+  std::vector<uint8_t> wire_;  ///< the frame's message, encoded; kept, its memory used again
   double waited_s_ = 0;
   std::string gave_up_;     ///< why the receiver is taken for gone; later frames are not sent
   uint64_t not_sent_ = 0;   ///< frames passed over since
@@ -109,6 +116,18 @@ class PartReceive : public Stage {
   Status close() override;
   std::string report() const override;
 
+ /// A part_frame_t as it came, read in place (bus/wire.h): its fields (the ports without their
+  /// data), where each port's data lies in the message, and, once decoded, its payloads.
+  struct Arrived {
+    graspflow_msgs::part_frame_t m;
+    std::vector<std::pair<size_t, size_t>> data;  ///< per port: its offset in the message, its size
+    std::vector<Packet> payloads;                 ///< per port, decoded as it came; empty: nothing
+    std::string fault;                            ///< why a payload did not decode: the frame fails
+  };
+  /// The message in `size` bytes at `data`, checked as bus::decode_message checks, the ports'
+  /// data left where it lies; or why it is refused (as decode_message says it).
+  static Status read(const uint8_t* data, size_t size, Arrived& out);
+
  private:
   struct LinkState {
     const Link* link = nullptr;
@@ -118,21 +137,28 @@ class PartReceive : public Stage {
     int64_t max_seq = -1;       ///< the highest frame number received
     bool ended = false;
     Clock::time_point last_heard;  ///< any message of this run: a frame, a probe, the end
-    std::map<int64_t, graspflow_msgs::part_frame_t> pending;  ///< by frame number
+    std::map<int64_t, Arrived> pending;  ///< by frame number
     // Counts for the report.
     uint64_t received = 0, lost = 0, from_other_run = 0, out_of_order = 0;
   };
 
-  void on_frame(LinkState& link, graspflow_msgs::part_frame_t& m);
+  void on_frame(LinkState& link, const lcm::ReceiveBuffer& buffer, const std::string& channel);
   void publish_grants();
-  Status decode_into(FrameContext& frame, const std::vector<graspflow_msgs::part_frame_t>& parts);
+  Status decode_into(FrameContext& frame, const std::vector<Arrived>& parts);
 
   std::vector<Link> links_;
   LinkEnd end_;
   std::shared_ptr<bus::LcmBus> bus_;
   std::vector<bus::LcmBus::Subscription> subscriptions_;
   std::string sender_;
-  std::map<std::string, int> output_of_;  ///< crossing port name -> output index
+  struct Output {
+    int index = -1;  ///< of the stage's outputs
+    const vision::PortCodec* codec = nullptr;
+  };
+  std::map<std::string, Output> output_of_;  ///< by crossing port name
+  /// The payloads of a frame that came (`bytes`, LCM's buffer), decoded into `frame`: each
+  /// image's rows copied once, out of LCM's buffer into the image, on the bus's thread.
+  void decode_payloads(Arrived& frame, const uint8_t* bytes) const;
 
   mutable std::mutex mutex_;
   std::condition_variable arrived_;

@@ -81,6 +81,44 @@ bool order_parts(const Graph& graph, SplitPlan& plan, const std::map<std::pair<s
   return false;
 }
 
+/// Link::ports' readers_skipped_by, from the receiving part's stages and their gating inputs
+/// (Contract PortSpec::skips_when_empty): the engine skips a stage when a gating input carries
+/// nothing, and a skipped stage's outputs carry nothing, so emptiness spreads down the part.
+void find_readers_skipped(const Graph& graph, const SplitPlan& plan, Link& link) {
+  std::map<std::pair<int, int>, int> index;  // (stage, port) of the whole graph -> place in link.ports
+  for (size_t k = 0; k < link.ports.size(); ++k) index[{link.ports[k].stage, link.ports[k].port}] = static_cast<int>(k);
+  // Per stage of the receiving part: the link's ports any one of which, empty, skips it.
+  std::map<int, std::set<int>> skipped_by;
+  for (size_t s = 0; s < graph.stages.size(); ++s) {  // topological order: a stage's producers first
+    if (plan.part_of[s] != link.to) continue;
+    const StageNode& node = graph.stages[s];
+    std::set<int>& mine = skipped_by[static_cast<int>(s)];
+    for (size_t p = 0; p < node.input_edge.size(); ++p) {
+      const int e = node.input_edge[p];
+      if (e < 0 || !node.type->contract.inputs[p].skips_when_empty()) continue;
+      const Edge& edge = graph.edges[static_cast<size_t>(e)];
+      if (plan.part_of[edge.from_stage] == link.to) {
+        const std::set<int>& theirs = skipped_by[edge.from_stage];
+        mine.insert(theirs.begin(), theirs.end());
+      } else if (auto it = index.find({edge.from_stage, edge.from_port}); it != index.end()) {
+        mine.insert(it->second);
+      }  // from another link: this link's sender cannot know
+    }
+  }
+  for (CrossingPort& port : link.ports) {
+    std::set<std::vector<int>> readers;
+    bool always = false;
+    for (const Edge& e : graph.edges) {
+      if (e.from_stage != port.stage || e.from_port != port.port || plan.part_of[e.to_stage] != link.to) continue;
+      const std::set<int>& by = skipped_by[e.to_stage];
+      // A window reads this frame's packet on later frames too; a reader nothing skips, always.
+      if (e.window > 1 || by.empty()) always = true;
+      readers.insert(std::vector<int>(by.begin(), by.end()));
+    }
+    if (!always) port.readers_skipped_by.assign(readers.begin(), readers.end());
+  }
+}
+
 }  // namespace
 
 std::optional<SplitPlan> plan_split(const Graph& graph, const std::string& channel_prefix, Diagnostics& diags) {
@@ -114,7 +152,7 @@ std::optional<SplitPlan> plan_split(const Graph& graph, const std::string& chann
                                       "that can: " + crossing_types() + ")");
       continue;
     }
-    ports.push_back({e.from_stage, e.from_port, producer.name + "." + port.name, port.type});
+    ports.push_back({e.from_stage, e.from_port, producer.name + "." + port.name, port.type, {}});
   }
   if (diags.size() != errors_before) return std::nullopt;
   if (!order_parts(graph, plan, first_edge, diags)) return std::nullopt;
@@ -142,6 +180,7 @@ std::optional<SplitPlan> plan_split(const Graph& graph, const std::string& chann
     l.ports = std::move(ports);
     l.channel = channel_prefix + "/" + graph.name + "/" + l.from + "/" + l.to;
     l.credit_channel = l.channel + "/credit";
+    find_readers_skipped(graph, plan, l);
     plan.links.push_back(std::move(l));
   }
   std::sort(plan.links.begin(), plan.links.end(), [&](const Link& a, const Link& b) {

@@ -32,6 +32,13 @@ struct CrossingPort {
   int port = -1;
   std::string name;  ///< "capture.left": the producer and its port, as the graph file writes it
   PortType type;
+  /// When the port need not cross on a frame: every stage of the receiving part that reads it
+  /// (directly, without a window) would be skipped there, because one of its gating inputs
+  /// comes from a port of this link that carries nothing on that frame, or from a stage of the
+  /// receiving part that such a port skips in turn. Per reader, the indices (into Link::ports)
+  /// of the ports any one of which, empty, skips it. Empty when some reader reads a window or
+  /// cannot be told skipped from this link alone: then the port always crosses.
+  std::vector<std::vector<int>> readers_skipped_by;
 };
 
 /// The frames one part sends another: one graspflow_msgs.part_frame_t per frame on `channel`,

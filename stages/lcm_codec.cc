@@ -3,22 +3,17 @@
 #include "tactile/message.h"
 
 #include <cmath>
+#include <cstring>
 #include <map>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include "bus/bus.h"
+#include "bus/wire.h"
 
 namespace graspflow::vision {
 
 namespace {
-
-template <class Msg>
-std::vector<uint8_t> encoded(const Msg& m) {
-  std::vector<uint8_t> buf(static_cast<size_t>(m.getEncodedSize()));
-  m.encode(buf.data(), 0, static_cast<int>(buf.size()));
-  return buf;
-}
 
 void put2(float out[2], cv::Point2f p) {
   out[0] = p.x;
@@ -114,13 +109,87 @@ graspflow_msgs::grasp_plan_t to_message(const GraspCandidates& grasps, const gra
   return m;
 }
 
-graspflow_msgs::image_t to_message(const Image& image, const graspflow_msgs::header_t& header,
-                                   const std::string& encoding) {
+namespace {
+
+/// An image's message but for its data (size 0).
+graspflow_msgs::image_t image_shell(const Image& image, const graspflow_msgs::header_t& header,
+                                    const std::string& encoding) {
   graspflow_msgs::image_t m;
   m.header = header;
   m.width = image.bgr.cols;
   m.height = image.bgr.rows;
   m.encoding = encoding;
+  m.size = 0;
+  return m;
+}
+
+/// The image that a message's fields (its data aside) and `n` bytes of data describe.
+Result<Image> image_from(const graspflow_msgs::image_t& m, const uint8_t* data, size_t n) {
+  Image image;
+  image.source = "lcm frame " + std::to_string(m.header.seq) + " from " + m.header.sender;
+  if (m.width <= 0 || m.height <= 0) {
+    return Status::error("image of " + std::to_string(m.width) + "x" + std::to_string(m.height) + " px");
+  }
+  if (m.encoding == "bgr8") {
+    const size_t need = static_cast<size_t>(m.width) * m.height * 3;
+    if (n != need) {
+      return Status::error("bgr8 image of " + std::to_string(m.width) + "x" + std::to_string(m.height) + " carries " +
+              std::to_string(n) + " bytes, not " + std::to_string(need));
+    }
+    image.bgr.create(m.height, m.width, CV_8UC3);
+    std::memcpy(image.bgr.data, data, n);
+  } else if (m.encoding == "png" || m.encoding == "jpeg") {
+    image.bgr = cv::imdecode(cv::Mat(1, static_cast<int>(n), CV_8U, const_cast<uint8_t*>(data)), cv::IMREAD_COLOR);
+    if (image.bgr.empty()) {
+      return Status::error("the " + m.encoding + " data does not decode");
+    }
+    if (image.bgr.cols != m.width || image.bgr.rows != m.height) {
+      return Status::error("the " + m.encoding + " data is " + std::to_string(image.bgr.cols) + "x" +
+              std::to_string(image.bgr.rows) + " px, the message says " + std::to_string(m.width) + "x" +
+              std::to_string(m.height));
+    }
+  } else {
+    return Status::error("unknown encoding '" + m.encoding + "' (bgr8, png or jpeg)");
+  }
+  return image;
+}
+
+/// An image_t's encoding appended to `out`, raw rows copied once, from the image to `out`.
+void append_image(const Image& image, const graspflow_msgs::header_t& header, const std::string& encoding,
+                  std::vector<uint8_t>& out) {
+  if (encoding != "bgr8") return bus::wire::append(to_message(image, header, encoding), out);
+  bus::wire::append(image_shell(image, header, encoding), out);
+  const cv::Mat rows = image.bgr.isContinuous() ? image.bgr : image.bgr.clone();
+  bus::wire::set_blob(out, rows.data, rows.total() * rows.elemSize());
+}
+
+/// An encoded image_t read in place: its rows are copied once, into the image.
+Result<Image> read_image(const uint8_t* data, size_t size) {
+  graspflow_msgs::image_t m;  // all but its data
+  bus::wire::Reader r(data, size);
+  r.hash<graspflow_msgs::image_t>();
+  r.nested(m.header);
+  m.width = r.int32();
+  m.height = r.int32();
+  m.encoding = r.string();
+  m.size = r.int32();
+  const uint8_t* rows = r.blob(m.size);
+  Status s = r.finish();
+  if (s.is_ok()) s = bus::within_limits(m);
+  if (s.is_ok() && static_cast<size_t>(m.size) > bus::kMaxImageBytes)
+    s = Status::refused("oversized", "data: " + std::to_string(m.size) + " entries, above " +
+                                         std::to_string(bus::kMaxImageBytes));
+  if (!s.is_ok())
+    return Status::error(std::string("not a ") + graspflow_msgs::image_t::getTypeName() + ": " + s.reason() + ": " +
+                         s.message());
+  return image_from(m, rows, static_cast<size_t>(m.size));
+}
+
+}  // namespace
+
+graspflow_msgs::image_t to_message(const Image& image, const graspflow_msgs::header_t& header,
+                                   const std::string& encoding) {
+  graspflow_msgs::image_t m = image_shell(image, header, encoding);
   if (encoding == "bgr8") {
     const cv::Mat rows = image.bgr.isContinuous() ? image.bgr : image.bgr.clone();
     m.data.assign(rows.data, rows.data + rows.total() * rows.elemSize());
@@ -139,34 +208,7 @@ Corners2D from_message(const graspflow_msgs::corners2d_t& m) {
   return out;
 }
 
-Result<Image> from_message(const graspflow_msgs::image_t& m) {
-  Image image;
-  image.source = "lcm frame " + std::to_string(m.header.seq) + " from " + m.header.sender;
-  if (m.width <= 0 || m.height <= 0) {
-    return Status::error("image of " + std::to_string(m.width) + "x" + std::to_string(m.height) + " px");
-  }
-  if (m.encoding == "bgr8") {
-    const size_t need = static_cast<size_t>(m.width) * m.height * 3;
-    if (m.data.size() != need) {
-      return Status::error("bgr8 image of " + std::to_string(m.width) + "x" + std::to_string(m.height) + " carries " +
-              std::to_string(m.data.size()) + " bytes, not " + std::to_string(need));
-    }
-    image.bgr = cv::Mat(m.height, m.width, CV_8UC3, const_cast<uint8_t*>(m.data.data())).clone();
-  } else if (m.encoding == "png" || m.encoding == "jpeg") {
-    image.bgr = cv::imdecode(m.data, cv::IMREAD_COLOR);
-    if (image.bgr.empty()) {
-      return Status::error("the " + m.encoding + " data does not decode");
-    }
-    if (image.bgr.cols != m.width || image.bgr.rows != m.height) {
-      return Status::error("the " + m.encoding + " data is " + std::to_string(image.bgr.cols) + "x" +
-              std::to_string(image.bgr.rows) + " px, the message says " + std::to_string(m.width) + "x" +
-              std::to_string(m.height));
-    }
-  } else {
-    return Status::error("unknown encoding '" + m.encoding + "' (bgr8, png or jpeg)");
-  }
-  return image;
-}
+Result<Image> from_message(const graspflow_msgs::image_t& m) { return image_from(m, m.data.data(), m.data.size()); }
 
 Result<cv::Mat> millimetres_from_message(const graspflow_msgs::image_t& m) {
   if (m.encoding != "mono16") return Status::error("a depth image's encoding is mono16, not '" + m.encoding + "'");
@@ -254,11 +296,12 @@ namespace {
 
 cv::Vec3d get3(const double in[3]) { return {in[0], in[1], in[2]}; }
 
-/// The message in `bytes`, which came inside another message (bus::decode_carried_message).
+/// The message in `size` bytes at `data`, which came inside another message
+/// (bus::decode_carried_message).
 template <class Msg>
-Result<Msg> decoded(const std::vector<uint8_t>& bytes) {
+Result<Msg> decoded(const uint8_t* data, size_t size) {
   Msg m;
-  if (Status s = bus::decode_carried_message(bytes.data(), static_cast<int>(bytes.size()), m); !s.is_ok())
+  if (Status s = bus::decode_carried_message(data, static_cast<int>(size), m); !s.is_ok())
     return Status::error(std::string("not a ") + Msg::getTypeName() + ": " + s.reason() + ": " + s.message());
   return m;
 }
@@ -267,26 +310,33 @@ Result<Msg> decoded(const std::vector<uint8_t>& bytes) {
 template <class T, class Msg, bool Decodes = true>
 PortCodec codec_of(const char* lcm_type) {
   PortCodec c{typeid(T), PortTypeName<T>::value, lcm_type, {}, {}};
-  c.encode = [](const Packet& p, const graspflow_msgs::header_t& h, const std::string& encoding) {
+  c.encode = [](const Packet& p, const graspflow_msgs::header_t& h, const std::string& encoding,
+                std::vector<uint8_t>& out) {
     if constexpr (std::is_same_v<T, Image>)
-      return encoded(vision::to_message(p.get<Image>(), h, encoding));
+      append_image(p.get<Image>(), h, encoding, out);
     else if constexpr (std::is_same_v<T, Foreground>)  // raw rows beside raw images, else PNG
-      return encoded(vision::to_message(p.get<T>(), h, encoding == "bgr8" ? "mono8" : "png"));
+      bus::wire::append(vision::to_message(p.get<T>(), h, encoding == "bgr8" ? "mono8" : "png"), out);
     else if constexpr (std::is_same_v<T, tactile::TactileWindow>)
-      return encoded(tactile::to_message(p.get<T>(), h, p.get<T>().source));
+      bus::wire::append(tactile::to_message(p.get<T>(), h, p.get<T>().source), out);
     else
-      return encoded(vision::to_message(p.get<T>(), h));
+      bus::wire::append(vision::to_message(p.get<T>(), h), out);
   };
   if constexpr (Decodes)
-    c.decode = [](const std::vector<uint8_t>& bytes, uint64_t seq, Clock::time_point capture) -> Result<Packet> {
-      auto m = decoded<Msg>(bytes);
-      if (!m) return m.status();
-      if constexpr (std::is_same_v<decltype(vision::from_message(*m)), T>) {
-        return Packet::make<T>(vision::from_message(*m), seq, capture);
+    c.decode = [](const uint8_t* data, size_t size, uint64_t seq, Clock::time_point capture) -> Result<Packet> {
+      if constexpr (std::is_same_v<T, Image>) {  // megabytes of rows: read in place
+        auto image = read_image(data, size);
+        if (!image) return image.status();
+        return Packet::make<T>(std::move(*image), seq, capture);
       } else {
-        auto value = vision::from_message(*m);
-        if (!value) return value.status();
-        return Packet::make<T>(std::move(*value), seq, capture);
+        auto m = decoded<Msg>(data, size);
+        if (!m) return m.status();
+        if constexpr (std::is_same_v<decltype(vision::from_message(*m)), T>) {
+          return Packet::make<T>(vision::from_message(*m), seq, capture);
+        } else {
+          auto value = vision::from_message(*m);
+          if (!value) return value.status();
+          return Packet::make<T>(std::move(*value), seq, capture);
+        }
       }
     };
   return c;

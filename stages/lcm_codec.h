@@ -81,14 +81,17 @@ struct PortCodec {
   std::type_index type;
   std::string port_type;  ///< as `graspflow stages` names it
   std::string lcm_type;   ///< graspflow_msgs.X
-  /// `encoding` matters to images (bgr8, png, jpeg) and foregrounds (bgr8: the mask as raw
-  /// rows, else PNG) only.
-  std::function<std::vector<uint8_t>(const Packet&, const graspflow_msgs::header_t&, const std::string& encoding)>
+  /// Appends the payload's message, encoded (its type's hash first), to `out`. `encoding`
+  /// matters to images (bgr8, png, jpeg) and foregrounds (bgr8: the mask as raw rows, else
+  /// PNG) only. An image's raw rows are copied once, into `out` (bus/wire.h).
+  std::function<void(const Packet&, const graspflow_msgs::header_t&, const std::string& encoding,
+                     std::vector<uint8_t>& out)>
       encode;
-  /// The packet of frame `seq` from one encoded message that came inside a message checked by
-  /// bus::decode_message (bus::decode_carried_message), or why the bytes are not one; empty
-  /// for a type that is only published (nothing in graspflow reads it back).
-  std::function<Result<Packet>(const std::vector<uint8_t>& bytes, uint64_t seq, Clock::time_point capture_time)>
+  /// The packet of frame `seq` from the `size` encoded bytes at `data`, one message that came
+  /// inside a message checked as bus::decode_message checks (bus::decode_carried_message; an
+  /// image is read in place, bus/wire.h), or why the bytes are not one; empty for a type that
+  /// is only published (nothing in graspflow reads it back).
+  std::function<Result<Packet>(const uint8_t* data, size_t size, uint64_t seq, Clock::time_point capture_time)>
       decode;
 };
 /// The codec of a payload type, or nullptr when no message carries it.

@@ -102,7 +102,7 @@ gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli TIMEOU
 # LCM inside one process (memq://): signing and the guard, codecs, publish/capture and
 # statistics; with them grasp.filter and the simulated backends, which share its libraries.
 add_executable(bus_tests lcm/scratch.cc lcm/signing_test.cc lcm/codec_test.cc lcm/lcm_stages_test.cc lcm/decode_fuzz_test.cc lcm/limits_test.cc
-               lcm/split_plan_test.cc
+               lcm/split_plan_test.cc lcm/wire_test.cc
                stages/grasp_filter_test.cc drivers/backends_test.cc
                ${PROJECT_SOURCE_DIR}/drivers/arm/simulated_arm.cc
                ${PROJECT_SOURCE_DIR}/drivers/gripper/simulated_gripper.cc)

@@ -40,7 +40,8 @@ Status LcmPublish::process(FrameContext& frame) {
     for (const auto& e : port_codecs()) known += (known.empty() ? "" : ", ") + e.port_type;
     return Status::error("publish.lcm: no LCM message carries this port's type (publishable: " + known + ")");
   }
-  const std::vector<uint8_t> bytes = encoder->encode(packet, make_header(frame.source_seq(), sender_, frame.provenance()), settings_.encoding);
+  std::vector<uint8_t> bytes;
+  encoder->encode(packet, make_header(frame.source_seq(), sender_, frame.provenance()), settings_.encoding, bytes);
   if (!bus_->publish_raw(settings_.channel, bytes.data(), static_cast<unsigned>(bytes.size())))
     return Status::error("LCM refused a " + std::to_string(bytes.size()) + "-byte " + encoder->lcm_type +
                          " on " + settings_.channel);

@@ -3,11 +3,16 @@
 // every part a Scheduler of its own on memq:// (tests/lcm/split_test.cc runs them as processes).
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <fstream>
 #include <thread>
 
 #include <opencv2/imgproc.hpp>
 
+#include "bus/bus.h"
 #include "engine/graph.h"
+#include "graspflow_msgs/part_credit_t.hpp"
+#include "graspflow_msgs/tick_t.hpp"
 #include "engine/registry.h"
 #include "engine/scheduler.h"
 #include "split/part_graph.h"
@@ -59,6 +64,40 @@ TEST(SplitPlan, PlacesEachStageAndFindsTheCrossingPortsOncePerReceivingPart) {
   for (const auto& p : towel_plan->links[0].ports) names.push_back(p.name + ":" + p.type.name);
   EXPECT_EQ(names, (std::vector<std::string>{"capture.left:image", "capture.right:image", "capture.rig:stereo_rig",
                                              "segment.foreground:foreground", "corners.corners:corners2d"}));
+}
+
+// A port crosses only on frames on which some stage of the receiving part would read it:
+// the towel graph's `stereo` part runs nothing on a frame without a corner.
+TEST(SplitPlan, APortWhoseReadersAFrameWouldSkipThereNeedNotCrossOnIt) {
+  const auto ports_of = [](const std::string& text) {
+    Diagnostics diags;
+    auto g = parse(text, diags);
+    EXPECT_TRUE(g) << diags.str();
+    const auto plan = split::plan_of(*g, diags);
+    EXPECT_TRUE(plan) << diags.str();
+    return plan->links.at(0).ports;
+  };
+  std::ifstream in(shipped("towel_corners.yaml"));
+  const std::string towel((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // stereo.sgbm needs both images, the rig and the corners (ports 0, 1, 2 and 4 of the link),
+  // and localize and grasp need what it makes: any of the four empty skips all three.
+  const std::vector<std::vector<int>> by_corners = {{0, 1, 2, 4}};
+  for (const auto& p : ports_of(towel)) EXPECT_EQ(p.readers_skipped_by, by_corners) << p.name;
+
+  // A reader that runs on every frame (a report's input is optional) needs capture.right always;
+  // one that reads capture.left in a window needs every frame's.
+  const auto more = ports_of(towel + R"(
+  seen: { type: report.results, process: stereo, in: { in: capture.right } }
+  flow_there:
+    type: flow.dis
+    process: stereo
+    in: { image: { from: capture.left, window: 2 }, foreground: { from: segment.foreground, window: 2 } }
+)");
+  ASSERT_EQ(more.size(), 5u);
+  EXPECT_TRUE(more[0].readers_skipped_by.empty()) << "capture.left, read in a window";
+  EXPECT_TRUE(more[1].readers_skipped_by.empty()) << "capture.right, read by a report";
+  EXPECT_EQ(more[2].readers_skipped_by, by_corners) << "capture.rig";
+  EXPECT_TRUE(more[3].readers_skipped_by.empty()) << "segment.foreground, read in a window";
 }
 
 TEST(SplitPlan, AGraphWhoseStagesNameNoProcessIsOnePart) {
@@ -158,7 +197,9 @@ TEST(PortCodec, EveryTypeThatCrossesComesBackAsItWent) {
   const auto round_trip = [](const Packet& p, const std::string& encoding) {
     const vision::PortCodec* codec = vision::find_port_codec(p.type());
     EXPECT_TRUE(codec && codec->decode);
-    auto back = codec->decode(codec->encode(p, vision::make_header(7, "t"), encoding), 7, Clock::now());
+    std::vector<uint8_t> bytes;
+    codec->encode(p, vision::make_header(7, "t"), encoding, bytes);
+    auto back = codec->decode(bytes.data(), bytes.size(), 7, Clock::now());
     EXPECT_TRUE(back) << back.message();
     return *back;
   };
@@ -222,7 +263,7 @@ TEST(PortCodec, EveryTypeThatCrossesComesBackAsItWent) {
   m.mask_size = static_cast<int32_t>(m.mask.size());
   std::vector<uint8_t> bytes(static_cast<size_t>(m.getEncodedSize()));
   m.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
-  const auto short_mask = codec->decode(bytes, 7, now);
+  const auto short_mask = codec->decode(bytes.data(), bytes.size(), 7, now);
   ASSERT_FALSE(short_mask);
   EXPECT_NE(short_mask.message().find("a mono8 mask of 64x48 px carries 3071 bytes"), std::string::npos)
       << short_mask.message();
@@ -311,6 +352,82 @@ stages:
   const RunResult silent = alone.run();
   EXPECT_FALSE(silent.status.is_ok());
   EXPECT_NE(silent.status.message().find("nothing from part 'camera'"), std::string::npos) << silent.status.message();
+}
+
+// What comes over a link is read as a driver reads its commands: a packet that is no
+// part_frame_t is counted and passed over, and a frame whose payload does not decode fails
+// that frame, naming it and the port, after the frames before it went through.
+TEST(SplitLink, AFrameWhosePayloadDoesNotDecodeFailsNamingThePortAndGarbageIsCounted) {
+  Diagnostics diags;
+  GraphFile file = parse_graph_text(R"(
+graph: bad_payload
+pipeline: { depth: 2, workers: 1, mode: offline, on_error: stop }
+lcm: { url: "memq://" }
+split: { timeout_s: 5 }
+stages:
+  source: { type: debug.counter, process: camera, params: { frames: 3 } }
+  check:  { type: debug.check_order, process: after, in: { in: source.out } }
+)",
+                                    "bad_payload.yaml", diags);
+  auto whole = build_graph(file, StageRegistry::global(), diags);
+  ASSERT_TRUE(whole) << diags.str();
+  const auto plan = split::plan_of(*whole, diags);
+  ASSERT_TRUE(plan) << diags.str();
+  auto after = split::part_graph(*whole, *plan, "after", diags);
+  ASSERT_TRUE(after) << diags.str();
+  const split::Link& link = plan->links.at(0);
+  auto bus = bus::LcmBus::open("memq://");  // the part's own bus: memq:// is one per process
+  ASSERT_TRUE(bus);
+  std::atomic<bool> granted{false};
+  auto grants = (*bus)->subscribe<graspflow_msgs::part_credit_t>(
+      link.credit_channel, [&](const graspflow_msgs::part_credit_t&, const bus::LcmBus::Received&) { granted = true; });
+  RunResult result;
+  std::thread run([&] {
+    Scheduler scheduler(*after, {});
+    result = scheduler.run();
+  });
+  while (!granted) std::this_thread::sleep_for(std::chrono::milliseconds(5));  // it listens
+
+  const auto frame = [&](int64_t n, bool end, bool cut_payload) {
+    graspflow_msgs::part_frame_t m;
+    m.header = vision::make_header(end ? 0 : static_cast<uint64_t>(n), "test");
+    m.graph = "bad_payload";
+    m.from_part = "camera";
+    m.to_part = "after";
+    m.session = 77;
+    m.sent = n;
+    m.end = end;
+    m.probe = false;
+    if (!end) {
+      graspflow_msgs::port_packet_t p;
+      p.port = "source.out";
+      p.lcm_type = "graspflow_msgs.tick_t";
+      graspflow_msgs::tick_t t;
+      t.header = vision::make_header(static_cast<uint64_t>(n), "test");
+      t.value = n;
+      p.data.resize(static_cast<size_t>(t.getEncodedSize()));
+      t.encode(p.data.data(), 0, static_cast<int>(p.data.size()));
+      if (cut_payload) p.data.pop_back();
+      p.size = static_cast<int32_t>(p.data.size());
+      m.ports.push_back(p);
+    }
+    m.num_ports = static_cast<int32_t>(m.ports.size());
+    (*bus)->publish(link.channel, m);
+  };
+  frame(0, false, false);
+  const uint8_t garbage[] = {1, 2, 3, 4, 5, 6, 7, 8, 9};
+  (*bus)->publish_raw(link.channel, garbage, sizeof garbage);
+  frame(1, false, true);
+  frame(2, false, false);
+  frame(3, true, false);
+  run.join();
+  EXPECT_FALSE(result.status.is_ok());
+  EXPECT_NE(result.status.message().find("failed on frame 1: frame 1 from part 'camera': source.out: not a tick_t: "
+                                         "malformed"),
+            std::string::npos)
+      << result.status.message();
+  EXPECT_EQ(result.stats.frames_completed, 1u) << "frame 0, before it";
+  EXPECT_EQ((*bus)->malformed()[link.channel]["malformed"], 1u);
 }
 
 // In real time a sender does not wait for a grant: frames its receiver has not granted are

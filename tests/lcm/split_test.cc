@@ -78,7 +78,14 @@ class SplitProcesses : public testing::ScratchTest {
     const std::string received = s["reports"]["from:perception"].get<std::string>();
     EXPECT_NE(received.find("took 6 frames in"), std::string::npos) << received;
     EXPECT_NE(received.find("received 6, lost on the way 0"), std::string::npos) << received;
-    EXPECT_NE(p["reports"]["to:stereo"].get<std::string>().find("sent 6 frames"), std::string::npos) << p.dump(1);
+    const std::string sent = p["reports"]["to:stereo"].get<std::string>();
+    EXPECT_NE(sent.find("sent 6 frames"), std::string::npos) << p.dump(1);
+    // On a frame without a corner every stage of `stereo` is skipped, so the four ports that
+    // carried something (the images, the rig, the mask) do not cross: they would not be read.
+    const int without_corners = 6 - w["stages"]["corners"]["outputs_carried"]["corners"].get<int>();
+    const std::string not_sent = std::to_string(4 * without_corners) + " payloads not sent";
+    EXPECT_EQ(sent.find(not_sent) != std::string::npos, without_corners > 0) << sent;
+    EXPECT_EQ(sent.find("payloads not sent") != std::string::npos, without_corners > 0) << sent;
   }
 };
 
