@@ -68,11 +68,16 @@ inline Status text(const std::string& s, size_t max, const char* field) {
                                           std::to_string(max));
 }
 
+/// An array of `n` entries: for one read in place (bus/wire.h), whose entries are not in a vector.
+inline Status count(size_t n, size_t max, const char* field) {
+  if (n <= max) return Status::ok();
+  return Status::refused("oversized",
+                         std::string(field) + ": " + std::to_string(n) + " entries, above " + std::to_string(max));
+}
+
 template <class T>
 Status items(const std::vector<T>& v, size_t max, const char* field) {
-  if (v.size() <= max) return Status::ok();
-  return Status::refused("oversized", std::string(field) + ": " + std::to_string(v.size()) + " entries, above " +
-                                          std::to_string(max));
+  return count(v.size(), max, field);
 }
 
 /// The first refusal, or ok.

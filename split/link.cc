@@ -306,9 +306,9 @@ Status PartReceive::read(const uint8_t* data, size_t size, Arrived& out) {
   m.num_ports = r.int32();
   if (m.num_ports < 0) return Status::refused("malformed", "does not decode as part_frame_t: ports of " +
                                                                std::to_string(m.num_ports));
-  if (static_cast<size_t>(m.num_ports) > bus::kMaxPartPorts)  // before reading them
-    return Status::refused("oversized", "ports: " + std::to_string(m.num_ports) + " entries, above " +
-                                            std::to_string(bus::kMaxPartPorts));
+  // Counted before they are read; within_limits() below counts them again, to no effect.
+  if (Status s = bus::limits::count(static_cast<size_t>(m.num_ports), bus::kMaxPartPorts, "ports"); !s.is_ok())
+    return s;
   for (int32_t i = 0; i < m.num_ports && r.ok(); ++i) {
     graspflow_msgs::port_packet_t p;
     p.port = r.string();
@@ -321,9 +321,7 @@ Status PartReceive::read(const uint8_t* data, size_t size, Arrived& out) {
   if (Status s = r.finish(); !s.is_ok()) return s;
   if (Status s = bus::within_limits(m); !s.is_ok()) return s;  // the ports' data aside:
   for (const auto& [offset, n] : out.data)
-    if (n > bus::kMaxImageBytes)
-      return Status::refused("oversized", "ports[].data: " + std::to_string(n) + " entries, above " +
-                                              std::to_string(bus::kMaxImageBytes));
+    if (Status s = bus::limits::count(n, bus::kMaxImageBytes, "ports[].data"); !s.is_ok()) return s;
   return Status::ok();
 }
 

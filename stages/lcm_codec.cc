@@ -176,9 +176,7 @@ Result<Image> read_image(const uint8_t* data, size_t size) {
   const uint8_t* rows = r.blob(m.size);
   Status s = r.finish();
   if (s.is_ok()) s = bus::within_limits(m);
-  if (s.is_ok() && static_cast<size_t>(m.size) > bus::kMaxImageBytes)
-    s = Status::refused("oversized", "data: " + std::to_string(m.size) + " entries, above " +
-                                         std::to_string(bus::kMaxImageBytes));
+  if (s.is_ok()) s = bus::limits::count(static_cast<size_t>(m.size), bus::kMaxImageBytes, "data");  // m.data is empty
   if (!s.is_ok())
     return Status::error(std::string("not a ") + graspflow_msgs::image_t::getTypeName() + ": " + s.reason() + ": " +
                          s.message());

@@ -127,6 +127,28 @@ TEST(Wire, APartFrameReadInPlaceHasTheFieldsLcmDecodes) {
   EXPECT_EQ(cv::norm(image->get<vision::Image>().bgr, lcm_image->bgr, cv::NORM_INF), 0);
 }
 
+// The field limits of docs/lcm.md hold for a frame read in place as for any message.
+TEST(Wire, APartFramePastItsLimitsIsRefusedAsOversized) {
+  const auto refusal = [](const graspflow_msgs::part_frame_t& m) {
+    const std::vector<uint8_t> bytes = lcm_encoded(m);
+    split::PartReceive::Arrived arrived;
+    const Status s = split::PartReceive::read(bytes.data(), bytes.size(), arrived);
+    return s.is_ok() ? std::string("taken") : s.reason() + ": " + s.message();
+  };
+  graspflow_msgs::part_frame_t m = frame_message();
+  EXPECT_EQ(refusal(m), "taken");
+  m.ports.resize(bus::kMaxPartPorts + 1, m.ports[1]);  // empty ports
+  m.num_ports = static_cast<int32_t>(m.ports.size());
+  EXPECT_EQ(refusal(m), "oversized: ports: 65 entries, above 64");
+  m = frame_message();
+  m.graph = std::string(bus::kMaxNameBytes + 1, 'g');
+  EXPECT_EQ(refusal(m).rfind("oversized: graph: ", 0), 0u) << refusal(m);
+  m = frame_message();
+  m.ports[1].data.assign(bus::kMaxImageBytes + 1, 0);
+  m.ports[1].size = static_cast<int32_t>(m.ports[1].data.size());
+  EXPECT_EQ(refusal(m), "oversized: ports[].data: 67108865 entries, above 67108864");
+}
+
 /// Damaged copies of `good`: bytes changed, cut short, lengthened.
 std::vector<std::vector<uint8_t>> damaged(const std::vector<uint8_t>& good, int n, uint32_t seed) {
   std::mt19937 rng(seed);
