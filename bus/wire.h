@@ -95,7 +95,8 @@ class Reader {
     const int32_t n = int32();
     if (!ok()) return {};
     if (n < 1 || n > size_ - pos_) {
-      fail("malformed", "a string of " + std::to_string(n) + " bytes where " + std::to_string(size_ - pos_) + " remain");
+      fail("malformed",
+           "a string of " + std::to_string(n) + " bytes where " + std::to_string(size_ - pos_) + " remain");
       return {};
     }
     const char* s = reinterpret_cast<const char*>(data_ + pos_);
@@ -123,7 +124,8 @@ class Reader {
   const uint8_t* blob(int32_t n) {
     if (!ok()) return nullptr;
     if (n < 0 || n > size_ - pos_) {
-      fail("malformed", "an array of " + std::to_string(n) + " bytes where " + std::to_string(size_ - pos_) + " remain");
+      fail("malformed",
+           "an array of " + std::to_string(n) + " bytes where " + std::to_string(size_ - pos_) + " remain");
       return nullptr;
     }
     const uint8_t* p = data_ + pos_;

@@ -275,7 +275,9 @@ Status PartReceive::open(const Params& params) {
     LinkState* link = &state_[i];
     subscriptions_.push_back(bus_->subscribe_raw(
         links_[i].channel,
-        [this, link](const lcm::ReceiveBuffer& buffer, const std::string& channel) { on_frame(*link, buffer, channel); }));
+        [this, link](const lcm::ReceiveBuffer& buffer, const std::string& channel) {
+          on_frame(*link, buffer, channel);
+        }));
   }
   publish_grants();
   granting_ = std::thread([this] {
@@ -485,7 +487,8 @@ Status PartReceive::decode_into(FrameContext& frame, const std::vector<Arrived>&
     if (!p.fault.empty()) return Status::error(p.fault);
     for (size_t k = 0; k < p.m.ports.size(); ++k)
       if (!p.payloads[k].empty())
-        frame.out_packet(output_of_.at(p.m.ports[k].port).index, p.payloads[k].as_frame(frame.seq(), frame.capture_time()));
+        frame.out_packet(output_of_.at(p.m.ports[k].port).index,
+                         p.payloads[k].as_frame(frame.seq(), frame.capture_time()));
   }
   return Status::ok();
 }

@@ -36,7 +36,10 @@
 #include "graspflow_msgs/part_credit_t.hpp"
 #include "graspflow_msgs/part_frame_t.hpp"
 #include "split/plan.h"
-#include "stages/lcm_codec.h"
+
+namespace graspflow::vision {
+struct PortCodec;  // stages/lcm_codec.h
+}
 
 namespace graspflow::split {
 
