@@ -377,6 +377,9 @@ void Scheduler::fail_between_frames(int s, const Status& status) {
     if (graph_.pipeline.on_error == ErrorPolicy::Stop && first_error_.empty()) {
       first_error_ = message;
       stop_.request();
+      // As request_stop(): an idle source is ended now, and workers asleep with nothing to do
+      // are woken if that ends the run; nothing else would wake them (one hung under TSan).
+      offer_source();
     }
   }
   if (options_.on_failure) options_.on_failure(message);
