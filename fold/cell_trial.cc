@@ -791,6 +791,11 @@ class Trial {
   static constexpr double kMinFitIou = 0.8;
   static constexpr double kUntwistedIou = 0.9;
   static constexpr double kFoldPastM = 0.05;  ///< how far past the mirror images a fold lets go
+  /// How far in from a corner seen on the table a grasp closes, along the corner's bisector. At
+  /// 3 cm the regrasp after the first fold closed on the lower layer only (by the world's truth):
+  /// that fold leaves the upper layer's corner 2 to 5 cm short of the lower one's, and the
+  /// rectangle seen from above has the lower one's.
+  static constexpr double kTableGraspInM = 0.065;
 
   // ---- k-o: on the folding table (source 000 IV para 6) ----------------------------------------
 
@@ -1002,14 +1007,16 @@ class Trial {
   // Lets go of the towel on the table, the hands out of the camera's way, then grasps the two
   // corners of its right-hand side (least y: the short side of a towel laid lengthwise, a side
   // of a folded one) from above, a hand each (the left the one of greater x), the jaws closing
-  // along each corner's bisector 3 cm in from its tip, and lifts them 5 cm. Refused "missed"
-  // when the towel is not seen or a hand comes up empty. The corners grasped, in `grasped`.
+  // along each corner's bisector kTableGraspInM in from its tip, and lifts them 5 cm. Refused
+  // "missed" when the towel is not seen or a hand comes up empty. The corners grasped, in
+  // `grasped`; the towel as seen, in regrasped_on_.
   Status grasp_on_table(std::array<cv::Vec2d, 2>& grasped) {
     const double top = layout_.cell.folding.centre[2];
     for (Hand& h : hands_)
       if (Status s = drivers::in_order({[&] { return h.jaws.open(0.085); }, [&] { return clear_of_table(h); }}); !s.is_ok()) return s;
     auto seen = towel_on_table();
     if (!seen) return Status::refused("missed", "the towel is no longer seen on the table: " + seen.message());
+    regrasped_on_ = *seen;
     cv::Vec2d middle(0, 0);
     for (const cv::Vec2d& c : seen->corners) middle += c / 4;
     std::array<cv::Vec2d, 4> by_y = seen->corners;
@@ -1020,7 +1027,7 @@ class Trial {
     std::array<cv::Vec3d, 2> at;
     for (size_t i = 0; i < 2; ++i) {
       const cv::Vec2d in = cv::normalize(middle - corners[i]);
-      const cv::Vec2d g = corners[i] + in * 0.03;
+      const cv::Vec2d g = corners[i] + in * kTableGraspInM;
       at[i] = {g[0], g[1], top + 0.004};
       // Tool y = (sin yaw, -cos yaw): along the bisector.
       yaw_[i] = std::atan2(in[0], -in[1]);
@@ -1101,10 +1108,11 @@ class Trial {
   // l: the towel laid along the table by the spread, its held side nearest the robot.
   std::pair<Event, std::string> first_fold() { return fold_laid_towel(); }
 
-  // The towel laid along the table, the side held nearest the grips: found by the top camera,
-  // its held side carried across the line halfway to its far edge onto the far corners.
-  std::pair<Event, std::string> fold_laid_towel() {
-    auto seen = towel_on_table();
+  // The towel laid along the table, the side held nearest the grips: found by the top camera
+  // (or as `before` saw it), its held side carried across the line halfway to its far edge onto
+  // the far corners.
+  std::pair<Event, std::string> fold_laid_towel(const OnTable* before = nullptr) {
+    auto seen = before ? Result<OnTable>(*before) : towel_on_table();
     if (!seen) {
       if (seen.status().reason() != "not_found") return fault(seen.status());
       return {Event::CornersNotFound, seen.message()};
@@ -1136,23 +1144,18 @@ class Trial {
     return {Event::Regrasped, text};
   }
 
-  // n: the folded towel, held by two corners of a side, folded again across that side.
+  // n: the folded towel, held by two corners of a side, folded again across that side where it
+  // lies, its fold line taken from the picture the regrasp was aimed by (the hands then out of
+  // view; seen with the side held up, the rectangle lost the lifted cloth and the fold reached
+  // 15 cm too far). Lifted and laid down again first, as the first fold's towel is, the
+  // once-folded towel hung from the side square to its crease let its layers slide apart (by
+  // the world's truth, the far corners came down 13 to 16 cm short and 12 cm apart). What is
+  // still wrong (docs/folding.md): as the held side turns over, the half it is to land on is
+  // dragged along, its far corners 16 to 20 cm towards the crease.
   std::pair<Event, std::string> second_fold() {
     if (auto d = dropped("no longer holds the towel")) return *d;
-    auto seen = towel_on_table();
-    if (!seen) return {Event::TowelDropped, "the towel is no longer seen on the table: " + seen.message()};
-    cv::Vec2d middle(0, 0);
-    for (const cv::Vec2d& c : seen->corners) middle += c / 4;
-    // Lifted by the held side and laid down again across it, as the first fold's towel was, then
-    // folded as the first was: held down on the table, a folded side drawn across the rest
-    // pushed the whole towel along (the first fold's motion, on a towel hanging from its held
-    // side, lays the layer flat).
-    const cv::Vec2d along = across_from_grips(middle);
-    double lo = 1e9, hi = -1e9;
-    for (const cv::Vec2d& c : seen->corners) lo = std::min(lo, c.dot(along)), hi = std::max(hi, c.dot(along));
-    auto laid = lay_on_table(hi - lo, along);
-    if (laid.first != Event::Spread) return laid;
-    auto folded = fold_laid_towel();
+    if (!regrasped_on_) return {Event::TowelDropped, "no picture of the folded towel from the regrasp"};
+    auto folded = fold_laid_towel(&*regrasped_on_);
     if (folded.first == Event::CornersNotFound) return {Event::TowelDropped, folded.second};
     return folded;
   }
@@ -1386,6 +1389,7 @@ class Trial {
   double lowest_corner_z_ = 1e9;
   std::array<double, 2> yaw_{0, 0};  ///< the wrists' turns, fingers down (left, right)
   int table_pictures_ = 0;
+  std::optional<OnTable> regrasped_on_;  ///< the towel on the table as the last grasp there saw it
   double towel_length_ = 0.5;  ///< the side hanging down from the held one, as the untwist's fit says
 
   std::mutex mutex_;

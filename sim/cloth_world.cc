@@ -349,8 +349,8 @@ void ClothWorld::keep_out_of_solids() {
 }
 
 // Nodes that are far apart on their cloth (more than two cells), or on two cloths, but nearer
-// than the thickness in space are pushed apart along the line between them, the held ones not
-// at all. A spatial hash of cells a thickness wide finds the pairs in linear time. The
+// than the thickness in space are pushed apart (along the layers' normal where they lie in
+// layers, else along the line between them), the held ones not at all. A spatial hash of cells a thickness wide finds the pairs in linear time. The
 // thickness of two cloths together is the larger of theirs.
 void ClothWorld::keep_thickness() {
   if (settings_.thickness <= 0 || cloths_.empty()) return;
@@ -399,13 +399,21 @@ void ClothWorld::keep_thickness() {
             if (dist >= thickness || dist < 1e-9) continue;
             const double wa = a.m_im, wb = b.m_im;
             if (wa + wb == 0) continue;
-            const btVector3 push = d * btScalar((thickness - dist) / dist / (wa + wb));
+            // Apart along the layers' normal (the two nodes' normals turned towards each other,
+            // averaged), not along the line between them: two layers offset sideways were
+            // pushed sideways too, and a towel folded on a table crept 1.5 to 2.5 cm between
+            // steps. The line only where the normals say nothing (an edge, a crumple).
+            const btVector3 line = d / btScalar(dist);
+            const btVector3 na = a.m_n.dot(line) >= 0 ? a.m_n : -a.m_n, nb = b.m_n.dot(line) >= 0 ? b.m_n : -b.m_n;
+            const btVector3 both = na + nb;
+            const bool layered = both.length() > 0.5 && both.dot(line) > 0.3;
+            const btVector3 normal = layered ? both.normalized() : line;
+            const btVector3 push = normal * btScalar((thickness - dist) / (wa + wb));
             a.m_x -= push * btScalar(wa);
             b.m_x += push * btScalar(wb);
             // An inelastic contact: the speed at which the two close on each other goes.
             // The positions' push adds none (Bullet's next step moves each node on from where
             // it is now by its velocity), so a resting contact does not tremble.
-            const btVector3 normal = d / btScalar(dist);
             const double closing = (b.m_v - a.m_v).dot(normal);
             if (closing < 0) {
               const btVector3 impulse = normal * btScalar(closing / (wa + wb));

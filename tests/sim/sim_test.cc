@@ -275,7 +275,9 @@ TEST(ClothSim, SelfCollisionKeepsLayersApart) {
 }
 
 // Two layers of the cloth resting on each other stay still: the self-collision's push neither
-// adds speed nor fights the links (it did when it ran before them: 3 to 4 mm of trembling a view).
+// adds speed nor fights the links (it did when it ran before them: 3 to 4 mm of trembling a view),
+// nor pushes offset layers sideways (0.195 mm a view when it pushed along the line between nodes,
+// 0.047 mm along the layers' normal).
 TEST(ClothSim, LayersInContactComeToRest) {
   TowelSpec towel;
   towel.resolution = 30;
@@ -295,7 +297,7 @@ TEST(ClothSim, LayersInContactComeToRest) {
   std::printf("mean node motion over a view: %.3f mm; contacts in it: %llu\n", 1000 * moved,
               static_cast<unsigned long long>(sim.self_contacts() - contacts));
   EXPECT_GT(sim.self_contacts(), contacts) << "the layers are in contact";
-  EXPECT_LT(moved, 0.5e-3);
+  EXPECT_LT(moved, 0.1e-3);
 }
 
 TEST(ClothSim, TurningTheGripTurnsTheTowel) {
