@@ -350,8 +350,9 @@ void ClothWorld::keep_out_of_solids() {
 
 // Nodes that are far apart on their cloth (more than two cells), or on two cloths, but nearer
 // than the thickness in space are pushed apart (along the layers' normal where they lie in
-// layers, else along the line between them), the held ones not at all. A spatial hash of cells a thickness wide finds the pairs in linear time. The
-// thickness of two cloths together is the larger of theirs.
+// layers, else along the line between them), the held ones not at all. A spatial hash of cells
+// a thickness wide finds the pairs in linear time. The thickness of two cloths together is the
+// larger of theirs.
 void ClothWorld::keep_thickness() {
   if (settings_.thickness <= 0 || cloths_.empty()) return;
   double thickness = 0;
