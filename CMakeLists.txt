@@ -139,7 +139,8 @@ target_link_libraries(graspflow_detector_stages PUBLIC graspflow_stages graspflo
 
 # The towel-folding procedure of source 000 (section IV, Fig. 2): its state machine, declared
 # once, and the ground-truth judge of a fold (docs/folding.md).
-add_library(graspflow_fold STATIC fold/procedure.cc fold/judge.cc fold/messages.cc fold/hanging_fit.cc)
+add_library(graspflow_fold STATIC fold/procedure.cc fold/judge.cc fold/messages.cc fold/hanging_fit.cc
+            fold/truth_picture.cc)
 target_include_directories(graspflow_fold PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(graspflow_fold SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(graspflow_fold PUBLIC graspflow_msgs ${OpenCV_LIBS})

@@ -335,7 +335,9 @@ int main(int argc, char** argv) {
   fold_cmd->add_option("--report", fold_report, "Also write the trial's report to FILE");
   fold_cmd->add_option("--pictures", fold_trial.pictures,
                        "Write what each untwist check saw to DIR: the left eye's image, the foreground in colour, "
-                       "the grips and the fitted rectangle drawn (untwist-N.jpg)");
+                       "the grips and the fitted rectangle drawn (untwist-N.jpg); each top-camera picture with the "
+                       "towel's rectangle (table-N.jpg); and, for each fold, the cloth by the world's truth from above "
+                       "and from the side at each point of the arc and once settled (fold-F-K.png)");
   std::string fold_from = "pickup";
   fold_cmd->add_option("--from", fold_from, "Begin in this state: pickup, or untwist on a cell started with "
                        "graspflow-world --scene two_corners")

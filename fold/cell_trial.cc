@@ -25,6 +25,7 @@
 #include "fold/hanging_fit.h"
 #include "fold/judge.h"
 #include "fold/messages.h"
+#include "fold/truth_picture.h"
 #include "graspflow_msgs/corners3d_t.hpp"
 #include "graspflow_msgs/grasp_plan_t.hpp"
 #include "graspflow_msgs/image_t.hpp"
@@ -1090,7 +1091,11 @@ class Trial {
       const double z = top + 0.02 + (high - top - 0.02) * std::max(0.0, 1 - along);
       arc.push_back({at(0, along, z), at(1, along, z)});
     }
-    if (Status s = path_together(arc, yaw_, 0.15, "fold"); !s.is_ok()) return s;
+    ++folds_, fold_pictures_ = 0;
+    for (size_t k = 0; k < arc.size(); ++k) {
+      if (Status s = move_together(arc[k].first, arc[k].second, yaw_, 0.15, "fold"); !s.is_ok()) return s;
+      picture_truth(across, "arc " + std::to_string(k + 1) + " of " + std::to_string(arc.size()));
+    }
     if (Status s = move_together(arc.back().first - cv::Vec3d(0, 0, 0.012), arc.back().second - cv::Vec3d(0, 0, 0.012), yaw_, 0.05, "place");
         !s.is_ok())
       return s;
@@ -1102,7 +1107,28 @@ class Trial {
     for (Hand& h : hands_)
       if (Status s = clear_of_table(h); !s.is_ok()) return s;
     if (auto settled = world_.request(0.1, 3); !settled) return settled.status();
+    picture_truth(across, "let go and settled");
     return Status::ok();
+  }
+
+  // With --pictures: the first towel as the world's truth has it now, from above and from the
+  // side along `side_axis`, to DIR/fold-F-K.png (fold F, picture K of it). For people finding
+  // out where a fold goes wrong; the procedure never sees it.
+  void picture_truth(const cv::Vec2d& side_axis, const std::string& when) {
+    if (o_.pictures.empty()) return;
+    auto truth = world_.request(0, 0);
+    if (!truth || truth->num_towels == 0) return;
+    const world::TableSpec& table = layout_.cell.folding;
+    TruthView view;
+    view.low = {table.centre[0] - table.size[0] / 2, table.centre[1] - table.size[1] / 2};
+    view.high = {table.centre[0] + table.size[0] / 2, table.centre[1] + table.size[1] / 2};
+    view.floor_z = table.centre[2] - 0.02;
+    view.ceiling_z = table.centre[2] + 0.38;
+    view.side_axis = side_axis;
+    const std::string path =
+        o_.pictures + "/fold-" + std::to_string(folds_) + "-" + std::to_string(++fold_pictures_) + ".png";
+    const std::string caption = "fold " + std::to_string(folds_) + ", " + when + " (the world's truth)";
+    if (!cv::imwrite(path, draw_towel_truth(truth->towels[0], view, caption))) log_note("cannot write " + path);
   }
 
   // l: the towel laid along the table by the spread, its held side nearest the robot.
@@ -1389,6 +1415,7 @@ class Trial {
   double lowest_corner_z_ = 1e9;
   std::array<double, 2> yaw_{0, 0};  ///< the wrists' turns, fingers down (left, right)
   int table_pictures_ = 0;
+  int folds_ = 0, fold_pictures_ = 0;  ///< for --pictures' fold-F-K.png
   std::optional<OnTable> regrasped_on_;  ///< the towel on the table as the last grasp there saw it
   double towel_length_ = 0.5;  ///< the side hanging down from the held one, as the untwist's fit says
 

@@ -53,7 +53,8 @@ struct TrialOptions {
   /// the first corner).
   State from = State::Pickup;
   /// When set, each untwist check's picture goes to DIR/untwist-N.jpg, with the foreground, the
-  /// grips and the fitted rectangle drawn on it.
+  /// grips and the fitted rectangle drawn on it; each top-camera picture to table-N.jpg; and
+  /// each fold's cloth by the world's truth, at each point of its arc, to fold-F-K.png.
   std::string pictures;
   /// Set from a signal watcher: the trial ends after the motion in progress, and says so.
   const std::atomic<bool>* interrupted = nullptr;

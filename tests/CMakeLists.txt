@@ -78,7 +78,7 @@ gtest_discover_tests(garment_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS garmen
 
 # The folding procedure (source 000, Fig. 2): its state machine on scripted outcomes, and the
 # ground-truth judge of a fold on hand-made cloth states; the untwist's rectangle fit on drawn silhouettes.
-add_executable(fold_tests fold/procedure_test.cc fold/judge_test.cc fold/hanging_fit_test.cc)
+add_executable(fold_tests fold/procedure_test.cc fold/judge_test.cc fold/hanging_fit_test.cc fold/truth_picture_test.cc)
 target_link_libraries(fold_tests PRIVATE graspflow_fold graspflow_bus GTest::gtest_main)
 target_include_directories(fold_tests PRIVATE ${PROJECT_SOURCE_DIR})
 gtest_discover_tests(fold_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS fold TIMEOUT 120)
