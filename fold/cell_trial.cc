@@ -1176,8 +1176,9 @@ class Trial {
   // 15 cm too far). Lifted and laid down again first, as the first fold's towel is, the
   // once-folded towel hung from the side square to its crease let its layers slide apart (by
   // the world's truth, the far corners came down 13 to 16 cm short and 12 cm apart). What is
-  // still wrong (docs/folding.md): as the held side turns over, the half it is to land on is
-  // dragged along, its far corners 16 to 20 cm towards the crease.
+  // still wrong (docs/folding.md, seen in --pictures' fold-2-K.png): as the held side turns
+  // over, the upper layer of the half it is to land on swings about the crease end, 20 to 25 cm
+  // at its far corners; the cloth's layers slide on each other without friction.
   std::pair<Event, std::string> second_fold() {
     if (auto d = dropped("no longer holds the towel")) return *d;
     if (!regrasped_on_) return {Event::TowelDropped, "no picture of the folded towel from the regrasp"};

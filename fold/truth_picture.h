@@ -4,8 +4,9 @@
 // never an input to the procedure (which sees only the cameras).
 #pragma once
 
-#include <opencv2/core.hpp>
 #include <string>
+
+#include <opencv2/core.hpp>
 
 #include "graspflow_msgs/towel_truth_t.hpp"
 
